@@ -1,0 +1,66 @@
+"""Diagnostics: what a parser or checker says about a file, located by line and column."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from enum import StrEnum
+
+
+class Severity(StrEnum):
+    """How bad a diagnostic is. Errors stop a file from loading; warnings do not."""
+
+    ERROR = "error"
+    WARNING = "warning"
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    """One problem found in a text file.
+
+    Parameters
+    ----------
+    severity : Severity
+    line : int
+        1-based line number.
+    col : int
+        1-based column of the first character of the offending span.
+    end_col : int
+        1-based column one past the last character of the span (``end_col >= col``).
+    code : str
+        Stable identifier, such as ``"E104"`` or ``"W201"``.
+    message : str
+        What is wrong, in one sentence.
+    hint : str
+        What to do about it.
+    """
+
+    severity: Severity
+    line: int
+    col: int
+    end_col: int
+    code: str
+    message: str
+    hint: str = ""
+
+    @property
+    def is_error(self) -> bool:
+        return self.severity is Severity.ERROR
+
+    def format(self, path: str) -> str:
+        """``PATH:LINE:COL: severity[CODE]: message`` followed by an indented hint line."""
+        head = f"{path}:{self.line}:{self.col}: {self.severity.value}[{self.code}]: {self.message}"
+        return f"{head}\n    hint: {self.hint}" if self.hint else head
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["severity"] = self.severity.value
+        return d
+
+
+def has_errors(diagnostics: list[Diagnostic]) -> bool:
+    """True when any diagnostic is an error."""
+    return any(d.is_error for d in diagnostics)
+
+
+def sort_key(d: Diagnostic) -> tuple[int, int, str]:
+    return (d.line, d.col, d.code)

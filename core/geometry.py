@@ -1,0 +1,76 @@
+"""Small geometry helpers: poses, angle wrapping, frame transforms, segment tests."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def wrap_angle(a: float) -> float:
+    """Wrap an angle in radians to ``[-pi, pi)``.
+
+    >>> round(wrap_angle(3 * math.pi / 2), 6)
+    -1.570796
+    """
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """A planar pose: position in metres, heading ``theta`` in radians (0 = +x, CCW positive)."""
+
+    x: float
+    y: float
+    theta: float
+
+    def distance_to(self, other: Pose) -> float:
+        return math.hypot(other.x - self.x, other.y - self.y)
+
+    def compose(self, dx: float, dy: float, dtheta: float) -> Pose:
+        """The pose reached by moving ``(dx, dy)`` in this pose's frame and turning ``dtheta``."""
+        c, s = math.cos(self.theta), math.sin(self.theta)
+        return Pose(self.x + c * dx - s * dy, self.y + s * dx + c * dy,
+                    wrap_angle(self.theta + dtheta))
+
+    def to_world(self, px: float, py: float) -> tuple[float, float]:
+        """A point given in this pose's frame, in world coordinates."""
+        c, s = math.cos(self.theta), math.sin(self.theta)
+        return self.x + c * px - s * py, self.y + s * px + c * py
+
+    def as_tuple(self) -> tuple[float, float, float]:
+        return (self.x, self.y, self.theta)
+
+
+def segments_intersect(p1, p2, segs: np.ndarray, eps: float = 1e-9) -> np.ndarray:
+    """Which of ``segs`` (an ``(N, 4)`` array of ``x1 y1 x2 y2``) properly cross segment p1-p2.
+
+    Touching at an end point counts as crossing. Returns a boolean array of length N.
+    """
+    segs = np.asarray(segs, dtype=float).reshape(-1, 4)
+    ax, ay = p1
+    bx, by = p2
+    cx, cy, dx, dy = segs[:, 0], segs[:, 1], segs[:, 2], segs[:, 3]
+    rx, ry = bx - ax, by - ay
+    sx, sy = dx - cx, dy - cy
+    den = rx * sy - ry * sx
+    qpx, qpy = cx - ax, cy - ay
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qpx * sy - qpy * sx) / den
+        u = (qpx * ry - qpy * rx) / den
+    ok = np.abs(den) > eps
+    return ok & (t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)
+
+
+def point_segment_distance(px: float, py: float, segs: np.ndarray) -> np.ndarray:
+    """Distance from point ``(px, py)`` to each segment of an ``(N, 4)`` array."""
+    segs = np.asarray(segs, dtype=float).reshape(-1, 4)
+    ax, ay, bx, by = segs[:, 0], segs[:, 1], segs[:, 2], segs[:, 3]
+    vx, vy = bx - ax, by - ay
+    ll = vx * vx + vy * vy
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(ll > 0, ((px - ax) * vx + (py - ay) * vy) / ll, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    qx, qy = ax + t * vx, ay + t * vy
+    return np.hypot(px - qx, py - qy)
