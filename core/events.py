@@ -1,0 +1,109 @@
+"""What the navigator says: its states, the outcome of a GoTo/Resume, and its events."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from core.frames import VelocityCommand
+from core.geometry import Pose
+
+
+class NavState(StrEnum):
+    """The states of the thesis' Fig. 10."""
+
+    READY = "ready"                      # wait for a new target
+    PLANNING = "planning"                # sequence of intermediate points planning
+    FOLLOWING = "following"              # obstacle-free path calculating
+    LOCALIZING = "localizing"            # robot localization
+    CORRECTING = "correcting"            # position correction (final approach at a station)
+    ALTERNATIVE = "alternative"          # alternative intermediate point finding
+    WAIT_RESUME = "wait_resume"          # wait for resume signal
+    DONE = "done"
+
+
+class Result(StrEnum):
+    OK = "OK"
+    ERROR = "ERROR"
+
+
+class Reason(StrEnum):
+    REACHED = "reached"
+    DOOR_CLOSED = "door closed"
+    WAY_BLOCKED = "way blocked"
+    TARGET_BLOCKED = "target blocked"
+    LOST = "lost"
+    SENSOR_MISSING = "sensor missing"
+    INVALID_TARGET = "invalid target"
+    ABORTED = "aborted"
+
+
+VISITOR_MESSAGES: dict[Reason, str] = {
+    Reason.REACHED: "Here we are.",
+    Reason.DOOR_CLOSED: "Door closed, please open it",
+    Reason.WAY_BLOCKED: "Way blocked, I can't go on",
+    Reason.TARGET_BLOCKED: "Someone is standing where I must go, please make room",
+    Reason.LOST: "I am lost, please call the operator",
+    Reason.SENSOR_MISSING: "One of my sensors is not working, please call the operator",
+    Reason.INVALID_TARGET: "I don't know that station",
+    Reason.ABORTED: "Tour stopped",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """The answer to GoTo(station) or Resume(action): OK or ERROR, why, and what to tell visitors."""
+
+    result: Result
+    reason: Reason
+    station: int
+    message: str
+
+    @classmethod
+    def of(cls, reason: Reason, station: int) -> Outcome:
+        result = Result.OK if reason is Reason.REACHED else Result.ERROR
+        return cls(result, reason, station, VISITOR_MESSAGES[reason])
+
+    @property
+    def ok(self) -> bool:
+        return self.result is Result.OK
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """Something the navigator reports in a cycle: ``kind`` is a stable word, ``text`` for people."""
+
+    cycle: int
+    kind: str
+    text: str
+    data: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class LocalizationFix:
+    """A position correction: the estimate before and after, and the feature that gave it."""
+
+    cycle: int
+    point: int
+    method: str                # "corner" | "corridor" | "wall"
+    before: Pose
+    after: Pose
+
+    @property
+    def correction_m(self) -> float:
+        return self.before.distance_to(self.after)
+
+
+@dataclass(frozen=True, slots=True)
+class NavOutput:
+    """What the navigator answers to one sensor frame."""
+
+    command: VelocityCommand
+    state: NavState
+    estimate: Pose
+    target: int | None = None
+    waypoint: int | None = None
+    sequence: tuple[int, ...] = ()
+    events: tuple[Event, ...] = ()
+    fix: LocalizationFix | None = None
+    outcome: Outcome | None = None
