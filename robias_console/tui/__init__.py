@@ -1,0 +1,1 @@
+"""The Textual operator console: map, status, messages, commands, editor and replay."""
