@@ -74,3 +74,17 @@ def point_segment_distance(px: float, py: float, segs: np.ndarray) -> np.ndarray
     t = np.clip(t, 0.0, 1.0)
     qx, qy = ax + t * vx, ay + t * vy
     return np.hypot(px - qx, py - qy)
+
+
+def compose(a: Pose, b: Pose) -> Pose:
+    """The pose ``b`` (given in ``a``'s frame) in ``a``'s parent frame: ``a ⊕ b``."""
+    return a.compose(b.x, b.y, b.theta)
+
+
+def inverse(a: Pose) -> Pose:
+    """The inverse transform ``⊖a``, so that ``compose(inverse(a), a)`` is the identity."""
+    c, s = math.cos(a.theta), math.sin(a.theta)
+    return Pose(-c * a.x - s * a.y, s * a.x - c * a.y, wrap_angle(-a.theta))
+
+
+IDENTITY = Pose(0.0, 0.0, 0.0)

@@ -1,0 +1,214 @@
+"""The session loop: simulator and navigator joined, one 100 ms cycle at a time.
+
+One cycle: operator commands queued since the last cycle are applied (and recorded with this
+cycle's number) -> the simulator advances by the last velocity command and produces a
+:class:`core.frames.SensorFrame` -> the navigator answers with a :class:`core.events.NavOutput`
+-> every listener (a recorder, the console) gets the :class:`CycleRecord`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from core.events import NavOutput, Outcome
+from core.frames import CYCLE_S, STOP, SensorFrame
+from core.interpoints import Waypoints, parse_interpoints
+from core.navigator import NavConfig, Navigator
+from core.world import World, parse_world
+from robias_console import __version__
+from robias_console.paths import default_map_dir, interpoints_file, world_file
+from sim.scenario import Scenario, load_scenario
+from sim.simulator import Simulator, Truth
+
+
+class SessionError(Exception):
+    """A map or scenario that cannot be loaded; the message says which file and why."""
+
+
+@dataclass(frozen=True, slots=True)
+class OperatorCommand:
+    """An operator's command, applied at the start of cycle ``cycle``.
+
+    Kinds: ``goto`` {station}, ``resume`` {proceed}, ``door`` {x, y, open} (m),
+    ``obstacle`` {box: [x1, y1, x2, y2]} or {circle: [x, y, r]} (m), ``remove_obstacle`` {index}.
+    """
+
+    cycle: int
+    kind: str
+    args: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class CycleRecord:
+    """Everything one cycle consumed and produced."""
+
+    cycle: int
+    frame: SensorFrame
+    commands: tuple[OperatorCommand, ...]
+    output: NavOutput
+    truth: Truth
+
+
+@dataclass(frozen=True, slots=True)
+class SessionMeta:
+    """What a run was made of: enough to run it again."""
+
+    world_text: str
+    interpoints_text: str
+    scenario_text: str
+    scenario_name: str
+    seed: int
+    nav_config: dict
+    version: str
+    map_dir: str
+
+
+def load_map(map_dir: Path) -> tuple[World, Waypoints, str, str]:
+    """Read and parse a map folder; raise :class:`SessionError` when it cannot be used."""
+    wld, ipt = world_file(map_dir), interpoints_file(map_dir)
+    texts = []
+    for path in (wld, ipt):
+        try:
+            texts.append(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise SessionError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    world = parse_world(texts[0])
+    errors = [d for d in world.diagnostics if d.is_error]
+    if errors:
+        raise SessionError(errors[0].format(str(wld)) + f"\n({len(errors)} error(s) in all; "
+                           f"run `robias validate {wld}`)")
+    waypoints = parse_interpoints(texts[1], world)
+    errors = [d for d in waypoints.diagnostics if d.is_error]
+    if errors:
+        raise SessionError(errors[0].format(str(ipt)) + f"\n({len(errors)} error(s) in all; "
+                           f"run `robias validate {ipt}`)")
+    return world, waypoints, texts[0], texts[1]
+
+
+class Session:
+    """A navigator driving the simulated robot.
+
+    Parameters
+    ----------
+    map_dir : Path, optional
+        A folder with ``*.wld`` and ``interpoints.txt``; the embedded IAS floor by default.
+    scenario_path : Path, optional
+        A scenario TOML file; nothing but the map by default.
+    seed : int, optional
+        Overrides the scenario's seed.
+    config : NavConfig, optional
+    """
+
+    def __init__(self, map_dir: Path | None = None, scenario_path: Path | None = None,
+                 seed: int | None = None, config: NavConfig | None = None):
+        self.map_dir = Path(map_dir) if map_dir is not None else default_map_dir()
+        self.world, self.waypoints, world_text, ipt_text = load_map(self.map_dir)
+        if scenario_path is not None:
+            try:
+                scenario_text = Path(scenario_path).read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as exc:
+                raise SessionError(f"{scenario_path}: cannot read: {exc}") from None
+            try:
+                self.scenario = load_scenario(Path(scenario_path), self.waypoints)
+            except Exception as exc:  # ScenarioError and friends carry file, key and reason
+                raise SessionError(str(exc)) from None
+        else:
+            scenario_text = ""
+            self.scenario = Scenario.default()
+        self.seed = int(seed) if seed is not None else int(self.scenario.seed)
+        self.config = config or NavConfig()
+        self.sim = Simulator(self.world, self.waypoints, self.scenario, self.seed)
+        self.navigator = Navigator(self.world, self.waypoints, self.config)
+        self.meta = SessionMeta(
+            world_text=world_text, interpoints_text=ipt_text, scenario_text=scenario_text,
+            scenario_name=self.scenario.name, seed=self.seed,
+            nav_config=self.config.to_dict(), version=__version__, map_dir=str(self.map_dir))
+        self.cycle = 0
+        self.last: CycleRecord | None = None
+        self.outcomes: list[Outcome] = []
+        self._queue: list[tuple[str, dict]] = []
+        self._listeners: list[Callable[[CycleRecord], None]] = []
+        self._command = STOP
+
+    # -- operator commands (queued, applied at the next cycle boundary) ----------------
+    def goto(self, station: int) -> None:
+        self._queue.append(("goto", {"station": int(station)}))
+
+    def resume(self, proceed: bool) -> None:
+        self._queue.append(("resume", {"proceed": bool(proceed)}))
+
+    def set_door(self, at: tuple[float, float], open: bool) -> None:
+        self._queue.append(("door", {"x": float(at[0]), "y": float(at[1]), "open": bool(open)}))
+
+    def add_listener(self, fn: Callable[[CycleRecord], None]) -> None:
+        self._listeners.append(fn)
+
+    def remove_listener(self, fn: Callable[[CycleRecord], None]) -> None:
+        if fn in self._listeners:
+            self._listeners.remove(fn)
+
+    @property
+    def time(self) -> float:
+        """Simulated time in seconds at the end of the last cycle."""
+        return self.cycle * CYCLE_S
+
+    @property
+    def running(self) -> bool:
+        """True while a GoTo or Resume has not ended."""
+        from core.events import NavState
+
+        return self.navigator.state not in (NavState.READY, NavState.DONE,
+                                            NavState.WAIT_RESUME)
+
+    # -- one cycle -----------------------------------------------------------------------
+    def step(self) -> CycleRecord:
+        cycle = self.cycle
+        commands = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._queue)
+        self._queue.clear()
+        for c in commands:
+            apply_command(c, self.navigator, self.sim)
+        frame = self.sim.step(self._command)
+        output = self.navigator.step(frame)
+        self._command = output.command
+        record = CycleRecord(cycle, frame, commands, output, self.sim.truth())
+        if output.outcome is not None:
+            self.outcomes.append(output.outcome)
+        self.cycle += 1
+        self.last = record
+        for fn in list(self._listeners):
+            fn(record)
+        return record
+
+    def run_until_outcome(self, max_time_s: float = 900.0,
+                          on_cycle: Callable[[CycleRecord], None] | None = None
+                          ) -> Outcome | None:
+        """Step until the navigator reports an outcome, or ``max_time_s`` simulated seconds pass."""
+        end = self.cycle + int(round(max_time_s / CYCLE_S))
+        while self.cycle < end:
+            rec = self.step()
+            if on_cycle is not None:
+                on_cycle(rec)
+            if rec.output.outcome is not None:
+                return rec.output.outcome
+        return None
+
+    def advance(self) -> NavOutput:
+        """One cycle, for :mod:`core.tourguide`: the navigator's answer."""
+        return self.step().output
+
+    def run_for(self, seconds: float) -> None:
+        for _ in range(int(round(seconds / CYCLE_S))):
+            self.step()
+
+
+def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator | None) -> None:
+    """Hand an operator command to whom it is for (navigator or simulator)."""
+    a = command.args
+    if command.kind == "goto":
+        navigator.goto(int(a["station"]))
+    elif command.kind == "resume":
+        navigator.resume(bool(a["proceed"]))
+    elif command.kind == "door" and sim is not None:
+        sim.set_door((float(a["x"]), float(a["y"])), bool(a["open"]))
