@@ -1,0 +1,404 @@
+"""The local occupancy grid of the gradient method: a robot-centred window of cells.
+
+The window is aligned with the world axes and snapped to one global lattice of cells, so that
+the known map -- every segment of the world, including the table tops the sensors cannot see --
+is rasterised once per world and simply cut out each cycle. Laser and sonar obstacles are
+written into the same lattice as the simulated time they were seen ("hit time") and stay
+occupied for a short memory (``GridConfig.memory_s``): the laser is slow, and a person seen by
+the last scan should not vanish between scans.
+
+Arrays are indexed ``[ix, iy]`` (x first). Cell ``(i, j)`` of a window covers
+``origin + (i, j) * resolution`` to ``origin + (i + 1, j + 1) * resolution``; its centre is half
+a cell further. Everything is in metres, radians and seconds.
+
+Examples
+--------
+>>> from core.world import parse_world
+>>> from core.geometry import Pose
+>>> w = parse_world("width 4000\\nheight 4000\\n1000 1000 3000 1000")
+>>> grid = LocalGrid(w, GridConfig(size_m=2.0, resolution=0.1))
+>>> win = grid.window((2.0, 1.5), time=0.0)
+>>> win.shape, win.origin
+((20, 20), (1.0, 0.5))
+>>> bool(win.map_occ[5, 5]), bool(win.map_occ[5, 6])   # the wall y = 1.0 lies in row iy = 5
+(True, False)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SONAR_ANGLES_DEG, SensorFrame
+from core.geometry import Pose
+from core.world import World
+
+_EPS = 1e-9
+_IDENTITY = Pose(0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class GridConfig:
+    """Parameters of the local grid.
+
+    Attributes
+    ----------
+    size_m : float
+        Side of the square window (m); the window has ``round(size_m / resolution)`` cells a side.
+    resolution : float
+        Cell side (m).
+    memory_s : float
+        How long a sensor obstacle stays in the grid after it was seen (s). A reading taken at
+        ``t`` is used at time ``now`` while ``now - t < memory_s``.
+    laser_offset : float
+        Forward distance of the laser from the robot centre (m).
+    laser_max_range : float
+        Returns at or beyond this range (m) are "no return" and ignored.
+    sonar_box_m : float
+        Sonar readings are used only when shorter than this (m): the "sonar box" around the robot.
+    sonar_ring_radius : float
+        Distance of the transducers from the robot centre (m); ranges are measured from them.
+    sonar_half_angle_deg : float
+        Half the opening of the sonar cone (deg); the whole arc at the range is marked.
+    sonar_arc_samples : int
+        Points sampled along each arc (odd, so the axis is one of them).
+    """
+
+    size_m: float = 10.0
+    resolution: float = 0.1
+    memory_s: float = 1.0
+    laser_offset: float = 0.0
+    laser_max_range: float = LASER_MAX_RANGE
+    sonar_box_m: float = 1.5
+    sonar_ring_radius: float = 0.2
+    sonar_half_angle_deg: float = 7.5
+    sonar_arc_samples: int = 9
+
+    def __post_init__(self) -> None:
+        if not (self.resolution > 0 and self.size_m >= 2 * self.resolution):
+            raise ValueError("GridConfig: resolution must be > 0 and size_m at least two cells")
+        if self.memory_s < 0 or self.sonar_box_m < 0 or self.sonar_arc_samples < 1:
+            raise ValueError("GridConfig: memory_s, sonar_box_m must be >= 0, arc samples >= 1")
+
+    @property
+    def cells(self) -> int:
+        """Cells along a side of the window."""
+        return int(round(self.size_m / self.resolution))
+
+
+@dataclass(frozen=True, eq=False, slots=True)
+class Window:
+    """One cycle's cut of the local grid, centred on the robot's cell.
+
+    Attributes
+    ----------
+    occ : np.ndarray
+        ``(n, n)`` bool, read-only: ``map_occ | sensor_occ``.
+    map_occ, sensor_occ : np.ndarray
+        The known map's cells and the cells seen occupied by laser or sonar within the memory.
+    origin : tuple[float, float]
+        World coordinates (m) of the lower-left corner of cell ``(0, 0)``.
+    resolution : float
+        Cell side (m).
+    cell0 : tuple[int, int]
+        Index of cell ``(0, 0)`` in the world lattice, whose cell ``(0, 0)`` has its lower-left
+        corner at the world origin: ``origin == cell0 * resolution``.
+    time : float
+        Simulated time (s) the window was cut at.
+    """
+
+    occ: np.ndarray
+    map_occ: np.ndarray
+    sensor_occ: np.ndarray
+    origin: tuple[float, float]
+    resolution: float
+    cell0: tuple[int, int]
+    time: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.occ.shape
+
+    def to_cell(self, x: float, y: float) -> tuple[float, float]:
+        """Continuous cell coordinates of a world point: cell centres are at integers."""
+        return (x / self.resolution - self.cell0[0] - 0.5,
+                y / self.resolution - self.cell0[1] - 0.5)
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """Index of the cell containing world point ``(x, y)`` (may lie outside the window)."""
+        return (math.floor(x / self.resolution) - self.cell0[0],
+                math.floor(y / self.resolution) - self.cell0[1])
+
+    def centre(self, i: float, j: float) -> tuple[float, float]:
+        """World coordinates of the centre of cell ``(i, j)``."""
+        return (self.origin[0] + (i + 0.5) * self.resolution,
+                self.origin[1] + (j + 0.5) * self.resolution)
+
+    def inside(self, i: int, j: int) -> bool:
+        return 0 <= i < self.occ.shape[0] and 0 <= j < self.occ.shape[1]
+
+    def _layer(self, which: str) -> np.ndarray:
+        try:
+            return {"all": self.occ, "map": self.map_occ, "sensor": self.sensor_occ}[which]
+        except KeyError:
+            raise ValueError(f"which must be 'all', 'map' or 'sensor', got {which!r}") from None
+
+    def nearest_obstacle(self, x: float, y: float, which: str = "all") -> float:
+        """Distance (m) from ``(x, y)`` to the nearest occupied cell (to its square, not centre).
+
+        ``inf`` when no cell of the chosen layer is occupied in the window.
+        """
+        ii, jj = np.nonzero(self._layer(which))
+        if ii.size == 0:
+            return math.inf
+        h = 0.5 * self.resolution
+        cx = self.origin[0] + (ii + 0.5) * self.resolution
+        cy = self.origin[1] + (jj + 0.5) * self.resolution
+        dx = np.maximum(np.abs(cx - x) - h, 0.0)
+        dy = np.maximum(np.abs(cy - y) - h, 0.0)
+        return float(np.sqrt((dx * dx + dy * dy).min()))
+
+    def circle_occupied(self, x: float, y: float, radius: float, which: str = "all") -> bool:
+        """Whether any occupied cell touches the circle of ``radius`` (m) around ``(x, y)``.
+
+        This is the blocked-waypoint test: a waypoint is blocked when its clearance circle is
+        occupied. ``which`` selects the layer: ``"all"``, ``"map"`` or ``"sensor"``.
+        """
+        return self.nearest_obstacle(x, y, which) <= radius
+
+
+def rasterize_segments(segments: np.ndarray, origin: tuple[float, float], shape: tuple[int, int],
+                       resolution: float) -> np.ndarray:
+    """Mark the cells that the segments pass through.
+
+    Each segment is sampled every quarter cell (both end points included); the cells holding a
+    sample are occupied. Parts outside the grid are dropped.
+
+    Parameters
+    ----------
+    segments : np.ndarray
+        ``(N, 4)`` of ``x1 y1 x2 y2`` (m).
+    origin : tuple[float, float]
+        Lower-left corner of cell ``(0, 0)`` (m).
+    shape : tuple[int, int]
+        Cells along x and y.
+    resolution : float
+        Cell side (m).
+
+    Returns
+    -------
+    np.ndarray
+        ``shape`` bool array indexed ``[ix, iy]``.
+
+    Examples
+    --------
+    >>> occ = rasterize_segments(np.array([[0.05, 0.05, 0.35, 0.05]]), (0.0, 0.0), (5, 2), 0.1)
+    >>> occ[:, 0].astype(int).tolist(), int(occ[:, 1].sum())
+    ([1, 1, 1, 1, 0], 0)
+    """
+    occ = np.zeros(shape, dtype=bool)
+    _mark(occ, _sample_segments(segments, resolution), origin, resolution)
+    return occ
+
+
+def _sample_segments(segments: np.ndarray, resolution: float) -> np.ndarray:
+    """Points ``(K, 2)`` every quarter cell along each segment, end points included."""
+    segs = np.asarray(segments, dtype=float).reshape(-1, 4)
+    if segs.shape[0] == 0:
+        return np.zeros((0, 2))
+    a, b = segs[:, :2], segs[:, 2:]
+    length = np.hypot(*(b - a).T)
+    k = np.ceil(length / (0.25 * resolution)).astype(np.int64) + 1      # samples per segment
+    seg = np.repeat(np.arange(segs.shape[0]), k)
+    first = np.repeat(np.cumsum(k) - k, k)
+    t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
+    return a[seg] + t[:, None] * (b - a)[seg]
+
+
+def _cells(pts: np.ndarray, origin: tuple[float, float], resolution: float, shape, pad=None):
+    if pad is None:
+        ix = np.floor((pts[:, 0] - origin[0]) / resolution).astype(np.int64)
+        iy = np.floor((pts[:, 1] - origin[1]) / resolution).astype(np.int64)
+    else:  # origin is (-pad, -pad) cells: index from the world origin, exact on the lattice
+        ix = np.floor(pts[:, 0] / resolution).astype(np.int64) + pad
+        iy = np.floor(pts[:, 1] / resolution).astype(np.int64) + pad
+    ok = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
+    return ix[ok], iy[ok]
+
+
+def _mark(occ: np.ndarray, pts: np.ndarray, origin, resolution) -> None:
+    ix, iy = _cells(pts, origin, resolution, occ.shape)
+    occ[ix, iy] = True
+
+
+def laser_points(ranges: np.ndarray, pose: Pose, offset: float = 0.0,
+                 max_range: float = LASER_MAX_RANGE) -> np.ndarray:
+    """World coordinates ``(K, 2)`` of the laser returns (``inf``/beyond ``max_range`` dropped).
+
+    ``ranges[i]`` is measured along ``LASER_ANGLES[i]`` from the laser, which sits ``offset``
+    metres ahead of the robot centre at ``pose``.
+
+    >>> laser_points(np.array([1.0] + [np.inf] * 360), Pose(1.0, 2.0, np.pi / 2)).round(6).tolist()
+    [[2.0, 2.0]]
+    """
+    r = np.asarray(ranges, dtype=float)
+    if r.shape != LASER_ANGLES.shape:
+        raise ValueError(f"laser: expected {LASER_ANGLES.size} ranges, got shape {r.shape}")
+    ok = np.isfinite(r) & (r < max_range) & (r > 0)
+    r, ang = r[ok], LASER_ANGLES[ok]
+    return _to_world(pose, offset + r * np.cos(ang), r * np.sin(ang))
+
+
+_SONAR_RAD = np.radians(np.asarray(SONAR_ANGLES_DEG, dtype=float))
+
+
+def sonar_points(ranges: np.ndarray, pose: Pose, config: GridConfig = GridConfig()) -> np.ndarray:
+    """World coordinates ``(K, 2)`` of the sonar arcs of the readings inside the sonar box.
+
+    Transducer ``k`` sits on a ring of ``config.sonar_ring_radius`` at ``SONAR_ANGLES_DEG[k]``
+    and measures along that direction; a reading ``r < config.sonar_box_m`` marks the arc of
+    radius ``r`` around the transducer, ``config.sonar_half_angle_deg`` either side of the axis.
+
+    >>> pts = sonar_points(np.array([1.0] + [np.inf] * 15), Pose(0.0, 0.0, 0.0),
+    ...                    GridConfig(sonar_arc_samples=1))
+    >>> pts.round(6).tolist()
+    [[0.0, 1.2]]
+    """
+    r = np.asarray(ranges, dtype=float)
+    if r.shape != _SONAR_RAD.shape:
+        raise ValueError(f"sonar: expected {_SONAR_RAD.size} ranges, got shape {r.shape}")
+    ok = np.isfinite(r) & (r > 0) & (r < config.sonar_box_m)
+    r, ax = r[ok], _SONAR_RAD[ok]
+    if config.sonar_arc_samples == 1:
+        spread = np.zeros(1)
+    else:
+        h = math.radians(config.sonar_half_angle_deg)
+        spread = np.linspace(-h, h, config.sonar_arc_samples)
+    ang = ax[:, None] + spread[None, :]
+    rr = np.broadcast_to(r[:, None], ang.shape)
+    px = config.sonar_ring_radius * np.cos(ax)[:, None] + rr * np.cos(ang)
+    py = config.sonar_ring_radius * np.sin(ax)[:, None] + rr * np.sin(ang)
+    return _to_world(pose, px.ravel(), py.ravel())
+
+
+def _to_world(pose: Pose, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    return np.column_stack((pose.x + c * px - s * py, pose.y + s * px + c * py))
+
+
+class LocalGrid:
+    """The occupancy memory of one world: the rasterised map plus recent sensor obstacles.
+
+    Parameters
+    ----------
+    world : World
+        Its segments (all of them, visible or not) are rasterised once; cells outside the
+        world rectangle count as occupied.
+    config : GridConfig
+        Window size, resolution, sensor memory and sensor geometry.
+
+    Notes
+    -----
+    Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or :meth:`add_frame`) in the map
+    frame, i.e. with the *pose estimate*, then cut the cycle's :meth:`window`. The state is the
+    map raster and one hit-time per cell; the same calls give bit-identical windows.
+    """
+
+    def __init__(self, world: World, config: GridConfig = GridConfig()) -> None:
+        self.config = config
+        self.world = world
+        res = config.resolution
+        pad = config.cells // 2 + 2
+        self._pad = pad
+        self._origin = (-pad * res, -pad * res)
+        shape = (int(math.ceil(world.width / res)) + 2 * pad,
+                 int(math.ceil(world.height / res)) + 2 * pad)
+        occ = np.zeros(shape, dtype=bool)
+        ix, iy = _cells(_sample_segments(world.segments, res), self._origin, res, shape, pad)
+        occ[ix, iy] = True
+        cx = self._origin[0] + (np.arange(shape[0]) + 0.5) * res
+        cy = self._origin[1] + (np.arange(shape[1]) + 0.5) * res
+        outside_x = (cx < 0) | (cx > world.width)
+        outside_y = (cy < 0) | (cy > world.height)
+        occ |= outside_x[:, None] | outside_y[None, :]
+        occ.setflags(write=False)
+        self._map = occ
+        self._hit = np.full(shape, -np.inf)
+
+    @property
+    def map_raster(self) -> np.ndarray:
+        """The global map raster (read-only), indexed ``[ix, iy]`` from :attr:`raster_origin`."""
+        return self._map
+
+    @property
+    def raster_origin(self) -> tuple[float, float]:
+        return self._origin
+
+    def clear_sensors(self) -> None:
+        """Forget every sensor obstacle (e.g. after a large pose correction)."""
+        self._hit.fill(-np.inf)
+
+    def add_points(self, xy: np.ndarray, time: float) -> None:
+        """Mark world points ``(K, 2)`` (m) as seen occupied at simulated ``time`` (s)."""
+        pts = np.asarray(xy, dtype=float).reshape(-1, 2)
+        ix, iy = _cells(pts, self._origin, self.config.resolution, self._hit.shape, self._pad)
+        self._hit[ix, iy] = np.maximum(self._hit[ix, iy], time)
+
+    def add_laser(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
+        """Add a laser scan taken at ``pose`` (map frame) and simulated ``time``."""
+        self.add_points(laser_points(ranges, pose, self.config.laser_offset,
+                                     self.config.laser_max_range), time)
+
+    def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
+        """Add 16 sonar ranges read at ``pose`` (map frame); only those in the sonar box count."""
+        self.add_points(sonar_points(ranges, pose, self.config), time)
+
+    def add_frame(self, frame: SensorFrame, correction: Pose = _IDENTITY) -> None:
+        """Add a frame's new laser scan and its sonar, mapping odometry into the map frame.
+
+        ``correction`` is the transform from the odometry frame to the map frame (the pose
+        estimate of a reading is ``correction ⊕ odometric pose``). The scan uses its own
+        (older) pose and stamp, the sonar the frame's odometry and time.
+        """
+        def to_map(p: Pose) -> Pose:
+            return correction.compose(p.x, p.y, p.theta)
+
+        if frame.laser is not None and frame.laser_ok:
+            self.add_laser(frame.laser.ranges, to_map(frame.laser.pose), frame.laser.stamp)
+        if frame.sonar is not None:
+            self.add_sonar(frame.sonar, to_map(frame.odometry), frame.time)
+
+    def window(self, centre: tuple[float, float], time: float) -> Window:
+        """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
+
+        Sensor cells are those seen at ``t`` with ``time - memory_s < t <= time``.
+        """
+        n = self.config.cells
+        res = self.config.resolution
+        ci = math.floor(centre[0] / res) + self._pad
+        cj = math.floor(centre[1] / res) + self._pad
+        i0, j0 = ci - n // 2, cj - n // 2
+        map_occ = _cut(self._map, i0, j0, n, True)
+        hit = _cut(self._hit, i0, j0, n, -np.inf)
+        age = time - hit
+        sensor = (age < self.config.memory_s - _EPS) & (age >= -_EPS)
+        occ = map_occ | sensor
+        for a in (map_occ, sensor, occ):
+            a.setflags(write=False)
+        return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,
+                      origin=((i0 - self._pad) * res, (j0 - self._pad) * res),
+                      resolution=res, cell0=(i0 - self._pad, j0 - self._pad), time=time)
+
+
+def _cut(a: np.ndarray, i0: int, j0: int, n: int, fill) -> np.ndarray:
+    """``a[i0:i0+n, j0:j0+n]`` as a new array, ``fill`` where it leaves ``a``."""
+    if 0 <= i0 and 0 <= j0 and i0 + n <= a.shape[0] and j0 + n <= a.shape[1]:
+        return a[i0:i0 + n, j0:j0 + n].copy()
+    out = np.full((n, n), fill, dtype=a.dtype)
+    si0, sj0 = max(i0, 0), max(j0, 0)
+    si1, sj1 = min(i0 + n, a.shape[0]), min(j0 + n, a.shape[1])
+    if si0 < si1 and sj0 < sj1:
+        out[si0 - i0:si1 - i0, sj0 - j0:sj1 - j0] = a[si0:si1, sj0:sj1]
+    return out
