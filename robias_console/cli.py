@@ -34,6 +34,8 @@ def _root(
 
 
 for _info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
+    if _info.name.startswith("_"):
+        continue  # shared helpers of the commands, not commands
     importlib.import_module(f"{commands.__name__}.{_info.name}").register(app)
 
 

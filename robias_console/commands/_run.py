@@ -1,0 +1,74 @@
+"""What ``robias goto`` and ``robias tour`` share: options, loading a session, recording."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+from core.navigator import NavConfig
+from robias_console.paths import default_map_dir
+from robias_console.session import Session, SessionError
+
+MAP_OPTION = typer.Option(None, "--map", help="Map folder with *.wld and interpoints.txt "
+                          "[default: the embedded IAS floor].", file_okay=False)
+SCENARIO_OPTION = typer.Option(None, "--scenario", help="Scenario TOML file, or the name of "
+                               "one in the map's scenarios/ folder (e.g. nominal).")
+SEED_OPTION = typer.Option(None, "--seed", help="Seed of the simulation [default: the "
+                           "scenario's].")
+JSON_OPTION = typer.Option(False, "--json", help="Print one JSON object instead of a summary.")
+RECORD_OPTION = typer.Option(None, "--record", help="Record the session to this MCAP file.",
+                             dir_okay=False)
+NO_LOC_OPTION = typer.Option(False, "--no-localization",
+                             help="Switch localization off (to see odometry drift).")
+MAX_TIME_OPTION = typer.Option(900.0, "--max-time", help="Give up a leg after this many "
+                               "simulated seconds.", min=1.0)
+
+
+def fail(message: str, code: int = 2) -> None:
+    typer.echo(f"robias: error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def resolve_scenario(map_dir: Path, scenario: str | None) -> Path | None:
+    if scenario is None:
+        return None
+    path = Path(scenario)
+    if path.exists() or path.suffix == ".toml" or "/" in scenario:
+        return path
+    candidate = map_dir / "scenarios" / f"{scenario}.toml"
+    if candidate.exists():
+        return candidate
+    names = sorted(p.stem for p in (map_dir / "scenarios").glob("*.toml"))
+    fail(f"no scenario file {scenario!r}; the map has: {', '.join(names) or 'none'}")
+    return None
+
+
+def open_session(map_dir: Path | None, scenario: str | None, seed: int | None,
+                 no_localization: bool) -> Session:
+    md = map_dir if map_dir is not None else default_map_dir()
+    config = NavConfig(localization=False) if no_localization else NavConfig()
+    try:
+        return Session(md, resolve_scenario(md, scenario), seed, config)
+    except SessionError as exc:
+        fail(str(exc))
+        raise  # unreachable: fail() exits
+
+
+def start_recording(session: Session, path: Path | None):
+    """A recorder listening to ``session``, or None."""
+    if path is None:
+        return None
+    from robias_console.recording.writer import Recorder
+
+    try:
+        recorder = Recorder(path, session.meta)
+    except OSError as exc:
+        fail(f"{path}: cannot write the recording: {exc.strerror or exc}")
+    session.add_listener(recorder.write)
+    return recorder
+
+
+def fmt_m(x: float) -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3f} m"

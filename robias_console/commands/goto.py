@@ -1,0 +1,73 @@
+"""``robias goto N``: drive the simulated robot from the scenario's start to station N."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from core.tourguide import NavigationTimeout
+from robias_console.commands._run import (
+    JSON_OPTION,
+    MAP_OPTION,
+    MAX_TIME_OPTION,
+    NO_LOC_OPTION,
+    RECORD_OPTION,
+    SCENARIO_OPTION,
+    SEED_OPTION,
+    fail,
+    fmt_m,
+    open_session,
+    start_recording,
+)
+from robias_console.legs import LegResult, run_leg
+
+
+def summary(r: LegResult) -> str:
+    lines = [
+        f"GoTo({r.station}): {r.outcome} ({r.reason}) -- \"{r.message}\"",
+        f"  simulated time   {r.sim_time_s:.1f} s   (wall {r.wall_time_s:.2f} s, "
+        f"{r.sim_time_s / max(r.wall_time_s, 1e-9):.0f}x real time)",
+        f"  final error      {fmt_m(r.final_error_m)}, {r.final_heading_error_deg:.2f} deg",
+        f"  path driven      {r.path_length_m:.2f} m (planned {r.planned_length_m:.2f} m)",
+        f"  bumper contacts  {r.bumper_contacts}",
+        f"  localizations    {r.localizations['count']} "
+        f"(mean correction {r.localizations['mean_correction_m']:.3f} m)",
+    ]
+    return "\n".join(lines)
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("goto")
+    def goto_cmd(
+        station: int = typer.Argument(..., help="Station number (2..31 in interpoints.txt)."),
+        map_dir: Path = MAP_OPTION,
+        scenario: str = SCENARIO_OPTION,
+        seed: int = SEED_OPTION,
+        as_json: bool = JSON_OPTION,
+        record: Path = RECORD_OPTION,
+        no_localization: bool = NO_LOC_OPTION,
+        max_time: float = MAX_TIME_OPTION,
+    ) -> None:
+        """Run GoTo(STATION) headless in the simulator and report how it went.
+
+        Exit 0 for OK, 1 for ERROR, 2 for bad usage or bad files.
+        """
+        session = open_session(map_dir, scenario, seed, no_localization)
+        recorder = start_recording(session, record)
+        try:
+            result = run_leg(session, station, max_time_s=max_time)
+        except NavigationTimeout as exc:
+            fail(str(exc), 1)
+        finally:
+            if recorder is not None:
+                recorder.close(session.outcomes)
+        if as_json:
+            typer.echo(json.dumps(result.to_dict(), indent=2))
+        else:
+            typer.echo(summary(result))
+            for e in result.events:
+                if e["kind"] in ("error", "doorclosed", "alternative", "badfix", "lost"):
+                    typer.echo(f"  [{e['cycle'] / 10:7.1f} s] {e['text']}")
+        raise typer.Exit(0 if result.ok else 1)

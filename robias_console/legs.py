@@ -1,0 +1,143 @@
+"""Headless runs: one GoTo leg or a tour of legs, with the figures a test or operator wants."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+from core.events import Outcome, Reason, Result
+from core.frames import CYCLE_S
+from core.geometry import wrap_angle
+from core.tourguide import NavigationTimeout
+from robias_console.session import CycleRecord, Session
+
+
+@dataclass
+class LegStats:
+    """Figures gathered cycle by cycle while a leg runs (a session listener)."""
+
+    path_length_m: float = 0.0
+    bumper_contacts: int = 0
+    fixes: list[float] = field(default_factory=list)
+    events: list[dict] = field(default_factory=list)
+    planned_length_m: float | None = None
+    max_estimate_error_m: float = 0.0
+    _last_xy: tuple[float, float] | None = None
+    _bumped: bool = False
+
+    def __call__(self, rec: CycleRecord, session: Session) -> None:
+        p = rec.truth.pose
+        if self._last_xy is not None:
+            self.path_length_m += math.hypot(p.x - self._last_xy[0], p.y - self._last_xy[1])
+        self._last_xy = (p.x, p.y)
+        bumped = any(rec.frame.bumpers)
+        if bumped and not self._bumped:
+            self.bumper_contacts += 1
+        self._bumped = bumped
+        est = rec.output.estimate
+        self.max_estimate_error_m = max(self.max_estimate_error_m,
+                                        math.hypot(est.x - p.x, est.y - p.y))
+        if rec.output.fix is not None:
+            self.fixes.append(rec.output.fix.correction_m)
+        for e in rec.output.events:
+            self.events.append({"cycle": e.cycle, "kind": e.kind, "text": e.text})
+            if e.kind == "plan" and self.planned_length_m is None and "sequence" in e.data:
+                self.planned_length_m = sequence_length(session, e.data["sequence"])
+
+
+def sequence_length(session: Session, sequence: list[int]) -> float:
+    pts = session.waypoints.points
+    return sum(math.hypot(pts[b].x - pts[a].x, pts[b].y - pts[a].y)
+               for a, b in zip(sequence[:-1], sequence[1:], strict=True))
+
+
+@dataclass
+class LegResult:
+    """The JSON object of ``robias goto --json`` (one per leg for ``robias tour``)."""
+
+    outcome: str
+    reason: str
+    station: int
+    message: str
+    sim_time_s: float
+    wall_time_s: float
+    final_error_m: float
+    final_heading_error_deg: float
+    bumper_contacts: int
+    path_length_m: float
+    planned_length_m: float
+    max_estimate_error_m: float
+    localizations: dict
+    resumes: int
+    events: list[dict]
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome == Result.OK.value
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
+            on_error: str = "stop", resume_after_s: float = 30.0, max_resumes: int = 3,
+            on_cycle: Callable[[CycleRecord], None] | None = None) -> LegResult:
+    """GoTo(station) on ``session`` until it ends; with ``on_error="resume"`` an ERROR is
+    answered, after ``resume_after_s`` simulated seconds, by Resume(true), at most
+    ``max_resumes`` times, and the last ERROR is answered by Resume(false)."""
+    stats = LegStats()
+
+    def listen(rec: CycleRecord) -> None:
+        stats(rec, session)
+        if on_cycle is not None:
+            on_cycle(rec)
+
+    session.add_listener(listen)
+    t0_sim, t0_wall = session.time, time.perf_counter()
+    resumes = 0
+    try:
+        session.goto(station)
+        outcome = _wait(session, max_time_s)
+        while outcome.result is Result.ERROR and on_error == "resume" and \
+                resumes < max_resumes and outcome.reason is not Reason.INVALID_TARGET:
+            session.run_for(resume_after_s)
+            resumes += 1
+            session.resume(True)
+            outcome = _wait(session, max_time_s)
+        if outcome.result is Result.ERROR and on_error in ("resume", "skip") and \
+                outcome.reason is not Reason.INVALID_TARGET:
+            session.resume(False)  # end this GoTo; the leg keeps the ERROR that ended it
+            _wait(session, max_time_s)
+    finally:
+        session.remove_listener(listen)
+    truth = session.sim.truth().pose
+    point = session.waypoints.points.get(station)
+    if point is not None:
+        err = math.hypot(truth.x - point.x, truth.y - point.y)
+        herr = abs(math.degrees(wrap_angle(truth.theta - point.final_angle)))
+    else:
+        err = herr = float("nan")
+    return LegResult(
+        outcome=outcome.result.value, reason=outcome.reason.value, station=station,
+        message=outcome.message,
+        sim_time_s=round(session.time - t0_sim, 3),
+        wall_time_s=round(time.perf_counter() - t0_wall, 3),
+        final_error_m=err, final_heading_error_deg=herr,
+        bumper_contacts=stats.bumper_contacts, path_length_m=stats.path_length_m,
+        planned_length_m=stats.planned_length_m or 0.0,
+        max_estimate_error_m=stats.max_estimate_error_m,
+        localizations={"count": len(stats.fixes),
+                       "mean_correction_m": (sum(stats.fixes) / len(stats.fixes))
+                       if stats.fixes else 0.0},
+        resumes=resumes, events=stats.events)
+
+
+def _wait(session: Session, max_time_s: float) -> Outcome:
+    outcome = session.run_until_outcome(max_time_s)
+    if outcome is None:
+        raise NavigationTimeout(
+            f"navigation did not end within {max_time_s:.0f} s of simulated time "
+            f"({int(max_time_s / CYCLE_S)} cycles)")
+    return outcome
