@@ -10,7 +10,7 @@ from core.geometry import Pose
 
 
 def door_blocked_fraction(
-    ranges: np.ndarray, pose: Pose, gap: DoorGap, *, margin: float = 0.15, shrink: float = 0.15,
+    ranges: np.ndarray, pose: Pose, gap: DoorGap, *, margin: float = 0.3, shrink: float = 0.15,
     max_range: float = 6.0,
 ) -> float | None:
     """Fraction of the beams through a door's opening that stop short of it.
@@ -24,7 +24,8 @@ def door_blocked_fraction(
     gap : DoorGap
         The door's opening; its outer ``shrink`` fraction on each side is ignored (the jambs).
     margin : float
-        A beam is blocked when its range is shorter than the door line by more than this (m).
+        A beam is blocked when it ends before passing the door line by this much (m): an
+        open door lets the beam through into the room behind it.
 
     Returns
     -------
@@ -46,5 +47,5 @@ def door_blocked_fraction(
     through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0)
     if not np.any(through):
         return None
-    blocked = ranges[through] < t[through] - margin
+    blocked = ranges[through] < t[through] + margin
     return float(np.count_nonzero(blocked)) / float(np.count_nonzero(through))
