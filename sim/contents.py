@@ -1,0 +1,262 @@
+"""What the simulated floor holds: walls, doors, obstacles and people, as pymunk shapes and
+as geometry for the sensors.
+
+- Walls: every world segment is a thin static pymunk segment (table tops too: solid, even
+  though the sensors do not see them).
+- Doors: named by their DOOR centre in ``interpoints.txt``. :func:`find_door_gap` finds the
+  gap in the world's walls around the centre; a closed door is a static box filling it,
+  seen by laser and sonar; an open door is no shape at all.
+- Obstacles: boxes and circles, static, each with its own sensor visibility.
+- People: kinematic circles walking a polyline at their speed; a person waits while the
+  next step would walk into the robot, so the robot can touch people but is not shoved
+  through walls by them.
+
+All metres, radians, seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from core.doors import find_gap
+from core.interpoints import Door as CoreDoor
+from core.interpoints import Orientation, Waypoints
+from core.world import World
+from sim.raycast import box_segments
+from sim.robot import (
+    COLLISION_OBSTACLE,
+    COLLISION_PERSON,
+    COLLISION_WALL,
+    ROBOT_RADIUS,
+)
+from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec, ScenarioError
+
+WALL_RADIUS = 0.005
+"""Half thickness of the pymunk wall segments (m)."""
+DOOR_BAND = 0.2
+"""How far (m) from the door centre, across its wall, wall faces belong to the door's wall."""
+THIN_DOOR = 0.05
+"""Half thickness (m) of a door in a wall drawn as a single line."""
+
+
+def find_door_gap(world: World, centre: tuple[float, float],
+                  orientation: Orientation | str) -> tuple[float, float, float, float]:
+    """The box ``(x1, y1, x2, y2)`` (m) of the wall gap a door at ``centre`` closes.
+
+    Along the wall the gap is :func:`core.doors.find_gap`'s (so the simulator closes exactly
+    the gap the navigator checks); across it, it spans the faces of the walls that end at the
+    jambs (the IAS corridor wall: y 8.3..8.4 m), or ``THIN_DOOR`` either side of a wall drawn
+    as a single line.
+
+    Raises
+    ------
+    ScenarioError
+        When no such gap exists (a wall covers the centre, or nothing bounds it).
+
+    Examples
+    --------
+    >>> from core.world import parse_world
+    >>> w = parse_world("width 5000\\nheight 5000\\n0 2000 2000 2000\\n3000 2000 5000 2000")
+    >>> [round(v, 3) for v in find_door_gap(w, (2.5, 2.0), "HORIZONTAL")]
+    [2.0, 1.95, 3.0, 2.05]
+    """
+    orient = Orientation(str(orientation).upper())
+    gap = find_gap(world, CoreDoor(centre[0], centre[1], orient))
+    where = f"door at [{centre[0] * 1000:.0f}, {centre[1] * 1000:.0f}]"
+    if gap is None:
+        raise ScenarioError(f"{where}: no gap in a {orient.value.lower()} wall of the world "
+                            "around the door centre; expected the centre between two wall ends "
+                            "(check the DOOR edge and the world file)")
+    s = world.segments
+    if orient is Orientation.HORIZONTAL:
+        a1, c1, a2, c2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
+        cc = centre[1]
+    else:
+        a1, c1, a2, c2 = s[:, 1], s[:, 0], s[:, 3], s[:, 2]
+        cc = centre[0]
+    near = (np.abs(c1 - c2) < 1e-6) & (np.abs(c1 - cc) <= DOOR_BAND)
+    lo, hi = np.minimum(a1, a2), np.maximum(a1, a2)
+    bounding = near & ((np.abs(hi - gap.a) < 1e-6) | (np.abs(lo - gap.b) < 1e-6))
+    faces = c1[bounding] if np.any(bounding) else np.array([cc])
+    c_lo, c_hi = float(faces.min()), float(faces.max())
+    if c_hi - c_lo < 1e-6:
+        c_lo, c_hi = c_lo - THIN_DOOR, c_hi + THIN_DOOR
+    if orient is Orientation.HORIZONTAL:
+        return (gap.a, c_lo, gap.b, c_hi)
+    return (c_lo, gap.a, c_hi, gap.b)
+
+
+def door_orientations(waypoints: Waypoints) -> dict[tuple[float, float], Orientation]:
+    """DOOR centre (m) -> orientation of its wall, for every DOOR edge of the waypoints."""
+    return {(e.door.x, e.door.y): e.door.orientation for e in waypoints.edges if e.door}
+
+
+@dataclass
+class DoorState:
+    """A door: its centre (m), gap box (m), state and pymunk shape when closed."""
+
+    centre: tuple[float, float]
+    box: tuple[float, float, float, float]
+    open: bool = True
+    shape: pymunk.Poly | None = None
+
+
+@dataclass
+class Obstacle:
+    """A placed obstacle: ``id``, its spec (geometry in m) and its pymunk shape."""
+
+    id: int
+    spec: ObstacleSpec
+    shape: pymunk.Shape
+
+    @property
+    def kind(self) -> str:
+        return self.spec.kind
+
+    @property
+    def geometry(self) -> tuple[float, ...]:
+        return self.spec.geometry
+
+
+class Person:
+    """A kinematic circle walking a polyline (see :class:`sim.scenario.PersonSpec`)."""
+
+    def __init__(self, spec: PersonSpec, space: pymunk.Space):
+        self.spec = spec
+        pts = np.array(spec.path, dtype=float)
+        if spec.loop:
+            pts = np.vstack([pts, pts[:1]])
+        self._pts = pts
+        seg = np.hypot(*np.diff(pts, axis=0).T)
+        self._cum = np.concatenate([[0.0], np.cumsum(seg)])
+        self.length = float(self._cum[-1])
+        self.s = 0.0  # distance walked (m)
+        self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.body.position = tuple(pts[0])
+        self.shape = pymunk.Circle(self.body, spec.radius)
+        self.shape.friction = 0.5
+        self.shape.collision_type = COLLISION_PERSON
+        space.add(self.body, self.shape)
+
+    def point_at(self, s: float) -> tuple[float, float]:
+        """Where the person is after walking ``s`` metres."""
+        if self.length <= 0.0:
+            return float(self._pts[0, 0]), float(self._pts[0, 1])
+        s = s % self.length if self.spec.loop else min(max(s, 0.0), self.length)
+        i = int(np.searchsorted(self._cum, s, side="right")) - 1
+        i = min(max(i, 0), len(self._cum) - 2)
+        seg = self._cum[i + 1] - self._cum[i]
+        f = 0.0 if seg <= 0 else (s - self._cum[i]) / seg
+        p, q = self._pts[i], self._pts[i + 1]
+        return float(p[0] + f * (q[0] - p[0])), float(p[1] + f * (q[1] - p[1]))
+
+    @property
+    def position(self) -> tuple[float, float]:
+        return self.point_at(self.s)
+
+    def plan(self, time: float, dt: float, robot_xy: tuple[float, float]) -> None:
+        """Set the body's velocity for the step ``[time, time + dt]``.
+
+        The person stands before ``start_time`` and at the end of a non-loop path, and waits
+        while walking on would bring it into contact with the robot.
+        """
+        here = self.position
+        self.body.position = here
+        s_next = self.s
+        if time + 1e-9 >= self.spec.start_time:
+            s_next = self.s + self.spec.speed * dt
+            if not self.spec.loop:
+                s_next = min(s_next, self.length)
+        nxt = self.point_at(s_next)
+        clear = self.spec.radius + ROBOT_RADIUS + 0.02
+        if math.hypot(nxt[0] - robot_xy[0], nxt[1] - robot_xy[1]) < clear and math.hypot(
+                nxt[0] - robot_xy[0], nxt[1] - robot_xy[1]) < math.hypot(
+                here[0] - robot_xy[0], here[1] - robot_xy[1]):
+            s_next, nxt = self.s, here
+        self.body.velocity = ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt)
+        self._s_next = s_next
+
+    def commit(self) -> None:
+        """After the physics step: the person is where it planned to be."""
+        self.s = self._s_next
+        self.body.velocity = (0.0, 0.0)
+        self.body.position = self.position
+
+
+def add_walls(space: pymunk.Space, world: World) -> list[pymunk.Segment]:
+    """Every world segment as a static pymunk segment (all solid)."""
+    shapes = []
+    for x1, y1, x2, y2 in world.segments:
+        seg = pymunk.Segment(space.static_body, (float(x1), float(y1)), (float(x2), float(y2)),
+                             WALL_RADIUS)
+        seg.friction = 0.5
+        seg.collision_type = COLLISION_WALL
+        shapes.append(seg)
+    space.add(*shapes)
+    return shapes
+
+
+def box_shape(space: pymunk.Space, box: tuple[float, float, float, float],
+              collision_type: int) -> pymunk.Poly:
+    """A static axis-aligned box (m) added to ``space``."""
+    x1, y1, x2, y2 = box
+    shape = pymunk.Poly(space.static_body, [(x1, y1), (x2, y1), (x2, y2), (x1, y2)])
+    shape.friction = 0.5
+    shape.collision_type = collision_type
+    space.add(shape)
+    return shape
+
+
+def obstacle_shape(space: pymunk.Space, spec: ObstacleSpec) -> pymunk.Shape:
+    """The static pymunk shape of an obstacle, added to ``space``."""
+    if spec.kind == "box":
+        return box_shape(space, spec.geometry, COLLISION_OBSTACLE)  # type: ignore[arg-type]
+    x, y, r = spec.geometry
+    shape = pymunk.Circle(space.static_body, r, (x, y))
+    shape.friction = 0.5
+    shape.collision_type = COLLISION_OBSTACLE
+    space.add(shape)
+    return shape
+
+
+@dataclass(frozen=True)
+class SensorGeometry:
+    """Moving or changeable geometry for the sensors, split by who sees it (m).
+
+    ``segments[k]`` / ``circles[k]`` for ``k`` in ``"laser"``, ``"low"``, ``"high"`` (the
+    two sonar rows).
+    """
+
+    segments: dict[str, np.ndarray]
+    circles: dict[str, np.ndarray]
+
+
+def sensor_geometry(doors: list[DoorState], obstacles: list[Obstacle],
+                    people: list[Person]) -> SensorGeometry:
+    """Collect the closed doors, obstacles and people each sensor sees."""
+    segs: dict[str, list[np.ndarray]] = {k: [] for k in ("laser", *SONAR_ROWS)}
+    circ: dict[str, list[tuple[float, float, float]]] = {k: [] for k in ("laser", *SONAR_ROWS)}
+    for d in doors:
+        if not d.open:
+            for k in segs:
+                segs[k].append(box_segments(*d.box))
+    for o in obstacles:
+        who = (["laser"] if o.spec.laser else []) + (
+            [r for r in SONAR_ROWS if r in o.spec.sonar_rows] if o.spec.sonar else [])
+        for k in who:
+            if o.kind == "box":
+                segs[k].append(box_segments(*o.geometry))
+            else:
+                circ[k].append(o.geometry)  # type: ignore[arg-type]
+    for p in people:
+        x, y = p.position
+        for k in circ:
+            circ[k].append((x, y, p.spec.radius))
+    return SensorGeometry(
+        {k: (np.vstack(v) if v else np.zeros((0, 4))) for k, v in segs.items()},
+        {k: (np.array(v, dtype=float).reshape(-1, 3)) for k, v in circ.items()},
+    )

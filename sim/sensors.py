@@ -1,0 +1,109 @@
+"""Laser and sonar models on top of the vectorised ray caster.
+
+Laser (SICK LMS200): 361 beams over the front 180 deg (``core.frames.LASER_ANGLES``), from
+the robot centre (the real scanner sits a little ahead of it; the simulator puts it at the
+centre, so the scan pose is the robot pose). Range noise is Gaussian with
+``laser_range_sigma`` (5 mm), each beam's direction is off by a Gaussian ``laser_angle_sigma``
+(0.04 deg); no return within 8 m reads ``inf``.
+
+Sonar: 16 transducers on a ring of radius ``SONAR_RING`` (m) at ``SONAR_ANGLES_DEG``; each
+is a cone of half-angle ``SONAR_HALF_ANGLE`` sampled by ``SONAR_CONE_RAYS`` rays, the shortest
+return wins. Echoes closer than 0.15 m read 0.15 m, none within 5 m reads ``inf``; noise is
+Gaussian with ``sonar_range_sigma`` plus 1 % of the range. Indices 0..7 (the front ring)
+form the ``"low"`` row, 8..15 the ``"high"`` row (``SONAR_ROW``): scenario objects can be
+visible to one row only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from core.frames import (
+    LASER_ANGLES,
+    LASER_MAX_RANGE,
+    SONAR_ANGLES_DEG,
+    SONAR_MAX_RANGE,
+    SONAR_MIN_RANGE,
+)
+from core.geometry import Pose
+from sim.contents import SensorGeometry
+from sim.raycast import SegmentGrid, cast_rays
+from sim.scenario import SensorParams
+
+SONAR_RING = 0.2
+SONAR_HALF_ANGLE = math.radians(15.0)
+SONAR_CONE_RAYS = 5
+SONAR_ROW = ("low",) * 8 + ("high",) * 8
+_SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
+_CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
+_BEHIND_MARGIN = 0.05
+
+
+def _front_half(segs: np.ndarray, x: float, y: float, c: float, s: float) -> np.ndarray:
+    """Segments with at least one end point not (clearly) behind the pose."""
+    if not len(segs):
+        return segs
+    f1 = (segs[:, 0] - x) * c + (segs[:, 1] - y) * s
+    f2 = (segs[:, 2] - x) * c + (segs[:, 3] - y) * s
+    return segs[(f1 > -_BEHIND_MARGIN) | (f2 > -_BEHIND_MARGIN)]
+
+
+class Laser:
+    """The laser model over the laser-visible world segments (``grid``)."""
+
+    def __init__(self, grid: SegmentGrid, params: SensorParams):
+        self.grid = grid
+        self.params = params
+
+    def scan(self, pose: Pose, dyn: SensorGeometry, rng: np.random.Generator) -> np.ndarray:
+        """361 ranges (m, ``inf`` = no return) from the true ``pose``."""
+        x, y, th = pose.x, pose.y, pose.theta
+        c, s = math.cos(th), math.sin(th)
+        segs = self.grid.candidates(x, y, LASER_MAX_RANGE)
+        extra = dyn.segments["laser"]
+        if len(extra):
+            segs = np.vstack([segs, extra])
+        segs = _front_half(segs, x, y, c, s)
+        ang = th + LASER_ANGLES + self.params.laser_angle_sigma * rng.standard_normal(
+            LASER_ANGLES.shape[0])
+        r = cast_rays(x, y, np.cos(ang), np.sin(ang), segs, dyn.circles["laser"],
+                      LASER_MAX_RANGE)
+        noise = self.params.laser_range_sigma * rng.standard_normal(r.shape[0])
+        hit = np.isfinite(r)
+        r[hit] = np.clip(r[hit] + noise[hit], 0.0, LASER_MAX_RANGE)
+        return r
+
+
+class Sonar:
+    """The sonar ring model over the sonar-visible world segments (``grid``)."""
+
+    def __init__(self, grid: SegmentGrid, params: SensorParams):
+        self.grid = grid
+        self.params = params
+
+    def ranges(self, pose: Pose, dyn: SensorGeometry, rng: np.random.Generator) -> np.ndarray:
+        """16 ranges (m, ``inf`` = no echo) from the true ``pose``."""
+        x, y, th = pose.x, pose.y, pose.theta
+        base = self.grid.candidates(x, y, SONAR_MAX_RANGE + SONAR_RING)
+        ang = th + _SONAR_ANG
+        ox = x + SONAR_RING * np.cos(ang)
+        oy = y + SONAR_RING * np.sin(ang)
+        out = np.empty(16)
+        for row, sl in (("low", slice(0, 8)), ("high", slice(8, 16))):
+            segs = base
+            extra = dyn.segments[row]
+            if len(extra):
+                segs = np.vstack([segs, extra])
+            rays = (ang[sl, None] + _CONE[None, :]).ravel()
+            rox = np.repeat(ox[sl], SONAR_CONE_RAYS)
+            roy = np.repeat(oy[sl], SONAR_CONE_RAYS)
+            r = cast_rays(rox, roy, np.cos(rays), np.sin(rays), segs, dyn.circles[row],
+                          SONAR_MAX_RANGE)
+            out[sl] = r.reshape(8, SONAR_CONE_RAYS).min(axis=1)
+        noise = rng.standard_normal(16)
+        hit = np.isfinite(out)
+        sig = self.params.sonar_range_sigma + 0.01 * out[hit]
+        out[hit] = np.clip(out[hit] + sig * noise[hit], SONAR_MIN_RANGE, SONAR_MAX_RANGE)
+        return out

@@ -1,0 +1,354 @@
+"""The simulator: a PeopleBot on the floor of a world model, under a scenario, in 100 ms steps.
+
+``Simulator.step(command)`` advances the physics by one cycle and returns what the robot
+reports (:class:`core.frames.SensorFrame`): odometry, a laser scan when one is due, the
+sonar ring, the bumpers and the simulated time. What really happened (true pose, contacts,
+doors, obstacles, people) is in :meth:`Simulator.truth`, for tests and the console only.
+
+Randomness comes from ``numpy.random.Generator`` streams derived from ``seed`` (one each
+for the odometry, the laser and the sonar); nothing reads the wall clock. The same world,
+waypoints, scenario, seed and commands give bit-identical frames.
+
+Examples
+--------
+>>> from pathlib import Path
+>>> from core.world import parse_world
+>>> from core.interpoints import Waypoints
+>>> from core.frames import VelocityCommand
+>>> w = parse_world("width 10000\\nheight 10000\\n0 0 10000 0\\nposition 5000 5000 0")
+>>> sim = Simulator(w, Waypoints(), Scenario.default(), seed=1)
+>>> frame = sim.step(VelocityCommand(0.4, 0.0))
+>>> frame.cycle, round(frame.time, 3), frame.sonar.shape
+(0, 0.1, (16,))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from core.frames import CYCLE_S, LaserScan, SensorFrame, VelocityCommand
+from core.geometry import Pose, wrap_angle
+from core.interpoints import Waypoints
+from core.world import World
+from sim.contents import (
+    DoorState,
+    Obstacle,
+    Person,
+    SensorGeometry,
+    add_walls,
+    box_shape,
+    door_orientations,
+    find_door_gap,
+    obstacle_shape,
+    sensor_geometry,
+)
+from sim.odometry import Odometry, body_motion
+from sim.raycast import SegmentGrid
+from sim.robot import COLLISION_DOOR, SUBSTEPS, Robot
+from sim.scenario import SENSORS, SONAR_ROWS, ObstacleSpec, PersonSpec, Scenario, ScenarioError
+from sim.sensors import Laser, Sonar
+
+_MATCH = 1.5e-3  # m: how close a door centre must be to a DOOR centre
+
+
+@dataclass(frozen=True, slots=True)
+class TrueObstacle:
+    """An obstacle as placed: ``kind`` "box" ``(x1, y1, x2, y2)`` or "circle" ``(x, y, r)`` (m)."""
+
+    id: int
+    kind: str
+    geometry: tuple[float, ...]
+    laser: bool
+    sonar: bool
+    name: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Truth:
+    """Ground truth after the last step (never given to the navigator).
+
+    Attributes
+    ----------
+    time : float
+        Simulated time (s).
+    pose : Pose
+        True robot pose (m, rad).
+    bumpers : tuple[bool, ...]
+        Bumpers pressed during the last step.
+    contacts : int
+        Number of collisions (contacts begun) since the start.
+    doors : dict[tuple[float, float], bool]
+        DOOR centre (m) -> open.
+    door_boxes : dict[tuple[float, float], tuple[float, float, float, float]]
+        DOOR centre (m) -> the gap box the door closes (m).
+    obstacles : tuple[TrueObstacle, ...]
+    people : tuple[tuple[float, float, float], ...]
+        ``(x, y, r)`` of every person (m).
+    odometry : Pose
+        The odometric pose reported in the last frame.
+    """
+
+    time: float
+    pose: Pose
+    bumpers: tuple[bool, ...]
+    contacts: int
+    doors: dict
+    door_boxes: dict
+    obstacles: tuple[TrueObstacle, ...]
+    people: tuple[tuple[float, float, float], ...]
+    odometry: Pose
+
+
+def start_pose(scenario: Scenario, waypoints: Waypoints, world: World) -> Pose:
+    """The nominal start pose: the scenario's point (its x, y and final angle) or pose.
+
+    Point 1 falls back to the world's ``position`` when the waypoints have no point 1.
+    """
+    st = scenario.start
+    if isinstance(st, Pose):
+        return st
+    p = waypoints.points.get(st)
+    if p is not None:
+        return Pose(p.x, p.y, wrap_angle(p.final_angle))
+    if st == 1 and world.start is not None:
+        return world.start
+    raise ScenarioError(f"{scenario.source or scenario.name}: `start`: point {st} is not in the "
+                        "waypoints and the world has no `position`")
+
+
+class Simulator:
+    """The simulated robot and floor.
+
+    Parameters
+    ----------
+    world : World
+        The map; every segment is solid, sensors see it by its visibility masks.
+    waypoints : Waypoints
+        For the door centres (DOOR edges) and the start point.
+    scenario : Scenario
+        Doors, obstacles, people, faults, error models, start.
+    seed : int
+        Seed of all randomness.
+
+    Raises
+    ------
+    ScenarioError
+        When a door of the scenario has no gap in the world, or the start is unknown.
+    """
+
+    def __init__(self, world: World, waypoints: Waypoints, scenario: Scenario | None = None,
+                 seed: int = 0):
+        scenario = scenario if scenario is not None else Scenario.default()
+        self.world = world
+        self.waypoints = waypoints
+        self.scenario = scenario
+        self.seed = int(seed)
+        ss = np.random.SeedSequence(self.seed)
+        self._rng_odo, self._rng_laser, self._rng_sonar = (np.random.default_rng(s)
+                                                            for s in ss.spawn(3))
+        self.cycle = 0
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.space.collision_slop = 0.0005
+        self.space.iterations = 15
+        add_walls(self.space, world)
+
+        nominal = start_pose(scenario, waypoints, world)
+        dx, dy, dth = scenario.start_offset
+        true_start = Pose(nominal.x + dx, nominal.y + dy, wrap_angle(nominal.theta + dth))
+        self.robot = Robot(self.space, true_start)
+        self.odometry = Odometry(nominal, scenario.odometry, self._rng_odo)
+        self._velocity = (0.0, 0.0)
+
+        self._door_orient = door_orientations(waypoints)
+        self.doors: dict[tuple[float, float], DoorState] = {}
+        self._door_errors: dict[tuple[float, float], ScenarioError] = {}
+        for centre, orient in self._door_orient.items():
+            try:
+                self.doors[centre] = DoorState(centre, find_door_gap(world, centre, orient))
+            except ScenarioError as e:
+                self._door_errors[centre] = e
+        self._events = sorted(scenario.doors, key=lambda e: e.at_time)
+        for ev in self._events:
+            self._door(ev.at)  # every door the scenario names must exist now
+        self._next_event = 0
+        self._apply_events(0.0)
+
+        self.obstacles: dict[int, Obstacle] = {}
+        self._next_id = 1
+        for spec in scenario.obstacles:
+            self.add_obstacle(spec)
+        self.people = [Person(p, self.space) for p in scenario.people]
+
+        laser_grid = SegmentGrid(world.segments[world.laser_visible], world.width, world.height)
+        sonar_grid = SegmentGrid(world.segments[world.sonar_visible], world.width, world.height)
+        self.laser = Laser(laser_grid, scenario.sensors)
+        self.sonar = Sonar(sonar_grid, scenario.sensors)
+        self._laser_every = max(1, round(scenario.sensors.laser_period / CYCLE_S))
+        self._static_geom: SensorGeometry | None = None
+        self._last_odom = self.odometry.pose
+
+    # ------------------------------------------------------------------ doors and obstacles
+
+    def _door(self, at: tuple[float, float]) -> DoorState:
+        for centre, door in self.doors.items():
+            if abs(centre[0] - at[0]) < _MATCH and abs(centre[1] - at[1]) < _MATCH:
+                return door
+        for centre, err in self._door_errors.items():
+            if abs(centre[0] - at[0]) < _MATCH and abs(centre[1] - at[1]) < _MATCH:
+                raise ScenarioError(f"{self.scenario.source or self.scenario.name}: {err}")
+        known = ", ".join(f"[{c[0] * 1000:.0f}, {c[1] * 1000:.0f}]" for c in self.doors) or "none"
+        raise ScenarioError(f"no DOOR edge has its centre at [{at[0] * 1000:.0f}, "
+                            f"{at[1] * 1000:.0f}] mm; expected one of {known}")
+
+    def set_door(self, at: tuple[float, float], open: bool) -> None:
+        """Open or close the door whose DOOR centre is ``at`` (m), effective for the next step.
+
+        Raises
+        ------
+        ScenarioError
+            When no DOOR edge has that centre.
+        """
+        door = self._door(at)
+        if door.open == bool(open):
+            return
+        if open:
+            self.space.remove(door.shape)
+            door.shape = None
+        else:
+            door.shape = box_shape(self.space, door.box, COLLISION_DOOR)
+        door.open = bool(open)
+        self._static_geom = None
+
+    def _apply_events(self, now: float) -> None:
+        while (self._next_event < len(self._events)
+               and self._events[self._next_event].at_time <= now + 1e-9):
+            ev = self._events[self._next_event]
+            self.set_door(ev.at, ev.open)
+            self._next_event += 1
+
+    def add_obstacle(self, spec: ObstacleSpec | None = None, *,
+                     box: tuple[float, float, float, float] | None = None,
+                     circle: tuple[float, float, float] | None = None,
+                     visible_to: tuple[str, ...] = SENSORS,
+                     sonar_rows: tuple[str, ...] = SONAR_ROWS, name: str = "") -> int:
+        """Place a solid obstacle now; returns its id (for :meth:`remove_obstacle`).
+
+        Give an :class:`~sim.scenario.ObstacleSpec`, or exactly one of ``box`` (x1, y1, x2, y2)
+        and ``circle`` (x, y, r), in metres. ``visible_to`` names the sensors that see it
+        ("laser", "sonar"); ``sonar_rows`` the sonar rows ("low", "high").
+
+        >>> # sim.add_obstacle(circle=(9.0, 9.6, 0.3), visible_to=("laser",))
+        """
+        if spec is None:
+            if (box is None) == (circle is None):
+                raise ValueError("add_obstacle: give exactly one of box=(x1, y1, x2, y2) or "
+                                 "circle=(x, y, r), in metres")
+            if any(v not in SENSORS for v in visible_to):
+                raise ValueError(f"add_obstacle: visible_to takes {SENSORS}, got {visible_to}")
+            if any(v not in SONAR_ROWS for v in sonar_rows):
+                raise ValueError(f"add_obstacle: sonar_rows takes {SONAR_ROWS}, got {sonar_rows}")
+            if box is not None:
+                x1, y1, x2, y2 = (float(v) for v in box)
+                if x1 == x2 or y1 == y2:
+                    raise ValueError("add_obstacle: a box needs a non-zero width and height")
+                spec = ObstacleSpec("box", (min(x1, x2), min(y1, y2), max(x1, x2), max(y1, y2)),
+                                    "laser" in visible_to, "sonar" in visible_to,
+                                    frozenset(sonar_rows), name)
+            else:
+                x, y, r = (float(v) for v in circle)  # type: ignore[union-attr]
+                if r <= 0:
+                    raise ValueError("add_obstacle: a circle needs a positive radius")
+                spec = ObstacleSpec("circle", (x, y, r), "laser" in visible_to,
+                                    "sonar" in visible_to, frozenset(sonar_rows), name)
+        oid = self._next_id
+        self._next_id += 1
+        self.obstacles[oid] = Obstacle(oid, spec, obstacle_shape(self.space, spec))
+        self._static_geom = None
+        return oid
+
+    def remove_obstacle(self, oid: int) -> None:
+        """Remove the obstacle with id ``oid``; ``KeyError`` if there is none."""
+        ob = self.obstacles.pop(oid)
+        self.space.remove(ob.shape)
+        self._static_geom = None
+
+    def add_person(self, spec: PersonSpec) -> None:
+        """Let one more person walk, from the current time on its path's first point."""
+        self.people.append(Person(spec, self.space))
+
+    # ------------------------------------------------------------------ stepping
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s) reached so far."""
+        return self.cycle * CYCLE_S
+
+    def _geometry(self) -> SensorGeometry:
+        if self._static_geom is None:
+            self._static_geom = sensor_geometry(list(self.doors.values()),
+                                                list(self.obstacles.values()), [])
+        g = self._static_geom
+        if not self.people:
+            return g
+        pc = np.array([(*p.position, p.spec.radius) for p in self.people], dtype=float)
+        return SensorGeometry(g.segments, {k: (np.vstack([v, pc]) if len(v) else pc)
+                                           for k, v in g.circles.items()})
+
+    def step(self, command: VelocityCommand) -> SensorFrame:
+        """Advance one 100 ms cycle under ``command`` and return the robot's report."""
+        t0 = self.cycle * CYCLE_S
+        self._apply_events(t0)
+        before = self.robot.pose
+        self.robot.command(float(command.v), float(command.w))
+        for p in self.people:
+            p.plan(t0, CYCLE_S, (before.x, before.y))
+        dt = CYCLE_S / SUBSTEPS
+        for _ in range(SUBSTEPS):
+            self.robot.drive()
+            self.space.step(dt)
+        for p in self.people:
+            p.commit()
+        after = self.robot.pose
+        ds, dth = body_motion(before, after)
+        odom = self.odometry.update(ds, dth)
+        ds_o, dth_o = self.odometry.last_motion
+        self._last_odom = odom
+
+        cycle = self.cycle
+        self.cycle += 1
+        t1 = self.cycle * CYCLE_S
+        faults = self.scenario.faults
+        laser_ok = faults.laser_off_at is None or t1 < faults.laser_off_at - 1e-9
+        sonar_ok = faults.sonar_off_at is None or t1 < faults.sonar_off_at - 1e-9
+        geom = self._geometry() if (laser_ok or sonar_ok) else None
+        scan = None
+        if laser_ok and cycle % self._laser_every == 0:
+            ranges = self.laser.scan(after, geom, self._rng_laser)
+            ranges.setflags(write=False)
+            scan = LaserScan(ranges=ranges, stamp=t1, pose=odom)
+        sonar = None
+        if sonar_ok:
+            sonar = self.sonar.ranges(after, geom, self._rng_sonar)
+            sonar.setflags(write=False)
+        return SensorFrame(cycle=cycle, time=t1, odometry=odom,
+                           velocity=(ds_o / CYCLE_S, dth_o / CYCLE_S), laser=scan,
+                           laser_ok=laser_ok, sonar=sonar, bumpers=tuple(self.robot.bumpers))
+
+    def truth(self) -> Truth:
+        """Ground truth now: true pose, contacts, doors, obstacles, people."""
+        return Truth(
+            time=self.time,
+            pose=self.robot.pose,
+            bumpers=tuple(self.robot.bumpers),
+            contacts=self.robot.contacts,
+            doors={c: d.open for c, d in self.doors.items()},
+            door_boxes={c: d.box for c, d in self.doors.items()},
+            obstacles=tuple(TrueObstacle(o.id, o.kind, o.geometry, o.spec.laser, o.spec.sonar,
+                                         o.spec.name) for o in self.obstacles.values()),
+            people=tuple((*p.position, p.spec.radius) for p in self.people),
+            odometry=self._last_odom,
+        )
