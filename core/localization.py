@@ -1,0 +1,693 @@
+"""Robot localization and position correction (thesis 3.4.3): corners, corridors, walls.
+
+A laser scan taken at the pose estimate is split into lines (:mod:`core.lines`); from the lines
+come the features, and one feature matched with the map gives the corrected pose:
+
+- **corner** -- two connected lines at about 90 degrees whose intersection lies near both
+  lines' ends; a declared ``CORNER`` (where its walls meet, the direction of its bisector into
+  the solid, convex or concave) fixes x, y and heading;
+- **corridor** -- two parallel lines on opposite sides of the robot at the declared width; the
+  point carrying the ``CORRIDOR`` info is centred between the walls, so the robot's y
+  (``HORIZONTAL``) or x (``VERTICAL``) follows from the two wall distances; it fixes that
+  coordinate and the heading;
+- **wall** -- a long line parallel to the declared wall; ``WALL coord`` is the wall's y
+  (``HORIZONTAL``) or x (``VERTICAL``); it fixes that coordinate and the heading.
+
+Association gates every candidate against the feature predicted from the estimate (distance
+and angle gates), and a match is refused as *ambiguous* when a rival candidate with comparable
+support implies a different pose. The correction itself is gated too: a fix that would move
+the estimate farther than ``max_correction`` or turn it more than ``max_rotation`` comes back
+with ``rejected=True`` -- the estimate was far off, or the feature is not the one in the map.
+
+Everything is SI: metres, radians, robot frame x forward / y left, world frame of the map.
+
+Examples
+--------
+A robot believed at (1.0, 1.0, 0) in a room corner whose walls meet at (3, 2); it really
+stands at (1.1, 0.9):
+
+>>> import math
+>>> import numpy as np
+>>> from core.frames import LASER_ANGLES
+>>> from core.interpoints import Corner, Localization, LocalizationKind, Point
+>>> a = LASER_ANGLES
+>>> with np.errstate(divide="ignore"):          # walls x = 3 and y = 2 seen from (1.1, 0.9)
+...     r = np.minimum(np.where(np.cos(a) > 0, 1.9 / np.cos(a), np.inf),
+...                    np.where(np.sin(a) > 0, 1.1 / np.sin(a), np.inf))
+>>> corner = Corner(3.0, 2.0, math.radians(45), convex=False)
+>>> point = Point(32, 1.0, 1.0, 0.0, Localization(LocalizationKind.CORNER))
+>>> fix = localize(r, Pose(1.0, 1.0, 0.0), point, [corner])
+>>> fix.method, [round(v, 3) for v in fix.pose.as_tuple()], fix.rejected
+('corner', [1.1, 0.9, 0.0], False)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from core.frames import LASER_ANGLES
+from core.geometry import Pose, wrap_angle
+from core.interpoints import Corner, LocalizationKind, Orientation, Point
+from core.lines import DEFAULT_LINE_PARAMS, LineParams, LineSegment, extract_lines, scan_points
+from core.world import World
+
+_HALF_PI = 0.5 * math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class LocalizationParams:
+    """Tolerances and gates of feature detection, association and correction (SI units).
+
+    Attributes
+    ----------
+    lines : LineParams
+        Line extraction parameters.
+    corner_angle_tol : float
+        Largest deviation (rad) of a corner's two lines from 90 degrees.
+    corner_end_tol : float
+        Largest distance (m) of the lines' intersection from each line's end next to it.
+    corner_min_length : float
+        Shortest arm (m) of a corner.
+    corner_range : float
+        Declared corners farther (m) from the estimate are not looked for.
+    parallel_tol : float
+        Largest deviation (rad) from parallel of a corridor's two walls.
+    width_tol : float
+        Largest difference (m) of a corridor's measured width from the declared one.
+    corridor_min_length : float
+        Shortest line (m) taken as a corridor wall.
+    wall_min_length : float
+        Shortest line (m) taken as a wall.
+    gate_distance, gate_angle : float
+        Association gates (m, rad): a detected feature must lie this close to the predicted one.
+    ambiguity_ratio : float
+        A rival candidate with at least this fraction of the best one's support (points) ...
+    ambiguity_distance, ambiguity_angle : float
+        ... that implies a pose differing by more than this (m, rad) makes the match ambiguous.
+    max_correction, max_rotation : float
+        A correction beyond these (m, rad) is returned with ``rejected=True``.
+    """
+
+    lines: LineParams = DEFAULT_LINE_PARAMS
+    corner_angle_tol: float = math.radians(15.0)
+    corner_end_tol: float = 0.15
+    corner_min_length: float = 0.2
+    corner_range: float = 5.0
+    parallel_tol: float = math.radians(5.0)
+    width_tol: float = 0.15
+    corridor_min_length: float = 0.5
+    wall_min_length: float = 1.0
+    gate_distance: float = 0.5
+    gate_angle: float = math.radians(15.0)
+    ambiguity_ratio: float = 0.5
+    ambiguity_distance: float = 0.1
+    ambiguity_angle: float = math.radians(3.0)
+    max_correction: float = 0.6
+    max_rotation: float = math.radians(20.0)
+
+
+DEFAULT_PARAMS = LocalizationParams()
+
+
+# --------------------------------------------------------------------------- features
+@dataclass(frozen=True, slots=True)
+class CornerFeature:
+    """A corner seen in the scan, robot frame.
+
+    Attributes
+    ----------
+    x, y : float
+        Where the two lines meet (m).
+    bisector : float
+        Direction (rad) of the corner's bisector pointing into the solid.
+    convex : bool
+        True when the corner points towards the robot (a box's corner), False for a room's.
+    angle : float
+        Angle between the two lines (rad), about pi/2.
+    lines : tuple[int, int]
+        Indices of the two lines in the extraction, in scan order.
+    """
+
+    x: float
+    y: float
+    bisector: float
+    convex: bool
+    angle: float
+    lines: tuple[int, int]
+
+
+@dataclass(frozen=True, slots=True)
+class CorridorFeature:
+    """Two parallel lines on opposite sides of the robot, robot frame.
+
+    ``alpha`` (rad) is the normal direction of the first line (pointing at it from the robot);
+    the second line's normal is about ``alpha + pi``. ``d`` holds both distances (m),
+    ``width`` (m) their sum.
+    """
+
+    lines: tuple[int, int]
+    alpha: float
+    d: tuple[float, float]
+    width: float
+
+
+@dataclass(frozen=True, slots=True)
+class WallFeature:
+    """A long line: normal direction ``alpha`` (rad), distance ``d`` (m), ``length`` (m)."""
+
+    line: int
+    alpha: float
+    d: float
+    length: float
+
+
+Feature = CornerFeature | CorridorFeature | WallFeature
+
+
+@dataclass(frozen=True, slots=True)
+class LocalizationResult:
+    """A position correction computed from one feature.
+
+    Attributes
+    ----------
+    pose : Pose
+        The corrected pose (world frame) at the time of the scan; when ``rejected`` the
+        correction that was refused.
+    estimate : Pose
+        The pose estimate the scan was interpreted at.
+    method : str
+        ``"corner"``, ``"corridor"`` or ``"wall"``.
+    feature : CornerFeature | CorridorFeature | WallFeature
+        The detected feature used.
+    residual : float
+        RMS distance (m) of the feature's scan points, placed with the corrected pose, from
+        the map's model of the feature (the declared corner's two walls, the corridor walls,
+        the wall): what the correction could not explain.
+    fixed : tuple[str, ...]
+        The pose components the feature determines, e.g. ``("y", "theta")``; the others are
+        the estimate's.
+    rejected : bool
+        True when the correction exceeds ``max_correction``/``max_rotation``.
+    reference : Corner | None
+        The declared corner matched (corner fixes).
+    reason : str
+        Why it was rejected (empty otherwise).
+    """
+
+    pose: Pose
+    estimate: Pose
+    method: str
+    feature: Feature
+    residual: float
+    fixed: tuple[str, ...]
+    rejected: bool = False
+    reference: Corner | None = None
+    reason: str = ""
+    support: int = field(default=0, compare=False)
+
+    @property
+    def accepted(self) -> bool:
+        return not self.rejected
+
+    @property
+    def correction(self) -> tuple[float, float, float]:
+        """``(dx, dy, dtheta)`` from the estimate to the corrected pose (m, m, rad)."""
+        return (self.pose.x - self.estimate.x, self.pose.y - self.estimate.y,
+                wrap_angle(self.pose.theta - self.estimate.theta))
+
+
+# --------------------------------------------------------------------------- detection
+def _lines_arrays(lines: Sequence[LineSegment]) -> tuple[np.ndarray, ...]:
+    alpha = np.array([s.alpha for s in lines], dtype=float)
+    d = np.array([s.d for s in lines], dtype=float)
+    length = np.array([s.length for s in lines], dtype=float)
+    n = np.array([s.n for s in lines], dtype=int)
+    return alpha, d, length, n
+
+
+def detect_corners(lines: Sequence[LineSegment],
+                   params: LocalizationParams = DEFAULT_PARAMS) -> tuple[CornerFeature, ...]:
+    """Corners: pairs of connected lines at about 90 degrees meeting near their ends.
+
+    Parameters
+    ----------
+    lines : sequence of LineSegment
+        Lines of one scan (:func:`core.lines.extract_lines`), with their connections.
+    params : LocalizationParams
+        ``corner_angle_tol`` (rad), ``corner_end_tol`` (m), ``corner_min_length`` (m).
+
+    Returns
+    -------
+    tuple[CornerFeature, ...]
+        In scan order. The bisector is the sum of both lines' normals (each pointing away from
+        the robot, into the solid); the corner is convex when the arms run from the corner
+        along the other arm's normal, i.e. away from the robot.
+
+    Examples
+    --------
+    >>> from core.lines import extract_lines
+    >>> a = LASER_ANGLES
+    >>> with np.errstate(divide="ignore"):
+    ...     r = np.minimum(np.where(np.cos(a) > 0, 2.0 / np.cos(a), np.inf),
+    ...                    np.where(np.sin(a) > 0, 1.0 / np.sin(a), np.inf))
+    >>> (c,) = detect_corners(extract_lines(r))
+    >>> round(c.x, 3), round(c.y, 3), round(math.degrees(c.bisector)), c.convex
+    (2.0, 1.0, 45, False)
+    """
+    out: list[CornerFeature] = []
+    for i, a in enumerate(lines):
+        if a.next is None:
+            continue
+        b = lines[a.next]
+        if min(a.length, b.length) < params.corner_min_length:
+            continue
+        between = abs(wrap_angle(a.alpha - b.alpha))
+        if abs(between - _HALF_PI) > params.corner_angle_tol:
+            continue
+        det = math.sin(b.alpha - a.alpha)
+        ca, sa, cb, sb = math.cos(a.alpha), math.sin(a.alpha), math.cos(b.alpha), math.sin(b.alpha)
+        x = (a.d * sb - b.d * sa) / det
+        y = (ca * b.d - cb * a.d) / det
+        if math.hypot(x - a.end[0], y - a.end[1]) > params.corner_end_tol or \
+                math.hypot(x - b.start[0], y - b.start[1]) > params.corner_end_tol:
+            continue
+        convex = (a.start[0] - x) * cb + (a.start[1] - y) * sb > 0.0
+        bis = math.atan2(sa + sb, ca + cb)
+        out.append(CornerFeature(x, y, bis, convex, math.pi - between if between > _HALF_PI
+                                 else between, (i, a.next)))
+    return tuple(out)
+
+
+def detect_corridors(lines: Sequence[LineSegment], width: float,
+                     params: LocalizationParams = DEFAULT_PARAMS) -> tuple[CorridorFeature, ...]:
+    """Corridors: pairs of lines parallel within ``parallel_tol`` on opposite sides of the robot
+    whose distance is ``width`` (m) within ``width_tol``; lines shorter than
+    ``corridor_min_length`` are not walls.
+
+    Examples
+    --------
+    >>> from core.lines import extract_lines
+    >>> a = LASER_ANGLES
+    >>> with np.errstate(divide="ignore"):     # walls 1.0 m right and 1.4 m left
+    ...     r = np.where(a > 0, 1.4 / np.sin(a), -1.0 / np.sin(a))
+    >>> r[np.abs(np.sin(a)) < 0.3] = np.inf
+    >>> (c,) = detect_corridors(extract_lines(r), 2.4)
+    >>> round(c.width, 3), round(math.degrees(c.alpha))
+    (2.4, -90)
+    """
+    if not lines:
+        return ()
+    alpha, d, length, _ = _lines_arrays(lines)
+    ok = length >= params.corridor_min_length
+    anti = np.abs((alpha[:, None] - alpha[None, :]) % (2.0 * math.pi) - math.pi)
+    w = d[:, None] + d[None, :]
+    good = (anti <= params.parallel_tol) & (np.abs(w - width) <= params.width_tol) \
+        & ok[:, None] & ok[None, :]
+    good = np.triu(good, k=1)
+    return tuple(CorridorFeature((int(i), int(j)), float(alpha[i]), (float(d[i]), float(d[j])),
+                                 float(w[i, j])) for i, j in zip(*np.nonzero(good), strict=True))
+
+
+def detect_walls(lines: Sequence[LineSegment],
+                 params: LocalizationParams = DEFAULT_PARAMS) -> tuple[WallFeature, ...]:
+    """Walls: lines at least ``wall_min_length`` (m) long.
+
+    Examples
+    --------
+    >>> from core.lines import extract_lines
+    >>> a = LASER_ANGLES
+    >>> with np.errstate(divide="ignore"):
+    ...     r = np.where(a > 0.3, 1.0 / np.sin(a), np.inf)
+    >>> (w,) = detect_walls(extract_lines(r))
+    >>> round(w.d, 3), round(math.degrees(w.alpha))
+    (1.0, 90)
+    """
+    return tuple(WallFeature(i, s.alpha, s.d, s.length) for i, s in enumerate(lines)
+                 if s.length >= params.wall_min_length)
+
+
+# --------------------------------------------------------------------------- matching
+@dataclass(frozen=True, slots=True)
+class _Candidate:
+    pose: Pose
+    feature: Feature
+    support: int
+    reference: Corner | None = None
+    # world model of each line used: (line index, world normal angle, world offset)
+    model: tuple[tuple[int, float, float], ...] = ()
+
+
+def _choose(cands: list[_Candidate], params: LocalizationParams) -> _Candidate | None:
+    """The best-supported candidate, or None when a comparable rival disagrees with it."""
+    if not cands:
+        return None
+    best = max(cands, key=lambda c: c.support)  # first of equals: deterministic
+    for c in cands:
+        if c is best or c.support < params.ambiguity_ratio * best.support:
+            continue
+        if c.pose.distance_to(best.pose) > params.ambiguity_distance or \
+                abs(wrap_angle(c.pose.theta - best.pose.theta)) > params.ambiguity_angle:
+            return None
+    return best
+
+
+def _residual(cand: _Candidate, lines: Sequence[LineSegment], pts: np.ndarray) -> float:
+    """RMS distance (m) of the candidate's line points, placed with its pose, from its model."""
+    p = cand.pose
+    c, s = math.cos(p.theta), math.sin(p.theta)
+    sq, n = 0.0, 0
+    for k, beta, off in cand.model:
+        seg = lines[k]
+        q = pts[seg.first:seg.last + 1]
+        q = q[~np.isnan(q[:, 0])]
+        wx = p.x + c * q[:, 0] - s * q[:, 1]
+        wy = p.y + s * q[:, 0] + c * q[:, 1]
+        dist = wx * math.cos(beta) + wy * math.sin(beta) - off
+        sq += float(np.dot(dist, dist))
+        n += dist.size
+    return math.sqrt(sq / n) if n else 0.0
+
+
+def _predict_corners(estimate: Pose, corners: Sequence[Corner], params: LocalizationParams,
+                     fov: float) -> list[tuple[Corner, float, float, float]]:
+    """Declared corners within range and field of view: (corner, x, y, bisector) robot frame."""
+    c, s = math.cos(estimate.theta), math.sin(estimate.theta)
+    out = []
+    for k in corners:
+        dx, dy = k.x - estimate.x, k.y - estimate.y
+        rx, ry = c * dx + s * dy, -s * dx + c * dy
+        if math.hypot(rx, ry) > params.corner_range or abs(math.atan2(ry, rx)) > fov:
+            continue
+        out.append((k, rx, ry, wrap_angle(k.orientation - estimate.theta)))
+    return out
+
+
+def _corner_candidates(lines, estimate, corners, params, fov) -> list[_Candidate]:
+    found = detect_corners(lines, params)
+    if not found:
+        return []
+    out = []
+    for k, px, py, pb in _predict_corners(estimate, corners, params, fov):
+        for f in found:
+            if f.convex != k.convex or math.hypot(f.x - px, f.y - py) > params.gate_distance or \
+                    abs(wrap_angle(f.bisector - pb)) > params.gate_angle:
+                continue
+            theta = wrap_angle(float(k.orientation) - f.bisector)
+            ct, st = math.cos(theta), math.sin(theta)
+            pose = Pose(k.x - (ct * f.x - st * f.y), k.y - (st * f.x + ct * f.y), theta)
+            model = []
+            for li in f.lines:
+                beta_meas = lines[li].alpha + theta
+                # the declared walls' normals are the bisector +- 45 degrees (into the solid)
+                beta = min((k.orientation + math.pi / 4, k.orientation - math.pi / 4),
+                           key=lambda b, bm=beta_meas: abs(wrap_angle(b - bm)))
+                model.append((li, beta, k.x * math.cos(beta) + k.y * math.sin(beta)))
+            support = min(lines[f.lines[0]].n, lines[f.lines[1]].n)
+            out.append(_Candidate(pose, f, support, k, tuple(model)))
+    return out
+
+
+def _axis(orientation: Orientation) -> float:
+    """World normal angle (rad) of a wall running along ``orientation``, pointing to +y / +x."""
+    return _HALF_PI if orientation is Orientation.HORIZONTAL else 0.0
+
+
+def _fix_coordinate(estimate: Pose, orientation: Orientation, value: float,
+                    theta: float) -> Pose:
+    if orientation is Orientation.HORIZONTAL:
+        return Pose(estimate.x, value, theta)
+    return Pose(value, estimate.y, theta)
+
+
+def _coord_of(pose: Pose, orientation: Orientation) -> float:
+    return pose.y if orientation is Orientation.HORIZONTAL else pose.x
+
+
+def _mean_angle(a: float, wa: float, b: float, wb: float) -> float:
+    return wrap_angle(a + wrap_angle(b - a) * wb / (wa + wb))
+
+
+def _corridor_candidates(lines, estimate, orientation, centre, width, params) -> list[_Candidate]:
+    beta = _axis(orientation)                     # normal of the wall at centre + width/2
+    pred_pos = wrap_angle(beta - estimate.theta)  # its normal in the robot frame
+    out = []
+    for f in detect_corridors(lines, width, params):
+        i, j = f.lines
+        a, b = lines[i], lines[j]
+        if abs(wrap_angle(a.alpha - pred_pos)) > params.gate_angle:
+            a, b = b, a
+            if abs(wrap_angle(a.alpha - pred_pos)) > params.gate_angle:
+                continue
+        ia, ib = (i, j) if a is lines[i] else (j, i)
+        theta = _mean_angle(wrap_angle(beta - a.alpha), a.n,
+                            wrap_angle(beta + math.pi - b.alpha), b.n)
+        value = centre + 0.5 * (b.d - a.d)
+        if abs(value - _coord_of(estimate, orientation)) > params.gate_distance:
+            continue
+        pose = _fix_coordinate(estimate, orientation, value, theta)
+        model = ((ia, beta, centre + 0.5 * width), (ib, beta + math.pi, -(centre - 0.5 * width)))
+        out.append(_Candidate(pose, f, a.n + b.n, None, model))
+    return out
+
+
+def _wall_candidates(lines, estimate, orientation, coord, params) -> list[_Candidate]:
+    axis = _axis(orientation)
+    here = _coord_of(estimate, orientation)
+    beta = axis if coord >= here else axis + math.pi   # the wall's normal seen from the robot
+    pred = wrap_angle(beta - estimate.theta)
+    sign = 1.0 if coord >= here else -1.0
+    out = []
+    for f in detect_walls(lines, params):
+        seg = lines[f.line]
+        if abs(wrap_angle(seg.alpha - pred)) > params.gate_angle:
+            continue
+        value = coord - sign * seg.d
+        if abs(value - here) > params.gate_distance:
+            continue
+        pose = _fix_coordinate(estimate, orientation, value, wrap_angle(beta - seg.alpha))
+        model = ((f.line, beta, sign * coord),)
+        out.append(_Candidate(pose, f, seg.n, None, model))
+    return out
+
+
+def _result(cand: _Candidate, method: str, fixed: tuple[str, ...], estimate: Pose,
+            lines, pts, params: LocalizationParams) -> LocalizationResult:
+    moved = estimate.distance_to(cand.pose)
+    turned = abs(wrap_angle(cand.pose.theta - estimate.theta))
+    reason = ""
+    if moved > params.max_correction:
+        reason = f"correction {moved:.2f} m exceeds {params.max_correction:.2f} m"
+    elif turned > params.max_rotation:
+        reason = (f"correction {math.degrees(turned):.1f} deg exceeds "
+                  f"{math.degrees(params.max_rotation):.1f} deg")
+    return LocalizationResult(cand.pose, estimate, method, cand.feature,
+                              _residual(cand, lines, pts), fixed, bool(reason), cand.reference,
+                              reason, cand.support)
+
+
+def _fixed(orientation: Orientation) -> tuple[str, ...]:
+    return ("y", "theta") if orientation is Orientation.HORIZONTAL else ("x", "theta")
+
+
+def _check_scan(ranges: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    r = np.asarray(ranges, dtype=float)
+    if r.shape != np.shape(angles):
+        raise ValueError(f"scan has {r.size} ranges, expected {np.size(angles)} "
+                         "(one per beam angle)")
+    return r
+
+
+def localize(ranges: np.ndarray, estimate: Pose, point: Point, corners: Sequence[Corner],
+             params: LocalizationParams = DEFAULT_PARAMS,
+             angles: np.ndarray = LASER_ANGLES) -> LocalizationResult | None:
+    """Localize at a point with localization info: find its feature and correct the pose.
+
+    Parameters
+    ----------
+    ranges : ndarray, shape (361,)
+        Laser ranges (m) along ``angles``; ``inf`` = no return. Taken at ``estimate``.
+    estimate : Pose
+        The pose estimate (world frame, m and rad) at the time of the scan.
+    point : Point
+        The waypoint; its ``localization`` says what to look for (CORNER, CORRIDOR, WALL).
+    corners : sequence of Corner
+        The declared corners (``Waypoints.corners``); any of them within ``corner_range`` and
+        the laser's field of view is used at a CORNER point.
+    params : LocalizationParams
+        Tolerances and gates.
+    angles : ndarray
+        Beam angles (rad) relative to the heading.
+
+    Returns
+    -------
+    LocalizationResult | None
+        The corrected pose (``rejected=True`` when the correction exceeds the gate), or None
+        when no feature matched unambiguously -- or the point carries no localization info.
+
+    Examples
+    --------
+    In a corridor 2.4 m wide along x, centred on y = 9.6: the robot is at y = 9.5 and turned
+    by 0.05 rad, the estimate says y = 9.6 and heading 0.
+
+    >>> from core.interpoints import Localization, LocalizationKind, Orientation, Point
+    >>> a = LASER_ANGLES + 0.05
+    >>> with np.errstate(divide="ignore"):
+    ...     r = np.where(np.sin(a) > 0, 1.3 / np.sin(a), -1.1 / np.sin(a))
+    >>> r[np.abs(np.sin(a)) < 0.3] = np.inf
+    >>> info = Localization(LocalizationKind.CORRIDOR, Orientation.HORIZONTAL, width=2.4)
+    >>> fix = localize(r, Pose(5.0, 9.6, 0.0), Point(35, 5.0, 9.6, 0.0, info), [])
+    >>> fix.method, fix.fixed, [round(v, 3) for v in fix.pose.as_tuple()]
+    ('corridor', ('y', 'theta'), [5.0, 9.5, 0.05])
+    """
+    r = _check_scan(ranges, angles)
+    info = point.localization
+    if info is None:
+        return None
+    lines = extract_lines(r, params.lines, angles)
+    if not lines:
+        return None
+    pts = scan_points(r, angles, params.lines.max_range)
+    fov = float(np.max(np.abs(angles)))
+    if info.kind is LocalizationKind.CORNER:
+        cand = _choose(_corner_candidates(lines, estimate, corners, params, fov), params)
+        return None if cand is None else _result(cand, "corner", ("x", "y", "theta"), estimate,
+                                                 lines, pts, params)
+    orientation = info.orientation or Orientation.HORIZONTAL
+    if info.kind is LocalizationKind.CORRIDOR:
+        centre = point.y if orientation is Orientation.HORIZONTAL else point.x
+        cands = _corridor_candidates(lines, estimate, orientation, centre, float(info.width),
+                                     params)
+        method = "corridor"
+    else:
+        cands = _wall_candidates(lines, estimate, orientation, float(info.coord), params)
+        method = "wall"
+    cand = _choose(cands, params)
+    return None if cand is None else _result(cand, method, _fixed(orientation), estimate,
+                                             lines, pts, params)
+
+
+# --------------------------------------------------------------------------- anywhere
+def _hit_segments(estimate: Pose, angles: np.ndarray, segs: np.ndarray,
+                  max_range: float) -> np.ndarray:
+    """Index of the segment each beam cast from ``estimate`` hits first (-1: none)."""
+    th = estimate.theta + angles
+    dx, dy = np.cos(th), np.sin(th)
+    px, py = segs[:, 0] - estimate.x, segs[:, 1] - estimate.y
+    ex, ey = segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
+    den = dx[:, None] * ey[None, :] - dy[:, None] * ex[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (px[None, :] * ey[None, :] - py[None, :] * ex[None, :]) / den
+        u = (px[None, :] * dy[:, None] - py[None, :] * dx[:, None]) / den
+    ok = (np.abs(den) > 1e-12) & (t > 0.0) & (t <= max_range) & (u >= 0.0) & (u <= 1.0)
+    t = np.where(ok, t, np.inf)
+    idx = np.argmin(t, axis=1)
+    return np.where(np.isfinite(t[np.arange(t.shape[0]), idx]), idx, -1)
+
+
+@dataclass(frozen=True, slots=True)
+class _MapWall:
+    orientation: Orientation
+    coord: float       # the wall's y (HORIZONTAL) or x (VERTICAL), m
+    side: float        # +1: the wall lies at larger y / x than the estimate
+    beams: int         # beams predicted to hit it
+    extent: float      # length of the predicted visible part (m)
+
+
+def _map_walls(estimate: Pose, world: World, angles: np.ndarray,
+               params: LocalizationParams) -> list[_MapWall]:
+    """Axis-parallel world walls the laser should see from ``estimate``, longest first."""
+    segs = world.segments[world.laser_visible]
+    if not len(segs):
+        return []
+    hit = _hit_segments(estimate, angles, segs, params.lines.max_range)
+    hx = np.cos(estimate.theta + angles)
+    hy = np.sin(estimate.theta + angles)
+    groups: dict[tuple[Orientation, float], list[float]] = {}
+    for b in np.flatnonzero(hit >= 0):
+        x1, y1, x2, y2 = segs[hit[b]]
+        if abs(y1 - y2) < 1e-9:          # where along the wall the beam hits it
+            key = (Orientation.HORIZONTAL, round(float(y1), 4))
+            pos = estimate.x + (y1 - estimate.y) / hy[b] * hx[b]
+        elif abs(x1 - x2) < 1e-9:
+            key = (Orientation.VERTICAL, round(float(x1), 4))
+            pos = estimate.y + (x1 - estimate.x) / hx[b] * hy[b]
+        else:
+            continue
+        groups.setdefault(key, []).append(float(pos))
+    out = []
+    for (orientation, coord), hits in groups.items():
+        extent = max(hits) - min(hits)
+        if len(hits) < params.lines.min_points or extent < params.corridor_min_length:
+            continue
+        here = _coord_of(estimate, orientation)
+        out.append(_MapWall(orientation, coord, 1.0 if coord >= here else -1.0, len(hits), extent))
+    out.sort(key=lambda w: (-w.beams, w.orientation, w.coord))
+    return out
+
+
+def localize_any(ranges: np.ndarray, estimate: Pose, corners: Sequence[Corner],
+                 world: World | None = None, params: LocalizationParams = DEFAULT_PARAMS,
+                 angles: np.ndarray = LASER_ANGLES) -> LocalizationResult | None:
+    """Localize wherever the robot is: any corner in view, else a corridor or wall of the map.
+
+    For the rule "localize again when detours make the distance since the last fix much longer
+    than planned". Tries, in order: every declared corner within ``corner_range`` and the
+    laser's field of view; then, when ``world`` is given, corridors (two parallel map walls on
+    opposite sides, centred between them) and single walls that a ray cast from the estimate
+    predicts in view (axis-parallel, laser-visible segments), most-seen first.
+
+    Returns the first accepted fix; when none is accepted the first rejected one (the estimate
+    is far off); None when nothing matched.
+
+    Examples
+    --------
+    >>> from core.world import parse_world
+    >>> w = parse_world("width 10000\\nheight 4000\\n0 1000 10000 1000\\n0 3400 10000 3400")
+    >>> a = LASER_ANGLES
+    >>> with np.errstate(divide="ignore"):     # really at y = 2.15, estimate 2.2
+    ...     r = np.where(np.sin(a) > 0, 1.25 / np.sin(a), -1.15 / np.sin(a))
+    >>> r[np.abs(np.sin(a)) < 0.3] = np.inf
+    >>> fix = localize_any(r, Pose(5.0, 2.2, 0.0), [], w)
+    >>> fix.method, round(fix.pose.y, 3)
+    ('corridor', 2.15)
+    """
+    r = _check_scan(ranges, angles)
+    lines = extract_lines(r, params.lines, angles)
+    if not lines:
+        return None
+    pts = scan_points(r, angles, params.lines.max_range)
+    fov = float(np.max(np.abs(angles)))
+    results: list[LocalizationResult] = []
+    cand = _choose(_corner_candidates(lines, estimate, corners, params, fov), params)
+    if cand is not None:
+        results.append(_result(cand, "corner", ("x", "y", "theta"), estimate, lines, pts, params))
+        if results[-1].accepted:
+            return results[-1]
+    if world is not None:
+        walls = _map_walls(estimate, world, angles, params)
+        tried: list[tuple[str, Orientation, float, float]] = []
+        for i, w1 in enumerate(walls):
+            for w2 in walls[i + 1:]:
+                if w2.orientation is w1.orientation and w2.side != w1.side:
+                    width = abs(w1.coord - w2.coord)
+                    tried.append(("corridor", w1.orientation, 0.5 * (w1.coord + w2.coord), width))
+        tried.sort(key=lambda t: t[3])     # the narrowest corridor: the walls nearest the robot
+        tried += [("wall", w.orientation, w.coord, 0.0) for w in walls
+                  if w.extent >= params.wall_min_length]
+        for method, orientation, value, width in tried:
+            if method == "corridor":
+                cands = _corridor_candidates(lines, estimate, orientation, value, width, params)
+            else:
+                cands = _wall_candidates(lines, estimate, orientation, value, params)
+            cand = _choose(cands, params)
+            if cand is None:
+                continue
+            res = _result(cand, method, _fixed(orientation), estimate, lines, pts, params)
+            if res.accepted:
+                return res
+            results.append(res)
+    return results[0] if results else None
