@@ -1,0 +1,250 @@
+"""Read a recording back into our types, tolerating a file cut short by a kill.
+
+The file is read front to back with mcap's non-seeking stream reader, so a file without
+its summary and footer (the writer was killed) still yields everything up to its last
+complete chunk; such a recording is reported *incomplete* (``Recording.complete`` is False and
+``Recording.problem`` says why) instead of failing.
+
+>>> rec = read_recording(Path("recordings/nominal.mcap"))     # doctest: +SKIP
+>>> rec.complete, len(rec.cycles), rec.cycles[0].output.state  # doctest: +SKIP
+(True, 431, <NavState.PLANNING: 'planning'>)
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+import zlib
+from collections import Counter, defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan as FgLaserScan
+from mcap.exceptions import McapError
+from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader
+
+from core.events import NavOutput, Outcome
+from core.frames import SensorFrame
+from robias_console.recording import channels as ch
+from robias_console.recording import codec
+
+_MAGIC = b"\x89MCAP0\r\n"
+
+
+class RecordingError(Exception):
+    """A file that is not a recording we can read: the message says which and why."""
+
+
+@dataclass(frozen=True, slots=True)
+class RecordedCommand:
+    """An operator command as recorded: applied at the start of ``cycle``."""
+
+    cycle: int
+    kind: str
+    args: dict
+
+
+@dataclass(slots=True)
+class RecordedCycle:
+    """One cycle read back: inputs, outputs, the simulator's truth (plain data) and, for the
+    replay check, the exact JSON of every output channel (``raw[topic]``)."""
+
+    cycle: int
+    frame: SensorFrame
+    commands: tuple[RecordedCommand, ...]
+    output: NavOutput
+    truth: dict | None
+    raw: dict[str, Any]
+
+
+@dataclass(slots=True)
+class Recording:
+    """A whole recording. ``complete`` is False for a file its writer never closed."""
+
+    path: Path
+    format_version: int
+    software_version: str
+    seed: int | None
+    scenario_name: str
+    map_dir: str
+    world_text: str
+    interpoints_text: str
+    scenario_text: str
+    nav_config: dict
+    cycles: list[RecordedCycle]
+    outcomes: list[Outcome]
+    complete: bool
+    problem: str | None
+    channel_counts: dict[str, int]
+    schema_names: dict[str, str]
+    start_ns: int
+    end_ns: int
+    file_size: int
+    library: str = ""
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+
+    @property
+    def duration_s(self) -> float:
+        """Simulated time covered by the recorded cycles (s)."""
+        return (self.end_ns - self.start_ns) / 1e9 if self.cycles else 0.0
+
+    def session_meta(self):
+        """The :class:`robias_console.session.SessionMeta` the run was made of."""
+        from robias_console.session import SessionMeta
+
+        return SessionMeta(world_text=self.world_text, interpoints_text=self.interpoints_text,
+                           scenario_text=self.scenario_text, scenario_name=self.scenario_name,
+                           seed=self.seed if self.seed is not None else 0,
+                           nav_config=dict(self.nav_config), version=self.software_version,
+                           map_dir=self.map_dir)
+
+
+def _records(path: Path, state: dict):
+    """The file's records in order; stops quietly (noting the problem) where the file breaks."""
+    with open(path, "rb") as f:
+        head = f.read(len(_MAGIC))
+        if head != _MAGIC:
+            raise RecordingError(f"{path}: not an MCAP file (it does not start with the MCAP "
+                                 "magic bytes)")
+        f.seek(0)
+        reader = StreamReader(f, validate_crcs=True, record_size_limit=1 << 30)
+        try:
+            yield from reader.records
+        except CRCValidationError as exc:
+            state["problem"] = f"damaged after byte {f.tell()}: {exc}"
+        except (McapError, struct.error, zlib.error, EOFError, ValueError, KeyError,
+                UnicodeDecodeError) as exc:
+            # EndOfFile and short reads: the writer stopped mid-record (killed).
+            what = type(exc).__name__ if not str(exc) else f"{type(exc).__name__}: {exc}"
+            state["problem"] = f"truncated: the file ends inside a record ({what})"
+        except Exception as exc:  # zstandard.ZstdError and other decompressor errors
+            state["problem"] = f"truncated or damaged chunk: {type(exc).__name__}: {exc}"
+
+
+def read_recording(path: Path) -> Recording:
+    """Read ``path`` completely.
+
+    Raises
+    ------
+    RecordingError
+        The file is missing, not MCAP, not a RobIAS recording, or of an unknown format
+        version. A truncated file is *not* an error: see ``Recording.complete``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise RecordingError(f"{path}: no such file")
+    state: dict[str, Any] = {"problem": None}
+    schemas: dict[int, Schema] = {}
+    chans: dict[int, Channel] = {}
+    attachments: dict[str, bytes] = {}
+    metadata: dict[str, dict[str, str]] = {}
+    by_topic: dict[str, dict[int, list[bytes]]] = defaultdict(lambda: defaultdict(list))
+    counts: Counter[str] = Counter()
+    header: Header | None = None
+    footer_seen = False
+    start_ns = end_ns = None
+    for record in _records(path, state):
+        if isinstance(record, Message):
+            topic = chans[record.channel_id].topic if record.channel_id in chans else None
+            if topic is None:
+                state["problem"] = f"message on unknown channel {record.channel_id}"
+                break
+            counts[topic] += 1
+            by_topic[topic][record.sequence].append(record.data)
+            if topic == ch.TOPIC_FRAME:
+                start_ns = record.log_time if start_ns is None else start_ns
+                end_ns = record.log_time
+        elif isinstance(record, Schema):
+            schemas[record.id] = record
+        elif isinstance(record, Channel):
+            chans[record.id] = record
+        elif isinstance(record, Attachment):
+            attachments[record.name] = record.data
+        elif isinstance(record, Metadata):
+            metadata[record.name] = dict(record.metadata)
+        elif isinstance(record, Header):
+            header = record
+        elif isinstance(record, Footer):
+            footer_seen = True
+    if header is None:
+        raise RecordingError(f"{path}: truncated before the MCAP header: nothing to read")
+    session = metadata.get(ch.META_SESSION)
+    if session is None:
+        if state["problem"]:
+            raise RecordingError(f"{path}: {state['problem']}, before the session record: "
+                                 "nothing to read")
+        raise RecordingError(f"{path}: an MCAP file, but not a RobIAS recording (no "
+                             f"`{ch.META_SESSION}` metadata)")
+    try:
+        version = int(session.get("format_version", ""))
+    except ValueError:
+        raise RecordingError(f"{path}: format version {session.get('format_version')!r} is "
+                             "not an integer") from None
+    if version != ch.FORMAT_VERSION:
+        raise RecordingError(f"{path}: recording format version {version}; this robias "
+                             f"reads version {ch.FORMAT_VERSION} only (re-record it, or use "
+                             f"the robias release that wrote it: "
+                             f"{session.get('software_version', '?')})")
+    problem = state["problem"]
+    end = metadata.get(ch.META_END)
+    if problem is None and not footer_seen:
+        problem = "truncated: no footer"
+    if problem is None and end is None:
+        problem = "the recorder was not closed (no end record)"
+    try:
+        cycles = _cycles(by_topic)
+    except (KeyError, ValueError, TypeError, json.JSONDecodeError) as exc:
+        raise RecordingError(f"{path}: malformed message: {type(exc).__name__}: {exc}") from None
+    if end is not None:
+        outcomes = [codec.decode_outcome(o) for o in json.loads(end.get("outcomes", "[]"))]
+    else:
+        outcomes = [c.output.outcome for c in cycles if c.output.outcome is not None]
+    seed_text = session.get("seed", "")
+    return Recording(
+        path=path, format_version=version, software_version=session.get("software_version", ""),
+        seed=int(seed_text) if seed_text else None,
+        scenario_name=session.get("scenario_name", ""), map_dir=session.get("map_dir", ""),
+        world_text=attachments.get(ch.ATTACH_WORLD, b"").decode("utf-8"),
+        interpoints_text=attachments.get(ch.ATTACH_INTERPOINTS, b"").decode("utf-8"),
+        scenario_text=attachments.get(ch.ATTACH_SCENARIO, b"").decode("utf-8"),
+        nav_config=json.loads(attachments.get(ch.ATTACH_NAV_CONFIG, b"{}") or b"{}"),
+        cycles=cycles, outcomes=outcomes, complete=problem is None, problem=problem,
+        channel_counts={c.topic: counts.get(c.topic, 0) for c in chans.values()},
+        schema_names={c.topic: schemas[c.schema_id].name if c.schema_id in schemas else ""
+                      for c in chans.values()},
+        start_ns=start_ns or 0, end_ns=end_ns or 0, file_size=path.stat().st_size,
+        library=header.library, metadata=metadata,
+    )
+
+
+def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
+    """Join the per-cycle channels on the message sequence (= cycle number)."""
+    frames, outputs = by_topic.get(ch.TOPIC_FRAME, {}), by_topic.get(ch.TOPIC_OUTPUT, {})
+    lasers, commands = by_topic.get(ch.TOPIC_LASER, {}), by_topic.get(ch.TOPIC_COMMAND, {})
+    events, fixes = by_topic.get(ch.TOPIC_EVENT, {}), by_topic.get(ch.TOPIC_FIX, {})
+    truths = by_topic.get(ch.TOPIC_TRUTH, {})
+    out: list[RecordedCycle] = []
+    for cycle in sorted(frames):
+        if cycle not in outputs:  # the last cycle of a killed recording may be partial
+            break
+        fd = json.loads(frames[cycle][0])
+        ranges = None
+        if cycle in lasers:
+            msg = FgLaserScan()
+            msg.ParseFromString(lasers[cycle][0])
+            ranges = np.array(msg.ranges, dtype=float)
+        od = json.loads(outputs[cycle][0])
+        ev = [json.loads(e) for e in events.get(cycle, [])]
+        fx = json.loads(fixes[cycle][0]) if cycle in fixes else None
+        cmds = tuple(RecordedCommand(int(d["cycle"]), d["kind"], dict(d["args"]))
+                     for d in (json.loads(c) for c in commands.get(cycle, [])))
+        truth = json.loads(truths[cycle][0])["truth"] if cycle in truths else None
+        out.append(RecordedCycle(
+            cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
+            output=codec.decode_output(od, ev, fx), truth=truth,
+            raw={ch.TOPIC_OUTPUT: od, ch.TOPIC_EVENT: sorted(ev, key=lambda e: e["index"]),
+                 ch.TOPIC_FIX: fx, ch.TOPIC_FRAME: fd}))
+    return out

@@ -1,0 +1,252 @@
+"""Write a session to one MCAP file, cycle by cycle, so that a kill loses little.
+
+The file holds (see :mod:`robias_console.recording.channels`): the world file, waypoint file,
+scenario and navigator configuration as attachments; a ``robias.session`` metadata record
+(format and software version, seed, scenario name); per cycle the exact inputs and outputs
+as JSON and their Foxglove views as protobuf; and, written by :meth:`Recorder.close`, a
+``robias.end`` metadata record with the outcomes. Without that record the file is
+*incomplete* -- still readable up to its last complete chunk.
+
+Flush policy: chunks are ZSTD-compressed and closed at a cycle boundary every
+``flush_cycles`` cycles (default 20 = 2 s simulated) or when ``flush_bytes`` of message data
+are pending, whichever comes first, and the file is flushed to the operating system then.
+A killed process therefore loses at most the last ``flush_cycles`` cycles.
+
+Example
+-------
+>>> rec = Recorder(path, session.meta)            # doctest: +SKIP
+>>> session.add_listener(rec.write)               # doctest: +SKIP
+>>> outcome = session.run_until_outcome(600.0)    # doctest: +SKIP
+>>> rec.close([outcome] if outcome else [])       # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType, IndexType, Writer
+from mcap_protobuf.schema import register_schema
+
+from core.events import Outcome
+from core.interpoints import Waypoints
+from core.world import World, parse_world
+from robias_console import __version__
+from robias_console.recording import channels as ch
+from robias_console.recording import codec
+from robias_console.recording import foxglove as fg
+
+FLUSH_CYCLES = 20
+FLUSH_BYTES = 256 * 1024
+_NEVER = 1 << 40  # chunk size for mcap's own finalisation: we close chunks ourselves
+
+_PROTO_TYPES: dict[str, type] = {
+    "foxglove.LaserScan": fg.FgLaserScan,
+    "foxglove.FrameTransforms": fg.FrameTransforms,
+    "foxglove.PoseInFrame": fg.PoseInFrame,
+    "foxglove.PosesInFrame": fg.PosesInFrame,
+    "foxglove.SceneUpdate": fg.SceneUpdate,
+    "foxglove.Log": fg.Log,
+}
+
+
+class RecordingClosedError(RuntimeError):
+    """Writing to a recorder that was closed."""
+
+
+def _parse_waypoints(text: str, world: World) -> Waypoints:
+    from core.interpoints import parse_interpoints  # the parser lives beside the model
+
+    return parse_interpoints(text, world)
+
+
+def session_metadata(meta: Any) -> dict[str, str]:
+    """The ``robias.session`` metadata record of a :class:`SessionMeta` (all values strings)."""
+    return {
+        "format_version": str(ch.FORMAT_VERSION),
+        "software_version": str(getattr(meta, "version", "") or __version__),
+        "recorder_version": __version__,
+        "seed": "" if meta.seed is None else str(int(meta.seed)),
+        "scenario_name": str(meta.scenario_name or ""),
+        "map_dir": str(meta.map_dir or ""),
+        "cycle_s": "0.1",
+    }
+
+
+class Recorder:
+    """Records a session to ``path`` (an MCAP file), one :class:`CycleRecord` at a time.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write; replaced if it exists.
+    meta : SessionMeta
+        ``world_text``, ``interpoints_text``, ``scenario_text``, ``scenario_name``, ``seed``,
+        ``nav_config`` (dict), ``version``, ``map_dir``.
+    world, waypoints : optional
+        The parsed map, when the caller has it (else parsed from ``meta``'s texts); only used
+        to draw the map, waypoints and plan for Foxglove.
+    flush_cycles, flush_bytes : int
+        Close a chunk and flush the file after this many cycles or pending message bytes.
+    """
+
+    def __init__(self, path: Path, meta: Any, *, world: World | None = None,
+                 waypoints: Waypoints | None = None, flush_cycles: int = FLUSH_CYCLES,
+                 flush_bytes: int = FLUSH_BYTES) -> None:
+        self.path = Path(path)
+        self._world = world if world is not None else parse_world(meta.world_text)
+        self._waypoints = waypoints if waypoints is not None else \
+            _parse_waypoints(meta.interpoints_text, self._world)
+        self._flush_cycles = max(1, int(flush_cycles))
+        self._flush_bytes = int(flush_bytes)
+        self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        self._mcap = Writer(self._file, chunk_size=_NEVER, compression=CompressionType.ZSTD,
+                            index_types=IndexType.ALL)
+        self._mcap.start(profile=ch.PROFILE, library=f"robias-console/{__version__}")
+        self._channels: dict[str, int] = {}
+        self._register_channels()
+        self._write_meta(meta)
+        self._pending_bytes = 0
+        self._pending_cycles = 0
+        self._cycles = 0
+        self._last_time_ns = 0
+        self._outcomes: list[Outcome] = []
+        self._last_sequence: tuple[int, ...] | None = None
+        self._last_doors: dict | None = None
+        self._closed = False
+        self.counts: dict[str, int] = dict.fromkeys(self._channels, 0)
+        self._add(ch.TOPIC_MAP, 0, 0, fg.world_scene(self._world))
+        self._add(ch.TOPIC_WAYPOINTS, 0, 0, fg.waypoints_scene(self._waypoints))
+        self.flush()
+
+    # -- set-up ---------------------------------------------------------------------------
+    def _register_channels(self) -> None:
+        schema_ids: dict[str, int] = {}
+        for topic, name in ch.PROTOBUF_TOPICS.items():
+            if name not in schema_ids:
+                schema_ids[name] = register_schema(self._mcap, _PROTO_TYPES[name])
+            self._channels[topic] = self._mcap.register_channel(
+                topic=topic, message_encoding=MessageEncoding.Protobuf,
+                schema_id=schema_ids[name])
+        for topic, schema in ch.JSON_SCHEMAS.items():
+            sid = self._mcap.register_schema(name=schema["title"],
+                                             encoding=SchemaEncoding.JSONSchema,
+                                             data=codec.dumps(schema))
+            self._channels[topic] = self._mcap.register_channel(
+                topic=topic, message_encoding=MessageEncoding.JSON, schema_id=sid)
+
+    def _write_meta(self, meta: Any) -> None:
+        texts = [(ch.ATTACH_WORLD, "text/plain", meta.world_text),
+                 (ch.ATTACH_INTERPOINTS, "text/plain", meta.interpoints_text),
+                 (ch.ATTACH_SCENARIO, "application/toml", meta.scenario_text or ""),
+                 (ch.ATTACH_NAV_CONFIG, "application/json",
+                  codec.dumps(codec.plain(dict(meta.nav_config or {}))).decode())]
+        for name, media, text in texts:
+            self._mcap.add_attachment(create_time=0, log_time=0, name=name, media_type=media,
+                                      data=text.encode("utf-8"))
+        self._mcap.add_metadata(ch.META_SESSION, session_metadata(meta))
+
+    # -- writing --------------------------------------------------------------------------
+    def _add(self, topic: str, t_ns: int, cycle: int, message: Any) -> None:
+        data = codec.dumps(message) if isinstance(message, dict | list) \
+            else message.SerializeToString()
+        self._mcap.add_message(channel_id=self._channels[topic], log_time=t_ns, data=data,
+                               publish_time=t_ns, sequence=cycle)
+        self._pending_bytes += len(data)
+        self.counts[topic] += 1
+
+    def write(self, rec: Any) -> None:
+        """Record one cycle: ``rec.cycle``, ``rec.frame``, ``rec.commands``, ``rec.output``,
+        ``rec.truth`` (a :class:`CycleRecord`). Usable directly as a session listener."""
+        if self._closed:
+            raise RecordingClosedError(f"{self.path}: the recording is closed")
+        cycle, frame, out = int(rec.cycle), rec.frame, rec.output
+        t = float(frame.time)
+        t_ns = max(self._last_time_ns, int(round(t * 1e9)))
+        self._last_time_ns = t_ns
+        add = self._add
+
+        add(ch.TOPIC_FRAME, t_ns, cycle, codec.encode_frame(frame))
+        if frame.laser is not None:
+            add(ch.TOPIC_LASER, t_ns, cycle, fg.laser_scan(frame.laser))
+        for cmd in rec.commands:
+            add(ch.TOPIC_COMMAND, t_ns, cycle,
+                {"cycle": int(cmd.cycle), "kind": str(cmd.kind), "args": codec.plain(cmd.args)})
+            add(ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd.kind, cmd.args))
+
+        outputs = codec.encode_outputs(cycle, out)
+        add(ch.TOPIC_OUTPUT, t_ns, cycle, outputs[ch.TOPIC_OUTPUT])
+        for e, d in zip(out.events, outputs[ch.TOPIC_EVENT], strict=True):
+            add(ch.TOPIC_EVENT, t_ns, cycle, d)
+            add(ch.TOPIC_LOG, t_ns, cycle, fg.event_log(t, e))
+        if out.fix is not None:
+            add(ch.TOPIC_FIX, t_ns, cycle, outputs[ch.TOPIC_FIX])
+            add(ch.TOPIC_LOG, t_ns, cycle, fg.fix_log(t, out.fix))
+        if out.outcome is not None:
+            self._outcomes.append(out.outcome)
+            add(ch.TOPIC_LOG, t_ns, cycle, fg.outcome_log(t, out.outcome))
+
+        truth = getattr(rec, "truth", None)
+        true_pose = None
+        if truth is not None:
+            add(ch.TOPIC_TRUTH, t_ns, cycle, {"cycle": cycle, "truth": codec.plain(truth)})
+            true_pose = truth.pose
+            add(ch.TOPIC_TRUTH_POSE, t_ns, cycle, fg.pose_in_frame(true_pose, t))
+            doors = dict(getattr(truth, "doors", {}) or {})
+            if doors != self._last_doors:
+                add(ch.TOPIC_DOORS, t_ns, cycle, fg.doors_scene(self._waypoints, doors, t))
+                self._last_doors = doors
+        add(ch.TOPIC_TF, t_ns, cycle, fg.frame_transforms(t, out.estimate, frame.odometry,
+                                                          true_pose))
+        add(ch.TOPIC_ESTIMATE, t_ns, cycle, fg.pose_in_frame(out.estimate, t))
+        if tuple(out.sequence) != self._last_sequence:
+            add(ch.TOPIC_PLAN, t_ns, cycle, fg.plan(t, out.sequence, self._waypoints))
+            self._last_sequence = tuple(out.sequence)
+
+        self._cycles += 1
+        self._pending_cycles += 1
+        if self._pending_cycles >= self._flush_cycles or self._pending_bytes >= self._flush_bytes:
+            self.flush()
+
+    __call__ = write
+
+    def flush(self) -> None:
+        """Close the current chunk (if it has messages) and hand the bytes to the OS."""
+        self._mcap.flush()
+        self._file.flush()
+        self._pending_bytes = 0
+        self._pending_cycles = 0
+
+    @property
+    def cycles(self) -> int:
+        """Cycles written so far."""
+        return self._cycles
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def close(self, outcomes: list[Outcome] | None = None) -> None:
+        """Finish the file: the outcomes (default: those seen in the outputs), then the index.
+
+        Safe to call twice; the second call does nothing.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        final = list(self._outcomes if outcomes is None else outcomes)
+        self._mcap.flush()
+        self._mcap.add_metadata(ch.META_END, {
+            "complete": "true",
+            "cycles": str(self._cycles),
+            "outcomes": codec.dumps([codec.encode_outcome(o) for o in final]).decode(),
+        })
+        self._mcap.finish()
+        self._file.close()
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
