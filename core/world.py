@@ -13,6 +13,23 @@ Syntax (thesis 4.1.5.2, DESIGN 4.1)::
 One extension, invisible to Saphira because it lives in a comment: ``;@visible WHO`` marks
 the segments that follow as seen by ``all`` sensors (the default), ``laser``, ``sonar`` or
 ``none`` -- a table top is in the map and solid, but the laser passes under it.
+
+Diagnostic codes:
+
+====  ===========================================================================
+E101  unknown directive
+E102  wrong number of parameters
+E103  a parameter is not a (finite) number
+E104  ``width`` or ``height`` is not positive
+E105  ``pop`` without a matching ``push``
+E106  ``push`` never closed by a ``pop``
+E107  no ``width`` or no ``height``
+W108  a segment of zero length
+W109  a segment lies partly outside the world rectangle
+W110  ``;@visible`` with something else than all, none, laser or sonar
+W111  ``width``, ``height`` or ``position`` written twice (the last one counts)
+W112  the start ``position`` lies outside the world
+====  ===========================================================================
 """
 
 from __future__ import annotations
@@ -23,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.diagnostics import Diagnostic, Severity
+from core.diagnostics import Diagnostic, Severity, sort_key
 from core.geometry import Pose
 
 MM = 0.001
@@ -85,155 +102,168 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _numbers(line: int, toks: list[tuple[str, int, int]], n: int, usage: str,
+             out: list[Diagnostic], where: tuple[int, int]) -> list[float] | None:
+    """The ``n`` numbers of a directive (``toks`` are its parameters, ``where`` the
+    directive's columns), or None after reporting what is wrong with them."""
+    if len(toks) != n:
+        col, end = (toks[0][1], toks[-1][2]) if toks else where
+        out.append(Diagnostic(Severity.ERROR, line, col, end, "E102",
+                              f"expected {n} number{'s' if n > 1 else ''}, got {len(toks)}",
+                              f"write `{usage}`"))
+        return None
+    vals = []
+    for tok, a, b in toks:
+        if not _NUMBER.match(tok) or not math.isfinite(float(tok)):
+            out.append(Diagnostic(Severity.ERROR, line, a, b, "E103",
+                                  f"expected a finite number, got `{tok}`",
+                                  f"write `{usage}` with numbers in mm (degrees for angles)"))
+            return None
+        vals.append(float(tok))
+    return vals
+
+
 def parse_world(text: str) -> World:
     """Parse a world file.
 
-    Never raises for bad input: problems are reported in ``World.diagnostics`` and the
-    offending line is skipped.
+    Never raises for bad input: problems are reported in ``World.diagnostics`` (sorted by
+    line and column) and the offending line is skipped.
 
     Examples
     --------
     >>> w = parse_world("width 2000\\nheight 1000\\n0 0 2000 0\\npush 1000 0 90\\n0 0 500 0\\npop")
     >>> w.segments.round(3).tolist()
     [[0.0, 0.0, 2.0, 0.0], [1.0, 0.0, 1.0, 0.5]]
+    >>> [d.code for d in parse_world("width 2000\\nheight 1000\\npop").diagnostics]
+    ['E105']
     """
     diags: list[Diagnostic] = []
     segs: list[tuple[float, float, float, float]] = []
     vis: list[tuple[bool, bool]] = []
-    seg_lines: list[int] = []
-    width = height = None
+    seg_at: list[tuple[int, int, int]] = []  # line, col, end_col of each segment
+    size: dict[str, float] = {}
     start: Pose | None = None
-    stack: list[tuple[float, float, float, int]] = []  # (x, y, theta) of frames, mm/rad, line
+    start_at = (0, 0, 0)
+    stack: list[tuple[float, float, float, int, int, int]] = []  # frame x y theta, where
+    seen_once: dict[str, int] = {}
     fx = fy = fth = 0.0
     visible = (True, True)
 
     def err(line, col, end, code, msg, hint, sev=Severity.ERROR):
         diags.append(Diagnostic(sev, line, col, end, code, msg, hint))
 
+    def to_world(x: float, y: float) -> tuple[float, float]:
+        c, s = _cos_sin(fth)
+        return fx + c * x - s * y, fy + s * x + c * y
+
     for lineno, raw in enumerate(text.splitlines(), start=1):
         m = _VISIBLE.match(raw.strip())
         if m:
             who = {w.lower() for w in m.group(1).split(";")[0].split()}
-            if who <= {"all"} and who:
+            if who and who <= {"all"}:
                 visible = (True, True)
             elif who == {"none"}:
                 visible = (False, False)
             elif who and who <= {"laser", "sonar"}:
                 visible = ("laser" in who, "sonar" in who)
             else:
-                err(lineno, 1, len(raw) + 1, "W-VIS", "`;@visible` expects all, none, laser or sonar",
+                err(lineno, 1, len(raw.rstrip()) + 1, "W110",
+                    "`;@visible` expects all, none, laser or sonar",
                     "write for example `;@visible none` before a table top", Severity.WARNING)
             continue
         body = raw.split(";", 1)[0]
         toks = [(t.group(), t.start() + 1, t.end() + 1) for t in _TOKEN.finditer(body)]
         if not toks:
             continue
-        word, c0, _ = toks[0]
+        word, c0, c1 = toks[0]
         line_end = toks[-1][2]
         key = word.lower()
-
-        def numbers(items, n, what):
-            if len(items) != n:
-                err(lineno, c0, line_end, "E-ARITY",
-                    f"`{word}` takes {n} number{'s' if n > 1 else ''}, got {len(items)}",
-                    f"write `{what}`")
-                return None
-            vals = []
-            for tok, a, b in items:
-                if not _NUMBER.match(tok):
-                    err(lineno, a, b, "E-NUMBER", f"expected a number, got `{tok}`",
-                        f"write `{what}` with numbers in mm (degrees for angles)")
-                    return None
-                v = float(tok)
-                if not math.isfinite(v):
-                    err(lineno, a, b, "E-NUMBER", f"`{tok}` is not a finite number", f"write `{what}`")
-                    return None
-                vals.append(v)
-            return vals
-
+        params = toks[1:]
+        if key in ("width", "height", "position"):
+            if key in seen_once:
+                err(lineno, c0, c1, "W111",
+                    f"`{key}` is already written on line {seen_once[key]}",
+                    f"write `{key}` once: the last valid one counts", Severity.WARNING)
+            seen_once[key] = lineno
         if key in ("width", "height"):
-            vals = numbers(toks[1:], 1, f"{key} MM")
+            vals = _numbers(lineno, params, 1, f"{key} MM", diags, (c0, c1))
             if vals is None:
                 continue
             if vals[0] <= 0:
-                err(lineno, toks[1][1], toks[1][2], "E-SIZE", f"{key} must be positive",
+                err(lineno, params[0][1], params[0][2], "E104", f"{key} must be positive",
                     f"write the world's {key} in mm")
                 continue
-            if key == "width":
-                width = vals[0]
-            else:
-                height = vals[0]
+            size[key] = vals[0]
         elif key == "push":
-            vals = numbers(toks[1:], 3, "push X Y THETA")
+            vals = _numbers(lineno, params, 3, "push X Y THETA", diags, (c0, c1))
             if vals is None:
                 continue
-            stack.append((fx, fy, fth, lineno))
-            c, s = _cos_sin(fth)
-            fx, fy = fx + c * vals[0] - s * vals[1], fy + s * vals[0] + c * vals[1]
+            stack.append((fx, fy, fth, lineno, c0, c1))
+            fx, fy = to_world(vals[0], vals[1])
             fth = fth + math.radians(vals[2])
         elif key == "pop":
-            if len(toks) > 1:
-                err(lineno, toks[1][1], line_end, "E-ARITY", "`pop` takes no parameters",
+            if params:
+                err(lineno, params[0][1], line_end, "E102", "`pop` takes no parameters",
                     "write `pop` alone on its line")
             if not stack:
-                err(lineno, c0, toks[0][2], "E-POP", "`pop` without a matching `push`",
+                err(lineno, c0, c1, "E105", "`pop` without a matching `push`",
                     "remove this `pop` or add a `push X Y THETA` before it")
                 continue
-            fx, fy, fth, _ = stack.pop()
+            fx, fy, fth = stack.pop()[:3]
         elif key == "position":
-            vals = numbers(toks[1:], 3, "position X Y THETA")
+            vals = _numbers(lineno, params, 3, "position X Y THETA", diags, (c0, c1))
             if vals is None:
                 continue
-            c, s = _cos_sin(fth)
-            px, py = fx + c * vals[0] - s * vals[1], fy + s * vals[0] + c * vals[1]
-            start = Pose(px * MM, py * MM, math.atan2(math.sin(fth + math.radians(vals[2])),
-                                                      math.cos(fth + math.radians(vals[2]))))
+            px, py = to_world(vals[0], vals[1])
+            th = fth + math.radians(vals[2])
+            start = Pose(px * MM, py * MM, math.atan2(math.sin(th), math.cos(th)))
+            start_at = (lineno, c0, line_end)
         elif _NUMBER.match(word):
-            vals = numbers(toks, 4, "X1 Y1 X2 Y2")
+            vals = _numbers(lineno, toks, 4, "X1 Y1 X2 Y2", diags, (c0, c1))
             if vals is None:
                 continue
-            c, s = _cos_sin(fth)
-            x1, y1, x2, y2 = vals
-            a = (fx + c * x1 - s * y1, fy + s * x1 + c * y1)
-            b = (fx + c * x2 - s * y2, fy + s * x2 + c * y2)
+            a = to_world(vals[0], vals[1])
+            b = to_world(vals[2], vals[3])
             if a == b:
-                err(lineno, c0, line_end, "W-ZERO", "segment of zero length",
+                err(lineno, c0, line_end, "W108", "segment of zero length",
                     "remove it, or give two different end points", Severity.WARNING)
                 continue
             segs.append((a[0] * MM, a[1] * MM, b[0] * MM, b[1] * MM))
             vis.append(visible)
-            seg_lines.append(lineno)
+            seg_at.append((lineno, c0, line_end))
         else:
-            err(lineno, c0, toks[0][2], "E-DIRECTIVE", f"unknown directive `{word}`",
+            err(lineno, c0, c1, "E101", f"unknown directive `{word}`",
                 "a line is a segment `X1 Y1 X2 Y2`, or width, height, push, pop or position")
 
-    n_lines = text.count("\n") + 1
-    for _, _, _, pl in stack:
-        err(pl, 1, 5, "E-PUSH", "`push` is never closed by a `pop`", "add a `pop` after its segments")
-    if width is None:
-        err(1, 1, 1, "E-NOSIZE", "the world has no `width`", "begin the file with `width MM`")
-    if height is None:
-        err(1, 1, 1, "E-NOSIZE", "the world has no `height`", "begin the file with `height MM`")
+    for _, _, _, pl, pc0, pc1 in stack:
+        err(pl, pc0, pc1, "E106", "`push` is never closed by a `pop`",
+            "add a `pop` after its segments")
     arr = np.array(segs, dtype=float).reshape(-1, 4)
-    if width is None or height is None:
-        # derive from the geometry so that the rest of the tools still work
-        width = width if width is not None else float(max(arr[:, [0, 2]].max(initial=1.0) / MM, 1.0))
-        height = height if height is not None else float(max(arr[:, [1, 3]].max(initial=1.0) / MM, 1.0))
-    W, H = width * MM, height * MM
+    for key in ("width", "height"):
+        if key not in size:
+            err(1, 1, 1, "E107", f"the world has no `{key}`", f"begin the file with `{key} MM`")
+            # derive it from the geometry so that the rest of the tools still work
+            cols = [0, 2] if key == "width" else [1, 3]
+            size[key] = float(max(arr[:, cols].max(initial=1.0) / MM, 1.0))
+    W, H = size["width"] * MM, size["height"] * MM
     tol = 1e-6
-    for i, (x1, y1, x2, y2) in enumerate(segs):
-        if min(x1, x2) < -tol or min(y1, y2) < -tol or max(x1, x2) > W + tol or max(y1, y2) > H + tol:
-            err(seg_lines[i], 1, 2, "W-OUTSIDE", "segment lies partly outside the world rectangle",
-                "the simulator does not draw outside width x height; fix the coordinates",
-                Severity.WARNING)
-    del n_lines
+    outside = ((arr[:, [0, 2]].min(axis=1) < -tol) | (arr[:, [1, 3]].min(axis=1) < -tol)
+               | (arr[:, [0, 2]].max(axis=1) > W + tol) | (arr[:, [1, 3]].max(axis=1) > H + tol))
+    for i in np.flatnonzero(outside):
+        err(*seg_at[i], "W109", "segment lies partly outside the world rectangle",
+            "the simulator does not draw outside width x height; fix the coordinates",
+            Severity.WARNING)
+    if start is not None and not (-tol <= start.x <= W + tol and -tol <= start.y <= H + tol):
+        err(*start_at, "W112", "the start `position` lies outside the world rectangle",
+            "put the robot's start pose inside width x height", Severity.WARNING)
+    diags.sort(key=sort_key)
     return World(
         width=W,
         height=H,
         segments=_frozen(arr),
         laser_visible=_frozen(np.array([v[0] for v in vis], dtype=bool)),
         sonar_visible=_frozen(np.array([v[1] for v in vis], dtype=bool)),
-        lines=_frozen(np.array(seg_lines, dtype=int)),
+        lines=_frozen(np.array([a[0] for a in seg_at], dtype=int)),
         start=start,
         diagnostics=tuple(diags),
     )
