@@ -27,6 +27,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,8 @@ from core.world import World
 
 _EPS = 1e-9
 _IDENTITY = Pose(0.0, 0.0, 0.0)
+_BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
+                                       -108.0, -144.0, 180.0, 144.0, 108.0]))
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,6 +67,11 @@ class GridConfig:
         Half the opening of the sonar cone (deg); the whole arc at the range is marked.
     sonar_arc_samples : int
         Points sampled along each arc (odd, so the axis is one of them).
+    contact_memory_s : float
+        How long a bumper contact stays an obstacle (s): what the bumpers feel may be
+        invisible to every other sensor.
+    bumper_reach : float
+        Distance (m) from the robot centre at which a pressed bumper marks its obstacle.
     """
 
     size_m: float = 10.0
@@ -75,6 +83,8 @@ class GridConfig:
     sonar_ring_radius: float = 0.2
     sonar_half_angle_deg: float = 7.5
     sonar_arc_samples: int = 9
+    contact_memory_s: float = 5.0
+    bumper_reach: float = 0.33
 
     def __post_init__(self) -> None:
         if not (self.resolution > 0 and self.size_m >= 2 * self.resolution):
@@ -326,6 +336,9 @@ class LocalGrid:
         occ.setflags(write=False)
         self._map = occ
         self._hit = np.full(shape, -np.inf)
+        self.time = 0.0
+        """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
+        when the planner is handed the grid itself."""
 
     @property
     def map_raster(self) -> np.ndarray:
@@ -370,20 +383,63 @@ class LocalGrid:
         if frame.sonar is not None:
             self.add_sonar(frame.sonar, to_map(frame.odometry), frame.time)
 
+    def update(self, frame: SensorFrame, estimate_at: Callable[[Pose], Pose]) -> None:
+        """Add a frame's readings and advance :attr:`time` to ``frame.time``.
+
+        ``estimate_at`` maps an odometric pose to the pose estimate in the map frame; the scan
+        is placed with the estimate at its own (older) odometric pose, the sonar with the
+        frame's. A missing laser (``laser_ok`` False) or sonar (``None``) adds nothing.
+        """
+        if frame.laser is not None and frame.laser_ok:
+            self.add_laser(frame.laser.ranges, estimate_at(frame.laser.pose), frame.laser.stamp)
+        if frame.sonar is not None:
+            self.add_sonar(frame.sonar, estimate_at(frame.odometry), frame.time)
+        self.time = frame.time
+
+    def mark_contact(self, pose: Pose, bumpers: tuple[bool, ...], time: float | None = None,
+                     ) -> None:
+        """Mark the obstacle a pressed bumper touches, ``bumper_reach`` from the centre.
+
+        Bumpers 0..4 span the front from left (+72 deg) to right (-72 deg), 5..9 the rear from
+        right to left (the simulator's layout). The mark lasts ``contact_memory_s`` from
+        ``time`` (default :attr:`time`).
+        """
+        t = self.time if time is None else time
+        pressed = np.flatnonzero(np.asarray(bumpers, dtype=bool)[:len(_BUMPER_BEARING)])
+        if pressed.size == 0:
+            return
+        ang = _BUMPER_BEARING[pressed]
+        r = self.config.bumper_reach
+        pts = _to_world(pose, r * np.cos(ang), r * np.sin(ang))
+        self.add_points(pts, t + max(self.config.contact_memory_s - self.config.memory_s, 0.0))
+
+    def occupied_near(self, x: float, y: float, radius: float, which: str = "all") -> bool:
+        """Whether an occupied cell (now, see :attr:`time`) touches the circle around ``(x, y)``.
+
+        The blocked-waypoint test on the whole grid, not only the current window.
+        """
+        res = self.config.resolution
+        k = int(math.ceil(radius / res)) + 1
+        win = self._cut_window(math.floor(x / res) + self._pad, math.floor(y / res) + self._pad,
+                               2 * k + 1, self.time)
+        return win.circle_occupied(x, y, radius, which)
+
     def window(self, centre: tuple[float, float], time: float) -> Window:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
 
-        Sensor cells are those seen at ``t`` with ``time - memory_s < t <= time``.
+        Sensor cells are those seen at ``t`` with ``time - t < memory_s`` (contacts are dated
+        ahead so that they last ``contact_memory_s``).
         """
-        n = self.config.cells
         res = self.config.resolution
-        ci = math.floor(centre[0] / res) + self._pad
-        cj = math.floor(centre[1] / res) + self._pad
+        return self._cut_window(math.floor(centre[0] / res) + self._pad,
+                                math.floor(centre[1] / res) + self._pad, self.config.cells, time)
+
+    def _cut_window(self, ci: int, cj: int, n: int, time: float) -> Window:
+        res = self.config.resolution
         i0, j0 = ci - n // 2, cj - n // 2
         map_occ = _cut(self._map, i0, j0, n, True)
         hit = _cut(self._hit, i0, j0, n, -np.inf)
-        age = time - hit
-        sensor = (age < self.config.memory_s - _EPS) & (age >= -_EPS)
+        sensor = (time - hit) < self.config.memory_s - _EPS
         occ = map_occ | sensor
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)

@@ -1,0 +1,573 @@
+"""Konolige's gradient method ("A gradient method for realtime robot control", IROS 2000).
+
+Every 100 ms cycle, on the robot-centred window of :mod:`core.localgrid`:
+
+1. **Intrinsic cost** of each cell from its distance ``d`` to the nearest obstacle: infinite
+   when ``d < robot_radius`` (the robot would touch it), falling smoothly to zero at
+   ``safe_distance``: ``cost = cost_scale * ((safe - d) / (safe - radius)) ** cost_exponent``.
+2. **Navigation function** ``N``: the cheapest cost of a path from each cell to the goal cell,
+   over the 8-connected grid, where a step of length ``L`` between cells ``a`` and ``b`` costs
+   ``L * (1 + (cost[a] + cost[b]) / 2)`` -- path length plus intrinsic cost along the way. It
+   is a wavefront from the goal (Dijkstra over a cached grid graph; only the weights change).
+3. **Gradient**: the robot moves along ``-grad N`` at its (interpolated) position; a heading
+   controller turns that into a :class:`core.frames.VelocityCommand`, slower near obstacles.
+
+A goal outside the window is replaced by the point where the line towards it leaves the
+window (``goal_margin`` inside the border). Units: metres, radians, seconds; arrays are
+indexed ``[ix, iy]`` like :class:`core.localgrid.Window`.
+
+Examples
+--------
+>>> occ = np.zeros((30, 30), dtype=bool)
+>>> occ[15, 5:25] = True                                    # a wall across the middle
+>>> cost = intrinsic_cost(occ, 0.1)
+>>> bool(np.isinf(cost[15, 10])), float(cost[2, 10])        # on the wall; far from it
+(True, 0.0)
+>>> field = navigation_function(cost, (5, 15), resolution=0.1)
+>>> bool(field[25, 15] > 2.0)                               # around the wall, not through it
+True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from core.frames import STOP, VelocityCommand
+from core.geometry import Pose, wrap_angle
+from core.localgrid import LocalGrid, Window
+
+_SQRT2 = math.sqrt(2.0)
+_OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+_STEP = np.array([math.hypot(di, dj) for di, dj in _OFFSETS])
+
+
+@dataclass(frozen=True, slots=True)
+class GradientConfig:
+    """Parameters of the gradient method (SI units).
+
+    Attributes
+    ----------
+    robot_radius : float
+        Cells closer than this to an obstacle are forbidden (infinite cost).
+    safe_distance : float
+        Cells this far from every obstacle cost nothing extra.
+    cost_scale, cost_exponent : float
+        Intrinsic cost at the robot radius (per metre of path) and the shape of its fall.
+    v_max, v_min : float
+        Cruise speed in free space and the creeping speed just outside the robot radius (m/s).
+    slow_distance : float
+        Clearance (m) from which the robot cruises; below it the speed falls towards ``v_min``.
+    w_max, w_min : float
+        Largest turn rate, and the least one used when turning on the spot (rad/s).
+    k_heading : float
+        Turn rate per radian of heading error (1/s).
+    turn_in_place : float
+        Heading error (rad) beyond which the robot turns on the spot.
+    goal_margin : float
+        How far inside the window border a goal outside the window is placed (m).
+    goal_search : float
+        A goal so placed that falls on a forbidden cell moves to the nearest free cell within
+        this distance (m).
+    line_of_sight : bool
+        Head straight for the goal when the straight line to it crosses only zero-cost cells
+        (the 8-connected wavefront's gradient is otherwise biased to multiples of 22.5 deg).
+    approach_radius, approach_speed, k_approach : float
+        Exact approach: within ``approach_radius`` (m) of the goal drive straight at it at most
+        ``approach_speed`` (m/s), ``k_approach`` (1/s) times the remaining distance.
+    position_tolerance, heading_tolerance : float
+        Exact approach: the goal is reached within this distance (m), then the robot turns to
+        the final heading within this angle (rad).
+    """
+
+    robot_radius: float = 0.27
+    safe_distance: float = 0.7
+    cost_scale: float = 4.0
+    cost_exponent: float = 2.0
+    v_max: float = 0.4
+    v_min: float = 0.05
+    slow_distance: float = 1.0
+    w_max: float = 1.0
+    w_min: float = 0.05
+    k_heading: float = 2.0
+    turn_in_place: float = math.radians(50.0)
+    goal_margin: float = 1.0
+    goal_search: float = 0.6
+    line_of_sight: bool = True
+    approach_radius: float = 0.5
+    approach_speed: float = 0.1
+    k_approach: float = 0.8
+    position_tolerance: float = 0.02
+    heading_tolerance: float = math.radians(1.0)
+
+    def __post_init__(self) -> None:
+        if not 0 < self.robot_radius < self.safe_distance:
+            raise ValueError("GradientConfig: need 0 < robot_radius < safe_distance")
+        if not 0 <= self.v_min <= self.v_max:
+            raise ValueError("GradientConfig: need 0 <= v_min <= v_max")
+
+
+# --------------------------------------------------------------------------- intrinsic cost
+def obstacle_distance(occ: np.ndarray, resolution: float) -> np.ndarray:
+    """Distance (m) from each cell centre to the nearest occupied cell's edge.
+
+    The Euclidean distance transform between cell centres, less half a cell (an obstacle may
+    lie anywhere in its cell), floored at 0; occupied cells are 0, and all cells are ``inf``
+    when nothing is occupied.
+
+    >>> occ = np.zeros((1, 7), dtype=bool); occ[0, 0] = True
+    >>> obstacle_distance(occ, 0.1).round(3).tolist()
+    [[0.0, 0.05, 0.15, 0.25, 0.35, 0.45, 0.55]]
+    """
+    occ = np.asarray(occ, dtype=bool)
+    if not occ.any():
+        return np.full(occ.shape, np.inf)
+    d = distance_transform_edt(~occ)
+    d *= resolution
+    d -= 0.5 * resolution
+    np.maximum(d, 0.0, out=d)
+    return d
+
+
+def cost_from_distance(dist: np.ndarray, config: GradientConfig | None = None) -> np.ndarray:
+    """The intrinsic cost of cells at obstacle distance ``dist`` (m).
+
+    ``inf`` below ``robot_radius``, ``cost_scale`` at it, falling as a power to 0 at
+    ``safe_distance`` and beyond.
+
+    >>> cost_from_distance(np.array([0.1, 0.27, 0.485, 0.7, 3.0])).round(3).tolist()
+    [inf, 4.0, 1.0, 0.0, 0.0]
+    """
+    cfg = config or GradientConfig()
+    r, s = cfg.robot_radius, cfg.safe_distance
+    x = np.clip((s - np.asarray(dist, dtype=float)) / (s - r), 0.0, None)
+    cost = cfg.cost_scale * x ** cfg.cost_exponent
+    cost[np.asarray(dist) < r] = np.inf
+    return cost
+
+
+def intrinsic_cost(occ: np.ndarray, cell: float,
+                   config: GradientConfig | None = None) -> np.ndarray:
+    """Intrinsic cost of each cell of the occupancy ``occ`` with cells of side ``cell`` (m).
+
+    ``cost_from_distance(obstacle_distance(occ, cell), config)``.
+    """
+    return cost_from_distance(obstacle_distance(occ, cell), config)
+
+
+# --------------------------------------------------------------------------- navigation function
+class GridGraph:
+    """The 8-connected graph of an ``(n, m)`` grid as a CSR matrix whose structure is built once.
+
+    Node ``i * m + j`` is cell ``(i, j)``; every node has 8 edge slots in the order of
+    ``_OFFSETS``; slots leaving the grid point at the node itself with infinite weight (no
+    edge). :meth:`navigation_function` rewrites only the weights in place.
+    """
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        n, m = shape
+        self.shape = (n, m)
+        node = np.arange(n * m, dtype=np.int32).reshape(n, m)
+        indices = np.repeat(node[:, :, None], 8, axis=2)
+        self._slices = []
+        for d, (di, dj) in enumerate(_OFFSETS):
+            src = (slice(max(0, -di), n - max(0, di)), slice(max(0, -dj), m - max(0, dj)))
+            dst = (slice(max(0, di), n - max(0, -di)), slice(max(0, dj), m - max(0, -dj)))
+            indices[src + (d,)] = node[dst]
+            self._slices.append((src, dst, d))
+        data = np.full(n * m * 8, np.inf)
+        indptr = np.arange(0, 8 * n * m + 1, 8, dtype=np.int32)
+        self.matrix = csr_matrix((data, indices.ravel(), indptr), shape=(n * m, n * m))
+        self._data = self.matrix.data.reshape(n, m, 8)
+        if not np.shares_memory(self._data, self.matrix.data):
+            raise RuntimeError("GridGraph: the CSR data array was copied")  # pragma: no cover
+
+    def set_weights(self, cost: np.ndarray, resolution: float) -> None:
+        """Edge weights ``L * resolution * (1 + (cost[a] + cost[b]) / 2)`` from the cell costs."""
+        half = 0.5 + 0.5 * np.asarray(cost, dtype=float)
+        data = self._data
+        for (src, dst, d), step in zip(self._slices, _STEP, strict=True):
+            out = data[src + (d,)]
+            np.add(half[src], half[dst], out=out)
+            out *= step * resolution
+
+    def distances(self, source: int, limit: float = np.inf) -> np.ndarray:
+        """Cheapest path costs from node ``source`` to every node, ``(n, m)``; ``inf``: none."""
+        dist = dijkstra(self.matrix, directed=True, indices=source, limit=limit)
+        return dist.reshape(self.shape)
+
+
+@functools.lru_cache(maxsize=8)
+def grid_graph(shape: tuple[int, int]) -> GridGraph:
+    """The cached :class:`GridGraph` of a grid shape (one structure per window size)."""
+    return GridGraph(tuple(int(s) for s in shape))
+
+
+def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
+                        resolution: float = 1.0) -> np.ndarray:
+    """The wavefront from ``goal_cell``: cheapest path cost from every cell to the goal.
+
+    Parameters
+    ----------
+    cost : np.ndarray
+        ``(n, m)`` intrinsic costs (``inf`` = forbidden), see :func:`intrinsic_cost`.
+    goal_cell : tuple[int, int]
+        The goal's cell index.
+    resolution : float
+        Cell side (m); the result is in metres of free-space path.
+
+    Returns
+    -------
+    np.ndarray
+        ``(n, m)`` float array, 0 at the goal, ``inf`` where the goal cannot be reached (and
+        everywhere but the goal when the goal cell itself is forbidden).
+
+    Examples
+    --------
+    >>> navigation_function(np.zeros((3, 4)), (0, 0)).round(3).tolist()[2]
+    [2.0, 2.414, 2.828, 3.828]
+    """
+    cost = np.asarray(cost, dtype=float)
+    gi, gj = int(goal_cell[0]), int(goal_cell[1])
+    n, m = cost.shape
+    if not (0 <= gi < n and 0 <= gj < m):
+        raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
+    graph = grid_graph(cost.shape)
+    graph.set_weights(cost, resolution)
+    return graph.distances(gi * m + gj)
+
+
+# --------------------------------------------------------------------------- gradient
+def _cell_gradient(f: np.ndarray, i: int, j: int) -> tuple[float, float]:
+    """Finite-difference gradient of ``f`` at cell ``(i, j)`` (per cell), one-sided at infs."""
+    n, m = f.shape
+    c = f[i, j]
+    out = []
+    for lo, hi in (((i - 1, j), (i + 1, j)), ((i, j - 1), (i, j + 1))):
+        a = f[lo] if lo[0] >= 0 and lo[1] >= 0 else math.inf
+        b = f[hi] if hi[0] < n and hi[1] < m else math.inf
+        fa, fb = math.isfinite(a), math.isfinite(b)
+        if fa and fb:
+            out.append(0.5 * (b - a))
+        elif fb:
+            out.append(min(b - c, 0.0))
+        elif fa:
+            out.append(max(c - a, 0.0))
+        else:
+            out.append(0.0)
+    return out[0], out[1]
+
+
+def descent_direction(f: np.ndarray, u: float, v: float) -> tuple[float, float] | None:
+    """Unit vector of ``-grad f`` at continuous cell coordinates ``(u, v)`` (centres at integers).
+
+    The gradients of the four surrounding cells are blended bilinearly (cells where ``f`` is
+    infinite take no part). Where they cancel, the step to the cheapest of the 8 neighbours of
+    the nearest cell is used. ``None`` when no neighbour is cheaper (the goal, or no path).
+
+    >>> f = np.add.outer(np.arange(5.0), np.zeros(5))         # rises along +x
+    >>> [round(c, 6) + 0.0 for c in descent_direction(f, 2.3, 2.0)]
+    [-1.0, 0.0]
+    """
+    n, m = f.shape
+    i0, j0 = math.floor(u), math.floor(v)
+    fu, fv = u - i0, v - j0
+    gx = gy = wsum = 0.0
+    for di, dj, w in ((0, 0, (1 - fu) * (1 - fv)), (1, 0, fu * (1 - fv)),
+                      (0, 1, (1 - fu) * fv), (1, 1, fu * fv)):
+        i, j = i0 + di, j0 + dj
+        if w <= 0.0 or not (0 <= i < n and 0 <= j < m) or not math.isfinite(f[i, j]):
+            continue
+        a, b = _cell_gradient(f, i, j)
+        gx += w * a
+        gy += w * b
+        wsum += w
+    norm = math.hypot(gx, gy)
+    if wsum > 0.0 and norm > 1e-9 * wsum:
+        return (float(-gx / norm), float(-gy / norm))
+    i, j = min(max(round(u), 0), n - 1), min(max(round(v), 0), m - 1)
+    best, arg = f[i, j], None
+    for di, dj in _OFFSETS:
+        a, b = i + di, j + dj
+        if 0 <= a < n and 0 <= b < m and f[a, b] < best - 1e-12:
+            best, arg = f[a, b], (di, dj)
+    if arg is None:
+        return None
+    s = math.hypot(*arg)
+    return (arg[0] / s, arg[1] / s)
+
+
+# --------------------------------------------------------------------------- commands
+def clearance_speed(clearance: float, config: GradientConfig | None = None) -> float:
+    """Allowed speed (m/s) at ``clearance`` (m) from the nearest obstacle.
+
+    0 inside the robot radius, ``v_min`` at it, rising linearly to ``v_max`` at
+    ``slow_distance``.
+
+    >>> [round(clearance_speed(c), 3) for c in (0.2, 0.27, 0.635, 2.0)]
+    [0.0, 0.05, 0.225, 0.4]
+    """
+    cfg = config or GradientConfig()
+    if not clearance >= cfg.robot_radius:
+        return 0.0
+    f = min(max((clearance - cfg.robot_radius) / (cfg.slow_distance - cfg.robot_radius), 0.0), 1.0)
+    return cfg.v_min + (cfg.v_max - cfg.v_min) * f
+
+
+def heading_command(direction: float, theta: float, speed: float,
+                    config: GradientConfig | None = None) -> VelocityCommand:
+    """Steer heading ``theta`` towards world angle ``direction`` (rad), at most ``speed`` (m/s).
+
+    Beyond ``turn_in_place`` of heading error the robot turns on the spot; below it the speed
+    falls linearly with the error and the turn rate is ``k_heading`` times it.
+
+    >>> heading_command(math.pi / 2, 0.0, 0.4).v, heading_command(0.1, 0.0, 0.4).v > 0.3
+    (0.0, True)
+    """
+    cfg = config or GradientConfig()
+    e = wrap_angle(direction - theta)
+    if abs(e) > cfg.turn_in_place:
+        w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(e))), e)
+        return VelocityCommand(0.0, w)
+    w = max(-cfg.w_max, min(cfg.w_max, cfg.k_heading * e))
+    return VelocityCommand(speed * (1.0 - abs(e) / cfg.turn_in_place), w)
+
+
+def _turn_to(err: float, cfg: GradientConfig) -> VelocityCommand:
+    w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(err))), err)
+    return VelocityCommand(0.0, w)
+
+
+# --------------------------------------------------------------------------- planner
+@dataclass(frozen=True, eq=False)
+class GradientResult:
+    """What one gradient step found.
+
+    Attributes
+    ----------
+    command : VelocityCommand
+        What to send to the robot this cycle (``STOP`` without a path).
+    path_exists : bool
+        The robot's cell has a finite navigation cost: there is a free way to the goal.
+    cost_at_robot : float
+        The navigation function at the robot's cell (m of free-space path; ``inf`` = none).
+    direction : float | None
+        World heading (rad) of the descent direction at the robot, ``None`` without one.
+    clearance : float
+        Distance (m) from the robot to the nearest occupied cell of the window.
+    goal_xy : tuple[float, float]
+        The goal used: the given one, or its clipped stand-in when it lies outside the window.
+    goal_clipped : bool
+        The given goal was outside the window.
+    goal_blocked : bool
+        The goal cell is forbidden (within the robot radius of an obstacle).
+    arrived : bool
+        Exact approach only: within ``position_tolerance`` and turned to the final heading.
+    reused : bool
+        The navigation function of the previous cycle was reused (nothing changed).
+    window : Window
+        The window planned on.
+    field : np.ndarray
+        The navigation function over the window (read-only).
+    cost : np.ndarray
+        The intrinsic cost over the window (read-only).
+    """
+
+    command: VelocityCommand
+    path_exists: bool
+    cost_at_robot: float
+    direction: float | None
+    clearance: float
+    goal_xy: tuple[float, float]
+    goal_clipped: bool
+    goal_blocked: bool
+    arrived: bool
+    reused: bool
+    window: Window = dataclasses.field(repr=False)
+    field: np.ndarray = dataclasses.field(repr=False)
+    cost: np.ndarray = dataclasses.field(repr=False)
+
+
+class GradientPlanner:
+    """The gradient method, one call per cycle.
+
+    Keeps the last navigation function and reuses it while the window (its cells and its
+    occupancy) and the goal cell stay the same. The answer depends only on the arguments.
+
+    Examples
+    --------
+    >>> from core.world import parse_world
+    >>> world = parse_world("width 6000\\nheight 6000\\n0 0 6000 0\\n0 6000 6000 6000")
+    >>> grid = LocalGrid(world)
+    >>> res = GradientPlanner().update(grid, Pose(1.0, 3.0, 0.0), (4.0, 3.0))
+    >>> res.path_exists, round(res.cost_at_robot, 1), round(res.command.v, 3)
+    (True, 3.0, 0.4)
+    """
+
+    def __init__(self, config: GradientConfig | None = None) -> None:
+        self.config = config or GradientConfig()
+        self._cache: tuple | None = None
+
+    # .................................................................... fields
+    def _costs(self, win: Window):
+        """(distance, cost, same) of a window; reused when cells and occupancy are unchanged."""
+        c = self._cache
+        if c is not None and c[0] == win.cell0 and c[1].shape == win.occ.shape and \
+                np.array_equal(c[1], win.occ):
+            return c[2], c[3], True
+        dist = obstacle_distance(win.occ, win.resolution)
+        cost = cost_from_distance(dist, self.config)
+        dist.setflags(write=False)
+        cost.setflags(write=False)
+        return dist, cost, False
+
+    def _goal(self, win: Window, pose: Pose, goal_xy, cost: np.ndarray):
+        """The goal cell and goal point used, whether clipped, whether blocked."""
+        cfg = self.config
+        n, m = win.occ.shape
+        res = win.resolution
+        gu, gv = win.to_cell(*goal_xy)
+        ru, rv = win.to_cell(pose.x, pose.y)
+        margin = cfg.goal_margin / res
+        lo_u, hi_u = margin, n - 1 - margin
+        lo_v, hi_v = margin, m - 1 - margin
+        clipped = not (lo_u <= gu <= hi_u and lo_v <= gv <= hi_v)
+        gx, gy = goal_xy
+        if clipped:
+            t = 1.0
+            for r0, g, lo, hi in ((ru, gu, lo_u, hi_u), (rv, gv, lo_v, hi_v)):
+                if g > hi and g != r0:
+                    t = min(t, (hi - r0) / (g - r0))
+                elif g < lo and g != r0:
+                    t = min(t, (lo - r0) / (g - r0))
+            t = max(t, 0.0)
+            gu, gv = ru + t * (gu - ru), rv + t * (gv - rv)
+            gx, gy = win.centre(gu, gv)
+        cell = (min(max(round(gu), 0), n - 1), min(max(round(gv), 0), m - 1))
+        if clipped and not math.isfinite(cost[cell]):
+            k = int(math.ceil(cfg.goal_search / res))
+            i0, j0 = max(cell[0] - k, 0), max(cell[1] - k, 0)
+            patch = cost[i0:cell[0] + k + 1, j0:cell[1] + k + 1]
+            ii, jj = np.nonzero(np.isfinite(patch))
+            if ii.size:
+                d2 = (ii + i0 - gu) ** 2 + (jj + j0 - gv) ** 2
+                pick = int(np.argmin(d2))          # first minimum: deterministic
+                if d2[pick] <= (cfg.goal_search / res) ** 2:
+                    cell = (int(ii[pick] + i0), int(jj[pick] + j0))
+                    gx, gy = win.centre(*cell)
+        return cell, (gx, gy), clipped, not math.isfinite(cost[cell])
+
+    # .................................................................... update
+    def update(self, grid: LocalGrid | Window, pose: Pose, goal_xy: tuple[float, float], *,
+               exact: bool = False, final_heading: float | None = None) -> GradientResult:
+        """One gradient step: the command that moves the robot at ``pose`` towards ``goal_xy``.
+
+        Parameters
+        ----------
+        grid : LocalGrid or Window
+            A local grid (its window around ``pose`` at its current time is cut) or a window.
+        pose : Pose
+            The robot's pose estimate (map frame).
+        goal_xy : tuple[float, float]
+            The next waypoint (m).
+        exact : bool
+            Final exact approach: slow down, drive straight at the goal within
+            ``approach_radius``, stop within ``position_tolerance``, then turn to
+            ``final_heading`` (if given); ``arrived`` says when done.
+        final_heading : float, optional
+            Heading (rad) to end with in the exact approach.
+        """
+        cfg = self.config
+        win = grid.window((pose.x, pose.y), grid.time) if isinstance(grid, LocalGrid) else grid
+        n, m = win.occ.shape
+        ru, rv = win.to_cell(pose.x, pose.y)
+        ri, rj = round(ru), round(rv)
+        if not (0 <= ri < n and 0 <= rj < m):
+            raise ValueError(f"the robot at ({pose.x:.2f}, {pose.y:.2f}) is outside the window")
+        dist, cost, same = self._costs(win)
+        goal_cell, goal_used, clipped, blocked = self._goal(win, pose, goal_xy, cost)
+        reused = same and self._cache[4] == goal_cell
+        if reused:
+            fld = self._cache[5]
+        else:
+            fld = navigation_function(cost, goal_cell, win.resolution)
+            fld.setflags(write=False)
+        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld)
+        clearance = win.nearest_obstacle(pose.x, pose.y)
+        at_robot = float(fld[ri, rj])
+        exists = math.isfinite(at_robot) and not blocked
+
+        def result(cmd, direction=None, arrived=False):
+            return GradientResult(cmd, exists, at_robot if exists else math.inf, direction,
+                                  clearance, goal_used, clipped, blocked, arrived, reused,
+                                  win, fld, cost)
+
+        if not exists:
+            return result(STOP)
+        speed = clearance_speed(clearance, cfg)
+        dgx, dgy = goal_xy[0] - pose.x, goal_xy[1] - pose.y
+        d_goal = math.hypot(dgx, dgy)
+        if exact and not clipped:
+            if d_goal <= cfg.position_tolerance:
+                if final_heading is None:
+                    return result(STOP, None, True)
+                err = wrap_angle(final_heading - pose.theta)
+                if abs(err) <= cfg.heading_tolerance:
+                    return result(STOP, None, True)
+                return result(_turn_to(err, cfg))
+            if d_goal <= cfg.approach_radius and self._line_free(win, cost, (ru, rv),
+                                                                 win.to_cell(*goal_xy)):
+                return result(self._approach(pose, goal_xy, d_goal, speed),
+                              math.atan2(dgy, dgx))
+            ramp = (d_goal - cfg.approach_radius) / max(cfg.slow_distance, 1e-9)
+            speed = min(speed, cfg.approach_speed + (cfg.v_max - cfg.approach_speed) *
+                        min(max(ramp, 0.0), 1.0))
+        gu, gv = win.to_cell(*goal_used)
+        near_goal = math.hypot(gu - ru, gv - rv) <= 1.5
+        if near_goal or (cfg.line_of_sight and self._line_free(win, cost, (ru, rv), (gu, gv),
+                                                                zero=True)):
+            ex, ey = goal_used[0] - pose.x, goal_used[1] - pose.y
+            if math.hypot(ex, ey) < 1e-9:
+                return result(STOP, None, False)
+            direction = math.atan2(ey, ex)
+        else:
+            dv = descent_direction(fld, ru, rv)
+            if dv is None:
+                return result(STOP)
+            direction = math.atan2(dv[1], dv[0])
+        return result(heading_command(direction, pose.theta, speed, cfg), direction)
+
+    def _approach(self, pose: Pose, goal_xy, d: float, speed: float) -> VelocityCommand:
+        """Drive straight at a close goal, forwards or (when just past it) backwards."""
+        cfg = self.config
+        e = wrap_angle(math.atan2(goal_xy[1] - pose.y, goal_xy[0] - pose.x) - pose.theta)
+        along = d * math.cos(e)
+        if abs(e) > math.radians(30.0) and abs(e) < math.radians(150.0):
+            return _turn_to(e, cfg)             # face the goal (or turn the back to it) first
+        reverse = along < 0.0
+        herr = wrap_angle(e - math.pi) if reverse else e
+        v = min(cfg.approach_speed, speed, max(cfg.k_approach * abs(along), 0.02))
+        w = max(-cfg.w_max, min(cfg.w_max, cfg.k_heading * herr)) if d > 0.05 else 0.0
+        return VelocityCommand(-v if reverse else v, w)
+
+    @staticmethod
+    def _line_free(win: Window, cost: np.ndarray, a, b, zero: bool = False) -> bool:
+        """Whether the cells on the straight line ``a``-``b`` (cell coordinates) are all finite
+        (``zero``: all of cost zero); the line must stay inside the window."""
+        n, m = cost.shape
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        k = int(math.ceil(2.0 * length)) + 1
+        t = np.linspace(0.0, 1.0, k)
+        ii = np.rint(a[0] + t * (b[0] - a[0])).astype(np.int64)
+        jj = np.rint(a[1] + t * (b[1] - a[1])).astype(np.int64)
+        if ii.min() < 0 or jj.min() < 0 or ii.max() >= n or jj.max() >= m:
+            return False
+        c = cost[ii, jj]
+        return bool(np.all(c == 0.0)) if zero else bool(np.all(np.isfinite(c)))
