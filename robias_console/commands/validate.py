@@ -1,0 +1,171 @@
+"""``robias validate [FILE ...]``: check world and waypoint files, print every problem.
+
+Each problem is printed as ``PATH:LINE:COL: severity[CODE]: message`` with an indented
+hint line, followed by a summary line per file. Exit 0 when there is no error (warnings
+allowed), 1 when there is one, 2 when a file is missing or unreadable.
+
+The helpers here (:func:`read_text`, :func:`load_map`) are shared by ``plan`` and ``map``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import typer
+
+from core.diagnostics import Diagnostic
+from core.interpoints import Waypoints, parse_interpoints
+from core.world import World, parse_world
+from robias_console.paths import default_map_dir, interpoints_file, world_file
+
+
+class FileProblem(Exception):
+    """A file that cannot be read at all (missing, a folder, no permission)."""
+
+
+def read_text(path: Path) -> str:
+    """The text of ``path``: UTF-8, or Latin-1 for old files with umlauts in comments.
+
+    Raises
+    ------
+    FileProblem
+        With a one-line message naming the file.
+    """
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise FileProblem(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise FileProblem(f"{path}: is a folder, not a file") from None
+    except PermissionError:
+        raise FileProblem(f"{path}: permission denied") from None
+    except OSError as exc:
+        raise FileProblem(f"{path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
+
+
+def is_world_path(path: Path) -> bool:
+    return path.suffix.lower() == ".wld"
+
+
+@dataclass(frozen=True)
+class MapFiles:
+    """A map folder's parsed files."""
+
+    world_path: Path
+    interpoints_path: Path
+    world: World
+    waypoints: Waypoints
+
+
+def load_map(map_dir: Path | None) -> MapFiles:
+    """Read and parse the world and waypoint files of ``map_dir`` (default: the IAS floor).
+
+    Raises
+    ------
+    FileProblem
+        When either file cannot be read.
+    """
+    md = map_dir if map_dir is not None else default_map_dir()
+    if not md.is_dir():
+        raise FileProblem(f"{md}: no such map folder")
+    wpath, ipath = world_file(md), interpoints_file(md)
+    world = parse_world(read_text(wpath))
+    waypoints = parse_interpoints(read_text(ipath), world)
+    return MapFiles(wpath, ipath, world, waypoints)
+
+
+def _world_beside(path: Path) -> tuple[World | None, str | None]:
+    """The world of the folder holding ``path``, for the semantic checks, and a note when
+    there is none."""
+    wpath = world_file(path.parent if str(path.parent) else Path("."))
+    if not wpath.is_file():
+        return None, f"note: no world file beside {path}: checked without the world"
+    try:
+        return parse_world(read_text(wpath)), None
+    except FileProblem as exc:
+        return None, f"note: {exc}: checked without the world"
+
+
+def validate_file(path: Path, world: World | None = None,
+                  use_world_beside: bool = True) -> tuple[list[Diagnostic], str | None]:
+    """Diagnostics of one file (a ``.wld`` world, or else a waypoint file) and an optional
+    note; raises :class:`FileProblem` when it cannot be read."""
+    text = read_text(path)
+    if is_world_path(path):
+        return list(parse_world(text).diagnostics), None
+    note = None
+    if world is None and use_world_beside:
+        world, note = _world_beside(path)
+    return list(parse_interpoints(text, world).diagnostics), note
+
+
+def display_path(path: Path) -> str:
+    """``path`` relative to the working folder when it lies inside it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return str(path)
+
+
+def _summary(path: str, diags: list[Diagnostic]) -> str:
+    ne = sum(d.is_error for d in diags)
+    nw = len(diags) - ne
+    return (f"{path}: {ne} error{'s' if ne != 1 else ''}, "
+            f"{nw} warning{'s' if nw != 1 else ''}")
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("validate")
+    def validate_cmd(
+        files: list[Path] = typer.Argument(  # noqa: B008
+            None, help="Files to check: *.wld is a world, anything else a waypoint file "
+            "[default: the map's world and interpoints.txt].", show_default=False),
+        map_dir: Path = typer.Option(None, "--map", help="Map folder [default: the embedded "
+                                     "IAS floor].", file_okay=False),
+        as_json: bool = typer.Option(False, "--json", help="Print the diagnostics as a JSON "
+                                     "list."),
+    ) -> None:
+        """Check world and waypoint files and print every problem with a hint.
+
+        A waypoint file is checked against the world file of its folder. Exit 0 without
+        errors (warnings allowed), 1 with errors, 2 when a file cannot be read.
+        """
+        if files:
+            targets = list(files)
+        else:
+            md = map_dir if map_dir is not None else default_map_dir()
+            if not md.is_dir():
+                typer.echo(f"robias: error: {md}: no such map folder", err=True)
+                raise typer.Exit(2)
+            targets = [Path(display_path(world_file(md))),
+                       Path(display_path(interpoints_file(md)))]
+        results: list[tuple[str, list[Diagnostic]]] = []
+        notes: list[str] = []
+        try:
+            for path in targets:
+                diags, note = validate_file(path)
+                results.append((str(path), diags))
+                if note:
+                    notes.append(note)
+        except FileProblem as exc:
+            typer.echo(f"robias: error: {exc}", err=True)
+            raise typer.Exit(2) from None
+        if as_json:
+            out = [{"path": p, **d.to_dict()} for p, ds in results for d in ds]
+            typer.echo(json.dumps(out, indent=2))
+        else:
+            for note in notes:
+                typer.echo(note, err=True)
+            for p, ds in results:
+                for d in ds:
+                    typer.echo(d.format(p))
+            for p, ds in results:
+                typer.echo(_summary(p, ds))
+        failed = any(d.is_error for _, ds in results for d in ds)
+        raise typer.Exit(1 if failed else 0)
