@@ -44,8 +44,11 @@ class Difference:
                 f"recorded {_show(self.recorded)}, now {_show(self.now)}")
 
     def to_dict(self) -> dict:
+        def js(v):
+            return codec.real(v) if isinstance(v, float) else v
+
         return {"cycle": self.cycle, "channel": self.channel, "field": self.field,
-                "recorded": self.recorded, "now": self.now}
+                "recorded": js(self.recorded), "now": js(self.now)}
 
 
 @dataclass(frozen=True, slots=True)
