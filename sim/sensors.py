@@ -34,7 +34,7 @@ from sim.scenario import SensorParams
 
 SONAR_RING = 0.2
 SONAR_HALF_ANGLE = math.radians(15.0)
-SONAR_CONE_RAYS = 5
+SONAR_CONE_RAYS = 7
 SONAR_ROW = ("low",) * 8 + ("high",) * 8
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
 _CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
