@@ -17,8 +17,9 @@ n*, so that ``sigma`` is the RMS orthogonal distance of the points from the line
 independent of the number of points. The normal ``(cos alpha, sin alpha)`` points from the
 robot to the line, i.e. into the solid behind the surface the laser saw.
 
-When ``sigma > sigma_max`` the block is split at its interior point farthest from the fitted
-line (thesis 3.4.3.3.2). When that split would leave a piece too small to keep -- the
+When ``sigma > sigma_max`` -- or a single point lies farther than ``split_distance`` from the
+line -- the block is split at its interior point farthest from the fitted line (thesis
+3.4.3.3.2). When that split would leave a piece too small to keep -- the
 regression line of an L-shape with one short arm runs closest to the long arm, so the
 farthest point is the tip of the short arm -- the point farthest from the chord between the
 block's end points is used instead, which is the corner. The split point itself goes to
@@ -62,13 +63,18 @@ class LineParams:
         Blocks (and split pieces) with fewer points are dropped.
     sigma_max : float
         Largest RMS orthogonal distance (m) of a block's points that still counts as a line.
+    split_distance : float
+        A block is also split when one of its points lies farther than this (m) from its
+        line: a few points of a door jamb or a wall behind barely move ``sigma`` but bend
+        the line.
     max_range : float
         Returns at or beyond this range (m) count as no return.
     """
 
     gap: float = 0.25
-    min_points: int = 6
-    sigma_max: float = 0.02
+    min_points: int = 4
+    sigma_max: float = 0.012
+    split_distance: float = 0.025
     max_range: float = 8.0
 
 
@@ -208,12 +214,17 @@ def _blocks(valid_idx: np.ndarray, pts: np.ndarray, gap: float) -> list[tuple[in
     return list(zip(starts.tolist(), ends.tolist(), strict=True))
 
 
-def _split_index(pts: np.ndarray, i: int, j: int, alpha: float, d: float, min_points: int) -> int:
-    """Where to split the run ``i .. j``: an interior position (see the module docstring)."""
+def _split_index(pts: np.ndarray, i: int, j: int, alpha: float, d: float, sigma: float,
+                 params: LineParams) -> int | None:
+    """Where to split the run ``i .. j`` (an interior position), or None when it is a line."""
     inner = pts[i + 1:j]
     dist = np.abs(inner[:, 0] * math.cos(alpha) + inner[:, 1] * math.sin(alpha) - d)
-    k = i + 1 + int(np.argmax(dist))
-    if k - i >= min_points and j - k >= min_points:
+    k = int(np.argmax(dist))
+    if sigma <= params.sigma_max and dist[k] <= params.split_distance:
+        return None
+    k += i + 1
+    m = params.min_points
+    if k - i >= m and j - k >= m:
         return k
     # one piece would be too small to keep: use the chord (iterative end-point fit)
     (x0, y0), (x1, y1) = pts[i], pts[j]
@@ -271,10 +282,10 @@ def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,
         while stack:
             i, j, parent = stack.pop()
             alpha, d, sigma = mom.fit(i, j)
-            if sigma <= params.sigma_max or j - i < 2:
+            k = None if j - i < 2 else _split_index(pts, i, j, alpha, d, sigma, params)
+            if k is None:
                 found.append((i, j, b, parent, alpha, d, sigma))
                 continue
-            k = _split_index(pts, i, j, alpha, d, m)
             for a, c in ((k + 1, j), (i, k - 1)):
                 if c - a + 1 >= m:
                     stack.append((a, c, (i, j)))

@@ -74,6 +74,8 @@ class LocalizationParams:
         Shortest arm (m) of a corner.
     corner_range : float
         Declared corners farther (m) from the estimate are not looked for.
+    sigma_floor : float
+        Smallest line ``sigma`` (m) used to weigh the two arms of a corner.
     parallel_tol : float
         Largest deviation (rad) from parallel of a corridor's two walls.
     width_tol : float
@@ -97,6 +99,7 @@ class LocalizationParams:
     corner_end_tol: float = 0.15
     corner_min_length: float = 0.2
     corner_range: float = 5.0
+    sigma_floor: float = 0.002
     parallel_tol: float = math.radians(5.0)
     width_tol: float = 0.15
     corridor_min_length: float = 0.5
@@ -243,9 +246,11 @@ def detect_corners(lines: Sequence[LineSegment],
     Returns
     -------
     tuple[CornerFeature, ...]
-        In scan order. The bisector is the sum of both lines' normals (each pointing away from
-        the robot, into the solid); the corner is convex when the arms run from the corner
-        along the other arm's normal, i.e. away from the robot.
+        In scan order. The bisector lies between both lines' normals (each pointing away from
+        the robot, into the solid): each arm's normal turned 45 degrees towards the other's,
+        averaged with weights for how well each arm fixes its direction (``n length^2 /
+        sigma^2``). The corner is convex when the arms run from the corner along the other
+        arm's normal, i.e. away from the robot.
 
     Examples
     --------
@@ -276,7 +281,11 @@ def detect_corners(lines: Sequence[LineSegment],
                 math.hypot(x - b.start[0], y - b.start[1]) > params.corner_end_tol:
             continue
         convex = (a.start[0] - x) * cb + (a.start[1] - y) * sb > 0.0
-        bis = math.atan2(sa + sb, ca + cb)
+        # each arm's normal turned by 45 degrees towards the other's is an estimate of the
+        # bisector; weight them by the arm's direction information n L^2 / sigma^2
+        turn = math.copysign(math.pi / 4, wrap_angle(b.alpha - a.alpha))
+        wa, wb = (s.n * s.length ** 2 / max(s.sigma, params.sigma_floor) ** 2 for s in (a, b))
+        bis = _mean_angle(a.alpha + turn, wa, b.alpha - turn, wb)
         out.append(CornerFeature(x, y, bis, convex, math.pi - between if between > _HALF_PI
                                  else between, (i, a.next)))
     return tuple(out)
@@ -342,17 +351,20 @@ class _Candidate:
 
 
 def _choose(cands: list[_Candidate], params: LocalizationParams) -> _Candidate | None:
-    """The best-supported candidate, or None when a comparable rival disagrees with it."""
-    if not cands:
-        return None
-    best = max(cands, key=lambda c: c.support)  # first of equals: deterministic
-    for c in cands:
-        if c is best or c.support < params.ambiguity_ratio * best.support:
-            continue
-        if c.pose.distance_to(best.pose) > params.ambiguity_distance or \
-                abs(wrap_angle(c.pose.theta - best.pose.theta)) > params.ambiguity_angle:
-            return None
-    return best
+    """The best-supported unambiguous candidate, or None.
+
+    A candidate is ambiguous when a rival for the same map feature or the same detected
+    feature, with at least ``ambiguity_ratio`` of its support, implies a different pose.
+    """
+    def disagree(a: _Candidate, b: _Candidate) -> bool:
+        return a.pose.distance_to(b.pose) > params.ambiguity_distance or \
+            abs(wrap_angle(a.pose.theta - b.pose.theta)) > params.ambiguity_angle
+
+    clear = [c for c in cands
+             if not any(r is not c and (r.reference is c.reference or r.feature is c.feature)
+                        and r.support >= params.ambiguity_ratio * c.support and disagree(r, c)
+                        for r in cands)]
+    return max(clear, key=lambda c: c.support) if clear else None  # first of equals
 
 
 def _residual(cand: _Candidate, lines: Sequence[LineSegment], pts: np.ndarray) -> float:
