@@ -142,10 +142,10 @@ class Recorder:
                  (ch.ATTACH_SCENARIO, "application/toml", meta.scenario_text or ""),
                  (ch.ATTACH_NAV_CONFIG, "application/json",
                   codec.dumps(codec.plain(dict(meta.nav_config or {}))).decode())]
+        self._mcap.add_metadata(ch.META_SESSION, session_metadata(meta))
         for name, media, text in texts:
             self._mcap.add_attachment(create_time=0, log_time=0, name=name, media_type=media,
                                       data=text.encode("utf-8"))
-        self._mcap.add_metadata(ch.META_SESSION, session_metadata(meta))
 
     # -- writing --------------------------------------------------------------------------
     def _add(self, topic: str, t_ns: int, cycle: int, message: Any) -> None:

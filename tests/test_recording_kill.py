@@ -1,0 +1,127 @@
+"""A recording survives its process being killed: what was flushed can still be read."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+from typer.testing import CliRunner
+
+from robias_console.cli import app
+from robias_console.recording.reader import RecordingError, read_recording
+from robias_console.recording.writer import FLUSH_CYCLES, Recorder
+from robias_console.session import Session
+
+CHILD = textwrap.dedent("""
+    import sys
+    from pathlib import Path
+    from robias_console.recording.writer import Recorder
+    from robias_console.session import Session
+
+    s = Session()
+    r = Recorder(Path(sys.argv[1]), s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(5)
+    while True:
+        rec = s.step()
+        if rec.output.outcome is not None:
+            s.resume(False)
+            s.goto(5)
+        if s.cycle % 50 == 0:
+            print(s.cycle, flush=True)
+""")
+
+
+@pytest.fixture(scope="module")
+def killed(tmp_path_factory):
+    """A recording whose writer was SIGKILLed after at least 200 cycles."""
+    path = tmp_path_factory.mktemp("kill") / "killed.mcap"
+    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(path)], stdout=subprocess.PIPE,
+                            text=True)
+    try:
+        for line in proc.stdout:
+            if int(line) >= 200:
+                break
+    finally:
+        proc.kill()
+        proc.wait(timeout=30)
+    return path
+
+
+@pytest.fixture(scope="module")
+def complete(tmp_path_factory):
+    path = tmp_path_factory.mktemp("full") / "full.mcap"
+    s = Session()
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(5)
+    for _ in range(120):
+        s.step()
+    r.close(s.outcomes)
+    return path
+
+
+def test_killed_recording_reads_up_to_the_last_flushed_chunk(killed):
+    rec = read_recording(killed)
+    assert not rec.complete
+    assert "truncated" in rec.problem or "not closed" in rec.problem
+    assert len(rec.cycles) >= 200
+    assert [c.cycle for c in rec.cycles] == list(range(len(rec.cycles)))
+
+
+def test_info_says_incomplete_instead_of_failing(killed):
+    result = CliRunner().invoke(app, ["info", str(killed)])
+    assert result.exit_code == 0, result.output
+    assert "INCOMPLETE" in result.output
+
+
+def test_replay_check_refuses_a_truncated_file_with_exit_2(killed):
+    result = CliRunner().invoke(app, ["replay", str(killed), "--check"])
+    assert result.exit_code == 2
+    assert "incomplete" in result.output
+
+
+def test_replay_check_partial_checks_what_is_left(killed):
+    result = CliRunner().invoke(app, ["replay", str(killed), "--check", "--partial"])
+    assert result.exit_code == 0, result.output
+    assert "identical" in result.output
+
+
+def test_a_kill_loses_at_most_the_flush_interval(tmp_path):
+    s = Session()
+    path = tmp_path / "open.mcap"
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(5)
+    for _ in range(3 * FLUSH_CYCLES + 7):
+        s.step()
+    # Not closed: read what the OS has right now, as after a kill.
+    rec = read_recording(path)
+    assert not rec.complete
+    assert len(rec.cycles) == 3 * FLUSH_CYCLES
+    r.close()
+
+
+def test_a_file_cut_anywhere_reads_as_a_prefix_of_the_whole(complete, tmp_path):
+    data = complete.read_bytes()
+    whole = read_recording(complete)
+    previous, seen = -1, set()
+    session_record_end = data.find(b"robias.session") + 512
+    for cut in range(0, len(data), max(1, len(data) // 40)):
+        part = tmp_path / f"cut{cut}.mcap"
+        part.write_bytes(data[:cut])
+        try:
+            rec = read_recording(part)
+        except RecordingError as exc:
+            # only a file cut before its session record is refused
+            assert cut < session_record_end, f"cut at {cut}: {exc}"
+            continue
+        assert not rec.complete
+        assert len(rec.cycles) >= previous
+        previous = len(rec.cycles)
+        seen.add(previous)
+        for got, want in zip(rec.cycles, whole.cycles, strict=False):
+            assert got.raw == want.raw
+    assert any(0 < n < len(whole.cycles) for n in seen)
