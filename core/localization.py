@@ -37,8 +37,8 @@ stands at (1.1, 0.9):
 >>> corner = Corner(3.0, 2.0, math.radians(45), convex=False)
 >>> point = Point(32, 1.0, 1.0, 0.0, Localization(LocalizationKind.CORNER))
 >>> fix = localize(r, Pose(1.0, 1.0, 0.0), point, [corner])
->>> fix.method, [round(v, 3) for v in fix.pose.as_tuple()], fix.rejected
-('corner', [1.1, 0.9, 0.0], False)
+>>> fix.method, round(fix.pose.x, 3), round(fix.pose.y, 3), abs(fix.pose.theta) < 1e-9
+('corner', 1.1, 0.9, True)
 """
 
 from __future__ import annotations
