@@ -1,0 +1,232 @@
+"""`robias replay --check`: identical on a fresh recording, the first difference otherwise,
+exit 2 with a clear message for files it cannot read."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan
+from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import Writer
+from typer.testing import CliRunner
+
+from robias_console.cli import app
+from robias_console.recording import channels as ch
+from robias_console.recording.check import check, first_difference, resimulate
+from robias_console.recording.reader import read_recording
+from robias_console.recording.writer import Recorder
+from robias_console.session import Session
+
+CYCLES = 250
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    path = tmp_path_factory.mktemp("replay") / "fresh.mcap"
+    s = Session()
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(5)
+    for _ in range(CYCLES):
+        s.step()
+    r.close(s.outcomes)
+    return path
+
+
+def rewrite(src, dst, message=None, metadata=None):
+    """Copy an MCAP file record by record, letting ``message(topic, seq, data)`` and
+    ``metadata(name, dict)`` change what they return."""
+    w = None
+    schema_ids, channel_ids, topics = {}, {}, {}
+    with open(dst, "wb") as out:
+        for r in StreamReader(open(src, "rb")).records:
+            if isinstance(r, Header):
+                w = Writer(out)
+                w.start(profile=r.profile, library=r.library)
+            elif isinstance(r, Schema):
+                schema_ids[r.id] = w.register_schema(r.name, r.encoding, r.data)
+            elif isinstance(r, Channel):
+                channel_ids[r.id] = w.register_channel(r.topic, r.message_encoding,
+                                                       schema_ids[r.schema_id], r.metadata)
+                topics[r.id] = r.topic
+            elif isinstance(r, Attachment):
+                w.add_attachment(r.create_time, r.log_time, r.name, r.media_type, r.data)
+            elif isinstance(r, Metadata):
+                w.add_metadata(r.name, metadata(r.name, dict(r.metadata)) if metadata
+                               else r.metadata)
+            elif isinstance(r, Message):
+                data = message(topics[r.channel_id], r.sequence, r.data) if message else r.data
+                w.add_message(channel_ids[r.channel_id], r.log_time, data, r.publish_time,
+                              r.sequence)
+        w.finish()
+    return dst
+
+
+def run(*args):
+    return CliRunner().invoke(app, ["replay", *map(str, args)])
+
+
+def test_fresh_recording_passes_the_check(fresh):
+    result = check(read_recording(fresh))
+    assert result.ok and result.cycles == CYCLES
+
+
+def test_fresh_recording_passes_the_check_from_the_command_line(fresh):
+    result = run(fresh, "--check")
+    assert result.exit_code == 0, result.output
+    assert f"{CYCLES} cycles identical" in result.output
+
+
+def test_fresh_recording_passes_resimulation(fresh):
+    result = resimulate(read_recording(fresh))
+    assert result.ok and result.cycles == CYCLES
+
+
+def test_one_ulp_in_one_velocity_command_is_the_first_difference(fresh, tmp_path):
+    state = {}
+
+    def bump(topic, seq, data):
+        if topic == ch.TOPIC_OUTPUT and seq == 120:
+            d = json.loads(data)
+            state["v"] = d["command"]["v"]
+            d["command"]["v"] = float(np.nextafter(d["command"]["v"], np.inf))
+            return json.dumps(d).encode()
+        return data
+
+    bad = rewrite(fresh, tmp_path / "bad.mcap", message=bump)
+    result = check(read_recording(bad))
+    d = result.difference
+    assert (d.cycle, d.channel, d.field) == (120, ch.TOPIC_OUTPUT, "command.v")
+    assert d.now == state["v"] and d.recorded == float(np.nextafter(state["v"], np.inf))
+
+
+def test_the_command_line_reports_the_difference_and_exits_1(fresh, tmp_path):
+    def state_changed(topic, seq, data):
+        if topic == ch.TOPIC_OUTPUT and seq == 7:
+            d = json.loads(data)
+            d["state"] = "alternative"
+            return json.dumps(d).encode()
+        return data
+
+    bad = rewrite(fresh, tmp_path / "bad.mcap", message=state_changed)
+    result = run(bad, "--check")
+    assert result.exit_code == 1
+    assert "cycle 7" in result.output and "/robias/output" in result.output
+    assert "state" in result.output and "alternative" in result.output
+
+
+def test_json_output_carries_the_difference(fresh, tmp_path):
+    def event_text(topic, seq, data):
+        if topic == ch.TOPIC_EVENT:
+            d = json.loads(data)
+            d["text"] = "something else"
+            return json.dumps(d).encode()
+        return data
+
+    first_event_cycle = next(c.cycle for c in read_recording(fresh).cycles if c.output.events)
+    bad = rewrite(fresh, tmp_path / "bad.mcap", message=event_text)
+    result = run(bad, "--check", "--json")
+    assert result.exit_code == 1
+    out = json.loads(result.output)
+    assert out["identical"] is False
+    assert out["difference"]["cycle"] == first_event_cycle
+    assert out["difference"]["channel"] == ch.TOPIC_EVENT
+    assert out["difference"]["field"] == "[0].text"
+    assert out["difference"]["recorded"] == "something else"
+
+
+def test_json_output_of_an_identical_check(fresh):
+    result = run(fresh, "--check", "--json")
+    assert result.exit_code == 0
+    out = json.loads(result.output)
+    assert out["identical"] is True and out["cycles"] == CYCLES and out["difference"] is None
+
+
+def test_resimulation_finds_an_altered_laser_range(fresh, tmp_path):
+    scan = next(c for c in read_recording(fresh).cycles[5:] if c.frame.laser)
+    scan_cycle, i = scan.cycle, int(np.flatnonzero(np.isfinite(scan.frame.laser.ranges))[50])
+
+    def one_range(topic, seq, data):
+        if topic == ch.TOPIC_LASER and seq == scan_cycle:
+            m = LaserScan.FromString(data)
+            m.ranges[i] = m.ranges[i] + 0.001
+            return m.SerializeToString()
+        return data
+
+    bad = rewrite(fresh, tmp_path / "bad.mcap", message=one_range)
+    rec = read_recording(bad)
+    d = resimulate(rec).difference
+    assert (d.cycle, d.channel, d.field) == (scan_cycle, ch.TOPIC_LASER, f"ranges[{i}]")
+
+
+def test_a_file_that_is_not_mcap_exits_2(tmp_path):
+    p = tmp_path / "notes.mcap"
+    p.write_text("hello, not a recording\n")
+    result = run(p, "--check")
+    assert result.exit_code == 2
+    assert "not an MCAP file" in result.output
+
+
+def test_an_empty_file_exits_2(tmp_path):
+    p = tmp_path / "empty.mcap"
+    p.write_bytes(b"")
+    result = run(p, "--check")
+    assert result.exit_code == 2 and "not an MCAP file" in result.output
+
+
+def test_a_missing_file_exits_2(tmp_path):
+    result = run(tmp_path / "nope.mcap", "--check")
+    assert result.exit_code == 2 and "no such file" in result.output
+
+
+def test_an_mcap_file_from_another_program_exits_2(tmp_path):
+    p = tmp_path / "other.mcap"
+    with open(p, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("x", "jsonschema", b"{}")
+        cid = w.register_channel("/x", "json", sid)
+        w.add_message(cid, 0, b"{}", 0)
+        w.finish()
+    result = run(p, "--check")
+    assert result.exit_code == 2 and "not a RobIAS recording" in result.output
+
+
+def test_an_unknown_format_version_exits_2(fresh, tmp_path):
+    def future(name, d):
+        if name == ch.META_SESSION:
+            d["format_version"] = "99"
+        return d
+
+    p = rewrite(fresh, tmp_path / "future.mcap", metadata=future)
+    result = run(p, "--check")
+    assert result.exit_code == 2
+    assert "format version 99" in result.output
+
+
+def test_a_truncated_file_exits_2(fresh, tmp_path):
+    p = tmp_path / "half.mcap"
+    data = fresh.read_bytes()
+    p.write_bytes(data[: len(data) // 2])
+    result = run(p, "--check")
+    assert result.exit_code == 2 and "incomplete" in result.output
+
+
+def test_info_summarises_duration_channels_map_scenario_and_outcomes(fresh):
+    result = CliRunner().invoke(app, ["info", str(fresh), "--json"])
+    assert result.exit_code == 0, result.output
+    s = json.loads(result.output)
+    assert s["complete"] and s["cycles"] == CYCLES
+    assert s["duration_s"] == pytest.approx((CYCLES - 1) * 0.1)
+    assert s["channels"][ch.TOPIC_FRAME] == {"schema": "robias.SensorFrame", "messages": CYCLES}
+    assert s["channels"][ch.TOPIC_LASER]["schema"] == "foxglove.LaserScan"
+    assert s["map"]["world"]["lines"] > 100 and s["seed"] is not None
+    assert s["commands"] == [{"cycle": 0, "kind": "goto", "args": {"station": 5}}]
+
+
+def test_first_difference_tells_minus_zero_from_zero():
+    assert first_difference({"v": 0.0}, {"v": -0.0}) == ("v", 0.0, -0.0)
+    assert first_difference([1, 2], [1, 2, 3]) == ("[2]", "<absent>", 3)
