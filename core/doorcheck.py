@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from core.doors import DoorGap
 from core.frames import LASER_ANGLES
 from core.geometry import Pose
+from core.interpoints import Orientation
 
 
 def door_blocked_fraction(
@@ -49,3 +52,64 @@ def door_blocked_fraction(
         return None
     blocked = ranges[through] < t[through] + margin
     return float(np.count_nonzero(blocked)) / float(np.count_nonzero(through))
+
+
+@dataclass(frozen=True, slots=True)
+class Opening:
+    """A door opening measured in a scan: its centre and width along the wall (m).
+
+    ``offset`` is measured centre minus the map's centre: how far the pose estimate is off
+    along the wall (the estimate sees the door shifted by ``offset``).
+    """
+
+    centre: float
+    width: float
+    offset: float
+
+
+def measure_opening(
+    ranges: np.ndarray, pose: Pose, gap: DoorGap, *, band: float = 0.25, reach: float = 1.2,
+    width_tol: float = 0.25,
+) -> Opening | None:
+    """Find the door's opening in a scan: the free interval of the wall line around the door.
+
+    The scan points near the door's wall line (within ``band`` m across it, within ``reach`` m
+    of the jambs along it) are projected on the wall; the widest interval without points that
+    overlaps the map's gap is the opening. It is accepted when its width is within
+    ``width_tol`` of the map's. ``None`` means no such opening: the door is closed (or
+    blocked), or the wall is not in view on both sides.
+
+    Examples
+    --------
+    >>> from core.interpoints import Door, Orientation
+    >>> gap = DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0)
+    >>> ang = LASER_ANGLES + np.pi / 2
+    >>> t = (3.0 - 1.8) / np.maximum(np.sin(ang), 1e-9)
+    >>> x = 2.6 + t * np.cos(ang)          # the robot is really at x = 2.6, believes 2.5
+    >>> r = np.where((x > 2.0) & (x < 3.0), np.inf, np.where(t > 0, t, np.inf))
+    >>> o = measure_opening(r, Pose(2.5, 1.8, np.pi / 2), gap)
+    >>> round(o.width, 1), round(o.offset, 2)
+    (1.0, -0.1)
+    """
+    ang = LASER_ANGLES + pose.theta
+    ok = np.isfinite(ranges)
+    px = pose.x + ranges[ok] * np.cos(ang[ok])
+    py = pose.y + ranges[ok] * np.sin(ang[ok])
+    if gap.door.orientation is Orientation.HORIZONTAL:
+        along, across, line = px, py, gap.door.y
+    else:
+        along, across, line = py, px, gap.door.x
+    sel = (np.abs(across - line) <= band) & (along >= gap.a - reach) & (along <= gap.b + reach)
+    s = np.sort(along[sel])
+    left = s[s < 0.5 * (gap.a + gap.b)]
+    right = s[s >= 0.5 * (gap.a + gap.b)]
+    if left.size < 3 or right.size < 3:
+        return None  # the wall is not seen on both sides of the door
+    pts = np.concatenate(([gap.a - reach], s, [gap.b + reach]))
+    widths = np.diff(pts)
+    k = int(np.argmax(widths))
+    lo, hi = pts[k], pts[k + 1]
+    if hi < gap.a or lo > gap.b or abs((hi - lo) - gap.width) > width_tol:
+        return None
+    centre = 0.5 * float(lo + hi)
+    return Opening(centre, float(hi - lo), centre - 0.5 * (gap.a + gap.b))

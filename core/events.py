@@ -52,7 +52,7 @@ VISITOR_MESSAGES: dict[Reason, str] = {
 
 @dataclass(frozen=True, slots=True)
 class Outcome:
-    """The answer to GoTo(station) or Resume(action): OK or ERROR, why, and what to tell visitors."""
+    """The answer to GoTo(station) or Resume(action): OK or ERROR, why, what to tell visitors."""
 
     result: Result
     reason: Reason
@@ -71,7 +71,7 @@ class Outcome:
 
 @dataclass(frozen=True, slots=True)
 class Event:
-    """Something the navigator reports in a cycle: ``kind`` is a stable word, ``text`` for people."""
+    """Something the navigator reports in a cycle: ``kind`` a stable word, ``text`` for people."""
 
     cycle: int
     kind: str

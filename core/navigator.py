@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass, fields
 import networkx as nx
 
 from core.alternatives import Decision, Situation, find_alternative
-from core.doorcheck import door_blocked_fraction
+from core.doorcheck import door_blocked_fraction, measure_opening
 from core.doors import DoorGap, find_gap
 from core.events import (
     Event,
@@ -35,7 +35,7 @@ from core.events import (
 from core.frames import CYCLE_S, STOP, SensorFrame, VelocityCommand
 from core.geometry import IDENTITY, Pose, compose, inverse, wrap_angle
 from core.gradient import GradientPlanner
-from core.interpoints import Point, Waypoints
+from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
 from core.localization import localize
 from core.planner import PlanError, build_graph
@@ -68,6 +68,7 @@ class NavConfig:
     fix_gate_deg: float = 20.0
     start_fix_required: bool = True
     door_blocked_fraction: float = 0.5
+    door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
 
     def to_dict(self) -> dict:
@@ -176,6 +177,8 @@ class Navigator:
         self._correction = compose(corrected, inverse(odometry_at_scan))
         self._fix = LocalizationFix(self._cycle, point.number, method, before, corrected)
         self._localized_once = True
+        if before.distance_to(corrected) > 0.03:
+            self.grid.clear_sensors()  # what was seen before was placed with the old estimate
         self._event("fix", f"localized at {point.number} by {method}: corrected "
                     f"{before.distance_to(corrected):.3f} m, "
                     f"{math.degrees(abs(wrap_angle(corrected.theta - before.theta))):.1f} deg",
@@ -190,13 +193,10 @@ class Navigator:
         self._fix = None
         self._outcome = None
         if not self._started:
-            # The robot starts at point 1 as far as it knows: its odometry origin is the start.
-            start = self.waypoints.points.get(1)
+            # The driver starts odometry in the map frame, at the start pose it was given (as
+            # Saphira does with the world's `position`); the point there is the first one reached.
             self._odometry = frame.odometry
-            if start is not None:
-                start_pose = Pose(start.x, start.y, start.final_angle)
-                self._correction = compose(start_pose, inverse(frame.odometry))
-                self.last_point = 1
+            self.last_point = self._point_at(frame.odometry, 0.5)
             self._started = True
         self._odometry = frame.odometry
         for kind, arg in self._pending:
@@ -290,6 +290,12 @@ class Navigator:
             self._enter_correcting()
         elif self._is_door_edge(sequence[0], sequence[1]):
             self._enter_door_check()
+
+    def _point_at(self, pose: Pose, radius: float) -> int | None:
+        near = [p for p in self.waypoints.points.values()
+                if math.hypot(p.x - pose.x, p.y - pose.y) <= radius]
+        return min(near, key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.number)
+                   ).number if near else None
 
     def _nearest_point(self) -> int:
         est = self.estimate
@@ -420,8 +426,8 @@ class Navigator:
         if not final and d < cfg.reach_radius:
             return self._reached_intermediate(goal)
         # occupied waypoint (clearance circle)
-        if d < cfg.clearance_check_range and self.grid.occupied_near(goal.x, goal.y,
-                                                                     cfg.clearance_radius):
+        if d < cfg.clearance_check_range and self.grid.occupied_near(
+                goal.x, goal.y, cfg.clearance_radius, "sensor"):
             if self._occupied_since is None:
                 self._occupied_since = self._time
             elif self._time - self._occupied_since >= cfg.occupied_for_s:
@@ -501,13 +507,26 @@ class Navigator:
                 self._event("door", "no laser scan of the door: going on")
                 self._set_phase(_PH_NONE)
             return STOP
-        fraction = door_blocked_fraction(scan.ranges, self._estimate_at(scan.pose), gap)
+        at_scan = self._estimate_at(scan.pose)
+        opening = measure_opening(scan.ranges, at_scan, gap)
         self._set_phase(_PH_NONE)
+        if opening is not None:
+            self._event("dooropen", f"the door between {a} and {b} is open "
+                        f"({opening.width:.2f} m wide)")
+            if self.config.localization and abs(opening.offset) <= self.config.door_fix_gate_m:
+                # the opening fixes the coordinate along the wall (thesis: "the expected opening")
+                if gap.door.orientation is Orientation.HORIZONTAL:
+                    corrected = Pose(at_scan.x - opening.offset, at_scan.y, at_scan.theta)
+                else:
+                    corrected = Pose(at_scan.x, at_scan.y - opening.offset, at_scan.theta)
+                self._apply_fix(corrected, scan.pose, self.waypoints.points[a], "door")
+            return STOP
+        fraction = door_blocked_fraction(scan.ranges, at_scan, gap)
         if fraction is not None and fraction >= self.config.door_blocked_fraction:
             self._event("doorclosed", f"the door between {a} and {b} is closed",
                         door=[gap.door.x, gap.door.y])
             return self._alternative(Situation.DOOR_CLOSED)
-        self._event("dooropen", f"the door between {a} and {b} is open")
+        self._event("dooropen", f"the door between {a} and {b} looks open")
         return STOP
 
     def _turn_command(self, err: float) -> VelocityCommand:

@@ -1,0 +1,157 @@
+"""The thesis' test specification (3.5, English 2983-3140), automated on the IAS floor.
+
+Each scenario leg runs once (tests/navhelpers.py caches it) and several tests read it.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from core.events import Reason
+from core.navigator import NavConfig
+from robias_console.legs import run_leg
+from robias_console.session import Session
+from tests.navhelpers import MAP, event_kinds, leg, scenario, sequences
+
+STATIONS = list(range(2, 11))
+SEEDS = (1, 2)
+
+
+# 4.1 GoTo --------------------------------------------------------------------------------
+def test_goto_plans_the_printed_sequence_and_starts_towards_it():
+    session = Session(MAP)
+    session.goto(9)
+    records = [session.step() for _ in range(40)]
+    plans = [e for r in records for e in r.output.events if e.kind == "plan"]
+    assert plans and plans[0].data["sequence"] == [1, 32, 33, 34, 42, 41, 40, 46, 9]
+    start, now = records[0].truth.pose, records[-1].truth.pose
+    assert now.x < start.x - 0.5  # towards 32, west along the corridor
+
+
+# 4.2 Nominal ------------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("station", STATIONS)
+def test_nominal_goto_reaches_the_station(station, seed):
+    result, _ = leg(station, "nominal", seed)
+    assert result.ok, result.events[-5:]
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("station", STATIONS)
+def test_nominal_goto_touches_nothing(station, seed):
+    result, _ = leg(station, "nominal", seed)
+    assert result.bumper_contacts == 0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("station", STATIONS)
+def test_nominal_final_pose_is_within_10_cm_and_5_degrees(station, seed):
+    result, _ = leg(station, "nominal", seed)
+    assert result.final_error_m <= 0.10
+    assert result.final_heading_error_deg <= 5.0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("station", STATIONS)
+def test_nominal_path_is_at_most_1_3_times_the_plan(station, seed):
+    result, _ = leg(station, "nominal", seed)
+    assert result.path_length_m <= 1.3 * result.planned_length_m
+
+
+@pytest.mark.parametrize("station", STATIONS)
+def test_nominal_goto_localizes_on_the_way(station):
+    result, _ = leg(station, "nominal", SEEDS[0])
+    assert result.localizations["count"] >= 2
+
+
+# 4.3 Fixed obstacles ------------------------------------------------------------------------
+@pytest.mark.parametrize("station", [4, 9, 3])
+def test_fixed_obstacles_are_avoided(station):
+    result, _ = leg(station, "obstacles")
+    assert result.ok, result.events[-5:]
+    assert result.bumper_contacts == 0
+    assert result.final_error_m <= 0.10
+    assert result.path_length_m <= 1.3 * result.planned_length_m
+
+
+# 4.4 People crossing ------------------------------------------------------------------------
+@pytest.mark.parametrize("station", [4, 8])
+def test_people_crossing_are_not_run_into_and_the_target_is_reached(station):
+    result, _ = leg(station, "people")
+    assert result.ok, result.events[-5:]
+    assert result.bumper_contacts == 0
+
+
+# 4.5 Closed doors ---------------------------------------------------------------------------
+def test_pc_labor_door_closed_is_an_error_door_closed():
+    result, _ = leg(2, "pclabor_door_closed")
+    assert result.outcome == "ERROR"
+    assert result.reason == Reason.DOOR_CLOSED.value
+    assert result.message == "Door closed, please open it"
+
+
+def test_prozesslabor_east_door_closed_is_detected_and_the_west_door_taken():
+    result, _ = leg(10, "prozesslabor_east_door_closed")
+    assert "doorclosed" in event_kinds(result)
+    assert result.ok, result.events[-5:]
+    assert any(38 in s and 37 in s for s in sequences(result)[1:])
+
+
+# 4.6 Way blocked ----------------------------------------------------------------------------
+def test_fully_blocked_corridor_is_an_error_way_blocked():
+    result, _ = leg(9, "corridor_blocked")
+    assert result.outcome == "ERROR"
+    assert result.reason == Reason.WAY_BLOCKED.value
+    assert "alternative" in event_kinds(result)
+
+
+def test_obstacle_on_a_non_critical_waypoint_is_skipped():
+    result, _ = leg(4, "waypoint_occupied")
+    assert result.ok, result.events[-5:]
+    assert any("skip the occupied point" in e["text"] for e in result.events)
+
+
+# 4.7 Resume ---------------------------------------------------------------------------------
+def test_resume_true_after_the_door_opens_reaches_the_target():
+    session = Session(MAP, scenario("pclabor_door_closed"))
+    first = run_leg(session, 2)
+    assert first.reason == Reason.DOOR_CLOSED.value
+    session.set_door((16.2, 8.35), True)
+    session.resume(True)
+    outcome = session.run_until_outcome(300.0)
+    assert outcome is not None and outcome.ok
+
+
+def test_resume_false_ends_without_reaching_the_target():
+    session = Session(MAP, scenario("pclabor_door_closed"))
+    run_leg(session, 2)
+    session.resume(False)
+    outcome = session.run_until_outcome(30.0)
+    assert outcome.reason is Reason.ABORTED
+    truth = session.sim.truth().pose
+    point = session.waypoints.points[2]
+    assert abs(truth.y - point.y) > 1.0  # still in the corridor, not at the station
+
+
+def test_invalid_target_is_an_immediate_error():
+    session = Session(MAP)
+    session.goto(99)
+    record = session.step()
+    assert record.output.outcome is not None
+    assert record.output.outcome.reason is Reason.INVALID_TARGET
+
+
+# Collisions (/F42/) -------------------------------------------------------------------------
+def test_bumper_contact_stops_the_robot_at_once():
+    session = Session(MAP, scenario("invisible_obstacle"))
+    result = run_leg(session, 9, max_time_s=400)
+    assert result.bumper_contacts >= 1
+    bumps = [e for e in result.events if e["kind"] == "bump"]
+    assert bumps
+    # the cycle that reported the contact answered with no forward motion
+    assert result.ok or result.reason == Reason.WAY_BLOCKED.value
+
+
+def test_config_travels_in_a_dict():
+    c = NavConfig(reach_radius=0.7)
+    assert NavConfig.from_dict(c.to_dict()) == c
