@@ -56,20 +56,23 @@ def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray
         px, py = s[:, 0], s[:, 1]
         ex, ey = s[:, 2] - px, s[:, 3] - py
         # o + t d = p + u e  ->  t = (w x e) / (d x e),  u = (w x d) / (d x e),  w = p - o
-        wx = px[None, :] - ox[:, None]
-        wy = py[None, :] - oy[:, None]
-        den = dx[:, None] * ey[None, :] - dy[:, None] * ex[None, :]
-        tn = wx * ey[None, :] - wy * ex[None, :]
-        un = wx * dy[:, None] - wy * dx[:, None]
-        # compare numerators against den instead of dividing everything (sign-aware)
-        pos = den > 0.0
-        sden = np.where(pos, den, -den)
-        stn = np.where(pos, tn, -tn)
-        sun = np.where(pos, un, -un)
-        ok = (sden > 1e-12) & (stn >= 0.0) & (sun >= 0.0) & (sun <= sden)
+        den = np.multiply.outer(dx, ey) - np.multiply.outer(dy, ex)
+        if ox.ndim == 0 or np.all(ox == ox.flat[0]) and np.all(oy == oy.flat[0]):
+            x0, y0 = float(ox.flat[0]) if ox.size else 0.0, float(oy.flat[0]) if oy.size else 0.0
+            wx, wy = px - x0, py - y0            # one origin: w depends on the segment only
+            tn = (wx * ey - wy * ex)[None, :]
+            un = np.multiply.outer(dy, wx) - np.multiply.outer(dx, wy)
+        else:
+            wx = px[None, :] - ox[:, None]
+            wy = py[None, :] - oy[:, None]
+            tn = wx * ey[None, :] - wy * ex[None, :]
+            un = wx * dy[:, None] - wy * dx[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(ok, stn / np.where(ok, sden, 1.0), np.inf)
-        best = np.minimum(best, t.min(axis=1))
+            inv = 1.0 / den                      # parallel: inf -> t, u inf or nan -> no hit
+            t = tn * inv
+            u = un * inv
+            ok = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
+        best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
     if circles is not None and len(circles):
         c = np.asarray(circles, dtype=float)
         cx = c[None, :, 0] - ox[:, None]

@@ -90,8 +90,12 @@ class Sonar:
         ang = th + _SONAR_ANG
         ox = x + SONAR_RING * np.cos(ang)
         oy = y + SONAR_RING * np.sin(ang)
+        same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
+                and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
+        groups = (("low", slice(0, 16)),) if same else (("low", slice(0, 8)),
+                                                         ("high", slice(8, 16)))
         out = np.empty(16)
-        for row, sl in (("low", slice(0, 8)), ("high", slice(8, 16))):
+        for row, sl in groups:
             segs = base
             extra = dyn.segments[row]
             if len(extra):
@@ -101,7 +105,7 @@ class Sonar:
             roy = np.repeat(oy[sl], SONAR_CONE_RAYS)
             r = cast_rays(rox, roy, np.cos(rays), np.sin(rays), segs, dyn.circles[row],
                           SONAR_MAX_RANGE)
-            out[sl] = r.reshape(8, SONAR_CONE_RAYS).min(axis=1)
+            out[sl] = r.reshape(-1, SONAR_CONE_RAYS).min(axis=1)
         noise = rng.standard_normal(16)
         hit = np.isfinite(out)
         sig = self.params.sonar_range_sigma + 0.01 * out[hit]
