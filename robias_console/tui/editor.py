@@ -1,0 +1,268 @@
+"""The waypoint editor: ``interpoints.txt`` with live diagnostics, a mini-map and atomic save.
+
+Every change is parsed at once with :func:`core.interpoints.parse_interpoints` against the
+world (a few milliseconds for the IAS file): the text area marks the lines, the list below it
+names each problem (Enter jumps to it), the hint line explains the selected one, and the
+mini-map shows the points and edges as they are now. ``ctrl+s`` saves atomically (a file with
+errors is saved as a draft, after a question, and is not loaded); ``ctrl+l`` asks the app to load
+the text into the navigator, which it does only when the navigator is idle.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.message import Message
+from textual.reactive import reactive
+from textual.screen import Screen
+from textual.widgets import OptionList, Static, TextArea
+from textual.widgets.option_list import Option
+
+from core.diagnostics import Diagnostic
+from core.interpoints import Waypoints, parse_interpoints
+from core.world import World
+from robias_console.tui.atomic import (
+    ExternalChangeError,
+    atomic_write_text,
+    changed_on_disk,
+    read_text_stamped,
+)
+from robias_console.tui.dialogs import ConfirmPrompt
+from robias_console.tui.editor_area import InterpointsArea
+from robias_console.tui.key_footer import KeyFooter
+from robias_console.tui.minimap import MiniMap
+
+EDITOR_KEYS = (("ctrl+s", "Save"), ("ctrl+l", "Load"), ("f8", "Next problem"),
+               ("tab", "Problems"), ("ctrl+r", "Revert"), ("esc", "Leave"))
+
+
+def diagnostic_label(d: Diagnostic) -> Text:
+    """One line of the problem list: ``12:5 E203 message``."""
+    t = Text(f"{d.line}:{d.col} ", style="dim")
+    t.append(d.code, style="bold red" if d.is_error else "yellow")
+    t.append(f" {d.message}")
+    return t
+
+
+class EditorScreen(Screen):
+    """Edits one ``interpoints.txt``; stays installed so that unsaved text survives leaving it."""
+
+    BINDINGS = [
+        Binding("ctrl+s", "save", "Save", priority=True),
+        Binding("ctrl+l", "load", "Load into navigator", priority=True),
+        Binding("f8", "next_problem", "Next problem", priority=True),
+        Binding("ctrl+r", "revert", "Revert to disk", priority=True),
+        Binding("escape", "leave", "Leave"),
+    ]
+
+    modified: reactive[bool] = reactive(False)
+    waypoints: reactive[Waypoints] = reactive(Waypoints, always_update=True)
+
+    class LoadRequest(Message):
+        """Asks the app to load ``waypoints`` (parsed from ``text``) into the navigator."""
+
+        def __init__(self, text: str, waypoints: Waypoints):
+            super().__init__()
+            self.text = text
+            self.waypoints = waypoints
+
+    class Saved(Message):
+        """The file was written (``draft`` when it had errors)."""
+
+        def __init__(self, path: Path, draft: bool):
+            super().__init__()
+            self.path = path
+            self.draft = draft
+
+    def __init__(self, path: Path, world: World, *, name: str | None = None):
+        super().__init__(name=name)
+        self.path = Path(path)
+        self.world = world
+        try:
+            text, self.stamp = read_text_stamped(self.path)
+        except FileNotFoundError:
+            text, self.stamp = "", None
+        self._saved_text = text
+        self._initial = text
+        self.set_reactive(EditorScreen.waypoints, parse_interpoints(text, world))
+
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="editor-body"):
+            with Vertical(id="editor-main"):
+                yield Static("", id="editor-title")
+                yield InterpointsArea(self._initial, id="editor-text")
+                yield OptionList(id="editor-problems")
+                yield Static("", id="editor-hint")
+            with Vertical(id="editor-side"):
+                yield MiniMap(self.world, id="editor-minimap")
+                yield Static("", id="editor-summary")
+        yield KeyFooter(id="editor-footer")
+
+    def on_mount(self) -> None:
+        self.query_one(KeyFooter).keys = EDITOR_KEYS
+        self._show(self.waypoints)
+        self.query_one(InterpointsArea).focus()
+
+    # -- live diagnostics --------------------------------------------------------------------
+    @property
+    def text(self) -> str:
+        return self.query_one(InterpointsArea).text
+
+    def on_text_area_changed(self, event: TextArea.Changed) -> None:
+        text = event.text_area.text
+        self.modified = text != self._saved_text
+        self.waypoints = parse_interpoints(text, self.world)
+
+    def watch_waypoints(self, waypoints: Waypoints) -> None:
+        if self.is_mounted:
+            self._show(waypoints)
+
+    def watch_modified(self) -> None:
+        if self.is_mounted:
+            self._show_title()
+
+    def _show_title(self) -> None:
+        mark = " [modified]" if self.modified else ""
+        self.query_one("#editor-title", Static).update(Text(f"{self.path}{mark}", style="bold"))
+
+    def _show(self, waypoints: Waypoints) -> None:
+        diags = waypoints.diagnostics
+        self.query_one(InterpointsArea).set_diagnostics(diags)
+        problems = self.query_one("#editor-problems", OptionList)
+        highlighted = problems.highlighted
+        problems.clear_options()
+        problems.add_options([Option(diagnostic_label(d), id=str(i)) for i, d in enumerate(diags)])
+        if diags:
+            problems.highlighted = min(highlighted or 0, len(diags) - 1)
+        self.query_one(MiniMap).waypoints = waypoints
+        n_err, n_warn = len(waypoints.errors), len(waypoints.warnings)
+        summary = Text()
+        summary.append(f"{len(waypoints.points)} points, {len(waypoints.edges)} edges\n")
+        summary.append(f"{n_err} errors", style="bold red" if n_err else "green")
+        summary.append(f", {n_warn} warnings", style="yellow" if n_warn else "")
+        self.query_one("#editor-summary", Static).update(summary)
+        self._show_hint()
+        self._show_title()
+
+    def _selected(self) -> Diagnostic | None:
+        diags = self.waypoints.diagnostics
+        i = self.query_one("#editor-problems", OptionList).highlighted
+        if i is None or not diags:
+            return None
+        return diags[min(i, len(diags) - 1)]
+
+    def _show_hint(self) -> None:
+        d = self._selected()
+        hint = self.query_one("#editor-hint", Static)
+        if d is None:
+            hint.update(Text("no problems", style="green"))
+        else:
+            t = Text(f"{d.severity.value} {d.code} line {d.line}: ", style="bold")
+            t.append(d.message)
+            if d.hint:
+                t.append(f"\nhint: {d.hint}", style="italic")
+            hint.update(t)
+
+    def on_option_list_option_highlighted(self, event: OptionList.OptionHighlighted) -> None:
+        self._show_hint()
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        self.jump_to(int(event.option.id or 0))
+
+    def jump_to(self, index: int) -> None:
+        """Put the cursor on diagnostic ``index``'s span and focus the text."""
+        diags = self.waypoints.diagnostics
+        if not diags:
+            return
+        d = diags[index % len(diags)]
+        self.query_one("#editor-problems", OptionList).highlighted = index % len(diags)
+        area = self.query_one(InterpointsArea)
+        area.move_cursor((d.line - 1, max(d.col - 1, 0)), center=True)
+        area.focus()
+
+    def action_next_problem(self) -> None:
+        diags = self.waypoints.diagnostics
+        if not diags:
+            self.notify("No problems in the file.")
+            return
+        row = self.query_one(InterpointsArea).cursor_location[0] + 1
+        after = [i for i, d in enumerate(diags) if d.line > row]
+        self.jump_to(after[0] if after else 0)
+
+    # -- saving and loading ------------------------------------------------------------------
+    def action_save(self) -> None:
+        text = self.text
+        n_err = len(self.waypoints.errors)
+        if n_err:
+            def answer(yes: bool | None) -> None:
+                if yes:
+                    self._save(text, draft=True)
+            self.app.push_screen(ConfirmPrompt(
+                f"The file has {n_err} error(s). Save it as a draft? It will not be loaded."),
+                answer)
+        else:
+            self._save(text, draft=False)
+
+    def _save(self, text: str, draft: bool, force: bool = False) -> None:
+        try:
+            self.stamp = atomic_write_text(self.path, text, self.stamp, force=force)
+        except ExternalChangeError as exc:
+            def answer(yes: bool | None) -> None:
+                if yes:
+                    self._save(text, draft, force=True)
+            self.app.push_screen(ConfirmPrompt(f"{exc}. Overwrite it?"), answer)
+            return
+        except OSError as exc:
+            self.notify(f"Not saved: {exc}", severity="error")
+            return
+        self._saved_text = text
+        self.modified = self.text != text
+        self.notify(f"Saved {self.path.name}" + (" as a draft (not loadable)" if draft else ""))
+        self.post_message(self.Saved(self.path, draft))
+
+    def action_load(self) -> None:
+        if not self.waypoints.ok:
+            self.notify(f"Not loaded: {len(self.waypoints.errors)} error(s) in the file.",
+                        severity="error")
+            return
+        self.post_message(self.LoadRequest(self.text, self.waypoints))
+
+    def action_revert(self) -> None:
+        def answer(yes: bool | None) -> None:
+            if yes:
+                self.reload_from_disk()
+        if self.modified or changed_on_disk(self.path, self.stamp):
+            self.app.push_screen(ConfirmPrompt("Replace the text by the file on disk?"), answer)
+        else:
+            self.notify("The text is the file on disk.")
+
+    def reload_from_disk(self) -> None:
+        try:
+            text, self.stamp = read_text_stamped(self.path)
+        except OSError as exc:
+            self.notify(f"Cannot read {self.path}: {exc}", severity="error")
+            return
+        self._saved_text = text
+        self.query_one(InterpointsArea).load_text(text)
+        self.modified = False
+        self.waypoints = parse_interpoints(text, self.world)
+
+    def action_leave(self) -> None:
+        if not self.modified:
+            self.dismiss()
+            return
+
+        def answer(yes: bool | None) -> None:
+            if yes:
+                self.dismiss()
+        self.app.push_screen(ConfirmPrompt(
+            "Unsaved changes. Leave the editor? (they stay here until you save or quit)"), answer)
+
+    @property
+    def external_change(self) -> bool:
+        """True when the file on disk is no longer the one loaded or last saved."""
+        return changed_on_disk(self.path, self.stamp)

@@ -1,0 +1,239 @@
+"""What the map shows, layer by layer, on a :class:`~robias_console.tui.raster.Canvas`.
+
+Bottom to top: walls; door boxes (``=`` open, ``#`` closed); the sonar box (``;``); the planned
+trajectory from the robot through the remaining waypoints (``~``); the reach circle (cyan
+``,``) and clearance circle (magenta `````) of the next waypoint; laser returns (``.``); sonar
+echoes (``o``); obstacles (``%``) and people (``P``); the station and waypoint numbers; the true
+pose (``T``, in simulation); the estimated pose (``@`` with its heading ``> ^ < v / \\``); the
+cursor (``+``) when the view does not follow the robot. Each layer also has a colour (ANSI
+names, so they follow the terminal's palette), but no layer relies on colour alone.
+
+Examples
+--------
+>>> from core.world import parse_world
+>>> from core.interpoints import parse_interpoints
+>>> w = parse_world("width 4000\\nheight 2000\\n0 0 4000 0\\n0 2000 4000 2000")
+>>> wp = parse_interpoints("2 1000 1000 0\\n32 3000 1000")
+>>> view = RobotView(estimate=Pose(2.0, 1.0, 0.0), sonar_ok=False)
+>>> cv = draw_map(w, wp, view, 20, 6, center=(2.0, 1.0), scale=0.2)
+>>> print("\\n".join(r.rstrip() for r in cv.rows()))
+--------------------
+<BLANKLINE>
+<BLANKLINE>
+     2    @>   32
+<BLANKLINE>
+--------------------
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from rich.style import Style
+from textual.strip import Strip
+
+from core.geometry import Pose
+from core.interpoints import Waypoints
+from core.world import World
+from robias_console.tui.raster import Canvas, Viewport
+from robias_console.tui.view import RobotView, box_corners
+
+# style indices into PALETTE
+WALL, DOOR_OPEN, DOOR_CLOSED, SONAR_BOX, PLAN, REACH, CLEAR, LASER, SONAR = range(1, 10)
+OBSTACLE, PERSON, STATION, WAYPOINT, CURRENT, TRUTH, ROBOT, CURSOR, EDGE = range(10, 19)
+
+PALETTE: list[Style | None] = [None] * 19
+PALETTE[WALL] = Style(bold=True)
+PALETTE[DOOR_OPEN] = Style(color="green")
+PALETTE[DOOR_CLOSED] = Style(color="red", bold=True)
+PALETTE[SONAR_BOX] = Style(color="blue", dim=True)
+PALETTE[PLAN] = Style(color="red")
+PALETTE[REACH] = Style(color="cyan")
+PALETTE[CLEAR] = Style(color="magenta")
+PALETTE[LASER] = Style(color="green")
+PALETTE[SONAR] = Style(color="blue", bold=True)
+PALETTE[OBSTACLE] = Style(color="yellow")
+PALETTE[PERSON] = Style(color="yellow", bold=True)
+PALETTE[STATION] = Style(bold=True, underline=True)
+PALETTE[WAYPOINT] = Style(dim=True)
+PALETTE[CURRENT] = Style(reverse=True, bold=True)
+PALETTE[TRUTH] = Style(color="magenta", dim=True)
+PALETTE[ROBOT] = Style(bold=True, reverse=True)
+PALETTE[CURSOR] = Style(bold=True)
+PALETTE[EDGE] = Style(dim=True)
+
+ROBOT_RADIUS = 0.25  # m: drawn body of the PeopleBot when zoomed in
+
+
+@dataclass
+class MapStyle:
+    """Sizes the map draws that belong to the navigator (reach and clearance radius, m;
+    sonar box ``(front, back, half_width)`` m), and caches of static geometry."""
+
+    reach_radius: float = 0.6
+    clearance_radius: float = 0.35
+    sonar_box: tuple[float, float, float] = (1.7, 1.7, 1.7)
+    _doors: dict = field(default_factory=dict, repr=False)
+
+    def door_boxes(self, world: World, waypoints: Waypoints) -> list[tuple[tuple[float, float],
+                                                                           tuple]]:
+        """``[(centre, (x1, y1, x2, y2))]`` of every DOOR of ``waypoints`` that has a gap."""
+        key = (id(world), id(waypoints))
+        if key not in self._doors:
+            from sim.contents import find_door_gap
+
+            out, seen = [], set()
+            for e in waypoints.edges:
+                d = e.door
+                if d is None or (d.x, d.y) in seen:
+                    continue
+                seen.add((d.x, d.y))
+                try:
+                    out.append(((d.x, d.y), find_door_gap(world, (d.x, d.y), d.orientation)))
+                except Exception:  # a door without a gap: the checks report it, we skip it
+                    continue
+            self._doors = {key: out}
+        return self._doors[key]
+
+
+def _heading_char(theta: float) -> str:
+    octant = int(round((theta % (2 * math.pi)) / (math.pi / 4))) % 8
+    return ">/^\\<\\v/"[octant]
+
+
+def _box_segments(x1, y1, x2, y2) -> np.ndarray:
+    return np.array([[x1, y1, x2, y1], [x2, y1, x2, y2], [x2, y2, x1, y2], [x1, y2, x1, y1]])
+
+
+def _doors(cv: Canvas, world: World, waypoints: Waypoints, view: RobotView,
+           style: MapStyle) -> None:
+    for centre, (x1, y1, x2, y2) in style.door_boxes(world, waypoints):
+        is_open = _door_state(view.doors, centre)
+        st = DOOR_CLOSED if is_open is False else DOOR_OPEN
+        ch = "#" if is_open is False else "="
+        cv.segments(_box_segments(x1, y1, x2, y2), st, ch)
+        if is_open is False:  # the leaf across the gap
+            if x2 - x1 >= y2 - y1:
+                cv.segments(np.array([[x1, (y1 + y2) / 2, x2, (y1 + y2) / 2]]), st, ch)
+            else:
+                cv.segments(np.array([[(x1 + x2) / 2, y1, (x1 + x2) / 2, y2]]), st, ch)
+
+
+def _door_state(doors: dict, centre: tuple[float, float]) -> bool | None:
+    if not doors:
+        return None
+    if centre in doors:
+        return bool(doors[centre])
+    for (x, y), v in doors.items():
+        if abs(x - centre[0]) < 2e-3 and abs(y - centre[1]) < 2e-3:
+            return bool(v)
+    return None
+
+
+def _obstacles(cv: Canvas, view: RobotView) -> None:
+    for ob in view.obstacles:
+        kind = getattr(ob, "kind", None)
+        geom = getattr(ob, "geometry", ob)
+        if kind is None:
+            kind = "box" if len(geom) == 4 else "circle"
+        if kind == "box":
+            x1, y1, x2, y2 = geom
+            cv.segments(_box_segments(x1, y1, x2, y2), OBSTACLE, "%")
+            cv.points((x1 + x2) / 2, (y1 + y2) / 2, OBSTACLE, "%")
+        else:
+            x, y, r = geom
+            cv.circles(x, y, r, OBSTACLE, "%")
+            cv.points(x, y, OBSTACLE, "%")
+
+
+def _people(cv: Canvas, view: RobotView) -> None:
+    if not view.people:
+        return
+    p = np.asarray(view.people, dtype=float).reshape(-1, 3)
+    if cv.vp.scale < 0.12:
+        cv.circles(p[:, 0], p[:, 1], p[:, 2], PERSON, "p")
+    for x, y, _ in p:
+        cv.text(x, y, "P", PERSON)
+
+
+def _plan(cv: Canvas, waypoints: Waypoints, view: RobotView, style: MapStyle) -> None:
+    seq = list(view.sequence)
+    if not seq:
+        return
+    if view.waypoint in seq:
+        seq = seq[seq.index(view.waypoint):]
+    pts = [waypoints.points[n] for n in seq if n in waypoints.points]
+    if not pts:
+        return
+    xy = [(p.x, p.y) for p in pts]
+    if view.estimate is not None:
+        xy.insert(0, (view.estimate.x, view.estimate.y))
+    cv.polyline(np.array(xy), PLAN, "~")
+    nxt = pts[0]
+    cv.circles(nxt.x, nxt.y, style.reach_radius, REACH, ",")
+    cv.circles(nxt.x, nxt.y, style.clearance_radius, CLEAR, "`")
+
+
+def _labels(cv: Canvas, waypoints: Waypoints, view: RobotView) -> None:
+    current = view.waypoint
+    for n, p in waypoints.points.items():
+        st = CURRENT if n == current else (STATION if p.is_station or p.is_start else WAYPOINT)
+        cv.text(p.x, p.y, str(n), st)
+
+
+def _robot(cv: Canvas, pose: Pose, body: str, style: int) -> None:
+    if cv.vp.scale < 0.1:
+        cv.circles(pose.x, pose.y, ROBOT_RADIUS, style, "o")
+    col, row = cv.vp.to_cells(pose.x, pose.y)
+    c, r = int(np.floor(col)), int(np.floor(row))
+    cv.text_at(c, r, body, style)
+    dc = math.cos(pose.theta)
+    dr = -math.sin(pose.theta)
+    step_c = int(round(dc * 1.0))
+    step_r = int(round(dr * 0.8))
+    if step_c == 0 and step_r == 0:
+        step_c = 1 if dc >= 0 else -1
+    cv.text_at(c + step_c, r + step_r, _heading_char(pose.theta), style)
+
+
+def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, height: int, *,
+             center: tuple[float, float], scale: float, braille: bool = False,
+             style: MapStyle | None = None, cursor: bool = False) -> Canvas:
+    """Draw every layer of the map for ``view`` into a new canvas of ``width`` x ``height``."""
+    style = style or MapStyle()
+    cv = Canvas(Viewport(center, scale, max(width, 1), max(height, 1)), braille=braille)
+    cv.segments(world.segments, WALL)
+    _doors(cv, world, waypoints, view, style)
+    est = view.estimate
+    if est is not None and view.sonar_ok:
+        front, back, half = style.sonar_box
+        corners = box_corners(est, front, back, half)
+        cv.polyline(np.vstack((corners, corners[:1])), SONAR_BOX, ";")
+    _plan(cv, waypoints, view, style)
+    if len(view.laser_xy):
+        cv.points(view.laser_xy[:, 0], view.laser_xy[:, 1], LASER, ".")
+    if len(view.sonar_xy):
+        cv.points(view.sonar_xy[:, 0], view.sonar_xy[:, 1], SONAR, "o")
+    _obstacles(cv, view)
+    _people(cv, view)
+    _labels(cv, waypoints, view)
+    if view.truth is not None:
+        _robot(cv, view.truth, "T", TRUTH)
+    if est is not None:
+        _robot(cv, est, "@", ROBOT)
+    if cursor:
+        cv.text(center[0], center[1], "+", CURSOR)
+    return cv
+
+
+def render_map(world: World, waypoints: Waypoints, view: RobotView, width: int, height: int, *,
+               center: tuple[float, float], scale: float, braille: bool = False,
+               style: MapStyle | None = None, cursor: bool = False) -> list[Strip]:
+    """:func:`draw_map` as Textual strips (the map panel's frame)."""
+    if width <= 0 or height <= 0:
+        return []
+    cv = draw_map(world, waypoints, view, width, height, center=center, scale=scale,
+                  braille=braille, style=style, cursor=cursor)
+    return cv.strips(PALETTE)
