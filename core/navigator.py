@@ -55,6 +55,7 @@ class NavConfig:
     target_tolerance: float = 0.03
     heading_tolerance_deg: float = 1.5
     approach_speed: float = 0.15
+    approach_max_s: float = 40.0         # give the exact approach this long, then turn
     turn_speed: float = 0.8              # rad/s
     final_passes: int = 3
     no_path_s: float = 2.0
@@ -572,19 +573,23 @@ class Navigator:
         if self._phase == _PH_DRIVE:
             dx, dy = goal.x - est.x, goal.y - est.y
             d = math.hypot(dx, dy)
-            if d <= cfg.target_tolerance:
+            if d <= cfg.target_tolerance or self._time - self._phase_since > cfg.approach_max_s:
                 self._set_phase(_PH_TURN)
                 return STOP
-            err = wrap_angle(math.atan2(dy, dx) - est.theta)
-            if d > 0.08 and abs(err) > math.radians(20):
-                return self._turn_command(err)
             if frame.bumped:
                 self._event("bump", "bumper contact at the station")
                 self._fail(Reason.TARGET_BLOCKED)
                 return STOP
-            v = min(cfg.approach_speed, 0.8 * d) * math.cos(err)
+            # drive forwards or backwards, whichever needs the smaller turn
+            err = wrap_angle(math.atan2(dy, dx) - est.theta)
+            sign = 1.0
+            if abs(err) > math.pi / 2:
+                err, sign = wrap_angle(err - math.pi), -1.0
+            if abs(err) > math.radians(25):
+                return self._turn_command(err)
+            v = sign * min(cfg.approach_speed, max(0.8 * d, 0.03))
             w = max(-cfg.turn_speed, min(cfg.turn_speed, 1.5 * err)) if d > 0.08 else 0.0
-            return VelocityCommand(max(v, 0.02) if math.cos(err) > 0 else v, w)
+            return VelocityCommand(v, w)
         if self._phase == _PH_TURN:
             err = wrap_angle(goal.final_angle - est.theta)
             if abs(err) > math.radians(cfg.heading_tolerance_deg):
