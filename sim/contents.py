@@ -135,6 +135,7 @@ class Person:
         self._cum = np.concatenate([[0.0], np.cumsum(seg)])
         self.length = float(self._cum[-1])
         self.s = 0.0  # distance walked (m)
+        self._pos = self.point_at(0.0)
         self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.body.position = tuple(pts[0])
         self.shape = pymunk.Circle(self.body, spec.radius)
@@ -156,7 +157,8 @@ class Person:
 
     @property
     def position(self) -> tuple[float, float]:
-        return self.point_at(self.s)
+        """Where the person is now (m)."""
+        return self._pos
 
     def plan(self, time: float, dt: float, robot_xy: tuple[float, float]) -> None:
         """Set the body's velocity for the step ``[time, time + dt]``.
@@ -173,18 +175,19 @@ class Person:
                 s_next = min(s_next, self.length)
         nxt = self.point_at(s_next)
         clear = self.spec.radius + ROBOT_RADIUS + 0.02
-        if math.hypot(nxt[0] - robot_xy[0], nxt[1] - robot_xy[1]) < clear and math.hypot(
-                nxt[0] - robot_xy[0], nxt[1] - robot_xy[1]) < math.hypot(
-                here[0] - robot_xy[0], here[1] - robot_xy[1]):
-            s_next, nxt = self.s, here
+        d_next = math.hypot(nxt[0] - robot_xy[0], nxt[1] - robot_xy[1])
+        if d_next < clear and d_next < math.hypot(here[0] - robot_xy[0], here[1] - robot_xy[1]):
+            s_next, nxt = self.s, here  # would walk into the robot: wait
         self.body.velocity = ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt)
         self._s_next = s_next
+        self._next_pos = nxt
 
     def commit(self) -> None:
         """After the physics step: the person is where it planned to be."""
         self.s = self._s_next
+        self._pos = self._next_pos
         self.body.velocity = (0.0, 0.0)
-        self.body.position = self.position
+        self.body.position = self._pos
 
 
 def add_walls(space: pymunk.Space, world: World) -> list[pymunk.Segment]:
