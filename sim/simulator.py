@@ -47,7 +47,7 @@ from sim.contents import (
 )
 from sim.odometry import Odometry, body_motion
 from sim.raycast import SegmentGrid
-from sim.robot import COLLISION_DOOR, SUBSTEPS, Robot
+from sim.robot import COLLISION_DOOR, ROBOT_RADIUS, SUBSTEPS, Robot
 from sim.scenario import SENSORS, SONAR_ROWS, ObstacleSpec, PersonSpec, Scenario, ScenarioError
 from sim.sensors import Laser, Sonar
 
@@ -171,6 +171,7 @@ class Simulator:
                 self.doors[centre] = DoorState(centre, find_door_gap(world, centre, orient))
             except ScenarioError as e:
                 self._door_errors[centre] = e
+        self._pending_close: set[tuple[float, float]] = set()
         self._events = sorted(scenario.doors, key=lambda e: e.at_time)
         for ev in self._events:
             self._door(ev.at)  # every door the scenario names must exist now
@@ -207,23 +208,39 @@ class Simulator:
     def set_door(self, at: tuple[float, float], open: bool) -> None:
         """Open or close the door whose DOOR centre is ``at`` (m), effective for the next step.
 
+        A door never closes onto the robot: while the robot stands in its gap the closing
+        waits (the door stays open in :meth:`truth`) and happens as soon as the gap is clear.
+
         Raises
         ------
         ScenarioError
             When no DOOR edge has that centre.
         """
         door = self._door(at)
+        self._pending_close.discard(door.centre)
         if door.open == bool(open):
             return
         if open:
             self.space.remove(door.shape)
             door.shape = None
+        elif self._robot_in(door.box):
+            self._pending_close.add(door.centre)  # never close a door onto the robot
+            return
         else:
             door.shape = box_shape(self.space, door.box, COLLISION_DOOR)
         door.open = bool(open)
         self._static_geom = None
 
+    def _robot_in(self, box: tuple[float, float, float, float]) -> bool:
+        p = self.robot.pose
+        x1, y1, x2, y2 = box
+        dx = max(x1 - p.x, 0.0, p.x - x2)
+        dy = max(y1 - p.y, 0.0, p.y - y2)
+        return dx * dx + dy * dy < (ROBOT_RADIUS + 0.01) ** 2
+
     def _apply_events(self, now: float) -> None:
+        for centre in sorted(self._pending_close):
+            self.set_door(centre, False)
         while (self._next_event < len(self._events)
                and self._events[self._next_event].at_time <= now + 1e-9):
             ev = self._events[self._next_event]

@@ -141,3 +141,29 @@ def test_a_table_top_is_not_seen_by_the_laser_but_stops_the_robot():
     frames = run(sim, VelocityCommand(0.3, 0.0), 60)
     assert sim.truth().pose.y == pytest.approx(5.8 + ROBOT_RADIUS, abs=0.02)
     assert frames[-1].bumpers[2]
+
+
+def test_an_obstacle_added_at_run_time_blocks_until_removed():
+    sim = _box_sim(start=(2000, 5000, 0))
+    oid = sim.add_obstacle(box=(4.0, 4.0, 4.5, 6.0))
+    assert [o.id for o in sim.truth().obstacles] == [oid]
+    assert sim.step(VelocityCommand()).laser.ranges[180] == pytest.approx(2.0, abs=0.02)
+    run(sim, VelocityCommand(0.4, 0.0), 60)
+    assert sim.truth().pose.x == pytest.approx(4.0 - ROBOT_RADIUS, abs=0.02)
+    sim.remove_obstacle(oid)
+    assert sim.truth().obstacles == ()
+    run(sim, VelocityCommand(0.4, 0.0), 30)
+    assert sim.truth().pose.x > 4.5
+    with pytest.raises(KeyError):
+        sim.remove_obstacle(oid)
+    with pytest.raises(ValueError, match="exactly one of"):
+        sim.add_obstacle()
+
+
+def test_a_door_does_not_close_onto_the_robot_in_its_gap():
+    sim = ias_sim("start = [16200, 8350, -90]\n")
+    sim.set_door((16.2, 8.35), False)
+    assert sim.truth().doors[(16.2, 8.35)] is True       # waits: the robot is in the gap
+    run(sim, VelocityCommand(0.4, 0.0), 20)              # drives on into PC-Labor 2
+    assert sim.truth().doors[(16.2, 8.35)] is False      # closed behind it
+    assert sim.truth().contacts == 0
