@@ -106,7 +106,7 @@ class LocalizationParams:
     wall_min_length: float = 1.0
     gate_distance: float = 0.5
     gate_angle: float = math.radians(15.0)
-    ambiguity_ratio: float = 0.5
+    ambiguity_ratio: float = 0.2
     ambiguity_distance: float = 0.1
     ambiguity_angle: float = math.radians(3.0)
     max_correction: float = 0.6
