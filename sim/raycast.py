@@ -71,7 +71,7 @@ def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray
             inv = 1.0 / den                      # parallel: inf -> t, u inf or nan -> no hit
             t = tn * inv
             u = un * inv
-            ok = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
+            ok = (t >= 0.0) & (u >= -1e-9) & (u <= 1.0 + 1e-9)  # no leaks at joints
         best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
     if circles is not None and len(circles):
         c = np.asarray(circles, dtype=float)
