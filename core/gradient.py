@@ -59,6 +59,9 @@ class GradientConfig:
         Cells closer than this to an obstacle are forbidden (infinite cost).
     safe_distance : float
         Cells this far from every obstacle cost nothing extra.
+    distance_margin : float
+        Subtracted from the cell-centre obstacle distances (m); 0 trusts the cell centres (the
+        map's walls lie on them, see :mod:`core.localgrid`), ``resolution / 2`` is cautious.
     cost_scale, cost_exponent : float
         Intrinsic cost at the robot radius (per metre of path) and the shape of its fall.
     v_max, v_min : float
@@ -89,6 +92,7 @@ class GradientConfig:
 
     robot_radius: float = 0.27
     safe_distance: float = 0.7
+    distance_margin: float = 0.0
     cost_scale: float = 4.0
     cost_exponent: float = 2.0
     v_max: float = 0.4
@@ -115,24 +119,25 @@ class GradientConfig:
 
 
 # --------------------------------------------------------------------------- intrinsic cost
-def obstacle_distance(occ: np.ndarray, resolution: float) -> np.ndarray:
-    """Distance (m) from each cell centre to the nearest occupied cell's edge.
+def obstacle_distance(occ: np.ndarray, resolution: float, margin: float = 0.0) -> np.ndarray:
+    """Distance (m) from each cell centre to the nearest occupied cell centre, less ``margin``.
 
-    The Euclidean distance transform between cell centres, less half a cell (an obstacle may
-    lie anywhere in its cell), floored at 0; occupied cells are 0, and all cells are ``inf``
-    when nothing is occupied.
+    The Euclidean distance transform (floored at 0 after the margin); occupied cells are 0,
+    and all cells are ``inf`` when nothing is occupied. An obstacle may lie anywhere in its
+    cell: a ``margin`` of half a cell makes the distance a lower bound along the axes.
 
     >>> occ = np.zeros((1, 7), dtype=bool); occ[0, 0] = True
     >>> obstacle_distance(occ, 0.1).round(3).tolist()
-    [[0.0, 0.05, 0.15, 0.25, 0.35, 0.45, 0.55]]
+    [[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]]
     """
     occ = np.asarray(occ, dtype=bool)
     if not occ.any():
         return np.full(occ.shape, np.inf)
     d = distance_transform_edt(~occ)
     d *= resolution
-    d -= 0.5 * resolution
-    np.maximum(d, 0.0, out=d)
+    if margin:
+        d -= margin
+        np.maximum(d, 0.0, out=d)
     return d
 
 
@@ -157,9 +162,10 @@ def intrinsic_cost(occ: np.ndarray, cell: float,
                    config: GradientConfig | None = None) -> np.ndarray:
     """Intrinsic cost of each cell of the occupancy ``occ`` with cells of side ``cell`` (m).
 
-    ``cost_from_distance(obstacle_distance(occ, cell), config)``.
+    ``cost_from_distance(obstacle_distance(occ, cell, config.distance_margin), config)``.
     """
-    return cost_from_distance(obstacle_distance(occ, cell), config)
+    cfg = config or GradientConfig()
+    return cost_from_distance(obstacle_distance(occ, cell, cfg.distance_margin), cfg)
 
 
 # --------------------------------------------------------------------------- navigation function
@@ -188,18 +194,22 @@ class GridGraph:
         self._data = self.matrix.data.reshape(n, m, 8)
         if not np.shares_memory(self._data, self.matrix.data):
             raise RuntimeError("GridGraph: the CSR data array was copied")  # pragma: no cover
+        self._planes = np.full((8, n, m), np.inf)      # weights per direction, contiguous
 
     def set_weights(self, cost: np.ndarray, resolution: float) -> None:
         """Edge weights ``L * resolution * (1 + (cost[a] + cost[b]) / 2)`` from the cell costs."""
         half = 0.5 + 0.5 * np.asarray(cost, dtype=float)
-        data = self._data
         for (src, dst, d), step in zip(self._slices, _STEP, strict=True):
-            out = data[src + (d,)]
+            out = self._planes[d][src]
             np.add(half[src], half[dst], out=out)
             out *= step * resolution
+        self._data[...] = self._planes.transpose(1, 2, 0)
 
     def distances(self, source: int, limit: float = np.inf) -> np.ndarray:
-        """Cheapest path costs from node ``source`` to every node, ``(n, m)``; ``inf``: none."""
+        """Cheapest path costs from node ``source`` to every node, ``(n, m)``; ``inf``: none.
+
+        With a finite ``limit`` only costs up to it are computed (those beyond read ``inf``).
+        """
         dist = dijkstra(self.matrix, directed=True, indices=source, limit=limit)
         return dist.reshape(self.shape)
 
@@ -211,7 +221,7 @@ def grid_graph(shape: tuple[int, int]) -> GridGraph:
 
 
 def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
-                        resolution: float = 1.0) -> np.ndarray:
+                        resolution: float = 1.0, limit: float = math.inf) -> np.ndarray:
     """The wavefront from ``goal_cell``: cheapest path cost from every cell to the goal.
 
     Parameters
@@ -222,6 +232,8 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
         The goal's cell index.
     resolution : float
         Cell side (m); the result is in metres of free-space path.
+    limit : float
+        Stop the wavefront at this cost: cells beyond it read ``inf`` (faster).
 
     Returns
     -------
@@ -241,7 +253,7 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
         raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
     graph = grid_graph(cost.shape)
     graph.set_weights(cost, resolution)
-    return graph.distances(gi * m + gj)
+    return graph.distances(gi * m + gj, limit)
 
 
 # --------------------------------------------------------------------------- gradient
@@ -305,6 +317,21 @@ def descent_direction(f: np.ndarray, u: float, v: float) -> tuple[float, float] 
 
 
 # --------------------------------------------------------------------------- commands
+def _clearance(win: Window, x: float, y: float, reach: float) -> float:
+    """Distance (m) from ``(x, y)`` to the nearest occupied cell centre within ``reach`` (m) of
+    it (looked for in a square patch), ``inf`` when there is none that close."""
+    n, m = win.occ.shape
+    u, v = win.to_cell(x, y)
+    k = int(math.ceil(reach / win.resolution))
+    i0, j0 = max(round(u) - k, 0), max(round(v) - k, 0)
+    ii, jj = np.nonzero(win.occ[i0:round(u) + k + 1, j0:round(v) + k + 1])
+    if ii.size == 0:
+        return math.inf
+    d2 = ((ii + i0 - u) ** 2 + (jj + j0 - v) ** 2).min()
+    d = math.sqrt(float(d2)) * win.resolution
+    return d if d <= reach else math.inf
+
+
 def clearance_speed(clearance: float, config: GradientConfig | None = None) -> float:
     """Allowed speed (m/s) at ``clearance`` (m) from the nearest obstacle.
 
@@ -361,7 +388,8 @@ class GradientResult:
     direction : float | None
         World heading (rad) of the descent direction at the robot, ``None`` without one.
     clearance : float
-        Distance (m) from the robot to the nearest occupied cell of the window.
+        Distance (m) from the robot to the nearest occupied cell centre (less
+        ``distance_margin``); ``inf`` when none lies within ``slow_distance + 0.5`` m.
     goal_xy : tuple[float, float]
         The goal used: the given one, or its clipped stand-in when it lies outside the window.
     goal_clipped : bool
@@ -375,7 +403,8 @@ class GradientResult:
     window : Window
         The window planned on.
     field : np.ndarray
-        The navigation function over the window (read-only).
+        The navigation function over the window (read-only), exact up to ``field_limit``;
+        cells costlier than that read ``inf``.
     cost : np.ndarray
         The intrinsic cost over the window (read-only).
     """
@@ -390,6 +419,7 @@ class GradientResult:
     goal_blocked: bool
     arrived: bool
     reused: bool
+    field_limit: float
     window: Window = dataclasses.field(repr=False)
     field: np.ndarray = dataclasses.field(repr=False)
     cost: np.ndarray = dataclasses.field(repr=False)
@@ -414,6 +444,7 @@ class GradientPlanner:
     def __init__(self, config: GradientConfig | None = None) -> None:
         self.config = config or GradientConfig()
         self._cache: tuple | None = None
+        self._hint: tuple | None = None        # (goal given, last cost at the robot)
 
     # .................................................................... fields
     def _costs(self, win: Window):
@@ -422,7 +453,7 @@ class GradientPlanner:
         if c is not None and c[0] == win.cell0 and c[1].shape == win.occ.shape and \
                 np.array_equal(c[1], win.occ):
             return c[2], c[3], True
-        dist = obstacle_distance(win.occ, win.resolution)
+        dist = obstacle_distance(win.occ, win.resolution, self.config.distance_margin)
         cost = cost_from_distance(dist, self.config)
         dist.setflags(write=False)
         cost.setflags(write=False)
@@ -493,21 +524,40 @@ class GradientPlanner:
             raise ValueError(f"the robot at ({pose.x:.2f}, {pose.y:.2f}) is outside the window")
         dist, cost, same = self._costs(win)
         goal_cell, goal_used, clipped, blocked = self._goal(win, pose, goal_xy, cost)
-        reused = same and self._cache[4] == goal_cell
+        # The wavefront only needs to reach a little past the robot: bound it by last cycle's
+        # cost at the robot (same goal) and check the bound afterwards. The cells the gradient
+        # reads lie within two steps of the robot's cell, so their values are exact whenever
+        # cost_at_robot + 2 steps <= limit; otherwise the whole field is computed.
+        step = _SQRT2 * win.resolution * (1.0 + cfg.cost_scale)
+        goal_key = (float(goal_xy[0]), float(goal_xy[1]))
+
+        def enough(f, lim):
+            return lim == math.inf or (math.isfinite(f[ri, rj]) and f[ri, rj] + 2 * step <= lim)
+
+        reused = same and self._cache[4] == goal_cell and enough(self._cache[5], self._cache[6])
         if reused:
-            fld = self._cache[5]
+            fld, limit = self._cache[5], self._cache[6]
         else:
-            fld = navigation_function(cost, goal_cell, win.resolution)
+            limit = math.inf
+            if self._hint is not None and self._hint[0] == goal_key and \
+                    math.isfinite(self._hint[1]):
+                limit = 1.25 * self._hint[1] + 1.0 + 2 * step
+            fld = navigation_function(cost, goal_cell, win.resolution, limit)
+            if not enough(fld, limit):
+                limit = math.inf
+                fld = navigation_function(cost, goal_cell, win.resolution)
             fld.setflags(write=False)
-        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld)
-        clearance = win.nearest_obstacle(pose.x, pose.y)
+        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld, limit)
+        self._hint = (goal_key, float(fld[ri, rj]))
+        clearance = _clearance(win, pose.x, pose.y, max(cfg.slow_distance, cfg.safe_distance) + 0.5)
+        clearance = max(clearance - cfg.distance_margin, 0.0)
         at_robot = float(fld[ri, rj])
         exists = math.isfinite(at_robot) and not blocked
 
         def result(cmd, direction=None, arrived=False):
             return GradientResult(cmd, exists, at_robot if exists else math.inf, direction,
                                   clearance, goal_used, clipped, blocked, arrived, reused,
-                                  win, fld, cost)
+                                  limit, win, fld, cost)
 
         if not exists:
             return result(STOP)

@@ -7,9 +7,11 @@ written into the same lattice as the simulated time they were seen ("hit time") 
 occupied for a short memory (``GridConfig.memory_s``): the laser is slow, and a person seen by
 the last scan should not vanish between scans.
 
-Arrays are indexed ``[ix, iy]`` (x first). Cell ``(i, j)`` of a window covers
-``origin + (i, j) * resolution`` to ``origin + (i + 1, j + 1) * resolution``; its centre is half
-a cell further. Everything is in metres, radians and seconds.
+Arrays are indexed ``[ix, iy]`` (x first). The lattice has its cell *centres* at the multiples
+of the resolution (world lattice cell ``k`` spans ``(k - 1/2) * res`` to ``(k + 1/2) * res``):
+walls drawn on the map's 100 mm raster then lie on cell centres rather than on cell borders,
+where rounding would put them on one side or the other. Cell ``(i, j)`` of a window is world
+lattice cell ``cell0 + (i, j)``. Everything is in metres, radians and seconds.
 
 Examples
 --------
@@ -18,8 +20,8 @@ Examples
 >>> w = parse_world("width 4000\\nheight 4000\\n1000 1000 3000 1000")
 >>> grid = LocalGrid(w, GridConfig(size_m=2.0, resolution=0.1))
 >>> win = grid.window((2.0, 1.5), time=0.0)
->>> win.shape, win.origin
-((20, 20), (1.0, 0.5))
+>>> win.shape, win.cell0, win.centre(0, 0)
+((20, 20), (10, 5), (1.0, 0.5))
 >>> bool(win.map_occ[5, 5]), bool(win.map_occ[5, 6])   # the wall y = 1.0 lies in row iy = 5
 (True, False)
 """
@@ -31,12 +33,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import distance_transform_edt
 
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SONAR_ANGLES_DEG, SensorFrame
 from core.geometry import Pose
 from core.world import World
 
 _EPS = 1e-9
+_CONE_SAMPLES = 9
 _IDENTITY = Pose(0.0, 0.0, 0.0)
 _BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
                                        -108.0, -144.0, 180.0, 144.0, 108.0]))
@@ -60,11 +64,19 @@ class GridConfig:
     laser_max_range : float
         Returns at or beyond this range (m) are "no return" and ignored.
     sonar_box_m : float
-        Sonar readings are used only when shorter than this (m): the "sonar box" around the robot.
+        Sonar readings are used only when shorter than this (m): the "sonar box" around the
+        robot.
+    sonar_map_gate : float
+        A reading whose cone arc passes this close (m) to a map wall is explained by the map
+        and dropped. A cone reports its nearest echo, wherever in the cone: an oblique wall or
+        a door jamb seen at the cone's edge would otherwise be marked in free space (in the
+        door opening, closing it).
     sonar_ring_radius : float
         Distance of the transducers from the robot centre (m); ranges are measured from them.
+    sonar_cone_half_angle_deg : float
+        Half the opening of the sonar cone (deg), for the map test.
     sonar_half_angle_deg : float
-        Half the opening of the sonar cone (deg); the whole arc at the range is marked.
+        Half the arc marked at the range of an unexplained reading (deg).
     sonar_arc_samples : int
         Points sampled along each arc (odd, so the axis is one of them).
     contact_memory_s : float
@@ -80,7 +92,9 @@ class GridConfig:
     laser_offset: float = 0.0
     laser_max_range: float = LASER_MAX_RANGE
     sonar_box_m: float = 1.5
+    sonar_map_gate: float = 0.2
     sonar_ring_radius: float = 0.2
+    sonar_cone_half_angle_deg: float = 15.0
     sonar_half_angle_deg: float = 7.5
     sonar_arc_samples: int = 9
     contact_memory_s: float = 5.0
@@ -109,12 +123,13 @@ class Window:
     map_occ, sensor_occ : np.ndarray
         The known map's cells and the cells seen occupied by laser or sonar within the memory.
     origin : tuple[float, float]
-        World coordinates (m) of the lower-left corner of cell ``(0, 0)``.
+        World coordinates (m) of the lower-left corner of cell ``(0, 0)``, half a cell below
+        and left of its centre ``cell0 * resolution``.
     resolution : float
         Cell side (m).
     cell0 : tuple[int, int]
-        Index of cell ``(0, 0)`` in the world lattice, whose cell ``(0, 0)`` has its lower-left
-        corner at the world origin: ``origin == cell0 * resolution``.
+        Index of cell ``(0, 0)`` in the world lattice, whose cell ``(0, 0)`` is centred on the
+        world origin (equal windows have equal ``cell0``).
     time : float
         Simulated time (s) the window was cut at.
     """
@@ -133,18 +148,16 @@ class Window:
 
     def to_cell(self, x: float, y: float) -> tuple[float, float]:
         """Continuous cell coordinates of a world point: cell centres are at integers."""
-        return (x / self.resolution - self.cell0[0] - 0.5,
-                y / self.resolution - self.cell0[1] - 0.5)
+        return (x / self.resolution - self.cell0[0], y / self.resolution - self.cell0[1])
 
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
         """Index of the cell containing world point ``(x, y)`` (may lie outside the window)."""
-        return (math.floor(x / self.resolution) - self.cell0[0],
-                math.floor(y / self.resolution) - self.cell0[1])
+        return (math.floor(x / self.resolution + 0.5) - self.cell0[0],
+                math.floor(y / self.resolution + 0.5) - self.cell0[1])
 
     def centre(self, i: float, j: float) -> tuple[float, float]:
         """World coordinates of the centre of cell ``(i, j)``."""
-        return (self.origin[0] + (i + 0.5) * self.resolution,
-                self.origin[1] + (j + 0.5) * self.resolution)
+        return ((self.cell0[0] + i) * self.resolution, (self.cell0[1] + j) * self.resolution)
 
     def inside(self, i: int, j: int) -> bool:
         return 0 <= i < self.occ.shape[0] and 0 <= j < self.occ.shape[1]
@@ -164,8 +177,8 @@ class Window:
         if ii.size == 0:
             return math.inf
         h = 0.5 * self.resolution
-        cx = self.origin[0] + (ii + 0.5) * self.resolution
-        cy = self.origin[1] + (jj + 0.5) * self.resolution
+        cx = (self.cell0[0] + ii) * self.resolution
+        cy = (self.cell0[1] + jj) * self.resolution
         dx = np.maximum(np.abs(cx - x) - h, 0.0)
         dy = np.maximum(np.abs(cy - y) - h, 0.0)
         return float(np.sqrt((dx * dx + dy * dy).min()))
@@ -231,9 +244,9 @@ def _cells(pts: np.ndarray, origin: tuple[float, float], resolution: float, shap
     if pad is None:
         ix = np.floor((pts[:, 0] - origin[0]) / resolution).astype(np.int64)
         iy = np.floor((pts[:, 1] - origin[1]) / resolution).astype(np.int64)
-    else:  # origin is (-pad, -pad) cells: index from the world origin, exact on the lattice
-        ix = np.floor(pts[:, 0] / resolution).astype(np.int64) + pad
-        iy = np.floor(pts[:, 1] / resolution).astype(np.int64) + pad
+    else:  # the world lattice (centres on multiples of the resolution), shifted by pad
+        ix = np.floor(pts[:, 0] / resolution + 0.5).astype(np.int64) + pad
+        iy = np.floor(pts[:, 1] / resolution + 0.5).astype(np.int64) + pad
     ok = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
     return ix[ok], iy[ok]
 
@@ -269,28 +282,37 @@ def sonar_points(ranges: np.ndarray, pose: Pose, config: GridConfig = GridConfig
 
     Transducer ``k`` sits on a ring of ``config.sonar_ring_radius`` at ``SONAR_ANGLES_DEG[k]``
     and measures along that direction; a reading ``r < config.sonar_box_m`` marks the arc of
-    radius ``r`` around the transducer, ``config.sonar_half_angle_deg`` either side of the axis.
+    radius ``r`` around the transducer, ``config.sonar_half_angle_deg`` either side of the axis
+    (no map gate here: see :meth:`LocalGrid.add_sonar`).
 
     >>> pts = sonar_points(np.array([1.0] + [np.inf] * 15), Pose(0.0, 0.0, 0.0),
     ...                    GridConfig(sonar_arc_samples=1))
     >>> pts.round(6).tolist()
     [[0.0, 1.2]]
     """
+    arcs = _sonar_arcs(ranges, pose, config, config.sonar_half_angle_deg,
+                       config.sonar_arc_samples)
+    return arcs.reshape(-1, 2)
+
+
+def _sonar_arcs(ranges: np.ndarray, pose: Pose, config: GridConfig, half_angle_deg: float,
+                samples: int) -> np.ndarray:
+    """``(K, samples, 2)`` world points of the arcs of the K readings inside the sonar box."""
     r = np.asarray(ranges, dtype=float)
     if r.shape != _SONAR_RAD.shape:
         raise ValueError(f"sonar: expected {_SONAR_RAD.size} ranges, got shape {r.shape}")
     ok = np.isfinite(r) & (r > 0) & (r < config.sonar_box_m)
     r, ax = r[ok], _SONAR_RAD[ok]
-    if config.sonar_arc_samples == 1:
+    if samples == 1:
         spread = np.zeros(1)
     else:
-        h = math.radians(config.sonar_half_angle_deg)
-        spread = np.linspace(-h, h, config.sonar_arc_samples)
+        h = math.radians(half_angle_deg)
+        spread = np.linspace(-h, h, samples)
     ang = ax[:, None] + spread[None, :]
     rr = np.broadcast_to(r[:, None], ang.shape)
     px = config.sonar_ring_radius * np.cos(ax)[:, None] + rr * np.cos(ang)
     py = config.sonar_ring_radius * np.sin(ax)[:, None] + rr * np.sin(ang)
-    return _to_world(pose, px.ravel(), py.ravel())
+    return _to_world(pose, px.ravel(), py.ravel()).reshape(r.size, samples, 2)
 
 
 def _to_world(pose: Pose, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -322,19 +344,21 @@ class LocalGrid:
         res = config.resolution
         pad = config.cells // 2 + 2
         self._pad = pad
-        self._origin = (-pad * res, -pad * res)
+        self._origin = ((-pad - 0.5) * res, (-pad - 0.5) * res)
         shape = (int(math.ceil(world.width / res)) + 2 * pad,
                  int(math.ceil(world.height / res)) + 2 * pad)
         occ = np.zeros(shape, dtype=bool)
         ix, iy = _cells(_sample_segments(world.segments, res), self._origin, res, shape, pad)
         occ[ix, iy] = True
-        cx = self._origin[0] + (np.arange(shape[0]) + 0.5) * res
-        cy = self._origin[1] + (np.arange(shape[1]) + 0.5) * res
-        outside_x = (cx < 0) | (cx > world.width)
-        outside_y = (cy < 0) | (cy > world.height)
+        cx = (np.arange(shape[0]) - pad) * res
+        cy = (np.arange(shape[1]) - pad) * res
+        outside_x = (cx < -_EPS) | (cx > world.width + _EPS)
+        outside_y = (cy < -_EPS) | (cy > world.height + _EPS)
         occ |= outside_x[:, None] | outside_y[None, :]
         occ.setflags(write=False)
         self._map = occ
+        self._map_dist = distance_transform_edt(~occ) * res if occ.any() else \
+            np.full(shape, np.inf)
         self._hit = np.full(shape, -np.inf)
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
@@ -365,8 +389,26 @@ class LocalGrid:
                                      self.config.laser_max_range), time)
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
-        """Add 16 sonar ranges read at ``pose`` (map frame); only those in the sonar box count."""
-        self.add_points(sonar_points(ranges, pose, self.config), time)
+        """Add 16 sonar ranges read at ``pose`` (map frame).
+
+        Only readings inside the sonar box count, and only those the map does not explain: a
+        reading is dropped when its whole cone's arc (``sonar_cone_half_angle_deg``) passes
+        within ``sonar_map_gate`` of a map wall -- the echo may well be that wall.
+        """
+        cfg = self.config
+        cone = _sonar_arcs(ranges, pose, cfg, cfg.sonar_cone_half_angle_deg, _CONE_SAMPLES)
+        if cone.shape[0] == 0:
+            return
+        # explained by the map: some point of the reading's whole cone arc is near a wall
+        gi = np.floor(cone[..., 0] / cfg.resolution + 0.5).astype(np.int64) + self._pad
+        gj = np.floor(cone[..., 1] / cfg.resolution + 0.5).astype(np.int64) + self._pad
+        gi = np.clip(gi, 0, self._map.shape[0] - 1)
+        gj = np.clip(gj, 0, self._map.shape[1] - 1)
+        explained = (self._map_dist[gi, gj] <= cfg.sonar_map_gate).any(axis=1)
+        if explained.all():
+            return
+        marks = _sonar_arcs(ranges, pose, cfg, cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
+        self.add_points(marks[~explained].reshape(-1, 2), time)
 
     def add_frame(self, frame: SensorFrame, correction: Pose = _IDENTITY) -> None:
         """Add a frame's new laser scan and its sonar, mapping odometry into the map frame.
@@ -420,8 +462,7 @@ class LocalGrid:
         """
         res = self.config.resolution
         k = int(math.ceil(radius / res)) + 1
-        win = self._cut_window(math.floor(x / res) + self._pad, math.floor(y / res) + self._pad,
-                               2 * k + 1, self.time)
+        win = self._cut_window(self._index(x), self._index(y), 2 * k + 1, self.time)
         return win.circle_occupied(x, y, radius, which)
 
     def window(self, centre: tuple[float, float], time: float) -> Window:
@@ -430,9 +471,11 @@ class LocalGrid:
         Sensor cells are those seen at ``t`` with ``time - t < memory_s`` (contacts are dated
         ahead so that they last ``contact_memory_s``).
         """
-        res = self.config.resolution
-        return self._cut_window(math.floor(centre[0] / res) + self._pad,
-                                math.floor(centre[1] / res) + self._pad, self.config.cells, time)
+        return self._cut_window(self._index(centre[0]), self._index(centre[1]),
+                                self.config.cells, time)
+
+    def _index(self, x: float) -> int:
+        return math.floor(x / self.config.resolution + 0.5) + self._pad
 
     def _cut_window(self, ci: int, cj: int, n: int, time: float) -> Window:
         res = self.config.resolution
@@ -444,7 +487,7 @@ class LocalGrid:
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)
         return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,
-                      origin=((i0 - self._pad) * res, (j0 - self._pad) * res),
+                      origin=((i0 - self._pad - 0.5) * res, (j0 - self._pad - 0.5) * res),
                       resolution=res, cell0=(i0 - self._pad, j0 - self._pad), time=time)
 
 
