@@ -128,6 +128,7 @@ def test_the_robot_touches_a_person_and_sees_it():
     sim.add_person(PersonSpec(path=((5.0, 5.0), (5.0, 8.0)), speed=0.5, start_time=1e6))
     first = sim.step(VelocityCommand(0.3, 0.0))
     assert first.laser.ranges[180] == pytest.approx(5.0 - 0.25 - 2.0 - 0.0015, abs=0.03)
+    assert first.sonar[3] < 3.0 and first.sonar[4] < 3.0  # the +-10 deg transducers see it
     frames = run(sim, VelocityCommand(0.3, 0.0), 150)
     assert frames[-1].bumpers[2]
     assert sim.truth().pose.x == pytest.approx(5.0 - 0.25 - ROBOT_RADIUS, abs=0.03)
@@ -167,3 +168,14 @@ def test_a_door_does_not_close_onto_the_robot_in_its_gap():
     run(sim, VelocityCommand(0.4, 0.0), 20)              # drives on into PC-Labor 2
     assert sim.truth().doors[(16.2, 8.35)] is False      # closed behind it
     assert sim.truth().contacts == 0
+
+
+def test_scenario_doors_change_state_at_their_times():
+    sim = ias_sim('[[doors]]\nat = [1800, 8350]\nstate = "closed"\nat_time = 0.5\n'
+                  '[[doors]]\nat = [1800, 8350]\nstate = "open"\nat_time = 1.0\n')
+    states = []
+    for _ in range(12):
+        sim.step(VelocityCommand())
+        states.append(sim.truth().doors[(1.8, 8.35)])
+    # the step starting at 0.5 s (the 6th) closes it, the one starting at 1.0 s opens it
+    assert states == [True] * 5 + [False] * 5 + [True] * 2
