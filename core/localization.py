@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from core.frames import LASER_ANGLES
-from core.geometry import Pose, wrap_angle
+from core.geometry import Pose, point_segment_distance, wrap_angle
 from core.interpoints import Corner, LocalizationKind, Orientation, Point
 from core.lines import DEFAULT_LINE_PARAMS, LineParams, LineSegment, extract_lines, scan_points
 from core.world import World
@@ -613,6 +613,7 @@ def _map_walls(estimate: Pose, world: World, angles: np.ndarray,
                params: LocalizationParams) -> list[_MapWall]:
     """Axis-parallel world walls the laser should see from ``estimate``, longest first."""
     segs = world.segments[world.laser_visible]
+    segs = segs[point_segment_distance(estimate.x, estimate.y, segs) < params.lines.max_range]
     if not len(segs):
         return []
     hit = _hit_segments(estimate, angles, segs, params.lines.max_range)
