@@ -161,7 +161,6 @@ class Simulator:
         true_start = Pose(nominal.x + dx, nominal.y + dy, wrap_angle(nominal.theta + dth))
         self.robot = Robot(self.space, true_start)
         self.odometry = Odometry(nominal, scenario.odometry, self._rng_odo)
-        self._velocity = (0.0, 0.0)
 
         self._door_orient = door_orientations(waypoints)
         self.doors: dict[tuple[float, float], DoorState] = {}

@@ -150,3 +150,17 @@ def test_obstacle_boxes_come_back_in_metres(x1, y1, w, h, rows):
     assert s.obstacles[0].geometry == pytest.approx((x1 / 1e3, y1 / 1e3, (x1 + w) / 1e3,
                                                       (y1 + h) / 1e3))
     assert s.obstacles[0].sonar_rows == frozenset(rows)
+
+
+def test_a_door_without_a_gap_in_the_world_is_a_scenario_error():
+    from simhelpers import box_world
+
+    from core.interpoints import parse_interpoints
+
+    world = box_world(extra="0 5000 10000 5000")  # a wall with no gap at y = 5 m
+    waypoints = parse_interpoints("1 5000 4000 90\n32 5000 6000\n"
+                                  "EDGE 1 32 1.0 DOOR 5000 5000 HORIZONTAL\n")
+    scenario = parse_scenario('[[doors]]\nat = [5000, 5000]\nstate = "closed"\n', waypoints,
+                              source="gapless.toml")
+    with pytest.raises(ScenarioError, match=r"gapless.toml: .*no gap in a horizontal wall"):
+        Simulator(world, waypoints, scenario, 0)
