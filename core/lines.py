@@ -32,7 +32,7 @@ All scatter sums come from cumulative sums over the scan, so fitting any index r
 Examples
 --------
 >>> import numpy as np
->>> from core.frames import LASER_ANGLES
+>>> from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 >>> r = np.full(LASER_ANGLES.shape, np.inf)
 >>> front = np.abs(LASER_ANGLES) < 0.5          # a wall 2 m ahead, seen over +-0.5 rad
 >>> r[front] = 2.0 / np.cos(LASER_ANGLES[front])
@@ -44,11 +44,11 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from core.frames import LASER_ANGLES
+from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,7 +75,7 @@ class LineParams:
     min_points: int = 4
     sigma_max: float = 0.012
     split_distance: float = 0.025
-    max_range: float = 8.0
+    max_range: float = LASER_MAX_RANGE
 
 
 DEFAULT_LINE_PARAMS = LineParams()
@@ -273,7 +273,7 @@ def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,
         return ()
     mom = _Moments(pts)
     m = params.min_points
-    # (i, j, block, parent range in positions or None)
+    # (first, last position in the valid points, block, parent range or None, alpha, d, sigma)
     found: list[tuple[int, int, int, tuple[int, int] | None, float, float, float]] = []
     for b, (i0, j0) in enumerate(_blocks(valid_idx, pts, params.gap)):
         if j0 - i0 + 1 < m:
@@ -315,7 +315,5 @@ def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,
         ))
     for n_line in range(len(out) - 1):
         if out[n_line + 1].prev == n_line:
-            s = out[n_line]
-            out[n_line] = LineSegment(s.alpha, s.d, s.sigma, s.n, s.first, s.last, s.start, s.end,
-                                      s.length, s.block, s.parent, s.prev, n_line + 1)
+            out[n_line] = replace(out[n_line], next=n_line + 1)
     return tuple(out)

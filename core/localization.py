@@ -199,6 +199,9 @@ class LocalizationResult:
         The declared corner matched (corner fixes).
     reason : str
         Why it was rejected (empty otherwise).
+    support : int
+        Scan points behind the feature (a corner: its shorter arm's), used to choose among
+        candidates.
     """
 
     pose: Pose
