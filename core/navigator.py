@@ -37,7 +37,7 @@ from core.geometry import IDENTITY, Pose, compose, inverse, wrap_angle
 from core.gradient import GradientPlanner
 from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
-from core.localization import localize
+from core.localization import localize, localize_any
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
 from core.world import World
@@ -58,7 +58,7 @@ class NavConfig:
     approach_max_s: float = 40.0         # give the exact approach this long, then turn
     turn_speed: float = 0.8              # rad/s
     final_passes: int = 3
-    no_path_s: float = 2.0
+    no_path_s: float = 6.0
     progress_window_s: float = 25.0
     progress_min_m: float = 0.3
     bump_limit: int = 3
@@ -69,6 +69,7 @@ class NavConfig:
     fix_gate_deg: float = 20.0
     start_fix_required: bool = True
     door_blocked_fraction: float = 0.5
+    relocalize_every_m: float = 1.5      # localize on the way after this much driving
     door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
 
@@ -124,6 +125,10 @@ class Navigator:
                 gap = find_gap(world, e.door)
                 if gap is not None:
                     self.gaps[(e.a, e.b)] = self.gaps[(e.b, e.a)] = gap
+        self._since_fix_m = 0.0            # driven since the last localization fix (m)
+        self._unique_gaps = {(round(g.door.x, 3), round(g.door.y, 3)): g
+                             for g in self.gaps.values()}
+        self._doors_passed: set[tuple[float, float]] = set()
         self.grid = LocalGrid(world)
         self.gradient = GradientPlanner()
         self.state = NavState.READY
@@ -178,6 +183,7 @@ class Navigator:
         self._correction = compose(corrected, inverse(odometry_at_scan))
         self._fix = LocalizationFix(self._cycle, point.number, method, before, corrected)
         self._localized_once = True
+        self._since_fix_m = 0.0
         if before.distance_to(corrected) > 0.03:
             self.grid.clear_sensors()  # what was seen before was placed with the old estimate
         self._event("fix", f"localized at {point.number} by {method}: corrected "
@@ -199,6 +205,7 @@ class Navigator:
             self._odometry = frame.odometry
             self.last_point = self._point_at(frame.odometry, 0.5)
             self._started = True
+        self._since_fix_m += frame.odometry.distance_to(self._odometry)
         self._odometry = frame.odometry
         for kind, arg in self._pending:
             self._command(kind, arg, frame)
@@ -402,6 +409,10 @@ class Navigator:
         cfg = self.config
         if self._phase in (_PH_DOOR_FIX, _PH_DOOR_TURN, _PH_DOOR_LOOK):
             return self._door_check(frame)
+        if frame.laser is not None and self._fix_point is None and cfg.localization:
+            self._passing_door_fix(frame)
+            if self._since_fix_m >= cfg.relocalize_every_m:
+                self._fix_on_the_way(frame)
         if self._phase == _PH_BACKOFF:
             if self._time - self._phase_since < cfg.backoff_s:
                 return VelocityCommand(self._backoff_v, 0.0)
@@ -529,6 +540,52 @@ class Navigator:
             return self._alternative(Situation.DOOR_CLOSED)
         self._event("dooropen", f"the door between {a} and {b} looks open")
         return STOP
+
+    def _fix_on_the_way(self, frame: SensorFrame) -> None:
+        """Localize between waypoints with whatever the map offers in view (corner, corridor or
+        wall) once the robot has driven ``relocalize_every_m`` since the last fix: detours and
+        long legs must not let the estimate drift."""
+        scan = frame.laser
+        at_scan = self._estimate_at(scan.pose)
+        result = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
+        self._since_fix_m = 0.0  # tried: wait another stretch whatever came of it
+        if result is None or getattr(result, "rejected", False):
+            return
+        point = self.waypoints.points[self.last_point]
+        self._apply_fix(result.pose, scan.pose, point, result.method)
+
+    def _passing_door_fix(self, frame: SensorFrame) -> None:
+        """Fix the coordinate along a wall from a door opening seen ahead while driving by.
+
+        A door gap in a corridor wall is the one feature that fixes the position along the
+        corridor; it is taken once as the robot approaches it (1..4 m ahead, 0.5..2 m aside).
+        """
+        scan = frame.laser
+        at_scan = self._estimate_at(scan.pose)
+        for key, gap in self._unique_gaps.items():
+            door = gap.door
+            horizontal = door.orientation is Orientation.HORIZONTAL
+            along = (door.x - at_scan.x) if horizontal else (door.y - at_scan.y)
+            across = abs(door.y - at_scan.y) if horizontal else abs(door.x - at_scan.x)
+            heading = math.cos(at_scan.theta) if horizontal else math.sin(at_scan.theta)
+            if key in self._doors_passed:
+                if abs(along) > 5.0:
+                    self._doors_passed.discard(key)
+                continue
+            if not (1.0 <= abs(along) <= 4.0 and 0.5 <= across <= 2.0 and
+                    along * heading > 0.0 and abs(heading) > 0.9):
+                continue
+            opening = measure_opening(scan.ranges, at_scan, gap, width_tol=0.15)
+            if opening is None or abs(opening.offset) > self.config.door_fix_gate_m:
+                continue
+            self._doors_passed.add(key)
+            if horizontal:
+                corrected = Pose(at_scan.x - opening.offset, at_scan.y, at_scan.theta)
+            else:
+                corrected = Pose(at_scan.x, at_scan.y - opening.offset, at_scan.theta)
+            point = self.waypoints.points[self.last_point]
+            self._apply_fix(corrected, scan.pose, point, "door")
+            return
 
     def _turn_command(self, err: float) -> VelocityCommand:
         w = max(-self.config.turn_speed, min(self.config.turn_speed, 2.0 * err))

@@ -11,7 +11,7 @@ from core.events import Reason
 from core.navigator import NavConfig
 from robias_console.legs import run_leg
 from robias_console.session import Session
-from tests.navhelpers import MAP, event_kinds, leg, scenario, sequences
+from tests.navhelpers import MAP, event_kinds, leg, scenario, sequences, tour
 
 STATIONS = list(range(2, 11))
 SEEDS = (1, 2)
@@ -155,3 +155,31 @@ def test_bumper_contact_stops_the_robot_at_once():
 def test_config_travels_in_a_dict():
     c = NavConfig(reach_radius=0.7)
     assert NavConfig.from_dict(c.to_dict()) == c
+
+
+# 4.8 A whole tour -------------------------------------------------------------------------
+TOUR = tuple(range(2, 11))
+
+
+def test_whole_tour_with_obstacles_people_and_a_closed_door_reaches_every_station():
+    results, _ = tour(TOUR, "tour_mix", on_error="resume")
+    assert [r.station for r in results] == list(TOUR)
+    assert all(r.ok for r in results), [(r.station, r.reason) for r in results]
+
+
+def test_whole_tour_touches_nothing_and_ends_each_leg_precisely():
+    results, _ = tour(TOUR, "tour_mix", on_error="resume")
+    assert sum(r.bumper_contacts for r in results) == 0
+    assert max(r.final_error_m for r in results) <= 0.10
+    assert max(r.final_heading_error_deg for r in results) <= 5.0
+
+
+# Localization matters ---------------------------------------------------------------------
+def test_with_localization_the_estimate_stays_within_15_cm_during_a_whole_tour():
+    _, trace = tour(TOUR, "nominal")
+    assert max(trace.estimate_errors) <= 0.15
+
+
+def test_without_localization_the_same_tour_drifts_beyond_half_a_metre():
+    _, trace = tour(TOUR, "nominal", localization=False)
+    assert max(trace.estimate_errors) > 0.5
