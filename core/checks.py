@@ -117,7 +117,9 @@ def check_waypoints(wp: Waypoints, world: World | None = None, *,
     _check_corner_decls(out, wp, world is None)
     _check_spacing(out, wp)
     if world is not None:
-        _check_against_world(out, wp, world)
+        # absurd coordinates (1e300 mm) may overflow: they are reported, not computed
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            _check_against_world(out, wp, world)
     return out.items
 
 
@@ -320,6 +322,26 @@ def _ray_distances(ox: np.ndarray, oy: np.ndarray, dx: float, dy: float,
     return np.where(hit, t, np.inf).min(axis=1, initial=np.inf) * reach
 
 
+def _clip_to_rect(c: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+    """Segments (N, 4) clipped to a rectangle (Liang-Barsky); NaN rows for those outside."""
+    c = np.asarray(c, dtype=float).reshape(-1, 4)
+    px, py = c[:, 0], c[:, 1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        dx, dy = c[:, 2] - px, c[:, 3] - py
+        t0, t1 = np.zeros(len(c)), np.ones(len(c))
+        alive = np.isfinite(c).all(axis=1) & np.isfinite(dx) & np.isfinite(dy)
+        for p, q in ((-dx, px - x0), (dx, x1 - px), (-dy, py - y0), (dy, y1 - py)):
+            flat = p == 0
+            alive &= ~(flat & (q < 0))
+            r = np.where(flat, 0.0, q / np.where(flat, 1.0, p))
+            t0 = np.where(~flat & (p < 0), np.maximum(t0, r), t0)
+            t1 = np.where(~flat & (p > 0), np.minimum(t1, r), t1)
+        alive &= t0 <= t1
+        out = np.column_stack([px + t0 * dx, py + t0 * dy, px + t1 * dx, py + t1 * dy])
+    out[~alive] = np.nan
+    return out
+
+
 def _wall_line(world: World, j: int) -> str:
     x1, y1, x2, y2 = world.segments[j]
     return (f"the wall `{_mm(x1)} {_mm(y1)} {_mm(x2)} {_mm(y2)}` "
@@ -371,10 +393,14 @@ def free_space(world: World, cell: float = FREE_CELL) -> FreeSpace:
     cached = _FREE_CACHE.get(world)
     if cached is not None and key in cached:
         return cached[key]
+    # a huge world gets coarser cells: at most about 4 million, at most 4000 a side
+    cell = max(cell, math.sqrt(world.width * world.height / 4e6), world.width / 4000,
+               world.height / 4000)
     w = max(int(math.ceil(world.width / cell)), 1)
     h = max(int(math.ceil(world.height / cell)), 1)
     wall = np.zeros((h, w), dtype=bool)
-    segs = world.segments
+    segs = _clip_to_rect(world.segments, 0.0, 0.0, w * cell, h * cell)
+    segs = segs[np.isfinite(segs).all(axis=1)]
     if len(segs):
         length = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
         n = np.maximum(np.ceil(length / (cell * 0.25)).astype(int), 1) + 1

@@ -284,3 +284,8 @@ def test_free_space_separates_closed_rooms():
     assert fs.label_at(2.0, 4.5) == fs.label_at(2.0, 1.5)  # through the door
     assert fs.label_at(7.5, 1.5) != fs.label_at(2.0, 1.5)  # inside the cupboard
     assert fs.label_at(-1.0, 1.0) == -1
+
+
+def test_a_world_of_absurd_size_is_checked_without_exhausting_memory():
+    w = parse_world("width 9999999999999999999999\nheight 30000\n0 0 1000 0\n")
+    assert parse_interpoints(POINTS, w).diagnostics
