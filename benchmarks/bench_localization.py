@@ -35,14 +35,16 @@ def scan(world, pose: Pose, rng: np.random.Generator) -> np.ndarray:
     return r + rng.normal(0.0, 0.005, r.shape)
 
 
-def timed(fn, repeat: int) -> np.ndarray:
+def timed(fn, repeat: int) -> tuple[np.ndarray, np.ndarray]:
+    """Wall-clock and thread CPU time (ms) of ``repeat`` calls; CPU time is immune to other
+    processes taking the core, wall-clock is what a cycle sees."""
     fn()
-    out = np.empty(repeat)
+    wall, cpu = np.empty(repeat), np.empty(repeat)
     for i in range(repeat):
-        t0 = time.perf_counter()
+        c0, t0 = time.thread_time(), time.perf_counter()
         fn()
-        out[i] = time.perf_counter() - t0
-    return out * 1e3
+        wall[i], cpu[i] = time.perf_counter() - t0, time.thread_time() - c0
+    return wall * 1e3, cpu * 1e3
 
 
 def headings(waypoints, number: int) -> list[tuple[str, float]]:
@@ -65,7 +67,8 @@ def main() -> None:
     wp = parse_interpoints((MAPS / "interpoints.txt").read_text(), world)
     rng = np.random.default_rng(0)
 
-    print(f"timing, {args.repeat} calls each, ms per call (mean / p50 / p99 / max)")
+    print(f"timing, {args.repeat} calls each, ms per call: wall mean / p50 / p99 / max,"
+          " CPU p50 / p99")
     for number, heading in ((5, 90.0), (35, 180.0), (33, 0.0), (42, -90.0)):
         p = wp.points[number]
         truth = Pose(p.x, p.y, math.radians(heading))
@@ -77,9 +80,11 @@ def main() -> None:
             (f"localize {kind}", lambda r=r, e=est, p=p: localize(r, e, p, wp.corners)),
             ("localize_any", lambda r=r, e=est: localize_any(r, e, wp.corners, world)),
         ):
-            t = timed(fn, args.repeat if label != "localize_any" else max(args.repeat // 10, 10))
+            t, c = timed(fn, args.repeat if label != "localize_any" else
+                         max(args.repeat // 10, 10))
             print(f"  point {number:2d} {label:18s} {t.mean():6.3f} {np.median(t):6.3f} "
-                  f"{np.percentile(t, 99):6.3f} {t.max():6.3f}")
+                  f"{np.percentile(t, 99):6.3f} {t.max():6.3f}   "
+                  f"{np.median(c):6.3f} {np.percentile(c, 99):6.3f}")
 
     print(f"\nsurvey: every point with localization info, estimate off by up to 0.2 m / 4 deg,"
           f" {args.seeds} seeds")
