@@ -280,3 +280,27 @@ def test_any_float_survives_the_json_codec_bit_for_bit(x):
 def test_plain_data_is_valid_json_and_stable(value):
     p = codec.plain(value)
     assert codec.plain(codec.loads(codec.dumps(p))) == p
+
+
+def test_indexed_readers_see_every_message_through_the_summary(recorded):
+    """What Foxglove does: seek to the summary, use chunk and message indexes, decode."""
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+
+    rec = read_recording(recorded[0])
+    with open(recorded[0], "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary is not None and summary.chunk_indexes
+        counts = summary.statistics.channel_message_counts
+        by_topic = {c.topic: counts.get(cid, 0) for cid, c in summary.channels.items()}
+        assert by_topic == rec.channel_counts
+        n = 0
+        for _schema, channel, _message, decoded in reader.iter_decoded_messages(
+                topics=list(ch.PROTOBUF_TOPICS)):
+            assert type(decoded).DESCRIPTOR.full_name == ch.PROTOBUF_TOPICS[channel.topic]
+            n += 1
+        assert n == sum(rec.channel_counts[t] for t in ch.PROTOBUF_TOPICS)
+        names = {a.name for a in reader.iter_attachments()}
+        assert names == {ch.ATTACH_WORLD, ch.ATTACH_INTERPOINTS, ch.ATTACH_SCENARIO,
+                         ch.ATTACH_NAV_CONFIG}

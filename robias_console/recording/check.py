@@ -152,8 +152,18 @@ def build_navigator(rec: Recording):
     return Navigator(world, waypoints, NavConfig.from_dict(rec.nav_config)), world, waypoints
 
 
-def _compare_outputs(cycle: int, raw: dict[str, Any], out) -> Difference | None:
+def _compare_outputs(cycle: int, raw: dict[str, Any], out,
+                     raw_bytes: dict[str, Any] | None = None) -> Difference | None:
     now = codec.encode_outputs(cycle, out)
+    if raw_bytes:
+        # Fast path: the recorder wrote exactly codec.dumps of the same encoding, and repr
+        # keeps every bit of a float, so equal bytes mean equal outputs.
+        fix = now[ch.TOPIC_FIX]
+        if (codec.dumps(now[ch.TOPIC_OUTPUT]) == raw_bytes[ch.TOPIC_OUTPUT]
+                and tuple(codec.dumps(e) for e in now[ch.TOPIC_EVENT])
+                == raw_bytes[ch.TOPIC_EVENT]
+                and (None if fix is None else codec.dumps(fix)) == raw_bytes[ch.TOPIC_FIX]):
+            return None
     for topic in ch.OUTPUT_TOPICS:
         d = first_difference(raw[topic], now[topic])
         if d is not None:
@@ -170,7 +180,7 @@ def check(rec: Recording) -> CheckResult:
     for c in rec.cycles:
         for cmd in c.commands:
             apply_command(cmd, nav, None)
-        diff = _compare_outputs(c.cycle, c.raw, nav.step(c.frame))
+        diff = _compare_outputs(c.cycle, c.raw, nav.step(c.frame), c.raw_bytes)
         n += 1
         if diff is not None:
             return CheckResult(n, len(rec.cycles), diff)
@@ -218,7 +228,7 @@ def resimulate(rec: Recording) -> CheckResult:
             return CheckResult(n, len(rec.cycles), Difference(c.cycle, ch.TOPIC_FRAME, *d),
                                "resimulate")
         out = nav.step(frame)
-        diff = _compare_outputs(c.cycle, c.raw, out)
+        diff = _compare_outputs(c.cycle, c.raw, out, c.raw_bytes)
         if diff is not None:
             return CheckResult(n, len(rec.cycles), diff, "resimulate")
         if c.truth is not None:

@@ -58,6 +58,8 @@ class RecordedCycle:
     output: NavOutput
     truth: dict | None
     raw: dict[str, Any]
+    raw_bytes: dict[str, Any] = field(default_factory=dict)
+    """The output channels' messages exactly as stored (bytes; a tuple for events)."""
 
 
 @dataclass(slots=True)
@@ -246,5 +248,9 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
             cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
             output=codec.decode_output(od, ev, fx), truth=truth,
             raw={ch.TOPIC_OUTPUT: od, ch.TOPIC_EVENT: sorted(ev, key=lambda e: e["index"]),
-                 ch.TOPIC_FIX: fx, ch.TOPIC_FRAME: fd}))
+                 ch.TOPIC_FIX: fx, ch.TOPIC_FRAME: fd},
+            raw_bytes={ch.TOPIC_OUTPUT: bytes(outputs[cycle][0]),
+                       ch.TOPIC_EVENT: tuple(bytes(b) for _, b in sorted(
+                           zip((e["index"] for e in ev), events.get(cycle, []), strict=True))),
+                       ch.TOPIC_FIX: bytes(fixes[cycle][0]) if cycle in fixes else None}))
     return out

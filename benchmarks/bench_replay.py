@@ -1,0 +1,132 @@
+"""Replay-check speed on the golden recordings and bytes per minute of recording.
+
+    python benchmarks/bench_replay.py [--minutes M]
+
+Prints, for every ``recordings/*.mcap``: cycles, read time, check time (best of 3), the check
+speed in multiples of real time, and the share of it spent in the navigator itself; then the
+bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
+M simulated minutes, default 5) with the compressed share of each channel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import zstandard
+from mcap.records import Channel, Message
+from mcap.stream_reader import StreamReader
+
+from core.frames import CYCLE_S
+from robias_console.recording.check import build_navigator, check
+from robias_console.recording.reader import read_recording
+from robias_console.recording.writer import Recorder
+from robias_console.session import Session, apply_command
+
+ROOT = Path(__file__).resolve().parent.parent / "recordings"
+
+
+def navigator_only(rec) -> float:
+    """Wall time of feeding the recorded inputs to a fresh navigator, comparing nothing."""
+    nav, _, _ = build_navigator(rec)
+    t0 = time.perf_counter()
+    for c in rec.cycles:
+        for cmd in c.commands:
+            apply_command(cmd, nav, None)
+        nav.step(c.frame)
+    return time.perf_counter() - t0
+
+
+def bench_check(path: Path) -> None:
+    t0 = time.perf_counter()
+    rec = read_recording(path)
+    t_read = time.perf_counter() - t0
+    times = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        result = check(rec)
+        times.append(time.perf_counter() - t0)
+        assert result.ok, result.difference.describe()
+    t_check = min(times)
+    t_nav = min(navigator_only(rec) for _ in range(3))
+    sim_s = len(rec.cycles) * CYCLE_S
+    print(f"  {path.name:30s} {len(rec.cycles):5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
+          f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
+          f"(read+check {sim_s / (t_read + t_check):4.0f}x; navigator "
+          f"{100 * t_nav / t_check:3.0f} % of the check)")
+
+
+def channel_shares(path: Path) -> list[tuple[str, int]]:
+    """Bytes of each channel's messages compressed on their own with zstd (an estimate of
+    its share of the file)."""
+    topics, data = {}, collections.defaultdict(list)
+    with open(path, "rb") as f:
+        for r in StreamReader(f).records:
+            if isinstance(r, Channel):
+                topics[r.id] = r.topic
+            elif isinstance(r, Message):
+                data[topics[r.channel_id]].append(r.data)
+    sizes = [(t, len(zstandard.compress(b"".join(d)))) for t, d in data.items()]
+    return sorted(sizes, key=lambda x: -x[1])
+
+
+def long_session(minutes: float, folder: Path) -> Path:
+    path = folder / "long.mcap"
+    s = Session()
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    stations = [2, 3, 10, 7, 8, 9, 4, 5, 6]
+    end = int(round(minutes * 60 / CYCLE_S))
+    i = 0
+    s.goto(stations[0])
+    while s.cycle < end:
+        rec = s.step()
+        if rec.output.outcome is not None:
+            if not rec.output.outcome.ok:
+                s.resume(False)
+            i += 1
+            s.goto(stations[i % len(stations)])
+    r.close(s.outcomes)
+    return path
+
+
+def per_minute(path: Path) -> float:
+    rec = read_recording(path)
+    return rec.file_size / (len(rec.cycles) * CYCLE_S / 60.0)
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=float, default=5.0)
+    args = ap.parse_args(argv)
+    files = sorted(ROOT.glob("*.mcap"))
+    print("replay check speed (best of 3; goal >= 100x real time)")
+    for p in files:
+        bench_check(p)
+    print("bytes per minute of recording")
+    for p in files:
+        print(f"  {p.name:30s} {p.stat().st_size / 1e3:7.1f} kB  {per_minute(p) / 1e3:6.0f} kB/min")
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        path = long_session(args.minutes, Path(tmp))
+        wall = time.perf_counter() - t0
+        bpm = per_minute(path)
+        print(f"  {args.minutes:.0f}-minute scripted session: {path.stat().st_size / 1e6:.2f} MB, "
+              f"{bpm / 1e3:.0f} kB/min -> {10 * bpm / 1e6:.1f} MB per 10 minutes "
+              f"(recorded in {wall:.1f} s wall)")
+        shares = channel_shares(path)
+        total = sum(n for _, n in shares)
+        print("  channel shares (each channel compressed alone):")
+        for topic, n in shares:
+            if n / total >= 0.005:
+                print(f"    {topic:18s} {100 * n / total:5.1f} %  {n / 1e3:8.1f} kB")
+        bench_check(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
