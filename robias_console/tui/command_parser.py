@@ -105,7 +105,9 @@ def parse_command(text: str) -> ConsoleCommand:
     if head == "speed":
         if len(rest) != 1:
             raise CommandError("`speed` takes a factor (1, 10, ...), `max`, `+` or `-`")
-        w = rest[0].lower().rstrip("x")
+        w = rest[0].lower()
+        if w.endswith("x") and w[:-1].replace(".", "", 1).isdigit():
+            w = w[:-1]
         if w in ("+", "-"):
             return ConsoleCommand("speed", {"step": 1 if w == "+" else -1})
         if w in ("max", "inf", "fastest"):

@@ -90,7 +90,7 @@ class SimDriver:
             return 0
         elapsed = min(max(now - last, 0.0), MAX_CATCH_UP_S)
         self._owed += self._speed * elapsed / CYCLE_S
-        n = int(self._owed)
+        n = int(self._owed + 1e-9)  # 0.1 s ticks do not add up exactly
         self._owed -= n
         return n
 

@@ -20,8 +20,8 @@ class MessageLog(RichLog):
 
     def __init__(self, *, max_lines: int = 1000, id: str | None = None,
                  classes: str | None = None):
-        super().__init__(max_lines=max_lines, wrap=True, markup=False, highlight=False,
-                         auto_scroll=True, id=id, classes=classes)
+        super().__init__(max_lines=max_lines, min_width=20, wrap=True, markup=False,
+                         highlight=False, auto_scroll=True, id=id, classes=classes)
         self.lines_written: list[str] = []
 
     def add(self, text: str, *, time_s: float | None = None, kind: str = "event") -> None:

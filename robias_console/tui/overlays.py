@@ -1,11 +1,12 @@
 """What the map shows, layer by layer, on a :class:`~robias_console.tui.raster.Canvas`.
 
-Bottom to top: walls; door boxes (``=`` open, ``#`` closed); the sonar box (``;``); the planned
-trajectory from the robot through the remaining waypoints (``~``); the reach circle (cyan
-``,``) and clearance circle (magenta `````) of the next waypoint; laser returns (``.``); sonar
-echoes (``o``); obstacles (``%``) and people (``P``); the station and waypoint numbers; the true
-pose (``T``, in simulation); the estimated pose (``@`` with its heading ``> ^ < v / \\``); the
-cursor (``+``) when the view does not follow the robot. Each layer also has a colour (ANSI
+Bottom to top: walls; the sonar box (``;``); the planned trajectory from the robot through the
+remaining waypoints (``~``); the reach circle (cyan ``,``) and clearance circle (magenta `````)
+of the next waypoint; laser returns (``.``); sonar echoes (``o``); door boxes (``=`` open,
+``#`` closed, above the readings that hit a shut leaf); obstacles (``%``) and people (``P``);
+the station and waypoint numbers; the true pose (``T``, in simulation); the estimated pose
+(``@`` with its heading ``> ^ < v / \\``); the cursor (``+``) when the view does not follow
+the robot. Each layer also has a colour (ANSI
 names, so they follow the terminal's palette), but no layer relies on colour alone.
 
 Examples
@@ -205,7 +206,6 @@ def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, he
     style = style or MapStyle()
     cv = Canvas(Viewport(center, scale, max(width, 1), max(height, 1)), braille=braille)
     cv.segments(world.segments, WALL)
-    _doors(cv, world, waypoints, view, style)
     est = view.estimate
     if est is not None and view.sonar_ok:
         front, back, half = style.sonar_box
@@ -216,6 +216,7 @@ def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, he
         cv.points(view.laser_xy[:, 0], view.laser_xy[:, 1], LASER, ".")
     if len(view.sonar_xy):
         cv.points(view.sonar_xy[:, 0], view.sonar_xy[:, 1], SONAR, "o")
+    _doors(cv, world, waypoints, view, style)  # above the readings: a shut leaf stays visible
     _obstacles(cv, view)
     _people(cv, view)
     _labels(cv, waypoints, view)

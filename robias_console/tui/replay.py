@@ -107,6 +107,6 @@ class ReplayPlayer:
             n = 1000
         else:
             self._owed += self.speed * min(now - last, 0.5) / CYCLE_S
-            n = int(self._owed)
+            n = int(self._owed + 1e-9)  # 0.1 s ticks do not add up exactly
             self._owed -= n
         return self.step(n) if n else []

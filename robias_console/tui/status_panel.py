@@ -78,11 +78,11 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
         closed = sorted((x, y) for (x, y), is_open in view.doors.items() if not is_open)
         text = f"{len(view.doors) - len(closed)} open"
         if closed:
-            text += ", shut " + " ".join(f"{x * 1000:.0f},{y * 1000:.0f}" for x, y in closed)
+            text += ", shut: " + " ".join(f"{x * 1000:.0f},{y * 1000:.0f}" for x, y in closed)
         rows.append(("Doors", text, "yellow" if closed else ""))
     else:
         rows.append(("Doors", "-", "dim"))
-    v, w = view.velocity
+    v, w = (0.0 if abs(c) < 0.005 else c for c in view.velocity)  # no "-0.00"
     rows.append(("Speed", f"{v:.2f} m/s {math.degrees(w):+.0f}°/s", ""))
     pace = "paused" if info.paused else "run"
     if info.mode == "replay":
@@ -119,15 +119,44 @@ class StatusPanel(Widget):
     view: reactive[RobotView] = reactive(RobotView, layout=True)
     info: reactive[ConsoleInfo] = reactive(ConsoleInfo, layout=True)
 
+    def _lines(self, width: int) -> list[tuple[str, str, str]]:
+        """Rows wrapped to ``width``: a long value goes on under its label."""
+        room = max(width - LABEL_W, 4)
+        out = []
+        for label, value, style in status_rows(self.view, self.info, width):
+            chunks = _wrap(value, room)
+            out.append((label, chunks[0], style))
+            out.extend(("", c, style) for c in chunks[1:3])
+        return out
+
     def render(self) -> Text:
         width = max(self.size.width, 20)
         out = Text(no_wrap=True, overflow="ellipsis")
-        for i, (label, value, style) in enumerate(status_rows(self.view, self.info, width)):
+        for i, (label, value, style) in enumerate(self._lines(width)):
             if i:
                 out.append("\n")
             out.append(f"{label:<{LABEL_W}}", "dim")
-            out.append(value[: width - LABEL_W], style)
+            out.append(value, style)
         return out
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return len(status_rows(self.view, self.info, max(width, 20)))
+        return len(self._lines(max(width, 20)))
+
+
+def _wrap(value: str, room: int) -> list[str]:
+    """Split at spaces into pieces of at most ``room`` cells (a long word is cut).
+
+    >>> _wrap("shut 16200,8350 12600,8350", 16)
+    ['shut 16200,8350', '12600,8350']
+    """
+    lines, cur = [], ""
+    for word in value.split(" "):
+        cand = f"{cur} {word}" if cur else word
+        if len(cand) <= room:
+            cur = cand
+            continue
+        if cur:
+            lines.append(cur)
+        cur = word[:room]
+    lines.append(cur)
+    return lines
