@@ -73,10 +73,17 @@ def plain(value: Any) -> Any:
     >>> plain({"at": (1, 2.5), "ok": np.bool_(True)})
     {'at': [1, 2.5], 'ok': True}
     """
-    if value is None or isinstance(value, bool | str):
+    t = type(value)
+    if t is float:
+        return value if math.isfinite(value) else real(value)
+    if value is None or t is bool or t is int or t is str:
         return value
+    if t is tuple or t is list:
+        return [plain(v) for v in value]
     if isinstance(value, enum.Enum):
         return plain(value.value)
+    if isinstance(value, str):
+        return str(value)
     if isinstance(value, np.bool_):
         return bool(value)
     if isinstance(value, int | np.integer):
