@@ -230,3 +230,19 @@ def test_info_summarises_duration_channels_map_scenario_and_outcomes(fresh):
 def test_first_difference_tells_minus_zero_from_zero():
     assert first_difference({"v": 0.0}, {"v": -0.0}) == ("v", 0.0, -0.0)
     assert first_difference([1, 2], [1, 2, 3]) == ("[2]", "<absent>", 3)
+
+
+def test_a_recording_started_mid_session_is_refused_with_exit_2(tmp_path):
+    s = Session()
+    s.goto(5)
+    for _ in range(30):
+        s.step()
+    path = tmp_path / "late.mcap"
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    for _ in range(30):
+        s.step()
+    r.close()
+    result = run(path, "--check")
+    assert result.exit_code == 2
+    assert "starts at cycle 30" in result.output

@@ -171,10 +171,18 @@ def _compare_outputs(cycle: int, raw: dict[str, Any], out,
     return None
 
 
+def _from_the_start(rec: Recording) -> None:
+    if rec.cycles and rec.cycles[0].cycle != 0:
+        raise ReplayError(f"{rec.path}: the recording starts at cycle {rec.cycles[0].cycle} "
+                          "(it was started in the middle of a session): the navigator's state "
+                          "at that cycle is not in the file, so it cannot be replayed")
+
+
 def check(rec: Recording) -> CheckResult:
     """Replay the recorded inputs through today's navigator; stop at the first difference."""
     from robias_console.session import apply_command
 
+    _from_the_start(rec)
     nav, _, _ = build_navigator(rec)
     n = 0
     for c in rec.cycles:
@@ -208,6 +216,7 @@ def resimulate(rec: Recording) -> CheckResult:
     from core.frames import STOP
     from robias_console.session import apply_command
 
+    _from_the_start(rec)
     nav, world, waypoints = build_navigator(rec)
     sim = build_simulator(rec, world, waypoints)
     command = STOP
