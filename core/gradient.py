@@ -79,9 +79,16 @@ class GradientConfig:
     goal_search : float
         A goal so placed that falls on a forbidden cell moves to the nearest free cell within
         this distance (m).
+    steering : str
+        ``"path"``: head for the farthest point, within ``lookahead`` along the descent path,
+        that a straight line reaches without more risk (:func:`pull_string`); ``"gradient"``:
+        along the interpolated gradient at the robot. The 8-connected wavefront's gradient
+        points in multiples of 22.5 deg far from obstacles (a robot 5 cm beside the straight
+        way is sent off at 12 deg); its descent path does not have that bias.
+    lookahead : float
+        How far along the descent path the ``"path"`` steering looks (m).
     line_of_sight : bool
-        Head straight for the goal when the straight line to it crosses only zero-cost cells
-        (the 8-connected wavefront's gradient is otherwise biased to multiples of 22.5 deg).
+        Head straight for the goal when the straight line to it crosses only zero-cost cells.
     approach_radius, approach_speed, k_approach : float
         Exact approach: within ``approach_radius`` (m) of the goal drive straight at it at most
         ``approach_speed`` (m/s), ``k_approach`` (1/s) times the remaining distance.
@@ -104,6 +111,8 @@ class GradientConfig:
     turn_in_place: float = math.radians(50.0)
     goal_margin: float = 1.0
     goal_search: float = 0.6
+    steering: str = "path"
+    lookahead: float = 1.5
     line_of_sight: bool = True
     approach_radius: float = 0.5
     approach_speed: float = 0.1
@@ -116,6 +125,9 @@ class GradientConfig:
             raise ValueError("GradientConfig: need 0 < robot_radius < safe_distance")
         if not 0 <= self.v_min <= self.v_max:
             raise ValueError("GradientConfig: need 0 <= v_min <= v_max")
+        if self.steering not in ("path", "gradient"):
+            raise ValueError(f"GradientConfig: steering must be 'path' or 'gradient', got "
+                             f"{self.steering!r}")
 
 
 # --------------------------------------------------------------------------- intrinsic cost
@@ -205,11 +217,17 @@ class GridGraph:
             out *= step * resolution
         self._data[...] = self._planes.transpose(1, 2, 0)
 
-    def distances(self, source: int, limit: float = np.inf) -> np.ndarray:
+    def distances(self, source: int, limit: float = np.inf, return_predecessors: bool = False):
         """Cheapest path costs from node ``source`` to every node, ``(n, m)``; ``inf``: none.
 
         With a finite ``limit`` only costs up to it are computed (those beyond read ``inf``).
+        With ``return_predecessors`` also the ``(n, m)`` predecessor of every node on its
+        cheapest path from the source (the graph is symmetric: the next node towards it).
         """
+        if return_predecessors:
+            dist, pred = dijkstra(self.matrix, directed=True, indices=source, limit=limit,
+                                  return_predecessors=True)
+            return dist.reshape(self.shape), pred.reshape(self.shape)
         dist = dijkstra(self.matrix, directed=True, indices=source, limit=limit)
         return dist.reshape(self.shape)
 
@@ -221,7 +239,8 @@ def grid_graph(shape: tuple[int, int]) -> GridGraph:
 
 
 def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
-                        resolution: float = 1.0, limit: float = math.inf) -> np.ndarray:
+                        resolution: float = 1.0, limit: float = math.inf,
+                        return_predecessors: bool = False):
     """The wavefront from ``goal_cell``: cheapest path cost from every cell to the goal.
 
     Parameters
@@ -234,12 +253,17 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
         Cell side (m); the result is in metres of free-space path.
     limit : float
         Stop the wavefront at this cost: cells beyond it read ``inf`` (faster).
+    return_predecessors : bool
+        Also return, for every cell, the next cell on its cheapest way to the goal.
 
     Returns
     -------
     np.ndarray
         ``(n, m)`` float array, 0 at the goal, ``inf`` where the goal cannot be reached (and
         everywhere but the goal when the goal cell itself is forbidden).
+    np.ndarray, optional
+        ``(n, m)`` int array of flat cell indices (``i * m + j``) of the next cell towards the
+        goal; negative at the goal and where there is none.
 
     Examples
     --------
@@ -253,7 +277,7 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
         raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
     graph = grid_graph(cost.shape)
     graph.set_weights(cost, resolution)
-    return graph.distances(gi * m + gj, limit)
+    return graph.distances(gi * m + gj, limit, return_predecessors)
 
 
 # --------------------------------------------------------------------------- gradient
@@ -314,6 +338,60 @@ def descent_direction(f: np.ndarray, u: float, v: float) -> tuple[float, float] 
         return None
     s = math.hypot(*arg)
     return (arg[0] / s, arg[1] / s)
+
+
+def descent_path(pred: np.ndarray, start: tuple[int, int], max_steps: int = 100_000) -> np.ndarray:
+    """The cells ``(K, 2)`` of the cheapest way from ``start`` to the goal, both included.
+
+    Follows the predecessors of :func:`navigation_function` (``return_predecessors=True``):
+    the path the robot takes by descending the navigation function. Stops after
+    ``max_steps`` steps; a start without a way gives just ``[start]``.
+
+    >>> f, pred = navigation_function(np.zeros((4, 3)), (0, 0), return_predecessors=True)
+    >>> descent_path(pred, (3, 2)).tolist()
+    [[3, 2], [2, 1], [1, 0], [0, 0]]
+    """
+    m = pred.shape[1]
+    flat = pred.ravel()
+    p = int(start[0]) * m + int(start[1])
+    cells = [p]
+    for _ in range(max_steps):
+        p = int(flat[p])
+        if p < 0:
+            break
+        cells.append(p)
+    a = np.array(cells, dtype=np.int64)
+    return np.column_stack((a // m, a % m))
+
+
+def pull_string(cost: np.ndarray, start: tuple[float, float], path: np.ndarray) -> int:
+    """Index of the farthest point of ``path`` the robot can head for in a straight line.
+
+    ``path`` holds cell coordinates ``(K, 2)`` (``path[0]`` the robot's cell), ``start`` the
+    robot's continuous cell coordinates. Point ``k`` qualifies when every cell on the segment
+    from ``start`` to it is finite and no costlier than the costliest cell of ``path[:k+1]``:
+    the short cut takes no more risk than the way it cuts. 0 when none qualifies.
+
+    >>> cost = np.zeros((6, 6)); cost[2:4, 2:4] = np.inf
+    >>> pull_string(cost, (0.0, 0.0), np.array([[0, 0], [1, 1], [1, 2], [1, 3], [2, 4]]))
+    3
+    """
+    k = path.shape[0] - 1
+    if k < 1:
+        return 0
+    n, m = cost.shape
+    ends = path[1:].astype(float)
+    span = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).max()
+    t = np.linspace(0.0, 1.0, int(math.ceil(2.0 * span)) + 2)
+    su = start[0] + t[None, :] * (ends[:, 0:1] - start[0])
+    sv = start[1] + t[None, :] * (ends[:, 1:2] - start[1])
+    ii = np.clip(np.rint(su).astype(np.int64), 0, n - 1)
+    jj = np.clip(np.rint(sv).astype(np.int64), 0, m - 1)
+    seg = cost[ii, jj].max(axis=1)
+    way = np.maximum.accumulate(cost[path[:, 0], path[:, 1]])[1:]
+    ok = np.isfinite(seg) & (seg <= way + 1e-9)
+    hits = np.flatnonzero(ok)
+    return int(hits[-1]) + 1 if hits.size else 0
 
 
 # --------------------------------------------------------------------------- commands
@@ -400,6 +478,11 @@ class GradientResult:
         Exact approach only: within ``position_tolerance`` and turned to the final heading.
     reused : bool
         The navigation function of the previous cycle was reused (nothing changed).
+    field_limit : float
+        The wavefront was stopped at this cost (``inf``: computed everywhere).
+    path : np.ndarray
+        ``(K, 2)`` world points (m, cell centres) of the descent path from the robot's cell to
+        the goal cell; empty without a path. What the thesis' figures draw.
     window : Window
         The window planned on.
     field : np.ndarray
@@ -420,6 +503,7 @@ class GradientResult:
     arrived: bool
     reused: bool
     field_limit: float
+    path: np.ndarray = dataclasses.field(repr=False)
     window: Window = dataclasses.field(repr=False)
     field: np.ndarray = dataclasses.field(repr=False)
     cost: np.ndarray = dataclasses.field(repr=False)
@@ -536,28 +620,33 @@ class GradientPlanner:
 
         reused = same and self._cache[4] == goal_cell and enough(self._cache[5], self._cache[6])
         if reused:
-            fld, limit = self._cache[5], self._cache[6]
+            fld, limit, pred = self._cache[5], self._cache[6], self._cache[7]
         else:
             limit = math.inf
             if self._hint is not None and self._hint[0] == goal_key and \
                     math.isfinite(self._hint[1]):
                 limit = 1.25 * self._hint[1] + 1.0 + 2 * step
-            fld = navigation_function(cost, goal_cell, win.resolution, limit)
+            fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
             if not enough(fld, limit):
                 limit = math.inf
-                fld = navigation_function(cost, goal_cell, win.resolution)
+                fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
             fld.setflags(write=False)
-        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld, limit)
+            pred.setflags(write=False)
+        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld, limit, pred)
         self._hint = (goal_key, float(fld[ri, rj]))
         clearance = _clearance(win, pose.x, pose.y, max(cfg.slow_distance, cfg.safe_distance) + 0.5)
         clearance = max(clearance - cfg.distance_margin, 0.0)
         at_robot = float(fld[ri, rj])
         exists = math.isfinite(at_robot) and not blocked
+        cells = descent_path(pred, (ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
+        path = np.column_stack(((win.cell0[0] + cells[:, 0]) * win.resolution,
+                                (win.cell0[1] + cells[:, 1]) * win.resolution))
+        path.setflags(write=False)
 
         def result(cmd, direction=None, arrived=False):
             return GradientResult(cmd, exists, at_robot if exists else math.inf, direction,
                                   clearance, goal_used, clipped, blocked, arrived, reused,
-                                  limit, win, fld, cost)
+                                  limit, path, win, fld, cost)
 
         if not exists:
             return result(STOP)
@@ -588,10 +677,18 @@ class GradientPlanner:
                 return result(STOP, None, False)
             direction = math.atan2(ey, ex)
         else:
-            dv = descent_direction(fld, ru, rv)
-            if dv is None:
-                return result(STOP)
-            direction = math.atan2(dv[1], dv[0])
+            direction = None
+            if cfg.steering == "path":
+                ahead = cells[:int(math.ceil(cfg.lookahead / win.resolution)) + 1]
+                k = pull_string(cost, (ru, rv), ahead)
+                if k > 0:
+                    tu, tv = (gu, gv) if k == cells.shape[0] - 1 else ahead[k]
+                    direction = math.atan2(tv - rv, tu - ru)
+            if direction is None:
+                dv = descent_direction(fld, ru, rv)
+                if dv is None:
+                    return result(STOP)
+                direction = math.atan2(dv[1], dv[0])
         return result(heading_command(direction, pose.theta, speed, cfg), direction)
 
     def _approach(self, pose: Pose, goal_xy, d: float, speed: float) -> VelocityCommand:
