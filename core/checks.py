@@ -55,6 +55,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from core.diagnostics import Diagnostic, Severity
 from core.frames import LASER_MAX_RANGE
@@ -242,17 +243,19 @@ def _check_spacing(out: _Out, wp: Waypoints) -> None:
     if len(nums) < 2:
         return
     xy = np.array([wp.points[n].xy for n in nums])
-    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-    ii, jj = np.nonzero(np.triu(d < POINT_MIN - 1e-9, k=1))
+    ok = np.isfinite(xy).all(axis=1)
+    idx = np.flatnonzero(ok)
+    pairs = cKDTree(xy[ok]).query_pairs(POINT_MIN - 1e-9, output_type="ndarray")
     edge_keys = {e.key for e in wp.edges}
-    for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
+    for i, j in sorted((int(idx[p]), int(idx[q])) for p, q in pairs):
         a, b = nums[i], nums[j]
+        dist = math.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
         if frozenset((a, b)) in edge_keys:
             continue  # reported as W312
         p = wp.points[b] if wp.points[b].line >= wp.points[a].line else wp.points[a]
         other = a if p.number == b else b
         out.add(_W, p.line, "number", "W313",
-                f"points {a} and {b} are only {d[i, j]:.2f} m apart",
+                f"points {a} and {b} are only {dist:.2f} m apart",
                 f"move point {p.number} or merge it with point {other}: the thesis advises "
                 "points at least 1 m apart")
 

@@ -130,15 +130,15 @@ def plan(graph: nx.Graph, start: int, target: int) -> Plan:
             raise PlanError(f"{what} point {n} is not in the waypoint graph", "unknown", n)
     if start == target:
         return Plan((start,), 0.0, 0.0, ())
-    try:
-        best = nx.dijkstra_path_length(graph, start, target, weight="weight")
-    except nx.NetworkXNoPath:
+    # one Dijkstra from the target gives every node's distance to it; the walk from the
+    # start then picks, at each step, the smallest neighbour on a route of least weight
+    dist = nx.single_source_dijkstra_path_length(graph, target, weight="weight")
+    if start not in dist:
         raise PlanError(f"point {target} cannot be reached from point {start}",
-                        "unreachable", target) from None
-    # distances to the target, for every node that may lie on a best route
-    dist = nx.single_source_dijkstra_path_length(
-        graph, target, cutoff=best * (1 + _REL_TOL) + 1e-12, weight="weight")
+                        "unreachable", target)
+    best = dist[start]
     seq = [start]
+    on_route = {start}
     u = start
     tol = max(best, 1.0) * _REL_TOL
     adj = graph.adj
@@ -147,13 +147,14 @@ def plan(graph: nx.Graph, start: int, target: int) -> Plan:
         nxt = None
         for v in sorted(adj[u]):
             dv = dist.get(v)
-            if dv is not None and dv + adj[u][v]["weight"] <= du + tol and v not in seq:
+            if dv is not None and dv + adj[u][v]["weight"] <= du + tol and v not in on_route:
                 nxt = v
                 break
         if nxt is None:  # numerically impossible; fall back to networkx's own path
             seq = nx.dijkstra_path(graph, start, target, weight="weight")
             break
         seq.append(nxt)
+        on_route.add(nxt)
         u = nxt
     weighted = metric = 0.0
     doors: list[tuple[tuple[int, int], Door]] = []
