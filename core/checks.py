@@ -635,11 +635,34 @@ def _check_localization(out: _Out, wp: Waypoints, world: World) -> None:
                     seen = bool((~_blocked(sight, segs)).any())
             if not seen:
                 axis = "y" if horiz else "x"
+                hint = (f"write the {axis} of a {loc.orientation.value.lower()} wall the "
+                        "laser can see from here (the face towards the point)")
+                alt = _visible_wall_coord(p.x, p.y, horiz, c, segs, reach)
+                if alt is not None:
+                    hint += f": the nearest such coordinate is {_mm(alt)}"
                 out.add(_E, p.line, "coord", "E410",
                         f"point {p.number} sees no {loc.orientation.value.lower()} wall at "
-                        f"{axis} = {_mm(c)} within {reach:g} m",
-                        f"write the {axis} of a {loc.orientation.value.lower()} wall the "
-                        "laser can see from here (the face towards the point)")
+                        f"{axis} = {_mm(c)} within {reach:g} m", hint)
+
+
+def _visible_wall_coord(x: float, y: float, horiz: bool, want: float, segs: np.ndarray,
+                        reach: float) -> float | None:
+    """The coordinate of a visible wall of that orientation nearest to ``want`` (m)."""
+    a, b = (1, 3) if horiz else (0, 2)
+    idx = np.flatnonzero(np.abs(segs[:, a] - segs[:, b]) < 1e-6)
+    if idx.size == 0:
+        return None
+    d, qx, qy = _point_seg_dist(np.array([x]), np.array([y]), segs[idx])
+    near = d[0] <= reach
+    if not near.any():
+        return None
+    idx, qx, qy = idx[near], qx[0][near], qy[0][near]
+    sight = np.column_stack([np.full(idx.size, x), np.full(idx.size, y), qx, qy])
+    vis = idx[~_blocked(sight, segs)]
+    if vis.size == 0:
+        return None
+    coords = segs[vis, a]
+    return float(coords[np.argmin(np.abs(coords - want))])
 
 
 def _world_corners(world: World, x: float, y: float) -> list[tuple[float, float]]:

@@ -262,8 +262,10 @@ class _Line:
             return None
         self.mark(role, tok)
         if not _NUMBER.match(tok.text):
-            self.error(tok, "E202", f"{what} must be a number, got `{tok.text}`",
-                       f"write `{usage}`")
+            hint = f"write `{usage}`"
+            if "," in tok.text:
+                hint += " (decimals with a point: 1.2, not 1,2)"
+            self.error(tok, "E202", f"{what} must be a number, got `{tok.text}`", hint)
             return None
         v = float(tok.text)
         if not math.isfinite(v):

@@ -117,3 +117,17 @@ def test_every_door_is_in_a_gap_of_the_y_8400_wall():
     doors = [e.door for e in waypoints().edges if e.door is not None]
     assert sorted((d.x, d.y) for d in doors) == pytest.approx(
         [(1.8, 8.35), (12.6, 8.35), (16.2, 8.35)])
+
+
+def test_far_face_of_the_partition_is_no_wall_for_point_44():
+    # DESIGN 4.3: point 44 (west of the partition) sees its face at 14350, not 14450
+    text = (MAP / "interpoints.txt").read_text().replace("44 12600 5700 0 WALL 14350",
+                                                         "44 12600 5700 0 WALL 14450")
+    d = [d for d in parse_interpoints(text, world()).diagnostics if d.code == "E410"]
+    assert len(d) == 1 and "14350" in d[0].hint
+
+
+def test_near_face_of_the_partition_for_point_3_is_14450():
+    text = (MAP / "interpoints.txt").read_text().replace("3 16300 2500 90 WALL 14450",
+                                                         "3 16300 2500 90 WALL 14350")
+    assert "E410" in [d.code for d in parse_interpoints(text, world()).diagnostics]

@@ -206,3 +206,8 @@ def test_empty_file_only_lacks_the_start_point():
 
 def test_latin1_umlauts_in_comments_are_harmless():
     assert parse_interpoints("; Prozeßlabor, Ä\n1 0 0\n").ok
+
+
+def test_decimal_comma_gets_a_hint():
+    d = only("EDGE 1 1 1,2")
+    assert d.code == "E202" and "1.2, not 1,2" in d.hint
