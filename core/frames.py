@@ -22,8 +22,9 @@ LASER_MAX_RANGE = 8.0
 LASER_ANGLES = np.linspace(-np.pi / 2, np.pi / 2, LASER_BEAMS)
 """Beam angles of the SICK LMS200 relative to the robot heading (rad), right to left."""
 
-# Pioneer sonar ring: 8 front (index 0..7, from left +90 to right -90) and 8 rear (8..15).
-SONAR_ANGLES_DEG = (90, 50, 30, 10, -10, -30, -50, -90, -90, -130, -150, -170, 170, 150, 130, 90)
+# PeopleBot sonar: two rows of 8 at the Pioneer front-ring angles, from left (+90) to right
+# (-90): indices 0..7 the low row (about 0.2 m above the floor), 8..15 the high row (1.2 m).
+SONAR_ANGLES_DEG = (90, 50, 30, 10, -10, -30, -50, -90) * 2
 SONAR_COUNT = 16
 SONAR_MIN_RANGE = 0.15
 SONAR_MAX_RANGE = 5.0

@@ -20,6 +20,7 @@ import math
 from dataclasses import asdict, dataclass, fields
 
 import networkx as nx
+import numpy as np
 
 from core.alternatives import Decision, Situation, find_alternative
 from core.doorcheck import door_blocked_fraction, measure_opening
@@ -69,6 +70,8 @@ class NavConfig:
     fix_gate_deg: float = 20.0
     start_fix_required: bool = True
     door_blocked_fraction: float = 0.5
+    escape_distance: float = 0.45        # creep away from an obstacle this close ...
+    escape_speed: float = 0.08           # ... at this speed, when no path is left
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
     door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
@@ -455,7 +458,7 @@ class Navigator:
             elif self._time - self._no_path_since >= cfg.no_path_s:
                 self._event("blocked", f"no free path towards {goal.number}")
                 return self._alternative(Situation.WAY_BLOCKED)
-            return STOP
+            return self._escape(result.window, est)
         self._no_path_since = None
         if d < self._progress_best - cfg.progress_min_m:
             self._progress_best = d
@@ -464,6 +467,29 @@ class Navigator:
             self._event("blocked", f"no progress towards {goal.number}")
             return self._alternative(Situation.WAY_BLOCKED)
         return result.command
+
+    def _escape(self, window, est: Pose) -> VelocityCommand:
+        """No free path from here: when an obstacle is too close (someone stepped up to the
+        robot), creep away from it so that the wavefront can find a way again."""
+        cfg = self.config
+        ii, jj = np.nonzero(window.occ)
+        if ii.size == 0:
+            return STOP
+        cx = window.origin[0] + (ii + 0.5) * window.resolution
+        cy = window.origin[1] + (jj + 0.5) * window.resolution
+        d2 = (cx - est.x) ** 2 + (cy - est.y) ** 2
+        k = int(np.argmin(d2))
+        if d2[k] > cfg.escape_distance ** 2:
+            return STOP
+        bearing = wrap_angle(math.atan2(cy[k] - est.y, cx[k] - est.x) - est.theta)
+        ahead = abs(bearing) < math.pi / 2
+        # only if the other side is free for a while: look at the cells behind (or ahead)
+        v = -cfg.escape_speed if ahead else cfg.escape_speed
+        px, py = est.to_world(math.copysign(0.45, v), 0.0)
+        i, j = window.cell_of(px, py)
+        if not window.inside(i, j) or window.occ[i, j]:
+            return STOP
+        return VelocityCommand(v, 0.0)
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)

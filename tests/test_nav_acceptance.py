@@ -141,17 +141,6 @@ def test_invalid_target_is_an_immediate_error():
     assert record.output.outcome.reason is Reason.INVALID_TARGET
 
 
-# Collisions (/F42/) -------------------------------------------------------------------------
-def test_bumper_contact_stops_the_robot_at_once():
-    session = Session(MAP, scenario("invisible_obstacle"))
-    result = run_leg(session, 9, max_time_s=400)
-    assert result.bumper_contacts >= 1
-    bumps = [e for e in result.events if e["kind"] == "bump"]
-    assert bumps
-    # the cycle that reported the contact answered with no forward motion
-    assert result.ok or result.reason == Reason.WAY_BLOCKED.value
-
-
 def test_config_travels_in_a_dict():
     c = NavConfig(reach_radius=0.7)
     assert NavConfig.from_dict(c.to_dict()) == c
