@@ -614,33 +614,40 @@ class _MapWall:
 
 def _map_walls(estimate: Pose, world: World, angles: np.ndarray,
                params: LocalizationParams) -> list[_MapWall]:
-    """Axis-parallel world walls the laser should see from ``estimate``, longest first."""
+    """Axis-parallel world walls the laser should see from ``estimate``, most-seen first."""
     segs = world.segments[world.laser_visible]
-    segs = segs[point_segment_distance(estimate.x, estimate.y, segs) < params.lines.max_range]
+    c, s = math.cos(estimate.theta), math.sin(estimate.theta)
+    ahead = np.maximum((segs[:, 0] - estimate.x) * c + (segs[:, 1] - estimate.y) * s,
+                       (segs[:, 2] - estimate.x) * c + (segs[:, 3] - estimate.y) * s)
+    near = point_segment_distance(estimate.x, estimate.y, segs) < params.lines.max_range
+    segs = segs[near & (ahead > -1e-6)]    # no beam reaches segments behind the laser
     if not len(segs):
         return []
     hit = _hit_segments(estimate, angles, segs, params.lines.max_range)
     hx = np.cos(estimate.theta + angles)
     hy = np.sin(estimate.theta + angles)
-    groups: dict[tuple[Orientation, float], list[float]] = {}
-    for b in np.flatnonzero(hit >= 0):
-        x1, y1, x2, y2 = segs[hit[b]]
-        if abs(y1 - y2) < 1e-9:          # where along the wall the beam hits it
-            key = (Orientation.HORIZONTAL, round(float(y1), 4))
-            pos = estimate.x + (y1 - estimate.y) / hy[b] * hx[b]
-        elif abs(x1 - x2) < 1e-9:
-            key = (Orientation.VERTICAL, round(float(x1), 4))
-            pos = estimate.y + (x1 - estimate.x) / hx[b] * hy[b]
-        else:
-            continue
-        groups.setdefault(key, []).append(float(pos))
+    beams = np.flatnonzero(hit >= 0)
+    x1, y1, x2, y2 = segs[hit[beams]].T
+    horizontal = np.abs(y1 - y2) < 1e-9
+    vertical = ~horizontal & (np.abs(x1 - x2) < 1e-9)
+    with np.errstate(divide="ignore", invalid="ignore"):  # where along the wall a beam hits
+        pos_h = estimate.x + (y1 - estimate.y) / hy[beams] * hx[beams]
+        pos_v = estimate.y + (x1 - estimate.x) / hx[beams] * hy[beams]
+    groups: dict[tuple[Orientation, float], list[np.ndarray]] = {}
+    for orientation, mask, coord, pos in ((Orientation.HORIZONTAL, horizontal, y1, pos_h),
+                                          (Orientation.VERTICAL, vertical, x1, pos_v)):
+        values, inverse = np.unique(coord[mask], return_inverse=True)
+        for k, v in enumerate(values.tolist()):
+            groups.setdefault((orientation, round(v, 4)), []).append(pos[mask][inverse == k])
     out = []
-    for (orientation, coord), hits in groups.items():
-        extent = max(hits) - min(hits)
-        if len(hits) < params.lines.min_points or extent < params.corridor_min_length:
+    for (orientation, coord), parts in groups.items():
+        hits = np.concatenate(parts)
+        extent = float(hits.max() - hits.min())
+        if hits.size < params.lines.min_points or extent < params.corridor_min_length:
             continue
         here = _coord_of(estimate, orientation)
-        out.append(_MapWall(orientation, coord, 1.0 if coord >= here else -1.0, len(hits), extent))
+        out.append(_MapWall(orientation, coord, 1.0 if coord >= here else -1.0, int(hits.size),
+                            extent))
     out.sort(key=lambda w: (-w.beams, w.orientation, w.coord))
     return out
 
