@@ -224,6 +224,15 @@ def test_vertical_corridor_recovers_x():
     assert fix.pose.x == pytest.approx(4.9, abs=0.01) and dtheta(fix.pose, truth) < 0.3 * DEG
 
 
+def test_corridor_fix_survives_a_person_standing_in_the_corridor():
+    truth = Pose(9.3, 9.45, 2 * DEG)
+    legs = box(10.8, 9.3, 10.92, 9.42) + box(10.8, 9.6, 10.92, 9.72)
+    fix = localize(cast(truth, CORRIDOR + legs, seed=24), off(truth, 0.15, 0.13, 3.0),
+                   CORRIDOR_POINT, [])
+    assert fix is not None and fix.pose.y == pytest.approx(truth.y, abs=0.01)
+    assert dtheta(fix.pose, truth) < 0.3 * DEG
+
+
 def test_corridor_of_another_width_is_not_matched():
     truth = Pose(9.3, 9.45, 2 * DEG)
     wide = point(LocalizationKind.CORRIDOR, 9.0, 9.6, Orientation.HORIZONTAL, width=3.0)
@@ -310,6 +319,15 @@ def test_localize_any_falls_back_to_a_corridor_of_the_map():
     truth = Pose(12.0, 9.4, 1 * DEG)
     fix = localize_any(cast(truth, CORRIDOR, seed=43), off(truth, 0.1, 0.15, -2.0), [], world)
     assert fix is not None and fix.method == "corridor"
+    assert fix.pose.y == pytest.approx(9.4, abs=0.01) and dtheta(fix.pose, truth) < 0.3 * DEG
+
+
+def test_localize_any_falls_back_to_a_single_wall_of_the_map():
+    world = parse_world("width 20000\nheight 12000\n0 10800 20000 10800\n")
+    truth = Pose(12.0, 9.4, 1 * DEG)
+    r = cast(truth, [[0.0, 10.8, 20.0, 10.8]], seed=44)
+    fix = localize_any(r, off(truth, 0.1, 0.15, -2.0), [], world)
+    assert fix is not None and fix.method == "wall" and fix.fixed == ("y", "theta")
     assert fix.pose.y == pytest.approx(9.4, abs=0.01) and dtheta(fix.pose, truth) < 0.3 * DEG
 
 
