@@ -584,7 +584,7 @@ class Navigator:
         """Fix the coordinate along a wall from a door opening seen ahead while driving by.
 
         A door gap in a corridor wall is the one feature that fixes the position along the
-        corridor; it is taken once as the robot approaches it (1..4 m ahead, 0.5..2 m aside).
+        corridor; it is taken once as the robot approaches it (1..2.5 m ahead, 0.5..2 m aside).
         """
         scan = frame.laser
         at_scan = self._estimate_at(scan.pose)
@@ -598,9 +598,15 @@ class Navigator:
                 if abs(along) > 5.0:
                     self._doors_passed.discard(key)
                 continue
-            if not (1.0 <= abs(along) <= 4.0 and 0.5 <= across <= 2.0 and
+            if not (1.0 <= abs(along) <= 2.5 and 0.5 <= across <= 2.0 and
                     along * heading > 0.0 and abs(heading) > 0.9):
                 continue
+            # heading errors shift far wall points along the wall: fix heading first
+            method = "door"
+            first = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
+            if first is not None and not getattr(first, "rejected", False) and \
+                    first.method != "corner":
+                at_scan, method = first.pose, f"{first.method}+door"
             opening = measure_opening(scan.ranges, at_scan, gap, width_tol=0.15)
             if opening is None or abs(opening.offset) > self.config.door_fix_gate_m:
                 continue
@@ -610,7 +616,7 @@ class Navigator:
             else:
                 corrected = Pose(at_scan.x, at_scan.y - opening.offset, at_scan.theta)
             point = self.waypoints.points[self.last_point]
-            self._apply_fix(corrected, scan.pose, point, "door")
+            self._apply_fix(corrected, scan.pose, point, method)
             return
 
     def _turn_command(self, err: float) -> VelocityCommand:
