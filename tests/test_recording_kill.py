@@ -7,6 +7,8 @@ import sys
 import textwrap
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from robias_console.cli import app
@@ -125,3 +127,39 @@ def test_a_file_cut_anywhere_reads_as_a_prefix_of_the_whole(complete, tmp_path):
         for got, want in zip(rec.cycles, whole.cycles, strict=False):
             assert got.raw == want.raw
     assert any(0 < n < len(whole.cycles) for n in seen)
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    path = tmp_path_factory.mktemp("small") / "small.mcap"
+    s = Session()
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(2)
+    for _ in range(30):
+        s.step()
+    r.close(s.outcomes)
+    return path.read_bytes()
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.data())
+def test_damaged_bytes_give_a_message_never_a_traceback(small, tmp_path, data):
+    blob = bytearray(small)
+    for _ in range(data.draw(st.integers(1, 4))):
+        i = data.draw(st.integers(0, len(blob) - 1))
+        blob[i] = data.draw(st.integers(0, 255))
+    path = tmp_path / "damaged.mcap"
+    path.write_bytes(bytes(blob))
+    try:
+        read_recording(path)
+    except RecordingError:
+        pass
+    result = CliRunner().invoke(app, ["replay", str(path), "--check"])
+    assert result.exit_code in (0, 1, 2), result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit), \
+        repr(result.exception)
+    info = CliRunner().invoke(app, ["info", str(path)])
+    assert info.exit_code in (0, 2) and (info.exception is None
+                                         or isinstance(info.exception, SystemExit))

@@ -12,6 +12,7 @@ complete chunk; such a recording is reported *incomplete* (``Recording.complete`
 
 from __future__ import annotations
 
+import hashlib
 import json
 import struct
 import zlib
@@ -22,6 +23,7 @@ from typing import Any
 
 import numpy as np
 from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan as FgLaserScan
+from google.protobuf.message import DecodeError
 from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
@@ -196,10 +198,25 @@ def read_recording(path: Path) -> Recording:
         problem = "truncated: no footer"
     if problem is None and end is None:
         problem = "the recorder was not closed (no end record)"
+    for name, data in attachments.items():
+        want = session.get(f"sha256:{name}")
+        if want is not None and hashlib.sha256(data).hexdigest() != want:
+            raise RecordingError(f"{path}: the attachment {name} is damaged (its SHA-256 "
+                                 "differs from the one in the session record)")
+    missing = [n for n in (ch.ATTACH_WORLD, ch.ATTACH_INTERPOINTS) if n not in attachments]
+    if missing and not problem:
+        raise RecordingError(f"{path}: the attachment(s) {', '.join(missing)} are missing")
     try:
-        cycles = _cycles(by_topic)
-    except (KeyError, ValueError, TypeError, json.JSONDecodeError) as exc:
-        raise RecordingError(f"{path}: malformed message: {type(exc).__name__}: {exc}") from None
+        return _assemble(path, version, session, end, problem, attachments, metadata, by_topic,
+                         counts, chans, schemas, header, start_ns, end_ns)
+    except (KeyError, ValueError, TypeError, IndexError, AttributeError, UnicodeDecodeError,
+            DecodeError) as exc:
+        raise RecordingError(f"{path}: malformed recording: {type(exc).__name__}: {exc}") from None
+
+
+def _assemble(path, version, session, end, problem, attachments, metadata, by_topic, counts,
+              chans, schemas, header, start_ns, end_ns) -> Recording:
+    cycles = _cycles(by_topic)
     if end is not None:
         outcomes = [codec.decode_outcome(o) for o in json.loads(end.get("outcomes", "[]"))]
     else:

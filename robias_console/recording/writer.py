@@ -22,6 +22,7 @@ Example
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -61,8 +62,26 @@ def _parse_waypoints(text: str, world: World) -> Waypoints:
     return parse_interpoints(text, world)
 
 
+def attachment_texts(meta: Any) -> list[tuple[str, str, str]]:
+    """``(name, media type, text)`` of the attachments a recording of ``meta`` carries."""
+    return [(ch.ATTACH_WORLD, "text/plain", meta.world_text),
+            (ch.ATTACH_INTERPOINTS, "text/plain", meta.interpoints_text),
+            (ch.ATTACH_SCENARIO, "application/toml", meta.scenario_text or ""),
+            (ch.ATTACH_NAV_CONFIG, "application/json",
+             codec.dumps(codec.plain(dict(meta.nav_config or {}))).decode())]
+
+
+def sha256(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def session_metadata(meta: Any) -> dict[str, str]:
-    """The ``robias.session`` metadata record of a :class:`SessionMeta` (all values strings)."""
+    """The ``robias.session`` metadata record of a :class:`SessionMeta` (all values strings).
+
+    Besides versions, seed and names it holds the SHA-256 of every attachment
+    (``sha256:NAME``), so that a reader can tell a damaged attachment even in a file whose
+    end (and data CRC) was lost.
+    """
     return {
         "format_version": str(ch.FORMAT_VERSION),
         "software_version": str(getattr(meta, "version", "") or __version__),
@@ -71,7 +90,7 @@ def session_metadata(meta: Any) -> dict[str, str]:
         "scenario_name": str(meta.scenario_name or ""),
         "map_dir": str(meta.map_dir or ""),
         "cycle_s": "0.1",
-    }
+    } | {f"sha256:{name}": sha256(text) for name, _, text in attachment_texts(meta)}
 
 
 class Recorder:
@@ -102,7 +121,7 @@ class Recorder:
         self._flush_bytes = int(flush_bytes)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._mcap = Writer(self._file, chunk_size=_NEVER, compression=CompressionType.ZSTD,
-                            index_types=IndexType.ALL)
+                            index_types=IndexType.ALL, enable_crcs=True, enable_data_crcs=True)
         self._mcap.start(profile=ch.PROFILE, library=f"robias-console/{__version__}")
         self._channels: dict[str, int] = {}
         self._register_channels()
@@ -137,11 +156,7 @@ class Recorder:
                 topic=topic, message_encoding=MessageEncoding.JSON, schema_id=sid)
 
     def _write_meta(self, meta: Any) -> None:
-        texts = [(ch.ATTACH_WORLD, "text/plain", meta.world_text),
-                 (ch.ATTACH_INTERPOINTS, "text/plain", meta.interpoints_text),
-                 (ch.ATTACH_SCENARIO, "application/toml", meta.scenario_text or ""),
-                 (ch.ATTACH_NAV_CONFIG, "application/json",
-                  codec.dumps(codec.plain(dict(meta.nav_config or {}))).decode())]
+        texts = attachment_texts(meta)
         self._mcap.add_metadata(ch.META_SESSION, session_metadata(meta))
         for name, media, text in texts:
             self._mcap.add_attachment(create_time=0, log_time=0, name=name, media_type=media,
