@@ -246,3 +246,11 @@ def test_a_recording_started_mid_session_is_refused_with_exit_2(tmp_path):
     result = run(path, "--check")
     assert result.exit_code == 2
     assert "starts at cycle 30" in result.output
+
+
+def test_replay_without_options_prints_the_timeline(fresh):
+    result = run(fresh)
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    assert lines[0].startswith("[    0.0 s] operator  goto station=5")
+    assert any(" state " in line for line in lines)

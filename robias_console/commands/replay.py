@@ -33,7 +33,7 @@ def _timeline(rec) -> list[str]:
             state = out.state
         for e in out.events:
             lines.append(f"{t} event     [{e.kind}] {e.text}")
-        if out.fix is not None:
+        if out.fix is not None and not any(e.kind == "fix" for e in out.events):
             lines.append(f"{t} fix       point {out.fix.point} by {out.fix.method}, "
                          f"{out.fix.correction_m:.3f} m")
         if out.outcome is not None:
