@@ -543,6 +543,12 @@ def localize(ranges: np.ndarray, estimate: Pose, point: Point, corners: Sequence
         The corrected pose (``rejected=True`` when the correction exceeds the gate), or None
         when no feature matched unambiguously -- or the point carries no localization info.
 
+    Raises
+    ------
+    ValueError
+        When the scan does not have one range per beam angle, or a CORRIDOR/WALL info lacks
+        its width/coord or orientation.
+
     Examples
     --------
     In a corridor 2.4 m wide along x, centred on y = 9.6: the robot is at y = 9.5 and turned
@@ -571,7 +577,12 @@ def localize(ranges: np.ndarray, estimate: Pose, point: Point, corners: Sequence
         cand = _choose(_corner_candidates(lines, estimate, corners, params, fov), params)
         return None if cand is None else _result(cand, "corner", ("x", "y", "theta"), estimate,
                                                  lines, pts, params)
-    orientation = info.orientation or Orientation.HORIZONTAL
+    orientation = info.orientation
+    value = info.width if info.kind is LocalizationKind.CORRIDOR else info.coord
+    if orientation is None or value is None:
+        what = "width" if info.kind is LocalizationKind.CORRIDOR else "coord"
+        raise ValueError(f"point {point.number}: {info.kind.value} needs its {what} and "
+                         "HORIZONTAL or VERTICAL")
     if info.kind is LocalizationKind.CORRIDOR:
         centre = point.y if orientation is Orientation.HORIZONTAL else point.x
         cands = _corridor_candidates(lines, estimate, orientation, centre, float(info.width),

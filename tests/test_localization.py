@@ -296,6 +296,12 @@ def test_scan_of_wrong_length_is_a_clear_error():
         localize(np.ones(10), Pose(0.0, 0.0, 0.0), CORRIDOR_POINT, [])
 
 
+def test_wall_info_without_its_coordinate_is_a_clear_error():
+    incomplete = point(LocalizationKind.WALL, 5.0, 9.6, Orientation.HORIZONTAL, number=33)
+    with pytest.raises(ValueError, match="point 33: WALL needs its coord"):
+        localize(cast(Pose(5.0, 9.6, 0.0), CORRIDOR), Pose(5.0, 9.6, 0.0), incomplete, [])
+
+
 def test_same_inputs_give_identical_fixes():
     truth = Pose(3.5, 2.8, 30 * DEG)
     r = cast(truth, ROOM, seed=41)
