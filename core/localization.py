@@ -568,6 +568,12 @@ def localize(ranges: np.ndarray, estimate: Pose, point: Point, corners: Sequence
     info = point.localization
     if info is None:
         return None
+    if info.kind is not LocalizationKind.CORNER:
+        value = info.width if info.kind is LocalizationKind.CORRIDOR else info.coord
+        if info.orientation is None or value is None:
+            what = "width" if info.kind is LocalizationKind.CORRIDOR else "coord"
+            raise ValueError(f"point {point.number}: {info.kind.value} needs its {what} and "
+                             "HORIZONTAL or VERTICAL")
     lines = extract_lines(r, params.lines, angles)
     if not lines:
         return None
@@ -578,11 +584,6 @@ def localize(ranges: np.ndarray, estimate: Pose, point: Point, corners: Sequence
         return None if cand is None else _result(cand, "corner", ("x", "y", "theta"), estimate,
                                                  lines, pts, params)
     orientation = info.orientation
-    value = info.width if info.kind is LocalizationKind.CORRIDOR else info.coord
-    if orientation is None or value is None:
-        what = "width" if info.kind is LocalizationKind.CORRIDOR else "coord"
-        raise ValueError(f"point {point.number}: {info.kind.value} needs its {what} and "
-                         "HORIZONTAL or VERTICAL")
     if info.kind is LocalizationKind.CORRIDOR:
         centre = point.y if orientation is Orientation.HORIZONTAL else point.x
         cands = _corridor_candidates(lines, estimate, orientation, centre, float(info.width),
