@@ -45,19 +45,20 @@ def bench_check(path: Path) -> None:
     t0 = time.perf_counter()
     rec = read_recording(path)
     t_read = time.perf_counter() - t0
-    times = []
+    times, cpu = [], []
     for _ in range(3):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = check(rec)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         assert result.ok, result.difference.describe()
-    t_check = min(times)
+    t_check, c_check = min(times), min(cpu)
     t_nav = min(navigator_only(rec) for _ in range(3))
     sim_s = len(rec.cycles) * CYCLE_S
     print(f"  {path.name:30s} {len(rec.cycles):5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
           f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
-          f"(read+check {sim_s / (t_read + t_check):4.0f}x; navigator "
-          f"{100 * t_nav / t_check:3.0f} % of the check)")
+          f"(CPU {sim_s / c_check:4.0f}x; read+check {sim_s / (t_read + t_check):4.0f}x; "
+          f"navigator alone {100 * t_nav / t_check:3.0f} % of the check)")
 
 
 def channel_shares(path: Path) -> list[tuple[str, int]]:
