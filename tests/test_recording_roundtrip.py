@@ -304,3 +304,16 @@ def test_indexed_readers_see_every_message_through_the_summary(recorded):
         names = {a.name for a in reader.iter_attachments()}
         assert names == {ch.ATTACH_WORLD, ch.ATTACH_INTERPOINTS, ch.ATTACH_SCENARIO,
                          ch.ATTACH_NAV_CONFIG}
+
+
+def test_json_messages_pass_a_full_json_schema_validator(recorded):
+    """With ``jsonschema`` installed (not in the venv by default), the real validator too."""
+    jsonschema = pytest.importorskip("jsonschema")
+    schemas, chans, msgs = raw_messages(recorded[0])
+    for m in msgs:
+        c = chans[m.channel_id]
+        if c.message_encoding == "json":
+            schema = json.loads(schemas[c.schema_id].data)
+            jsonschema.Draft202012Validator.check_schema(schema)
+            jsonschema.validate(json.loads(m.data), schema,
+                                cls=jsonschema.Draft202012Validator)

@@ -254,3 +254,20 @@ def test_replay_without_options_prints_the_timeline(fresh):
     lines = result.output.splitlines()
     assert lines[0].startswith("[    0.0 s] operator  goto station=5")
     assert any(" state " in line for line in lines)
+
+
+def test_resimulation_replays_an_operator_door_command(tmp_path):
+    s = Session()
+    path = tmp_path / "door.mcap"
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(2)
+    for i in range(80):
+        if i == 20:
+            s.set_door((16.2, 8.35), False)
+        s.step()
+    r.close(s.outcomes)
+    rec = read_recording(path)
+    assert [c.kind for cy in rec.cycles for c in cy.commands] == ["goto", "door"]
+    assert rec.cycles[-1].truth["doors"][0] == [[16.2, 8.35], False]
+    assert resimulate(rec).ok
