@@ -65,7 +65,8 @@ class GradientConfig:
     cost_scale, cost_exponent : float
         Intrinsic cost at the robot radius (per metre of path) and the shape of its fall.
     v_max, v_min : float
-        Cruise speed in free space and the creeping speed just outside the robot radius (m/s).
+        Cruise speed in free space and the creeping speed just outside the robot radius (m/s);
+        the planner creeps even closer than that while the robot's cell still has a way.
     slow_distance : float
         Clearance (m) from which the robot cruises; below it the speed falls towards ``v_min``.
     w_max, w_min : float
@@ -650,7 +651,8 @@ class GradientPlanner:
 
         if not exists:
             return result(STOP)
-        speed = clearance_speed(clearance, cfg)
+        # The robot's cell is free, so the descent leads away from what is too close: creep.
+        speed = max(clearance_speed(clearance, cfg), cfg.v_min)
         dgx, dgy = goal_xy[0] - pose.x, goal_xy[1] - pose.y
         d_goal = math.hypot(dgx, dgy)
         if exact and not clipped:

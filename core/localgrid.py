@@ -3,9 +3,14 @@
 The window is aligned with the world axes and snapped to one global lattice of cells, so that
 the known map -- every segment of the world, including the table tops the sensors cannot see --
 is rasterised once per world and simply cut out each cycle. Laser and sonar obstacles are
-written into the same lattice as the simulated time they were seen ("hit time") and stay
-occupied for a short memory (``GridConfig.memory_s``): the laser is slow, and a person seen by
-the last scan should not vanish between scans.
+written into the same lattice as the simulated time they were seen ("hit time"):
+
+- a sonar echo (and a bumper contact) stays for a short memory (``GridConfig.memory_s``): the
+  sonar is fast and coarse, and what it sees is seen again next cycle;
+- a laser return stays until a later scan sees through its cell (its beam passes the cell and
+  hits something farther away), or ``laser_memory_s`` at most. The laser is slow and looks
+  ahead only: a person who walked up beside or behind the robot must not vanish from the grid
+  as soon as the robot turns away, or the robot turns back and forth for ever.
 
 Arrays are indexed ``[ix, iy]`` (x first). The lattice has its cell *centres* at the multiples
 of the resolution (world lattice cell ``k`` spans ``(k - 1/2) * res`` to ``(k + 1/2) * res``):
@@ -57,8 +62,14 @@ class GridConfig:
     resolution : float
         Cell side (m).
     memory_s : float
-        How long a sensor obstacle stays in the grid after it was seen (s). A reading taken at
-        ``t`` is used at time ``now`` while ``now - t < memory_s``.
+        How long a sonar echo or added point stays in the grid after it was seen (s). A reading
+        taken at ``t`` is used at time ``now`` while ``now - t < memory_s``.
+    laser_memory_s : float
+        How long a laser return stays when no later scan sees through its cell (s).
+    laser_clear_range : float
+        A scan clears the cells its beams pass through up to this range (m).
+    laser_clear_margin : float
+        ... stopping this short of each return (m), so that its own cell stays occupied.
     laser_offset : float
         Forward distance of the laser from the robot centre (m).
     laser_max_range : float
@@ -89,6 +100,9 @@ class GridConfig:
     size_m: float = 10.0
     resolution: float = 0.1
     memory_s: float = 1.0
+    laser_memory_s: float = 8.0
+    laser_clear_range: float = 5.0
+    laser_clear_margin: float = 0.15
     laser_offset: float = 0.0
     laser_max_range: float = LASER_MAX_RANGE
     sonar_box_m: float = 1.5
@@ -359,7 +373,8 @@ class LocalGrid:
         self._map = occ
         self._map_dist = distance_transform_edt(~occ) * res if occ.any() else \
             np.full(shape, np.inf)
-        self._hit = np.full(shape, -np.inf)
+        self._hit = np.full(shape, -np.inf)          # sonar echoes, contacts, added points
+        self._seen = np.full(shape, -np.inf)         # laser returns
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
         when the planner is handed the grid itself."""
@@ -376,17 +391,41 @@ class LocalGrid:
     def clear_sensors(self) -> None:
         """Forget every sensor obstacle (e.g. after a large pose correction)."""
         self._hit.fill(-np.inf)
+        self._seen.fill(-np.inf)
 
     def add_points(self, xy: np.ndarray, time: float) -> None:
-        """Mark world points ``(K, 2)`` (m) as seen occupied at simulated ``time`` (s)."""
+        """Mark world points ``(K, 2)`` (m) as seen occupied at simulated ``time`` (s).
+
+        They last ``memory_s``; laser scans do not clear them.
+        """
         pts = np.asarray(xy, dtype=float).reshape(-1, 2)
         ix, iy = _cells(pts, self._origin, self.config.resolution, self._hit.shape, self._pad)
         self._hit[ix, iy] = np.maximum(self._hit[ix, iy], time)
 
     def add_laser(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
-        """Add a laser scan taken at ``pose`` (map frame) and simulated ``time``."""
-        self.add_points(laser_points(ranges, pose, self.config.laser_offset,
-                                     self.config.laser_max_range), time)
+        """Add a laser scan taken at ``pose`` (map frame) and simulated ``time``.
+
+        First the cells the beams pass through (up to ``laser_clear_range``, stopping
+        ``laser_clear_margin`` short of each return) forget their laser returns, then the
+        cells of this scan's returns are marked.
+        """
+        cfg = self.config
+        r = np.asarray(ranges, dtype=float)
+        pts = laser_points(r, pose, cfg.laser_offset, cfg.laser_max_range)
+        reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range), r - cfg.laser_clear_margin,
+                         cfg.laser_clear_range)
+        reach = np.clip(np.nan_to_num(reach, nan=0.0), 0.0, cfg.laser_clear_range)
+        step = 0.75 * cfg.resolution
+        s = np.arange(step, cfg.laser_clear_range + step, step)
+        beam, along = np.nonzero(s[None, :] <= reach[:, None])
+        if beam.size:
+            d = s[along]
+            ang = LASER_ANGLES[beam]
+            free = _to_world(pose, cfg.laser_offset + d * np.cos(ang), d * np.sin(ang))
+            ix, iy = _cells(free, self._origin, cfg.resolution, self._seen.shape, self._pad)
+            self._seen[ix, iy] = -np.inf
+        ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
+        self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Add 16 sonar ranges read at ``pose`` (map frame).
@@ -468,8 +507,9 @@ class LocalGrid:
     def window(self, centre: tuple[float, float], time: float) -> Window:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
 
-        Sensor cells are those seen at ``t`` with ``time - t < memory_s`` (contacts are dated
-        ahead so that they last ``contact_memory_s``).
+        Sensor cells are the laser returns of the last ``laser_memory_s`` that no later scan
+        saw through, and the sonar echoes and points of the last ``memory_s`` (contacts are
+        dated ahead so that they last ``contact_memory_s``).
         """
         return self._cut_window(self._index(centre[0]), self._index(centre[1]),
                                 self.config.cells, time)
@@ -482,7 +522,9 @@ class LocalGrid:
         i0, j0 = ci - n // 2, cj - n // 2
         map_occ = _cut(self._map, i0, j0, n, True)
         hit = _cut(self._hit, i0, j0, n, -np.inf)
-        sensor = (time - hit) < self.config.memory_s - _EPS
+        seen = _cut(self._seen, i0, j0, n, -np.inf)
+        sensor = ((time - hit) < self.config.memory_s - _EPS) | \
+            ((time - seen) < self.config.laser_memory_s - _EPS)
         occ = map_occ | sensor
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)

@@ -183,23 +183,67 @@ def test_sonar_echo_explained_by_a_map_wall_is_dropped():
 
 
 # ------------------------------------------------------------------------------- memory
-def test_sensor_obstacles_last_for_the_memory_then_vanish():
+def test_sonar_echoes_last_for_the_memory_then_vanish():
+    ranges = no_sonar()
+    ranges[3] = 1.0
+    grid = LocalGrid(world(), GridConfig(memory_s=1.0))
+    grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.2)
+    assert grid.window((5.0, 5.0), 0.2).sensor_occ.any()
+    assert grid.window((5.0, 5.0), 1.1).sensor_occ.any()
+    assert not grid.window((5.0, 5.0), 1.2).sensor_occ.any()
+
+
+def test_laser_return_stays_while_no_scan_sees_through_it():
     ranges = no_laser()
     ranges[180] = 1.0
-    grid = LocalGrid(world(), GridConfig(memory_s=1.0))
+    grid = LocalGrid(world(), GridConfig(memory_s=1.0, laser_memory_s=8.0))
     grid.add_laser(ranges, Pose(5.0, 5.0, 0.0), 0.2)
     cell = lattice(6.0, 5.0)
-    assert cell in occupied_world_cells(grid.window((5.0, 5.0), 0.2), "sensor_occ")
-    assert cell in occupied_world_cells(grid.window((5.0, 5.0), 1.1), "sensor_occ")
-    assert cell not in occupied_world_cells(grid.window((5.0, 5.0), 1.2), "sensor_occ")
+    # the robot turns away: scans that do not cover the cell leave it
+    grid.add_laser(np.full(LASER_BEAMS, 2.0), Pose(5.0, 5.0, math.pi), 3.0)
+    assert cell in occupied_world_cells(grid.window((5.0, 5.0), 3.0), "sensor_occ")
+    assert cell in occupied_world_cells(grid.window((5.0, 5.0), 8.1), "sensor_occ")
+    assert cell not in occupied_world_cells(grid.window((5.0, 5.0), 8.2), "sensor_occ")
 
 
-def test_a_newer_reading_renews_the_memory():
+def test_a_scan_seeing_through_a_cell_clears_it():
     ranges = no_laser()
     ranges[180] = 1.0
     grid = LocalGrid(world())
     grid.add_laser(ranges, Pose(5.0, 5.0, 0.0), 0.0)
-    grid.add_laser(ranges, Pose(5.0, 5.0, 0.0), 0.8)
+    cell = lattice(6.0, 5.0)
+    farther = no_laser()
+    farther[180] = 3.0                         # the person walked away: the beam goes on
+    grid.add_laser(farther, Pose(5.0, 5.0, 0.0), 0.2)
+    cells = occupied_world_cells(grid.window((5.0, 5.0), 0.2), "sensor_occ")
+    assert cell not in cells and lattice(8.0, 5.0) in cells
+
+
+def test_a_scan_clears_only_short_of_its_returns_and_within_its_range():
+    grid = LocalGrid(world(), GridConfig(laser_clear_range=5.0, laser_clear_margin=0.15))
+    grid.add_points(np.array([[6.0, 5.0]]), 0.0)        # not a laser return: not cleared
+    one = no_laser()
+    one[180] = 1.0
+    grid.add_laser(one, Pose(4.0, 5.0, 0.0), 0.0)          # a return at (5.0, 5.0)
+    grid.add_laser(one, Pose(2.0, 5.0, math.pi / 2), 0.0)  # a return at (2.0, 6.0)
+    grid.add_laser(no_laser(), Pose(-1.0, 6.0, 0.0), 0.1)  # sees 5 m: through (2.0, 6.0) only
+    grid.add_laser(no_laser(), Pose(0.2, 5.0, 0.0), 0.1)   # (5.0, 5.0) is 4.8 m away
+    cells = occupied_world_cells(grid.window((5.0, 5.0), 0.1), "sensor_occ")
+    assert lattice(6.0, 5.0) in cells
+    assert lattice(2.0, 6.0) not in cells
+    assert lattice(5.0, 5.0) not in cells
+    far = LocalGrid(world(), GridConfig(laser_clear_range=3.0))
+    far.add_laser(one, Pose(4.0, 5.0, 0.0), 0.0)
+    far.add_laser(no_laser(), Pose(0.5, 5.0, 0.0), 0.1)    # 4.5 m away: beyond the range
+    assert lattice(5.0, 5.0) in occupied_world_cells(far.window((5.0, 5.0), 0.1), "sensor_occ")
+
+
+def test_a_newer_reading_renews_the_memory():
+    ranges = no_sonar()
+    ranges[3] = 1.0
+    grid = LocalGrid(world(), GridConfig(memory_s=1.0))
+    grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.0)
+    grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.8)
     assert grid.window((5.0, 5.0), 1.5).sensor_occ.any()
 
 
