@@ -113,7 +113,11 @@ def validate(value, schema, root, path="$"):
         if len(value) < schema.get("minItems", 0) or len(value) > schema.get("maxItems", 1e9):
             return f"{path}: {len(value)} items"
         for i, v in enumerate(value):
-            if "items" in schema:
+            if i < len(schema.get("prefixItems", [])):
+                err = validate(v, schema["prefixItems"][i], root, f"{path}[{i}]")
+                if err:
+                    return err
+            elif "items" in schema:
                 err = validate(v, schema["items"], root, f"{path}[{i}]")
                 if err:
                     return err

@@ -121,6 +121,28 @@ _OUTCOME = {
     "additionalProperties": False,
 }
 
+_XY = {"type": "array", "items": _REF_REAL, "minItems": 2, "maxItems": 2}
+_TRUTH = {
+    "type": "object",
+    "description": "sim.simulator.Truth as plain data; dicts keyed by a door centre are "
+                   "lists of [[x, y], value] pairs",
+    "properties": {
+        "time": _REF_REAL,
+        "pose": _REF_POSE,
+        "odometry": _REF_POSE,
+        "bumpers": {"type": "array", "items": {"type": "boolean"}},
+        "contacts": {"type": "integer", "minimum": 0},
+        "doors": {"type": "array", "items": {
+            "type": "array", "prefixItems": [_XY, {"type": "boolean"}], "minItems": 2,
+            "maxItems": 2}},
+        "door_boxes": {"type": "array", "items": {"type": "array", "minItems": 2,
+                                                  "maxItems": 2}},
+        "obstacles": {"type": "array", "items": {"type": "object"}},
+        "people": {"type": "array", "items": {"type": "array", "items": _REF_REAL}},
+    },
+    "required": ["time", "pose"],
+}
+
 JSON_SCHEMAS: dict[str, dict] = {
     TOPIC_FRAME: _schema(
         "robias.SensorFrame",
@@ -190,7 +212,7 @@ JSON_SCHEMAS: dict[str, dict] = {
     TOPIC_TRUTH: _schema(
         "robias.Truth",
         "What the simulator knows and the navigator does not, after this cycle's step.",
-        {"cycle": {"type": "integer", "minimum": 0}, "truth": {"type": "object"}},
+        {"cycle": {"type": "integer", "minimum": 0}, "truth": _TRUTH},
         ["cycle", "truth"],
     ),
 }
