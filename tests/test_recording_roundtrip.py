@@ -19,9 +19,10 @@ from hypothesis import strategies as st
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 
+from robias_console.paths import default_map_dir
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
-from robias_console.recording.reader import read_recording
+from robias_console.recording.reader import decode_truth, read_recording
 from robias_console.recording.writer import Recorder
 from robias_console.session import Session
 
@@ -52,7 +53,10 @@ def record_session(path, scenario=None, seed=None, station=5, door=None):
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     path = tmp_path_factory.mktemp("rec") / "run.mcap"
-    records, session = record_session(path, door=(1.8, 8.35))
+    # a scenario with obstacles, people and a door that changes, so every field has content
+    records, session = record_session(path, scenario=default_map_dir() / "scenarios" /
+                                      "tour_mix.toml", door=(1.8, 8.35))
+    assert records[-1].truth.obstacles and records[-1].truth.people
     return path, records, session
 
 
@@ -173,6 +177,13 @@ def test_truth_round_trips_as_plain_data(recorded):
     rec = read_recording(path)
     for got, want in zip(rec.cycles, records, strict=True):
         assert got.truth == codec.plain(want.truth)
+
+
+def test_truth_decodes_back_to_the_simulator_type(recorded):
+    path, records, _ = recorded
+    rec = read_recording(path)
+    for got, want in zip(rec.cycles, records, strict=True):
+        assert decode_truth(got.truth) == want.truth
 
 
 def test_session_meta_travels_in_the_file(recorded):

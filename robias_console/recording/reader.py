@@ -271,3 +271,29 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
                            zip((e["index"] for e in ev), events.get(cycle, []), strict=True))),
                        ch.TOPIC_FIX: bytes(fixes[cycle][0]) if cycle in fixes else None}))
     return out
+
+
+def decode_truth(d: dict):
+    """The :class:`sim.simulator.Truth` a ``/robias/truth`` message was made from.
+
+    Dicts keyed by a door centre were recorded as ``[[x, y], value]`` pairs and come back
+    as dicts with tuple keys; tuples come back as tuples.
+    """
+    from sim.simulator import TrueObstacle, Truth
+
+    def xy(k):
+        return tuple(codec.unreal(v) for v in k)
+
+    return Truth(
+        time=codec.unreal(d["time"]),
+        pose=codec.decode_pose(d["pose"]),
+        bumpers=tuple(bool(b) for b in d["bumpers"]),
+        contacts=int(d["contacts"]),
+        doors={xy(k): bool(v) for k, v in d["doors"]},
+        door_boxes={xy(k): xy(v) for k, v in d["door_boxes"]},
+        obstacles=tuple(TrueObstacle(int(o["id"]), o["kind"], xy(o["geometry"]),
+                                     bool(o["laser"]), bool(o["sonar"]), o.get("name", ""))
+                        for o in d["obstacles"]),
+        people=tuple(xy(p) for p in d["people"]),
+        odometry=codec.decode_pose(d["odometry"]),
+    )
