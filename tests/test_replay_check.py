@@ -271,3 +271,12 @@ def test_resimulation_replays_an_operator_door_command(tmp_path):
     assert [c.kind for cy in rec.cycles for c in cy.commands] == ["goto", "door"]
     assert rec.cycles[-1].truth["doors"][0] == [[16.2, 8.35], False]
     assert resimulate(rec).ok
+
+
+def test_goto_record_writes_a_recording_that_passes_the_check(tmp_path):
+    path = tmp_path / "goto.mcap"
+    result = CliRunner().invoke(app, ["goto", "2", "--record", str(path)])
+    assert result.exit_code in (0, 1), result.output
+    rec = read_recording(path)
+    assert rec.complete and rec.outcomes and rec.outcomes[-1].station == 2
+    assert check(rec).ok
