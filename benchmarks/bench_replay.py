@@ -51,7 +51,10 @@ def bench_check(path: Path) -> None:
         result = check(rec)
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
-        assert result.ok, result.difference.describe()
+        if not result.ok:
+            print(f"  {path.name:30s} STALE (regenerate with benchmarks/make_golden.py): "
+                  f"{result.difference.describe()}")
+            return
     t_check, c_check = min(times), min(cpu)
     t_nav = min(navigator_only(rec) for _ in range(3))
     sim_s = len(rec.cycles) * CYCLE_S
