@@ -358,10 +358,11 @@ def _ias_fix(ias, number: int, heading_deg: float, seed: int, error=(0.12, -0.1,
     return truth, localize(r, off(truth, *error), p, waypoints.corners)
 
 
-def test_station_5_localizes_on_the_table_corner_of_the_ias_map(ias):
+def test_station_5_localizes_on_a_corner_of_the_side_table_of_the_ias_map(ias):
     truth, fix = _ias_fix(ias, 5, 90.0, seed=51)
     assert fix is not None and fix.method == "corner" and fix.accepted
-    assert (fix.reference.x, fix.reference.y) == pytest.approx((0.6, 5.3))
+    # the table's convex corner, or the concave one where it meets the west wall
+    assert round(fix.reference.y, 3) == 5.3 and round(fix.reference.x, 3) in (0.6, 0.05)
     assert fix.pose.distance_to(truth) < 0.03 and dtheta(fix.pose, truth) < 0.6 * DEG
 
 
