@@ -78,8 +78,8 @@ class GradientConfig:
     goal_margin : float
         How far inside the window border a goal outside the window is placed (m).
     goal_search : float
-        A goal so placed that falls on a forbidden cell moves to the nearest free cell within
-        this distance (m).
+        A goal (or its clipped stand-in) on a forbidden cell moves to the nearest free cell
+        within this distance (m); without one there is no path.
     steering : str
         ``"path"``: head for the farthest point, within ``lookahead`` along the descent path,
         that a straight line reaches without more risk (:func:`pull_string`); ``"gradient"``:
@@ -88,6 +88,9 @@ class GradientConfig:
         way is sent off at 12 deg); its descent path does not have that bias.
     lookahead : float
         How far along the descent path the ``"path"`` steering looks (m).
+    commitment : float
+        Keep last cycle's path while it is free and at most this fraction (plus 0.1 m) costlier
+        than the cheapest: no dithering between two nearly equal ways. 0 turns it off.
     line_of_sight : bool
         Head straight for the goal when the straight line to it crosses only zero-cost cells.
     approach_radius, approach_speed, k_approach : float
@@ -111,9 +114,10 @@ class GradientConfig:
     k_heading: float = 2.0
     turn_in_place: float = math.radians(50.0)
     goal_margin: float = 1.0
-    goal_search: float = 0.6
+    goal_search: float = 0.8
     steering: str = "path"
     lookahead: float = 1.5
+    commitment: float = 0.15
     line_of_sight: bool = True
     approach_radius: float = 0.5
     approach_speed: float = 0.1
@@ -474,7 +478,8 @@ class GradientResult:
     goal_clipped : bool
         The given goal was outside the window.
     goal_blocked : bool
-        The goal cell is forbidden (within the robot radius of an obstacle).
+        The goal's own cell is forbidden (within the robot radius of an obstacle); the way
+        then leads to the nearest free cell within ``goal_search`` (``goal_xy``), if any.
     arrived : bool
         Exact approach only: within ``position_tolerance`` and turned to the final heading.
     reused : bool
@@ -530,6 +535,7 @@ class GradientPlanner:
         self.config = config or GradientConfig()
         self._cache: tuple | None = None
         self._hint: tuple | None = None        # (goal given, last cost at the robot)
+        self._kept: tuple | None = None        # (goal given, last path in world lattice cells)
 
     # .................................................................... fields
     def _costs(self, win: Window):
@@ -545,7 +551,12 @@ class GradientPlanner:
         return dist, cost, False
 
     def _goal(self, win: Window, pose: Pose, goal_xy, cost: np.ndarray):
-        """The goal cell and goal point used, whether clipped, whether blocked."""
+        """The goal cell and point used, whether clipped, whether the goal itself is forbidden.
+
+        A goal (or its clipped stand-in) on a forbidden cell is replaced by the nearest free
+        cell within ``goal_search``: someone standing on a waypoint should not hide the way
+        to it (the navigator's clearance circle tells that the point is occupied).
+        """
         cfg = self.config
         n, m = win.occ.shape
         res = win.resolution
@@ -567,7 +578,8 @@ class GradientPlanner:
             gu, gv = ru + t * (gu - ru), rv + t * (gv - rv)
             gx, gy = win.centre(gu, gv)
         cell = (min(max(round(gu), 0), n - 1), min(max(round(gv), 0), m - 1))
-        if clipped and not math.isfinite(cost[cell]):
+        forbidden = not math.isfinite(cost[cell])
+        if forbidden:
             k = int(math.ceil(cfg.goal_search / res))
             i0, j0 = max(cell[0] - k, 0), max(cell[1] - k, 0)
             patch = cost[i0:cell[0] + k + 1, j0:cell[1] + k + 1]
@@ -578,7 +590,8 @@ class GradientPlanner:
                 if d2[pick] <= (cfg.goal_search / res) ** 2:
                     cell = (int(ii[pick] + i0), int(jj[pick] + j0))
                     gx, gy = win.centre(*cell)
-        return cell, (gx, gy), clipped, not math.isfinite(cost[cell])
+        blocked = not math.isfinite(cost[cell]) if clipped else forbidden
+        return cell, (gx, gy), clipped, blocked
 
     # .................................................................... update
     def update(self, grid: LocalGrid | Window, pose: Pose, goal_xy: tuple[float, float], *,
@@ -638,8 +651,12 @@ class GradientPlanner:
         clearance = _clearance(win, pose.x, pose.y, max(cfg.slow_distance, cfg.safe_distance) + 0.5)
         clearance = max(clearance - cfg.distance_margin, 0.0)
         at_robot = float(fld[ri, rj])
-        exists = math.isfinite(at_robot) and not blocked
+        exists = math.isfinite(at_robot) and math.isfinite(cost[goal_cell])
         cells = descent_path(pred, (ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
+        if exists:
+            cells = self._commit(win, cost, cells, (ru, rv), at_robot, goal_key)
+        else:
+            self._kept = None
         path = np.column_stack(((win.cell0[0] + cells[:, 0]) * win.resolution,
                                 (win.cell0[1] + cells[:, 1]) * win.resolution))
         path.setflags(write=False)
@@ -655,7 +672,7 @@ class GradientPlanner:
         speed = max(clearance_speed(clearance, cfg), cfg.v_min)
         dgx, dgy = goal_xy[0] - pose.x, goal_xy[1] - pose.y
         d_goal = math.hypot(dgx, dgy)
-        if exact and not clipped:
+        if exact and not clipped and not blocked:
             if d_goal <= cfg.position_tolerance:
                 if final_heading is None:
                     return result(STOP, None, True)
@@ -692,6 +709,32 @@ class GradientPlanner:
                     return result(STOP)
                 direction = math.atan2(dv[1], dv[0])
         return result(heading_command(direction, pose.theta, speed, cfg), direction)
+
+    def _commit(self, win: Window, cost: np.ndarray, cells: np.ndarray, robot: tuple,
+                best: float, goal_key) -> np.ndarray:
+        """Keep last cycle's way while it is free and at most ``commitment`` costlier than the
+        cheapest one: two nearly equal ways (left or right around someone) must not make the
+        robot turn to and fro as the readings flicker."""
+        cfg = self.config
+        chosen = cells
+        kept = self._kept
+        if cfg.commitment > 0 and kept is not None and kept[0] == goal_key:
+            old = kept[1] - np.asarray(win.cell0)
+            n, m = cost.shape
+            d2 = (old[:, 0] - robot[0]) ** 2 + (old[:, 1] - robot[1]) ** 2
+            k0 = int(np.argmin(d2))
+            tail = old[k0:]
+            if d2[k0] <= 2.0 and tail[:, 0].min() >= 0 and tail[:, 1].min() >= 0 and \
+                    tail[:, 0].max() < n and tail[:, 1].max() < m:
+                c = cost[tail[:, 0], tail[:, 1]]
+                if np.isfinite(c).all():
+                    steps = np.hypot(*np.diff(tail, axis=0).T)
+                    along = float((steps * (1.0 + 0.5 * (c[:-1] + c[1:]))).sum())
+                    along += math.sqrt(d2[k0]) * (1.0 + float(c[0]))
+                    if along * win.resolution <= best * (1.0 + cfg.commitment) + 0.1:
+                        chosen = tail
+        self._kept = (goal_key, chosen + np.asarray(win.cell0))
+        return chosen
 
     def _approach(self, pose: Pose, goal_xy, d: float, speed: float) -> VelocityCommand:
         """Drive straight at a close goal, forwards or (when just past it) backwards."""

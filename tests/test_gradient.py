@@ -255,11 +255,21 @@ def test_robot_within_its_radius_of_an_obstacle_stops_without_a_path():
     assert not res.path_exists and res.command == STOP
 
 
-def test_goal_on_an_obstacle_is_reported_blocked():
+def test_goal_on_an_obstacle_is_reported_blocked_and_approached_to_the_nearest_free_cell():
     occ = np.zeros((60, 60), dtype=bool)
-    occ[45, 30] = True
+    occ[45, 30] = True                               # someone standing on the waypoint
     res = GradientPlanner().update(window_of(occ), Pose(1.0, 3.0, 0.0), (4.5, 3.0))
-    assert res.goal_blocked and not res.path_exists
+    assert res.goal_blocked and res.path_exists
+    gx, gy = res.goal_xy
+    assert 0.27 <= math.dist((gx, gy), (4.5, 3.0)) <= 0.4
+    assert gx < 4.5                                  # on the robot's side
+
+
+def test_goal_deep_in_an_obstacle_has_no_path():
+    occ = np.zeros((60, 60), dtype=bool)
+    occ[35:56, 20:41] = True                         # a 2 m box around the waypoint
+    res = GradientPlanner().update(window_of(occ), Pose(1.0, 3.0, 0.0), (4.5, 3.0))
+    assert res.goal_blocked and not res.path_exists and res.command == STOP
 
 
 def test_clearance_speed_rises_from_creeping_to_cruise():
@@ -317,19 +327,43 @@ def test_unchanged_window_and_goal_reuse_the_field():
 def test_a_planner_with_history_answers_like_a_fresh_one():
     occ = np.zeros((100, 100), dtype=bool)
     occ[48:53, 40:60] = True
-    kept = GradientPlanner()
+    kept = GradientPlanner(GradientConfig(commitment=0.0))
     pose = Pose(2.0, 5.0, 0.0)
     limits = []
     for k in range(60):
         occ = occ.copy()
         occ[99, k] = True                            # something changes every cycle, far away
         a = kept.update(window_of(occ), pose, (8.0, 5.3))
-        b = GradientPlanner().update(window_of(occ), pose, (8.0, 5.3))
+        b = GradientPlanner(GradientConfig(commitment=0.0)).update(window_of(occ), pose,
+                                                                   (8.0, 5.3))
         assert (a.command, a.cost_at_robot, a.direction, a.path_exists) == \
             (b.command, b.cost_at_robot, b.direction, b.path_exists)
         limits.append(a.field_limit)
         pose = step_unicycle(pose, a.command)
     assert sum(lim < math.inf for lim in limits) > 50   # the bounded wavefront was used
+
+
+def test_the_chosen_way_around_is_kept_while_the_other_is_only_a_little_cheaper():
+    occ = np.zeros((100, 100), dtype=bool)
+    occ[50, 48:53] = True                            # someone straight ahead: two equal ways
+    pose, goal = Pose(3.0, 5.0, 0.0), (7.0, 5.0)
+    kept = GradientPlanner()
+    first = kept.update(window_of(occ), pose, goal)
+    side = math.copysign(1.0, first.direction)
+    # a reading makes the chosen side a little costlier
+    tilted = occ.copy()
+    tilted[50, 53 if side > 0 else 47] = True
+    fresh = GradientPlanner().update(window_of(tilted), pose, goal)
+    again = kept.update(window_of(tilted), pose, goal)
+    assert math.copysign(1.0, fresh.direction) == -side
+    assert math.copysign(1.0, again.direction) == side
+    # the chosen side closes: the other way is taken at once
+    closed = occ.copy()
+    if side > 0:
+        closed[50, 48:] = True
+    else:
+        closed[50, :53] = True
+    assert math.copysign(1.0, kept.update(window_of(closed), pose, goal).direction) == -side
 
 
 # ------------------------------------------------------------------------------- driving
