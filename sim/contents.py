@@ -41,6 +41,10 @@ DOOR_BAND = 0.2
 """How far (m) from the door centre, across its wall, wall faces belong to the door's wall."""
 THIN_DOOR = 0.05
 """Half thickness (m) of a door in a wall drawn as a single line."""
+PERSONAL_DISTANCE = 0.3
+"""Gap (m) a walking person keeps between itself and the robot."""
+PATIENCE_S = 3.0
+"""How long (s) a person waits for the robot before turning back along its path."""
 
 
 def find_door_gap(world: World, centre: tuple[float, float],
@@ -135,6 +139,8 @@ class Person:
         self._cum = np.concatenate([[0.0], np.cumsum(seg)])
         self.length = float(self._cum[-1])
         self.s = 0.0  # distance walked (m)
+        self._direction = 1.0  # +1 along the path, -1 back along it
+        self._waited = 0.0  # seconds waited for the robot
         self._pos = self.point_at(0.0)
         self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.body.position = tuple(pts[0])
@@ -163,21 +169,29 @@ class Person:
     def plan(self, time: float, dt: float, robot_xy: tuple[float, float]) -> None:
         """Set the body's velocity for the step ``[time, time + dt]``.
 
-        The person stands before ``start_time`` and at the end of a non-loop path, and waits
-        while walking on would bring it into contact with the robot.
+        The person stands before ``start_time`` and at the end of a non-loop path. It keeps a
+        personal distance from the robot: it waits while walking on would bring it closer than
+        that, and after ``PATIENCE_S`` of waiting it turns back along its path, as people do
+        when a robot stands in their way.
         """
         here = self.position
         self.body.position = here
         s_next = self.s
         if time + 1e-9 >= self.spec.start_time:
-            s_next = self.s + self.spec.speed * dt
+            s_next = self.s + self._direction * self.spec.speed * dt
             if not self.spec.loop:
-                s_next = min(s_next, self.length)
+                s_next = min(max(s_next, 0.0), self.length)
         nxt = self.point_at(s_next)
-        clear = self.spec.radius + ROBOT_RADIUS + 0.02
+        keep = self.spec.radius + ROBOT_RADIUS + PERSONAL_DISTANCE
         d_next = math.hypot(nxt[0] - robot_xy[0], nxt[1] - robot_xy[1])
-        if d_next < clear and d_next < math.hypot(here[0] - robot_xy[0], here[1] - robot_xy[1]):
+        if d_next < keep and d_next < math.hypot(here[0] - robot_xy[0], here[1] - robot_xy[1]):
             s_next, nxt = self.s, here  # would walk into the robot: wait
+            self._waited += dt
+            if self._waited >= PATIENCE_S - 1e-9:
+                self._direction = -self._direction
+                self._waited = 0.0
+        else:
+            self._waited = 0.0
         self.body.velocity = ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt)
         self._s_next = s_next
         self._next_pos = nxt

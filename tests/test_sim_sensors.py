@@ -79,12 +79,12 @@ def test_sonar_reads_min_and_max_range():
 
 
 def test_sonar_rows_see_what_the_scenario_says():
-    # a box on the robot's left: seen by transducer 0 (low row, +90) or 15 (high row, +90)
+    # a box on the robot's left: seen by transducer 0 (low row, +90) or 8 (high row, +90)
     low = _box_sim('[[obstacles]]\nbox = [4500, 6000, 5500, 6500]\nsonar_rows = ["low"]\n')
     high = _box_sim('[[obstacles]]\nbox = [4500, 6000, 5500, 6500]\nsonar_rows = ["high"]\n')
     s_low, s_high = low.step(STOP).sonar, high.step(STOP).sonar
-    assert s_low[0] == pytest.approx(0.8, abs=0.1) and s_low[15] > 4.0
-    assert s_high[15] == pytest.approx(0.8, abs=0.1) and s_high[0] > 4.0
+    assert s_low[0] == pytest.approx(0.8, abs=0.1) and s_low[8] > 4.0
+    assert s_high[8] == pytest.approx(0.8, abs=0.1) and s_high[0] > 4.0
 
 
 def test_an_obstacle_invisible_to_the_laser_is_still_solid():
