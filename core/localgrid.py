@@ -100,7 +100,7 @@ class GridConfig:
     size_m: float = 10.0
     resolution: float = 0.1
     memory_s: float = 1.0
-    laser_memory_s: float = 8.0
+    laser_memory_s: float = 4.0
     laser_clear_range: float = 5.0
     laser_clear_margin: float = 0.15
     laser_offset: float = 0.0

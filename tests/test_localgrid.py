@@ -196,14 +196,14 @@ def test_sonar_echoes_last_for_the_memory_then_vanish():
 def test_laser_return_stays_while_no_scan_sees_through_it():
     ranges = no_laser()
     ranges[180] = 1.0
-    grid = LocalGrid(world(), GridConfig(memory_s=1.0, laser_memory_s=8.0))
+    grid = LocalGrid(world(), GridConfig(memory_s=1.0, laser_memory_s=4.0))
     grid.add_laser(ranges, Pose(5.0, 5.0, 0.0), 0.2)
     cell = lattice(6.0, 5.0)
     # the robot turns away: scans that do not cover the cell leave it
     grid.add_laser(np.full(LASER_BEAMS, 2.0), Pose(5.0, 5.0, math.pi), 3.0)
     assert cell in occupied_world_cells(grid.window((5.0, 5.0), 3.0), "sensor_occ")
-    assert cell in occupied_world_cells(grid.window((5.0, 5.0), 8.1), "sensor_occ")
-    assert cell not in occupied_world_cells(grid.window((5.0, 5.0), 8.2), "sensor_occ")
+    assert cell in occupied_world_cells(grid.window((5.0, 5.0), 4.1), "sensor_occ")
+    assert cell not in occupied_world_cells(grid.window((5.0, 5.0), 4.2), "sensor_occ")
 
 
 def test_a_scan_seeing_through_a_cell_clears_it():
