@@ -3,7 +3,8 @@
     python benchmarks/bench_replay.py [--minutes M]
 
 Prints, for every ``recordings/*.mcap``: cycles, read time, check time (best of 3), the check
-speed in multiples of real time, and the share of it spent in the navigator itself; then the
+speed in multiples of real time (wall clock and CPU time), and the CPU time per cycle spent in
+the navigator and in the comparison; then the
 bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
 M simulated minutes, default 5) with the compressed share of each channel, and what the same
 session would take with laser and sonar at the sensors' 1 mm resolution.
@@ -25,7 +26,7 @@ from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 
 from core.frames import CYCLE_S
-from robias_console.recording.check import build_navigator, check
+from robias_console.recording.check import _compare_outputs, build_navigator, check
 from robias_console.recording.reader import read_recording
 from robias_console.recording.writer import Recorder
 from robias_console.session import Session, apply_command
@@ -33,15 +34,19 @@ from robias_console.session import Session, apply_command
 ROOT = Path(__file__).resolve().parent.parent / "recordings"
 
 
-def navigator_only(rec) -> float:
-    """Wall time of feeding the recorded inputs to a fresh navigator, comparing nothing."""
+def split(rec) -> tuple[float, float]:
+    """CPU seconds spent in the navigator and in the comparison, over one check."""
     nav, _, _ = build_navigator(rec)
-    t0 = time.perf_counter()
+    t_nav = t_cmp = 0.0
     for c in rec.cycles:
         for cmd in c.commands:
             apply_command(cmd, nav, None)
-        nav.step(c.frame)
-    return time.perf_counter() - t0
+        t0 = time.process_time()
+        out = nav.step(c.frame)
+        t1 = time.process_time()
+        _compare_outputs(c.cycle, c.raw, out, c.raw_bytes)
+        t_nav, t_cmp = t_nav + t1 - t0, t_cmp + time.process_time() - t1
+    return t_nav, t_cmp
 
 
 def bench_check(path: Path) -> None:
@@ -59,12 +64,13 @@ def bench_check(path: Path) -> None:
                   f"{result.difference.describe()}")
             return
     t_check, c_check = min(times), min(cpu)
-    t_nav = min(navigator_only(rec) for _ in range(3))
+    t_nav, t_cmp = min(split(rec) for _ in range(3))
     sim_s = len(rec.cycles) * CYCLE_S
     print(f"  {path.name:30s} {len(rec.cycles):5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
           f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
           f"(CPU {sim_s / c_check:4.0f}x; read+check {sim_s / (t_read + t_check):4.0f}x; "
-          f"navigator alone {100 * t_nav / t_check:3.0f} % of the check)")
+          f"CPU split: navigator {1e3 * t_nav / len(rec.cycles):.2f} ms/cycle, "
+          f"comparison {1e6 * t_cmp / len(rec.cycles):.0f} us/cycle)")
 
 
 def channel_shares(path: Path) -> list[tuple[str, int]]:
