@@ -88,7 +88,7 @@ def main() -> None:
     target = 1
     cmd = VelocityCommand()
     times: dict[str, list[float]] = {k: [] for k in (
-        "fill", "intrinsic", "navfn", "navfn_bounded", "command", "step", "step_cpu",
+        "fill", "fill_cpu", "intrinsic", "navfn", "navfn_bounded", "command", "step", "step_cpu",
         "step_fresh")}
     reused = 0
     cycles = 0
@@ -119,14 +119,15 @@ def main() -> None:
             gx, gy = route[target]
         cycles += 1
         # --- grid fill: the readings in, the window out
-        a = time.perf_counter()
+        a, ac = time.perf_counter(), time.thread_time()
         if laser is not None:
             grid.add_laser(laser, pose, now)
         grid.add_sonar(sonar, pose, now)
         grid.time = now
         win = grid.window((pose.x, pose.y), now)
-        b = time.perf_counter()
+        b, bc = time.perf_counter(), time.thread_time()
         times["fill"].append((b - a) * 1e3)
+        times["fill_cpu"].append((bc - ac) * 1e3)
         # --- the stages on their own, fresh every cycle
         a = time.perf_counter()
         cost = cost_from_distance(obstacle_distance(win.occ, win.resolution), cfg)
@@ -178,6 +179,7 @@ def main() -> None:
           f"map raster built once in {build_ms:.1f} ms")
     labels = {
         "fill": "grid fill (laser+sonar in, window out)",
+        "fill_cpu": "grid fill, thread CPU",
         "intrinsic": "intrinsic cost (EDT + cost)",
         "navfn": "navigation function, whole window",
         "navfn_bounded": "navigation function, bounded",
@@ -190,8 +192,10 @@ def main() -> None:
         if times[key]:
             print(f"  {label:46s} {stats(times[key])}  ms")
     print(f"  field reused in {reused}/{cycles} cycles ({100.0 * reused / max(cycles, 1):.0f} %)")
-    total = np.asarray(times["fill"][:len(times["step"])]) + np.asarray(times["step"])
-    print(f"  {'fill + planner.update, wall':46s} {stats(list(total))}  ms")
+    for key in ("", "_cpu"):
+        total = np.asarray(times["fill" + key]) + np.asarray(times["step" + key])
+        label = "fill + planner.update, " + ("thread CPU" if key else "wall")
+        print(f"  {label:46s} {stats(list(total))}  ms")
 
 
 if __name__ == "__main__":

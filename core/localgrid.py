@@ -415,15 +415,23 @@ class LocalGrid:
         reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range), r - cfg.laser_clear_margin,
                          cfg.laser_clear_range)
         reach = np.clip(np.nan_to_num(reach, nan=0.0), 0.0, cfg.laser_clear_range)
+        # every other beam (0.5 deg apart, 4.4 cm at 5 m: each cell is crossed several times)
         step = 0.75 * cfg.resolution
-        s = np.arange(step, cfg.laser_clear_range + step, step)
-        beam, along = np.nonzero(s[None, :] <= reach[:, None])
-        if beam.size:
-            d = s[along]
-            ang = LASER_ANGLES[beam]
-            free = _to_world(pose, cfg.laser_offset + d * np.cos(ang), d * np.sin(ang))
-            ix, iy = _cells(free, self._origin, cfg.resolution, self._seen.shape, self._pad)
-            self._seen[ix, iy] = -np.inf
+        d = np.arange(step, cfg.laser_clear_range + step, step)
+        reach = reach[::2]
+        inside = d[None, :] <= reach[:, None]
+        if inside.any():
+            ang = pose.theta + LASER_ANGLES[::2]
+            c, sn = np.cos(ang), np.sin(ang)
+            ox = pose.x + cfg.laser_offset * math.cos(pose.theta)
+            oy = pose.y + cfg.laser_offset * math.sin(pose.theta)
+            res = cfg.resolution
+            ix = np.floor((ox + c[:, None] * d[None, :])[inside] / res + 0.5).astype(np.int64)
+            iy = np.floor((oy + sn[:, None] * d[None, :])[inside] / res + 0.5).astype(np.int64)
+            ix += self._pad
+            iy += self._pad
+            ok = (ix >= 0) & (ix < self._seen.shape[0]) & (iy >= 0) & (iy < self._seen.shape[1])
+            self._seen[ix[ok], iy[ok]] = -np.inf
         ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
         self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
 
