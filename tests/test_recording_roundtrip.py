@@ -19,6 +19,8 @@ from hypothesis import strategies as st
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 
+from core.frames import LaserScan, SensorFrame
+from core.geometry import Pose
 from robias_console.paths import default_map_dir
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
@@ -332,3 +334,28 @@ def test_json_messages_pass_a_full_json_schema_validator(recorded):
             jsonschema.Draft202012Validator.check_schema(schema)
             jsonschema.validate(json.loads(m.data), schema,
                                 cls=jsonschema.Draft202012Validator)
+
+
+_floats = st.floats(allow_nan=False, allow_infinity=True, width=64)
+_poses = st.builds(Pose, _floats, _floats, _floats)
+
+
+@given(cycle=st.integers(0, 10**6), time=_floats, odo=_poses,
+       vel=st.tuples(_floats, _floats), laser_ok=st.booleans(),
+       ranges=st.none() | st.lists(_floats, min_size=1, max_size=361),
+       stamp=_floats, scan_pose=_poses, sonar=st.none() | st.lists(_floats, min_size=16,
+                                                                     max_size=16),
+       bumpers=st.lists(st.booleans(), min_size=10, max_size=10))
+def test_any_sensor_frame_survives_the_frame_codec(cycle, time, odo, vel, laser_ok, ranges,
+                                                   stamp, scan_pose, sonar, bumpers):
+    laser = None if ranges is None else LaserScan(np.array(ranges), stamp, scan_pose)
+    f = SensorFrame(cycle, time, odo, vel, laser, laser_ok,
+                    None if sonar is None else np.array(sonar), tuple(bumpers))
+    d = codec.loads(codec.dumps(codec.encode_frame(f)))
+    g = codec.decode_frame(d, None if laser is None else np.array(ranges))
+    assert (g.cycle, g.time, g.odometry, g.velocity, g.laser_ok, g.bumpers) == \
+        (f.cycle, f.time, f.odometry, f.velocity, f.laser_ok, f.bumpers)
+    assert (g.sonar is None and f.sonar is None) or g.sonar.tobytes() == f.sonar.tobytes()
+    assert (g.laser is None and f.laser is None) or \
+        (g.laser.stamp, g.laser.pose, g.laser.ranges.tobytes()) == \
+        (f.laser.stamp, f.laser.pose, f.laser.ranges.tobytes())
