@@ -9,8 +9,12 @@ Every 100 ms cycle, on the robot-centred window of :mod:`core.localgrid`:
    over the 8-connected grid, where a step of length ``L`` between cells ``a`` and ``b`` costs
    ``L * (1 + (cost[a] + cost[b]) / 2)`` -- path length plus intrinsic cost along the way. It
    is a wavefront from the goal (Dijkstra over a cached grid graph; only the weights change).
-3. **Gradient**: the robot moves along ``-grad N`` at its (interpolated) position; a heading
-   controller turns that into a :class:`core.frames.VelocityCommand`, slower near obstacles.
+3. **Gradient**: the robot descends ``N``. By default it heads for the farthest point of the
+   descent path (the predecessors of the wavefront) within ``lookahead`` that a straight line
+   reaches without more risk (``steering="path"``); ``steering="gradient"`` uses ``-grad N``
+   interpolated at its position, which on an 8-connected grid points in 22.5 deg sectors. A
+   heading controller turns the direction into a :class:`core.frames.VelocityCommand`: on the
+   spot when far off, slower near obstacles, stopped without a path.
 
 A goal outside the window is replaced by the point where the line towards it leaves the
 window (``goal_margin`` inside the border). Units: metres, radians, seconds; arrays are
@@ -519,7 +523,10 @@ class GradientPlanner:
     """The gradient method, one call per cycle.
 
     Keeps the last navigation function and reuses it while the window (its cells and its
-    occupancy) and the goal cell stay the same. The answer depends only on the arguments.
+    occupancy) and the goal cell stay the same, and bounds the next wavefront by the last cost
+    at the robot (checked: the answer is the unbounded one). The only history that changes an
+    answer is the commitment to last cycle's way (``GradientConfig.commitment``; 0: every
+    answer depends on its arguments alone). Same calls, same answers, bit for bit.
 
     Examples
     --------
@@ -585,9 +592,11 @@ class GradientPlanner:
             patch = cost[i0:cell[0] + k + 1, j0:cell[1] + k + 1]
             ii, jj = np.nonzero(np.isfinite(patch))
             if ii.size:
-                d2 = (ii + i0 - gu) ** 2 + (jj + j0 - gv) ** 2
-                pick = int(np.argmin(d2))          # first minimum: deterministic
-                if d2[pick] <= (cfg.goal_search / res) ** 2:
+                to_goal = np.hypot(ii + i0 - gu, jj + j0 - gv)
+                to_robot = np.hypot(ii + i0 - ru, jj + j0 - rv)
+                # nearest to the goal, on the robot's side of it among near equals
+                pick = int(np.argmin(to_goal + 0.1 * to_robot))   # first minimum: deterministic
+                if to_goal[pick] <= cfg.goal_search / res:
                     cell = (int(ii[pick] + i0), int(jj[pick] + j0))
                     gx, gy = win.centre(*cell)
         blocked = not math.isfinite(cost[cell]) if clipped else forbidden

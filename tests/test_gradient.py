@@ -258,11 +258,12 @@ def test_robot_within_its_radius_of_an_obstacle_stops_without_a_path():
 def test_goal_on_an_obstacle_is_reported_blocked_and_approached_to_the_nearest_free_cell():
     occ = np.zeros((60, 60), dtype=bool)
     occ[45, 30] = True                               # someone standing on the waypoint
-    res = GradientPlanner().update(window_of(occ), Pose(1.0, 3.0, 0.0), (4.5, 3.0))
-    assert res.goal_blocked and res.path_exists
-    gx, gy = res.goal_xy
-    assert 0.27 <= math.dist((gx, gy), (4.5, 3.0)) <= 0.4
-    assert gx < 4.5                                  # on the robot's side
+    for robot in ((1.0, 3.0), (5.5, 5.0)):
+        res = GradientPlanner().update(window_of(occ), Pose(*robot, 0.0), (4.5, 3.0))
+        assert res.goal_blocked and res.path_exists
+        gx, gy = res.goal_xy
+        assert 0.27 <= math.dist((gx, gy), (4.5, 3.0)) <= 0.4
+        assert math.dist((gx, gy), robot) < math.dist((4.5, 3.0), robot)   # the robot's side
 
 
 def test_goal_deep_in_an_obstacle_has_no_path():
