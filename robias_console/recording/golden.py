@@ -45,7 +45,7 @@ GOLDEN: tuple[Golden, ...] = (
     Golden("way_blocked_resume",
            "people stand across the corridor: way blocked, they walk away, the operator "
            "says Resume(continue) and the robot reaches station 2",
-           (("goto", 2), ("until_outcome", 60.0), ("wait_until", 18.0), ("resume", True),
+           (("goto", 2), ("until_outcome", 60.0), ("wait_until", 15.0), ("resume", True),
             ("until_outcome", 120.0), ("wait", 0.5)),
            (Reason.WAY_BLOCKED, Reason.REACHED)),
 )
