@@ -29,6 +29,7 @@ W109  a segment lies partly outside the world rectangle
 W110  ``;@visible`` with something else than all, none, laser or sonar
 W111  ``width``, ``height`` or ``position`` written twice (the last one counts)
 W112  the start ``position`` lies outside the world
+W113  the world's border rectangle is not (wholly) drawn
 ====  ===========================================================================
 """
 
@@ -95,6 +96,27 @@ def _cos_sin(theta: float) -> tuple[float, float]:
     if abs(q - round(q)) < 1e-12:
         return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[int(round(q)) % 4]
     return math.cos(theta), math.sin(theta)
+
+
+def _covered(lo: np.ndarray, hi: np.ndarray, length: float, tol: float = 1e-4) -> bool:
+    """Whether the intervals ``[lo, hi]`` cover ``[0, length]``."""
+    reach = 0.0
+    for a, b in sorted(zip(lo.tolist(), hi.tolist(), strict=True)):
+        if a > reach + tol:
+            return False
+        reach = max(reach, b)
+    return reach >= length - tol
+
+
+def _border_closed(segs: np.ndarray, W: float, H: float, tol: float = 1e-4) -> bool:
+    """Whether the segments draw the whole rectangle 0..W x 0..H."""
+    for fixed, along, value, length in ((1, 0, 0.0, W), (1, 0, H, W), (0, 1, 0.0, H),
+                                        (0, 1, W, H)):
+        on = (np.abs(segs[:, fixed] - value) < tol) & (np.abs(segs[:, fixed + 2] - value) < tol)
+        a, b = segs[on, along], segs[on, along + 2]
+        if not _covered(np.minimum(a, b), np.maximum(a, b), length, tol):
+            return False
+    return True
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -256,6 +278,10 @@ def parse_world(text: str) -> World:
     if start is not None and not (-tol <= start.x <= W + tol and -tol <= start.y <= H + tol):
         err(*start_at, "W112", "the start `position` lies outside the world rectangle",
             "put the robot's start pose inside width x height", Severity.WARNING)
+    if not _border_closed(arr, W, H):
+        err(1, 1, 2, "W113", "the world's border rectangle is not drawn completely",
+            "add the four border lines (the thesis' `World fronteers`): "
+            f"`0 0 0 {size['height']:g}`, `0 0 {size['width']:g} 0`, ...", Severity.WARNING)
     diags.sort(key=sort_key)
     return World(
         width=W,

@@ -15,6 +15,7 @@ from core.world import parse_world
 IAS_WORLD_TEXT = (Path(__file__).resolve().parent.parent / "maps" / "ias" / "Ias.wld").read_text()
 
 HEAD = "width 10000\nheight 5000\n"
+BORDER = "0 0 10000 0\n10000 0 10000 5000\n10000 5000 0 5000\n0 5000 0 0\n"
 
 
 def codes(text: str) -> list[str]:
@@ -37,12 +38,12 @@ def test_segments_remember_their_source_line():
 
 
 def test_comments_start_anywhere_with_a_semicolon():
-    w = parse_world(";;; title\n" + HEAD + "0 0 0 5000 ; World fronteers\n")
-    assert len(w.segments) == 1 and w.diagnostics == ()
+    w = parse_world(";;; title\n" + HEAD + BORDER + "0 0 0 5000 ; World fronteers\n")
+    assert len(w.segments) == 5 and w.diagnostics == ()
 
 
 def test_directives_accept_any_case():
-    assert parse_world("WIDTH 1000\nHeight 1000\nPOSITION 1 1 0").diagnostics == ()
+    assert parse_world("WIDTH 10000\nHeight 5000\nPOSITION 1 1 0\n" + BORDER).diagnostics == ()
 
 
 def test_push_makes_segments_relative_to_a_rotated_frame():
@@ -107,13 +108,24 @@ def test_contains():
     (HEAD + "width 8000\n", "W111"),
     (HEAD + "position 1 1 0\nposition 2 2 0\n", "W111"),
     (HEAD + "position 20000 1000 0\n", "W112"),
+    (HEAD + "0 0 10000 0\n10000 0 10000 5000\n10000 5000 0 5000\n", "W113"),
 ])
 def test_world_code(text, code):
     assert code in codes(text)
 
 
+def test_border_drawn_in_pieces_is_complete():
+    pieces = "0 0 4000 0\n4000 0 10000 0\n10000 0 10000 5000\n0 5000 10000 5000\n0 0 0 5000\n"
+    assert "W113" not in codes(HEAD + pieces)
+
+
+def test_border_with_a_hole_is_incomplete():
+    holed = BORDER.replace("0 0 10000 0\n", "0 0 4000 0\n5000 0 10000 0\n")
+    assert "W113" in codes(HEAD + holed)
+
+
 def test_a_size_that_is_not_positive_also_leaves_the_world_without_that_size():
-    assert codes("width -5\nheight 5000\n") == ["E107", "E104"]
+    assert codes("width -5\nheight 5000\n") == ["E107", "W113", "E104"]
 
 
 def test_error_codes_are_errors_and_warning_codes_warnings():
@@ -122,13 +134,13 @@ def test_error_codes_are_errors_and_warning_codes_warnings():
 
 
 def test_diagnostic_spans_the_offending_token():
-    d = parse_world(HEAD + "0 0 abc 1000\n").diagnostics[0]
-    assert (d.line, d.col, d.end_col) == (3, 5, 8)
+    d = parse_world(HEAD + BORDER + "0 0 abc 1000\n").diagnostics[0]
+    assert (d.line, d.col, d.end_col) == (7, 5, 8)
 
 
 def test_bad_lines_are_skipped_and_parsing_goes_on():
-    w = parse_world(HEAD + "0 0 x 1\n0 0 1000 0\nfoo\n0 0 0 1000\n")
-    assert len(w.segments) == 2 and len(w.diagnostics) == 2
+    w = parse_world(HEAD + BORDER + "0 0 x 1\n0 0 1000 0\nfoo\n0 0 0 1000\n")
+    assert len(w.segments) == 6 and [d.code for d in w.diagnostics] == ["E103", "E101"]
 
 
 def test_missing_size_is_derived_from_the_geometry():
