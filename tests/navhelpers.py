@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from core.events import NavState
@@ -42,7 +42,7 @@ class Trace:
         self._bumped_before = bumped
 
 
-@lru_cache(maxsize=None)
+@cache
 def leg(station: int, scenario_name: str | None = None, seed: int | None = None,
         localization: bool = True) -> tuple[LegResult, Trace]:
     """GoTo(station) from the start of a scenario (cached: tests share one run)."""
@@ -52,7 +52,7 @@ def leg(station: int, scenario_name: str | None = None, seed: int | None = None,
     return result, trace
 
 
-@lru_cache(maxsize=None)
+@cache
 def tour(stations: tuple[int, ...], scenario_name: str | None = None, seed: int | None = None,
          localization: bool = True, on_error: str = "stop") -> tuple[list[LegResult], Trace]:
     session = Session(MAP, scenario(scenario_name), seed, NavConfig(localization=localization))
