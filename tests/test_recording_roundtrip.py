@@ -178,7 +178,7 @@ def test_truth_round_trips_as_plain_data(recorded):
     path, records, _ = recorded
     rec = read_recording(path)
     for got, want in zip(rec.cycles, records, strict=True):
-        assert got.truth == codec.plain(want.truth)
+        assert got.truth == codec.encode_truth(want.truth)
 
 
 def test_truth_decodes_back_to_the_simulator_type(recorded):
@@ -268,10 +268,12 @@ def test_every_json_message_validates_against_the_schema_in_the_file(recorded):
 
 def test_validator_rejects_a_non_conforming_message():
     schema = ch.JSON_SCHEMAS[ch.TOPIC_OUTPUT]
-    bad = {"cycle": 1, "command": {"v": "fast", "w": 0.0}, "state": "ready",
-           "estimate": {"x": 0.0, "y": 0.0, "theta": 0.0}, "target": None, "waypoint": None,
-           "sequence": [], "outcome": None}
+    good = {"cycle": 1, "command": {"v": 0.25, "w": 0.0}, "state": "ready",
+            "estimate": {"x": 0.0, "y": 0.0, "theta": 0.0}, "sequence": []}
+    assert validate(good, schema, schema) is None
+    bad = good | {"command": {"v": "fast", "w": 0.0}}
     assert validate(bad, schema, schema) is not None
+    assert validate(good | {"target": None}, schema, schema) is not None
 
 
 def test_messages_carry_the_cycle_as_sequence_and_simulated_log_time(recorded):
@@ -285,7 +287,7 @@ def test_messages_carry_the_cycle_as_sequence_and_simulated_log_time(recorded):
 
 @given(st.floats(allow_nan=True, allow_infinity=True))
 def test_any_float_survives_the_json_codec_bit_for_bit(x):
-    y = codec.unreal(codec.loads(codec.dumps([codec.real(x)]))[0])
+    y = codec.unreal(codec.loads_message(codec.message_bytes({"a": [{"x": x}]}))["a"][0]["x"])
     assert (math.isnan(x) and math.isnan(y)) or \
         np.float64(x).tobytes() == np.float64(y).tobytes()
 
@@ -293,10 +295,54 @@ def test_any_float_survives_the_json_codec_bit_for_bit(x):
 @given(st.recursive(st.none() | st.booleans() | st.integers() | st.text() |
                     st.floats(allow_nan=False),
                     lambda kids: st.lists(kids, max_size=4) |
+                    st.tuples(kids, kids) |
                     st.dictionaries(st.text(max_size=5), kids, max_size=4), max_leaves=20))
-def test_plain_data_is_valid_json_and_stable(value):
-    p = codec.plain(value)
-    assert codec.plain(codec.loads(codec.dumps(p))) == p
+def test_plain_data_survives_a_json_message_with_its_infinities(value):
+    p = {"data": codec.plain(value)}
+    data = codec.message_bytes(p)
+    json.loads(data, parse_constant=_no_constants)  # strict JSON: no Infinity/NaN literals
+    assert codec.loads_message(data) == p
+
+
+def _no_constants(name):
+    raise AssertionError(f"non-standard JSON literal {name}")
+
+
+def foxglove_schema_errors(schema, path="$"):
+    """What Foxglove's JSON Schema -> datatypes conversion (mcap-support) would refuse:
+    it needs an object with "properties" whose every field has one plain "type" (boolean,
+    string, number, integer, object with properties, or array whose items have such a type)
+    and no $ref/anyOf/oneOf (oneOf only for numeric constants)."""
+    errors = []
+    if schema.get("type") != "object" or not isinstance(schema.get("properties"), dict):
+        return [f"{path}: not an object with properties"]
+    for name, field in schema["properties"].items():
+        where = f"{path}.{name}"
+        if any(k in field for k in ("$ref", "anyOf", "oneOf", "allOf")):
+            errors.append(f"{where}: $ref/anyOf/oneOf/allOf")
+            continue
+        t = field.get("type")
+        if t == "object":
+            errors += foxglove_schema_errors(field, where)
+        elif t == "array":
+            items = field.get("items", {})
+            if items.get("type") == "object":
+                errors += foxglove_schema_errors(items, f"{where}[]")
+            elif items.get("type") not in ("boolean", "string", "number", "integer"):
+                errors.append(f"{where}[]: item type {items.get('type')!r}")
+        elif t not in ("boolean", "string", "number", "integer"):
+            errors.append(f"{where}: type {t!r}")
+    return errors
+
+
+@pytest.mark.parametrize("topic", list(ch.JSON_SCHEMAS))
+def test_json_schemas_are_in_the_subset_foxglove_reads(topic):
+    assert foxglove_schema_errors(ch.JSON_SCHEMAS[topic]) == []
+
+
+def test_the_foxglove_subset_check_finds_a_nullable_field():
+    schema = {"type": "object", "properties": {"t": {"type": ["integer", "null"]}}}
+    assert foxglove_schema_errors(schema) != []
 
 
 def test_indexed_readers_see_every_message_through_the_summary(recorded):
@@ -351,7 +397,7 @@ def test_any_sensor_frame_survives_the_frame_codec(cycle, time, odo, vel, laser_
     laser = None if ranges is None else LaserScan(np.array(ranges), stamp, scan_pose)
     f = SensorFrame(cycle, time, odo, vel, laser, laser_ok,
                     None if sonar is None else np.array(sonar), tuple(bumpers))
-    d = codec.loads(codec.dumps(codec.encode_frame(f)))
+    d = codec.loads_message(codec.message_bytes(codec.encode_frame(f)))
     g = codec.decode_frame(d, None if laser is None else np.array(ranges))
     assert (g.cycle, g.time, g.odometry, g.velocity, g.laser_ok, g.bumpers) == \
         (f.cycle, f.time, f.odometry, f.velocity, f.laser_ok, f.bumpers)

@@ -8,8 +8,9 @@ A recording is one MCAP file per session (DESIGN 7). Two kinds of channels:
 * **Exact channels** (JSON with a JSON Schema) that replay needs bit for bit:
   ``/robias/frame``, ``/robias/command``, ``/robias/output``, ``/robias/event``,
   ``/robias/fix``, ``/robias/truth``. Floats are written with Python's shortest round-trip
-  ``repr``, so decoding gives back the very same ``float``; non-finite values are the
-  strings ``"inf"``, ``"-inf"``, ``"nan"`` (JSON has no literal for them).
+  ``repr``, so decoding gives back the very same ``float``; JSON has no literal for
+  infinities, so a non-finite float is written as 0.0 and named, with its value, in the
+  message's ``nonfinite`` object.
 
 The laser ranges are stored once, exactly, in ``/laser`` (``foxglove.LaserScan.ranges`` is a
 protobuf ``double``); ``/robias/frame`` says whether the frame carried a scan and gives its
@@ -81,138 +82,159 @@ OUTPUT_TOPICS = (TOPIC_OUTPUT, TOPIC_EVENT, TOPIC_FIX)
 
 _SCHEMA_URI = "https://json-schema.org/draft/2020-12/schema"
 
-_REAL = {
-    "description": "a float; non-finite values as the strings inf, -inf, nan",
-    "anyOf": [{"type": "number"}, {"enum": ["inf", "-inf", "nan"]}],
-}
-_POSE = {
+# The schemas keep to the subset of JSON Schema that Foxglove turns into datatypes: every
+# property has exactly one "type"; objects list their "properties"; arrays give "items" with
+# a "type"; no $ref, oneOf, anyOf or "null". Absent values (no scan, no target) are left out
+# of the message instead of being null; non-finite floats are written as 0.0 and named in the
+# message's "nonfinite" object (see robias_console.recording.codec.finite).
+
+
+def _num(description: str = "") -> dict:
+    return {"type": "number", "description": description} if description else {"type": "number"}
+
+
+def _int(minimum: int | None = None, description: str = "") -> dict:
+    d: dict = {"type": "integer"}
+    if minimum is not None:
+        d["minimum"] = minimum
+    if description:
+        d["description"] = description
+    return d
+
+
+def _obj(properties: dict, required: list[str], description: str = "",
+         additional: bool | dict = False) -> dict:
+    d = {"type": "object", "properties": properties, "required": required,
+         "additionalProperties": additional}
+    if description:
+        d["description"] = description
+    return d
+
+
+def _pose(description: str = "planar pose: x, y in metres, theta in radians") -> dict:
+    return _obj({"x": _num(), "y": _num(), "theta": _num()}, ["x", "y", "theta"], description)
+
+
+def _array(items: dict, n: int | None = None, description: str = "") -> dict:
+    d: dict = {"type": "array", "items": items}
+    if n is not None:
+        d["minItems"] = d["maxItems"] = n
+    if description:
+        d["description"] = description
+    return d
+
+
+def _free(description: str) -> dict:
+    """An object whose keys are not fixed (event data, command arguments)."""
+    return {"type": "object", "properties": {}, "description": description}
+
+
+_NONFINITE = {
     "type": "object",
-    "description": "planar pose: x, y in metres, theta in radians",
-    "properties": {"x": {"$ref": "#/$defs/real"}, "y": {"$ref": "#/$defs/real"},
-                   "theta": {"$ref": "#/$defs/real"}},
-    "required": ["x", "y", "theta"],
-    "additionalProperties": False,
+    "properties": {},
+    "additionalProperties": {"type": "string", "enum": ["inf", "-inf", "nan"]},
+    "description": "the non-finite floats of this message: JSON Pointer of the field (such "
+                   "as /sonar/3) -> inf, -inf or nan; the field itself holds 0.0",
 }
-_ANY = {"description": "any JSON value (event data, simulator objects)"}
-_DEFS = {"real": _REAL, "pose": _POSE}
 
 
 def _schema(title: str, description: str, properties: dict, required: list[str]) -> dict:
-    return {
-        "$schema": _SCHEMA_URI,
-        "title": title,
-        "description": description,
-        "type": "object",
-        "properties": properties,
-        "required": required,
-        "additionalProperties": False,
-        "$defs": _DEFS,
-    }
+    return {"$schema": _SCHEMA_URI, "title": title, "description": description,
+            **_obj(properties | {"nonfinite": _NONFINITE}, required)}
 
 
-_REF_REAL = {"$ref": "#/$defs/real"}
-_REF_POSE = {"$ref": "#/$defs/pose"}
-_NULLABLE_INT = {"type": ["integer", "null"]}
-_OUTCOME = {
-    "type": "object",
-    "properties": {"result": {"enum": ["OK", "ERROR"]}, "reason": {"type": "string"},
-                   "station": {"type": "integer"}, "message": {"type": "string"}},
-    "required": ["result", "reason", "station", "message"],
-    "additionalProperties": False,
-}
+_OUTCOME = _obj({"result": {"type": "string", "enum": ["OK", "ERROR"]},
+                 "reason": {"type": "string"}, "station": _int(),
+                 "message": {"type": "string"}},
+                ["result", "reason", "station", "message"],
+                "the answer to GoTo/Resume; absent in the cycles without one")
 
-_XY = {"type": "array", "items": _REF_REAL, "minItems": 2, "maxItems": 2}
-_TRUTH = {
-    "type": "object",
-    "description": "sim.simulator.Truth as plain data; dicts keyed by a door centre are "
-                   "lists of [[x, y], value] pairs",
-    "properties": {
-        "time": _REF_REAL,
-        "pose": _REF_POSE,
-        "odometry": _REF_POSE,
-        "bumpers": {"type": "array", "items": {"type": "boolean"}},
-        "contacts": {"type": "integer", "minimum": 0},
-        "doors": {"type": "array", "items": {
-            "type": "array", "prefixItems": [_XY, {"type": "boolean"}], "minItems": 2,
-            "maxItems": 2}},
-        "door_boxes": {"type": "array", "items": {"type": "array", "minItems": 2,
-                                                  "maxItems": 2}},
-        "obstacles": {"type": "array", "items": {"type": "object"}},
-        "people": {"type": "array", "items": {"type": "array", "items": _REF_REAL}},
+_TRUTH = _obj(
+    {
+        "time": _num("simulated time (s)"),
+        "pose": _pose("true robot pose"),
+        "odometry": _pose("the odometric pose of the frame"),
+        "bumpers": _array({"type": "boolean"}),
+        "contacts": _int(0, "collisions begun since the start"),
+        "doors": _array(_obj({"x": _num(), "y": _num(), "open": {"type": "boolean"}},
+                             ["x", "y", "open"]), description="door centre (m) and state"),
+        "door_boxes": _array(_obj({"x": _num(), "y": _num(), "box": _array(_num(), 4)},
+                                  ["x", "y", "box"]),
+                             description="door centre (m) and the gap box it closes"),
+        "obstacles": _array(_obj({"id": _int(), "kind": {"type": "string"},
+                                  "geometry": _array(_num()), "laser": {"type": "boolean"},
+                                  "sonar": {"type": "boolean"}, "name": {"type": "string"}},
+                                 ["id", "kind", "geometry", "laser", "sonar", "name"])),
+        "people": _array(_obj({"x": _num(), "y": _num(), "r": _num()}, ["x", "y", "r"])),
     },
-    "required": ["time", "pose"],
-}
+    ["time", "pose", "odometry", "bumpers", "contacts", "doors", "door_boxes", "obstacles",
+     "people"],
+    "sim.simulator.Truth (fields the simulator may add later are kept as plain data)",
+    additional=True,
+)
 
 JSON_SCHEMAS: dict[str, dict] = {
     TOPIC_FRAME: _schema(
         "robias.SensorFrame",
-        "What the robot reported in one cycle (SI units). The laser ranges of the scan, when "
-        "laser is not null, are the /laser message with the same sequence (cycle).",
+        "What the robot reported in one cycle (SI units). When the frame carried a scan, its "
+        "ranges are the /laser message with the same sequence (cycle); laser and sonar are "
+        "absent when the frame has none.",
         {
-            "cycle": {"type": "integer", "minimum": 0},
-            "time": _REF_REAL,
-            "odometry": _REF_POSE,
-            "velocity": {"type": "array", "items": _REF_REAL, "minItems": 2, "maxItems": 2},
-            "laser": {
-                "oneOf": [
-                    {"type": "null"},
-                    {"type": "object",
-                     "properties": {"stamp": _REF_REAL, "pose": _REF_POSE,
-                                    "beams": {"type": "integer", "minimum": 0}},
-                     "required": ["stamp", "pose", "beams"], "additionalProperties": False},
-                ]
-            },
+            "cycle": _int(0),
+            "time": _num("simulated time after the step (s)"),
+            "odometry": _pose(),
+            "velocity": _array(_num(), 2, "measured v (m/s) and w (rad/s)"),
+            "laser": _obj({"stamp": _num(), "pose": _pose("odometric pose of the scan"),
+                           "beams": _int(0)}, ["stamp", "pose", "beams"]),
             "laser_ok": {"type": "boolean"},
-            "sonar": {"oneOf": [{"type": "null"}, {"type": "array", "items": _REF_REAL}]},
-            "bumpers": {"type": "array", "items": {"type": "boolean"}},
+            "sonar": _array(_num(), description="16 ranges (m); no echo is inf"),
+            "bumpers": _array({"type": "boolean"}),
         },
-        ["cycle", "time", "odometry", "velocity", "laser", "laser_ok", "sonar", "bumpers"],
+        ["cycle", "time", "odometry", "velocity", "laser_ok", "bumpers"],
     ),
     TOPIC_COMMAND: _schema(
         "robias.OperatorCommand",
         "An operator command and the cycle at whose start it was applied.",
-        {"cycle": {"type": "integer", "minimum": 0}, "kind": {"type": "string"},
-         "args": {"type": "object"}},
+        {"cycle": _int(0), "kind": {"type": "string"},
+         "args": _free("the command's arguments (station, proceed, x/y/open)")},
         ["cycle", "kind", "args"],
     ),
     TOPIC_OUTPUT: _schema(
         "robias.NavOutput",
         "What the navigator answered to the frame of this cycle (events and fixes are on "
-        "their own channels).",
+        "their own channels); target, waypoint and outcome are absent when None.",
         {
-            "cycle": {"type": "integer", "minimum": 0},
-            "command": {"type": "object", "properties": {"v": _REF_REAL, "w": _REF_REAL},
-                        "required": ["v", "w"], "additionalProperties": False},
+            "cycle": _int(0),
+            "command": _obj({"v": _num("m/s"), "w": _num("rad/s")}, ["v", "w"]),
             "state": {"type": "string"},
-            "estimate": _REF_POSE,
-            "target": _NULLABLE_INT,
-            "waypoint": _NULLABLE_INT,
-            "sequence": {"type": "array", "items": {"type": "integer"}},
-            "outcome": {"oneOf": [{"type": "null"}, _OUTCOME]},
+            "estimate": _pose(),
+            "target": _int(),
+            "waypoint": _int(),
+            "sequence": _array(_int()),
+            "outcome": _OUTCOME,
         },
-        ["cycle", "command", "state", "estimate", "target", "waypoint", "sequence", "outcome"],
+        ["cycle", "command", "state", "estimate", "sequence"],
     ),
     TOPIC_EVENT: _schema(
         "robias.Event",
         "Something the navigator reported; index is its position among the cycle's events.",
-        {"cycle": {"type": "integer", "minimum": 0}, "index": {"type": "integer", "minimum": 0},
-         "kind": {"type": "string"}, "text": {"type": "string"}, "data": {"type": "object"},
-         "event_cycle": {"type": "integer", "description": "Event.cycle when not the cycle"}},
+        {"cycle": _int(0), "index": _int(0), "kind": {"type": "string"},
+         "text": {"type": "string"}, "data": _free("the event's data"),
+         "event_cycle": _int(0, "Event.cycle when not the cycle")},
         ["cycle", "index", "kind", "text", "data"],
     ),
     TOPIC_FIX: _schema(
         "robias.LocalizationFix",
         "A position correction: the estimate before and after, and the feature that gave it.",
-        {"cycle": {"type": "integer", "minimum": 0}, "point": {"type": "integer"},
-         "method": {"type": "string"}, "before": _REF_POSE, "after": _REF_POSE,
-         "fix_cycle": {"type": "integer",
-                       "description": "LocalizationFix.cycle when not the cycle"}},
+        {"cycle": _int(0), "point": _int(), "method": {"type": "string"},
+         "before": _pose(), "after": _pose(),
+         "fix_cycle": _int(0, "LocalizationFix.cycle when not the cycle")},
         ["cycle", "point", "method", "before", "after"],
     ),
     TOPIC_TRUTH: _schema(
         "robias.Truth",
         "What the simulator knows and the navigator does not, after this cycle's step.",
-        {"cycle": {"type": "integer", "minimum": 0}, "truth": _TRUTH},
+        {"cycle": _int(0), "truth": _TRUTH},
         ["cycle", "truth"],
     ),
 }

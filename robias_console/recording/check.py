@@ -15,6 +15,7 @@ frames, laser ranges and simulator truth too.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -45,7 +46,7 @@ class Difference:
 
     def to_dict(self) -> dict:
         def js(v):
-            return codec.real(v) if isinstance(v, float) else v
+            return repr(v) if isinstance(v, float) and not math.isfinite(v) else v
 
         return {"cycle": self.cycle, "channel": self.channel, "field": self.field,
                 "recorded": js(self.recorded), "now": js(self.now)}
@@ -72,7 +73,9 @@ class ReplayError(Exception):
 def _show(v: Any) -> str:
     if isinstance(v, float):
         return repr(v)
-    return codec.dumps(v).decode() if isinstance(v, dict | list) else repr(v)
+    if isinstance(v, dict | list):
+        return json.dumps(v, separators=(",", ":"))  # a message for people: Infinity is fine
+    return repr(v)
 
 
 def _same_scalar(a: Any, b: Any) -> bool:
@@ -159,10 +162,11 @@ def _compare_outputs(cycle: int, raw: dict[str, Any], out,
         # Fast path: the recorder wrote exactly codec.dumps of the same encoding, and repr
         # keeps every bit of a float, so equal bytes mean equal outputs.
         fix = now[ch.TOPIC_FIX]
-        if (codec.dumps(now[ch.TOPIC_OUTPUT]) == raw_bytes[ch.TOPIC_OUTPUT]
-                and tuple(codec.dumps(e) for e in now[ch.TOPIC_EVENT])
+        if (codec.message_bytes(now[ch.TOPIC_OUTPUT]) == raw_bytes[ch.TOPIC_OUTPUT]
+                and tuple(codec.message_bytes(e) for e in now[ch.TOPIC_EVENT])
                 == raw_bytes[ch.TOPIC_EVENT]
-                and (None if fix is None else codec.dumps(fix)) == raw_bytes[ch.TOPIC_FIX]):
+                and (None if fix is None else codec.message_bytes(fix))
+                == raw_bytes[ch.TOPIC_FIX]):
             return None
     for topic in ch.OUTPUT_TOPICS:
         d = first_difference(raw[topic], now[topic])
@@ -241,7 +245,7 @@ def resimulate(rec: Recording) -> CheckResult:
         if diff is not None:
             return CheckResult(n, len(rec.cycles), diff, "resimulate")
         if c.truth is not None:
-            d = first_difference(c.truth, codec.plain(sim.truth()))
+            d = first_difference(c.truth, codec.encode_truth(sim.truth()))
             if d is not None:
                 return CheckResult(n, len(rec.cycles), Difference(c.cycle, ch.TOPIC_TRUTH, *d),
                                    "resimulate")

@@ -1,16 +1,17 @@
 """Exact JSON form of the navigator's inputs and outputs, and back.
 
-Every float goes through :func:`real` and comes back through :func:`unreal`; with Python's
-shortest round-trip ``repr`` in :func:`dumps` that gives back the very same ``float``, so a
-replay can compare outputs bit for bit. JSON has no literal for infinities (``inf`` is "no
-return" for the laser and sonar), so non-finite values become the strings ``"inf"``,
-``"-inf"`` and ``"nan"``.
+Floats are written with Python's shortest round-trip ``repr`` (:func:`dumps`), so decoding
+gives back the very same ``float`` and a replay can compare outputs bit for bit. JSON has no
+literal for infinities (``inf`` is "no echo" for the sonar), so :func:`message_bytes` writes
+a non-finite float as ``0.0`` and names it in the message's ``nonfinite`` object, which
+:func:`loads_message` applies again. Values that are absent (no scan, no target) are left
+out of a message rather than written as ``null``, which keeps every field to one JSON type.
 
 >>> from core.geometry import Pose
->>> d = encode_pose(Pose(0.1, float("inf"), -0.0))
->>> d
-{'x': 0.1, 'y': 'inf', 'theta': -0.0}
->>> decode_pose(loads(dumps(d)))
+>>> data = message_bytes({"estimate": encode_pose(Pose(0.1, float("inf"), -0.0))})
+>>> data
+b'{"estimate":{"x":0.1,"y":0.0,"theta":-0.0},"nonfinite":{"/estimate/y":"inf"}}'
+>>> decode_pose(loads_message(data)["estimate"])
 Pose(x=0.1, y=inf, theta=-0.0)
 """
 
@@ -32,30 +33,20 @@ from robias_console.recording.channels import TOPIC_EVENT, TOPIC_FIX, TOPIC_OUTP
 _NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
 
-def real(x: float) -> float | str:
-    """A float as JSON: itself when finite, else ``"inf"``, ``"-inf"`` or ``"nan"``."""
-    x = float(x)
-    if math.isfinite(x):
-        return x
-    if math.isnan(x):
-        return "nan"
-    return "inf" if x > 0 else "-inf"
+def real(x: float) -> float:
+    """A float for a message (a Python ``float``, non-finite values included)."""
+    return float(x)
 
 
 def unreal(v: Any) -> float:
-    """Inverse of :func:`real`."""
-    if isinstance(v, str):
-        try:
-            return _NONFINITE[v]
-        except KeyError:
-            raise ValueError(f"expected a number or inf/-inf/nan, got {v!r}") from None
+    """A float read from a message; refuses anything that is not a number."""
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ValueError(f"expected a number, got {v!r}")
     return float(v)
 
 
 def dumps(obj: Any) -> bytes:
-    """Compact UTF-8 JSON; refuses NaN/inf literals (they must have gone through :func:`real`)."""
+    """Compact UTF-8 JSON; refuses NaN/inf literals (use :func:`message_bytes`)."""
     return json.dumps(obj, separators=(",", ":"), allow_nan=False, ensure_ascii=False).encode()
 
 
@@ -63,10 +54,80 @@ def loads(data: bytes | str) -> Any:
     return json.loads(data)
 
 
+def _nonfinite_name(x: float) -> str:
+    return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
+
+
+def _escape(key: str) -> str:
+    return key.replace("~", "~0").replace("/", "~1")
+
+
+def finite(msg: dict) -> dict:
+    """A copy of ``msg`` whose non-finite floats are 0.0, listed in ``nonfinite`` by their
+    JSON Pointer (RFC 6901).
+
+    >>> finite({"sonar": [1.5, float("inf")]})
+    {'sonar': [1.5, 0.0], 'nonfinite': {'/sonar/1': 'inf'}}
+    """
+    found: dict[str, str] = {}
+
+    def walk(v: Any, path: str) -> Any:
+        t = type(v)
+        if t is float:
+            if math.isfinite(v):
+                return v
+            found[path] = _nonfinite_name(v)
+            return 0.0
+        if t is dict:
+            return {k: walk(x, f"{path}/{_escape(k)}") for k, x in v.items()}
+        if t is list:
+            return [walk(x, f"{path}/{i}") for i, x in enumerate(v)]
+        return v
+
+    out = walk(msg, "")
+    if found:
+        out["nonfinite"] = found
+    return out
+
+
+def message_bytes(msg: dict) -> bytes:
+    """The bytes of a JSON message as recorded: :func:`dumps` of :func:`finite`."""
+    try:
+        return dumps(msg)
+    except ValueError:  # a non-finite float somewhere
+        return dumps(finite(msg))
+
+
+def restore(msg: dict) -> dict:
+    """Inverse of :func:`finite`: put the non-finite values back (in place) and return msg."""
+    marks = msg.pop("nonfinite", None)
+    if not marks:
+        return msg
+    for path, name in marks.items():
+        if name not in _NONFINITE or not path.startswith("/"):
+            raise ValueError(f"nonfinite: {path!r} -> {name!r}: expected a JSON Pointer and "
+                             "inf, -inf or nan")
+        tokens = [t.replace("~1", "/").replace("~0", "~") for t in path[1:].split("/")]
+        target = msg
+        for t in tokens[:-1]:
+            target = target[int(t)] if isinstance(target, list) else target[t]
+        last = tokens[-1]
+        target[int(last) if isinstance(target, list) else last] = _NONFINITE[name]
+    return msg
+
+
+def loads_message(data: bytes | str) -> dict:
+    """A recorded JSON message, with its non-finite floats back in place."""
+    msg = json.loads(data)
+    if not isinstance(msg, dict):
+        raise ValueError(f"expected a JSON object, got {type(msg).__name__}")
+    return restore(msg)
+
+
 def plain(value: Any) -> Any:
     """Any value as plain JSON data, for event data and simulator objects.
 
-    Dataclasses become objects, enums their value, tuples/arrays lists, floats :func:`real`;
+    Dataclasses become objects, enums their value, tuples/arrays lists, numpy scalars Python;
     dict keys that are not strings (such as a door's ``(x, y)``) make the dict a list of
     ``[key, value]`` pairs.
 
@@ -75,7 +136,7 @@ def plain(value: Any) -> Any:
     """
     t = type(value)
     if t is float:
-        return value if math.isfinite(value) else real(value)
+        return value
     if value is None or t is bool or t is int or t is str:
         return value
     if t is tuple or t is list:
@@ -89,7 +150,7 @@ def plain(value: Any) -> Any:
     if isinstance(value, int | np.integer):
         return int(value)
     if isinstance(value, float | np.floating):
-        return real(value)
+        return float(value)
     if isinstance(value, np.ndarray):
         return [plain(v) for v in value.tolist()]
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -113,27 +174,30 @@ def decode_pose(d: dict) -> Pose:
 
 
 def encode_frame(f: SensorFrame) -> dict:
-    """A sensor frame without its laser ranges (those go to ``/laser``, exactly)."""
-    laser = None
-    if f.laser is not None:
-        laser = {"stamp": real(f.laser.stamp), "pose": encode_pose(f.laser.pose),
-                 "beams": int(len(f.laser.ranges))}
-    return {
+    """A sensor frame without its laser ranges (those go to ``/laser``, exactly).
+
+    ``laser`` and ``sonar`` are left out when the frame has none.
+    """
+    d = {
         "cycle": int(f.cycle),
         "time": real(f.time),
         "odometry": encode_pose(f.odometry),
         "velocity": [real(f.velocity[0]), real(f.velocity[1])],
-        "laser": laser,
         "laser_ok": bool(f.laser_ok),
-        "sonar": None if f.sonar is None else [real(r) for r in np.asarray(f.sonar).tolist()],
         "bumpers": [bool(b) for b in f.bumpers],
     }
+    if f.laser is not None:
+        d["laser"] = {"stamp": real(f.laser.stamp), "pose": encode_pose(f.laser.pose),
+                      "beams": int(len(f.laser.ranges))}
+    if f.sonar is not None:
+        d["sonar"] = [float(r) for r in np.asarray(f.sonar, dtype=float).tolist()]
+    return d
 
 
 def decode_frame(d: dict, ranges: np.ndarray | None) -> SensorFrame:
     """Rebuild a frame from :func:`encode_frame` and the exact ranges of its ``/laser`` scan."""
     laser = None
-    if d["laser"] is not None:
+    if d.get("laser") is not None:
         if ranges is None:
             raise ValueError(f"cycle {d['cycle']}: the frame has a scan but /laser has none")
         if len(ranges) != d["laser"]["beams"]:
@@ -142,7 +206,7 @@ def decode_frame(d: dict, ranges: np.ndarray | None) -> SensorFrame:
         laser = LaserScan(np.asarray(ranges, dtype=float), unreal(d["laser"]["stamp"]),
                           decode_pose(d["laser"]["pose"]))
     sonar = None
-    if d["sonar"] is not None:
+    if d.get("sonar") is not None:
         sonar = np.array([unreal(r) for r in d["sonar"]], dtype=float)
     return SensorFrame(
         cycle=int(d["cycle"]),
@@ -170,17 +234,22 @@ def decode_outcome(d: dict | None) -> Outcome | None:
 
 
 def encode_output(cycle: int, out: NavOutput) -> dict:
-    """The per-cycle part of a navigator output (events and fix have their own channels)."""
-    return {
+    """The per-cycle part of a navigator output (events and fix have their own channels);
+    ``target``, ``waypoint`` and ``outcome`` are left out when None."""
+    d = {
         "cycle": int(cycle),
         "command": {"v": real(out.command.v), "w": real(out.command.w)},
         "state": str(out.state.value),
         "estimate": encode_pose(out.estimate),
-        "target": None if out.target is None else int(out.target),
-        "waypoint": None if out.waypoint is None else int(out.waypoint),
         "sequence": [int(s) for s in out.sequence],
-        "outcome": encode_outcome(out.outcome),
     }
+    if out.target is not None:
+        d["target"] = int(out.target)
+    if out.waypoint is not None:
+        d["waypoint"] = int(out.waypoint)
+    if out.outcome is not None:
+        d["outcome"] = encode_outcome(out.outcome)
+    return d
 
 
 def encode_event(cycle: int, index: int, e: Event) -> dict:
@@ -220,10 +289,65 @@ def decode_output(d: dict, events: list[dict], fix: dict | None) -> NavOutput:
         command=VelocityCommand(unreal(d["command"]["v"]), unreal(d["command"]["w"])),
         state=NavState(d["state"]),
         estimate=decode_pose(d["estimate"]),
-        target=d["target"],
-        waypoint=d["waypoint"],
+        target=d.get("target"),
+        waypoint=d.get("waypoint"),
         sequence=tuple(int(s) for s in d["sequence"]),
         events=tuple(decode_event(e) for e in sorted(events, key=lambda e: e["index"])),
         fix=None if fix is None else decode_fix(fix),
-        outcome=decode_outcome(d["outcome"]),
+        outcome=decode_outcome(d.get("outcome")),
+    )
+
+
+_TRUTH_FIELDS = ("time", "pose", "odometry", "bumpers", "contacts", "doors", "door_boxes",
+                 "obstacles", "people")
+
+
+def encode_truth(t: Any) -> dict:
+    """The simulator's :class:`sim.simulator.Truth` as a ``/robias/truth`` message body.
+
+    Door dicts (keyed by the door centre) become lists of objects; fields this function does
+    not know (added to Truth later) are kept as :func:`plain` data.
+    """
+    d = {
+        "time": real(t.time),
+        "pose": encode_pose(t.pose),
+        "odometry": encode_pose(t.odometry),
+        "bumpers": [bool(b) for b in t.bumpers],
+        "contacts": int(t.contacts),
+        "doors": [{"x": real(k[0]), "y": real(k[1]), "open": bool(v)}
+                  for k, v in dict(t.doors).items()],
+        "door_boxes": [{"x": real(k[0]), "y": real(k[1]), "box": [real(b) for b in v]}
+                       for k, v in dict(t.door_boxes).items()],
+        "obstacles": [{"id": int(o.id), "kind": str(o.kind),
+                       "geometry": [real(g) for g in o.geometry], "laser": bool(o.laser),
+                       "sonar": bool(o.sonar), "name": str(o.name)} for o in t.obstacles],
+        "people": [{"x": real(p[0]), "y": real(p[1]), "r": real(p[2])} for p in t.people],
+    }
+    if dataclasses.is_dataclass(t):
+        for f in dataclasses.fields(t):
+            if f.name not in _TRUTH_FIELDS:
+                d[f.name] = plain(getattr(t, f.name))
+    return d
+
+
+def decode_truth(d: dict) -> Any:
+    """The :class:`sim.simulator.Truth` a :func:`encode_truth` message was made from."""
+    from sim.simulator import TrueObstacle, Truth
+
+    extra = {k: v for k, v in d.items() if k not in _TRUTH_FIELDS}
+    return Truth(
+        time=unreal(d["time"]),
+        pose=decode_pose(d["pose"]),
+        odometry=decode_pose(d["odometry"]),
+        bumpers=tuple(bool(b) for b in d["bumpers"]),
+        contacts=int(d["contacts"]),
+        doors={(unreal(o["x"]), unreal(o["y"])): bool(o["open"]) for o in d["doors"]},
+        door_boxes={(unreal(o["x"]), unreal(o["y"])): tuple(unreal(b) for b in o["box"])
+                    for o in d["door_boxes"]},
+        obstacles=tuple(TrueObstacle(int(o["id"]), o["kind"],
+                                     tuple(unreal(g) for g in o["geometry"]),
+                                     bool(o["laser"]), bool(o["sonar"]), o["name"])
+                        for o in d["obstacles"]),
+        people=tuple((unreal(p["x"]), unreal(p["y"]), unreal(p["r"])) for p in d["people"]),
+        **extra,
     )

@@ -32,6 +32,7 @@ from core.events import NavOutput, Outcome
 from core.frames import SensorFrame
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
+from robias_console.recording.codec import decode_truth  # noqa: F401 - re-exported
 
 _MAGIC = b"\x89MCAP0\r\n"
 
@@ -249,18 +250,18 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
     for cycle in sorted(frames):
         if cycle not in outputs:  # the last cycle of a killed recording may be partial
             break
-        fd = json.loads(frames[cycle][0])
+        fd = codec.loads_message(frames[cycle][0])
         ranges = None
         if cycle in lasers:
             msg = FgLaserScan()
             msg.ParseFromString(lasers[cycle][0])
             ranges = np.array(msg.ranges, dtype=float)
-        od = json.loads(outputs[cycle][0])
-        ev = [json.loads(e) for e in events.get(cycle, [])]
-        fx = json.loads(fixes[cycle][0]) if cycle in fixes else None
+        od = codec.loads_message(outputs[cycle][0])
+        ev = [codec.loads_message(e) for e in events.get(cycle, [])]
+        fx = codec.loads_message(fixes[cycle][0]) if cycle in fixes else None
         cmds = tuple(RecordedCommand(int(d["cycle"]), d["kind"], dict(d["args"]))
-                     for d in (json.loads(c) for c in commands.get(cycle, [])))
-        truth = json.loads(truths[cycle][0])["truth"] if cycle in truths else None
+                     for d in (codec.loads_message(c) for c in commands.get(cycle, [])))
+        truth = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
         out.append(RecordedCycle(
             cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
             output=codec.decode_output(od, ev, fx), truth=truth,
@@ -272,28 +273,3 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
                        ch.TOPIC_FIX: bytes(fixes[cycle][0]) if cycle in fixes else None}))
     return out
 
-
-def decode_truth(d: dict):
-    """The :class:`sim.simulator.Truth` a ``/robias/truth`` message was made from.
-
-    Dicts keyed by a door centre were recorded as ``[[x, y], value]`` pairs and come back
-    as dicts with tuple keys; tuples come back as tuples.
-    """
-    from sim.simulator import TrueObstacle, Truth
-
-    def xy(k):
-        return tuple(codec.unreal(v) for v in k)
-
-    return Truth(
-        time=codec.unreal(d["time"]),
-        pose=codec.decode_pose(d["pose"]),
-        bumpers=tuple(bool(b) for b in d["bumpers"]),
-        contacts=int(d["contacts"]),
-        doors={xy(k): bool(v) for k, v in d["doors"]},
-        door_boxes={xy(k): xy(v) for k, v in d["door_boxes"]},
-        obstacles=tuple(TrueObstacle(int(o["id"]), o["kind"], xy(o["geometry"]),
-                                     bool(o["laser"]), bool(o["sonar"]), o.get("name", ""))
-                        for o in d["obstacles"]),
-        people=tuple(xy(p) for p in d["people"]),
-        odometry=codec.decode_pose(d["odometry"]),
-    )

@@ -68,7 +68,7 @@ def attachment_texts(meta: Any) -> list[tuple[str, str, str]]:
             (ch.ATTACH_INTERPOINTS, "text/plain", meta.interpoints_text),
             (ch.ATTACH_SCENARIO, "application/toml", meta.scenario_text or ""),
             (ch.ATTACH_NAV_CONFIG, "application/json",
-             codec.dumps(codec.plain(dict(meta.nav_config or {}))).decode())]
+             codec.message_bytes(codec.plain(dict(meta.nav_config or {}))).decode())]
 
 
 def sha256(text: str) -> str:
@@ -164,7 +164,7 @@ class Recorder:
 
     # -- writing --------------------------------------------------------------------------
     def _add(self, topic: str, t_ns: int, cycle: int, message: Any) -> None:
-        data = codec.dumps(message) if isinstance(message, dict | list) \
+        data = codec.message_bytes(message) if isinstance(message, dict) \
             else message.SerializeToString()
         self._mcap.add_message(channel_id=self._channels[topic], log_time=t_ns, data=data,
                                publish_time=t_ns, sequence=cycle)
@@ -205,7 +205,7 @@ class Recorder:
         truth = getattr(rec, "truth", None)
         true_pose = None
         if truth is not None:
-            add(ch.TOPIC_TRUTH, t_ns, cycle, {"cycle": cycle, "truth": codec.plain(truth)})
+            add(ch.TOPIC_TRUTH, t_ns, cycle, {"cycle": cycle, "truth": codec.encode_truth(truth)})
             true_pose = truth.pose
             add(ch.TOPIC_TRUTH_POSE, t_ns, cycle, fg.pose_in_frame(true_pose, t))
             doors = dict(getattr(truth, "doors", {}) or {})
