@@ -30,12 +30,13 @@ ON_ERROR = ("stop", "resume", "skip")
 
 def table(results: list[LegResult]) -> Table:
     t = Table(title="Tour", show_lines=False)
-    for col in ("station", "outcome", "reason", "sim s", "final error", "heading",
-                "path m", "planned m", "bumps", "fixes", "resumes"):
-        t.add_column(col, justify="right" if col not in ("outcome", "reason") else "left")
+    for col in ("station", "outcome", "reason", "sim s", "error", "heading",
+                "path m", "plan m", "bumps", "fixes", "resumes"):
+        left = col in ("outcome", "reason")
+        t.add_column(col, justify="left" if left else "right", no_wrap=left)
     for r in results:
         t.add_row(str(r.station), r.outcome, r.reason, f"{r.sim_time_s:.1f}",
-                  f"{r.final_error_m:.3f} m", f"{r.final_heading_error_deg:.1f}°",
+                  f"{r.final_error_m:.3f}", f"{r.final_heading_error_deg:.1f}°",
                   f"{r.path_length_m:.1f}", f"{r.planned_length_m:.1f}",
                   str(r.bumper_contacts), str(r.localizations["count"]), str(r.resumes))
     return t
