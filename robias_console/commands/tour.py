@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import typer
+from rich import box
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
@@ -29,8 +30,8 @@ ON_ERROR = ("stop", "resume", "skip")
 
 
 def table(results: list[LegResult]) -> Table:
-    t = Table(title="Tour", show_lines=False)
-    for col in ("station", "outcome", "reason", "sim s", "error", "heading",
+    t = Table(title="Tour", box=box.SIMPLE_HEAD, pad_edge=False)
+    for col in ("station", "outcome", "reason", "sim s", "error m", "heading",
                 "path m", "plan m", "bumps", "fixes", "resumes"):
         left = col in ("outcome", "reason")
         t.add_column(col, justify="left" if left else "right", no_wrap=left)
