@@ -30,15 +30,15 @@ ON_ERROR = ("stop", "resume", "skip")
 
 
 def table(results: list[LegResult]) -> Table:
-    t = Table(title="Tour", box=box.SIMPLE_HEAD, pad_edge=False)
-    for col in ("station", "outcome", "reason", "sim s", "error m", "heading",
-                "path m", "plan m", "bumps", "fixes", "resumes"):
-        left = col in ("outcome", "reason")
-        t.add_column(col, justify="left" if left else "right", no_wrap=left)
+    t = Table(title="Tour", box=box.SIMPLE_HEAD, pad_edge=False,
+              caption="error: final distance (m) / heading; path: driven / planned (m)")
+    for col in ("stn", "result", "reason", "sim s", "error", "path", "bumps", "fixes", "res."):
+        left = col in ("result", "reason")
+        t.add_column(col, justify="left" if left else "right", no_wrap=True)
     for r in results:
-        t.add_row(str(r.station), r.outcome, r.reason, f"{r.sim_time_s:.1f}",
-                  f"{r.final_error_m:.3f}", f"{r.final_heading_error_deg:.1f}°",
-                  f"{r.path_length_m:.1f}", f"{r.planned_length_m:.1f}",
+        t.add_row(str(r.station), r.outcome, r.reason, f"{r.sim_time_s:.0f}",
+                  f"{r.final_error_m:.3f}/{r.final_heading_error_deg:.1f}°",
+                  f"{r.path_length_m:.1f}/{r.planned_length_m:.1f}",
                   str(r.bumper_contacts), str(r.localizations["count"]), str(r.resumes))
     return t
 
