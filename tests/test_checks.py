@@ -6,8 +6,14 @@ gap at x 4..5 m in the wall between them, and a 1 x 1 m cupboard in the room.
 
 from __future__ import annotations
 
+import inspect
+import re
+from pathlib import Path
+
 import pytest
 
+from core import checks, interpoints
+from core import world as world_module
 from core.checks import free_space
 from core.interpoints import parse_interpoints
 from core.world import parse_world
@@ -289,3 +295,35 @@ def test_free_space_separates_closed_rooms():
 def test_a_world_of_absurd_size_is_checked_without_exhausting_memory():
     w = parse_world("width 9999999999999999999999\nheight 30000\n0 0 1000 0\n")
     assert parse_interpoints(POINTS, w).diagnostics
+
+
+# ------------------------------------------------------------------ the code tables
+
+
+def _documented(module) -> set[str]:
+    return set(re.findall(r"^([EW]\d{3})  ", module.__doc__, flags=re.MULTILINE))
+
+
+def _emitted(module) -> set[str]:
+    return set(re.findall(r'"([EW]\d{3})"', inspect.getsource(module)))
+
+
+def test_every_emitted_code_is_documented_and_every_documented_code_is_emitted():
+    for module in (world_module, interpoints, checks):
+        assert _emitted(module) == _documented(module), module.__name__
+
+
+def test_codes_are_1xx_world_2xx_syntax_3xx_graph_4xx_against_the_world():
+    areas = {world_module: "1", interpoints: "2", checks: "34"}
+    for module, digits in areas.items():
+        for code in _documented(module):
+            assert code[1] in digits, code
+
+
+def test_every_documented_code_has_a_test():
+    here = Path(__file__).resolve().parent
+    text = "".join((here / f).read_text() for f in (
+        "test_world.py", "test_interpoints.py", "test_checks.py"))
+    for module in (world_module, interpoints, checks):
+        for code in _documented(module):
+            assert f'"{code}"' in text, code
