@@ -341,6 +341,21 @@ class Canvas:
         """The grid as strings, one per row (trailing spaces kept)."""
         return ["".join(map(chr, row)) for row in self.codes.tolist()]
 
+    def runs(self, row: int) -> list[tuple[str, int]]:
+        """Row ``row`` as runs of equal style: ``[(text, style), ...]``, for colouring.
+
+        >>> c = Canvas(4, 1)
+        >>> c.text(1, 0, "ab", style=2)
+        >>> c.runs(0)
+        [(' ', 0), ('ab', 2), (' ', 0)]
+        """
+        st = self.styles[row]
+        cut = np.flatnonzero(np.diff(st.astype(np.int16))) + 1
+        bounds = [0, *cut.tolist(), self.cols]
+        codes = self.codes[row].tolist()
+        return [("".join(map(chr, codes[a:b])), int(st[a]))
+                for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
     def render(self, strip: bool = True) -> str:
         """The grid as one string; ``strip`` removes trailing spaces of each row."""
         rows = self.lines()

@@ -206,3 +206,12 @@ def test_braille_marks_at_least_the_cells_line_mode_marks():
     dots = Canvas(100, 30, braille=True)
     dots.segments(IAS.segments, vp)
     assert (dots.codes != ord(" ")).sum() >= (text.codes != ord(" ")).sum()
+
+
+def test_runs_split_a_row_by_style():
+    vp = Viewport.fit((0.0, 0.0, 10.0, 8.0), 11, 5)
+    c = Canvas(11, 5)
+    c.segments(np.array([[0.0, 4.0, 10.0, 4.0]]), vp, style=1)
+    c.text(4, 2, "AB", style=2)
+    assert c.runs(2) == [("----", 1), ("AB", 2), ("-----", 1)]
+    assert "".join(t for t, _ in c.runs(2)) == c.lines()[2]
