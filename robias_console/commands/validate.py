@@ -123,7 +123,7 @@ def _summary(path: str, diags: list[Diagnostic]) -> str:
 def register(app: typer.Typer) -> None:
     @app.command("validate")
     def validate_cmd(
-        files: list[Path] = typer.Argument(  # noqa: B008
+        files: list[Path] = typer.Argument(
             None, help="Files to check: *.wld is a world, anything else a waypoint file "
             "[default: the map's world and interpoints.txt].", show_default=False),
         map_dir: Path = typer.Option(None, "--map", help="Map folder [default: the embedded "
