@@ -90,7 +90,13 @@ class _Out:
 
 
 def _mm(v: float) -> str:
-    return f"{v * 1000:.0f}"
+    """Metres as whole millimetres (absurd values in short scientific notation)."""
+    return f"{v * 1000:.0f}" if abs(v) < 1e9 else f"{v * 1000:.4g}"
+
+
+def _m(v: float) -> str:
+    """Metres with two decimals (absurd values in short scientific notation)."""
+    return f"{v:.2f}" if abs(v) < 1e9 else f"{v:.4g}"
 
 
 def check_waypoints(wp: Waypoints, world: World | None = None, *,
@@ -232,7 +238,7 @@ def _check_spacing(out: _Out, wp: Waypoints) -> None:
         d = math.hypot(pb.x - pa.x, pb.y - pa.y)
         if d > EDGE_MAX + 1e-9:
             out.add(_W, e.line, "line", "W311",
-                    f"edge {e.a}-{e.b} is {d:.2f} m long (more than {EDGE_MAX:g} m)",
+                    f"edge {e.a}-{e.b} is {_m(d)} m long (more than {EDGE_MAX:g} m)",
                     "the thesis advises points 1 to 5 m apart: add an intermediate point")
         elif d < EDGE_MIN - 1e-9:
             out.add(_W, e.line, "line", "W312",
@@ -245,11 +251,14 @@ def _check_spacing(out: _Out, wp: Waypoints) -> None:
     xy = np.array([wp.points[n].xy for n in nums])
     ok = np.isfinite(xy).all(axis=1)
     idx = np.flatnonzero(ok)
-    pairs = cKDTree(xy[ok]).query_pairs(POINT_MIN - 1e-9, output_type="ndarray")
+    # Chebyshev distance first (no squares: safe with absurd coordinates), then Euclidean
+    pairs = cKDTree(xy[ok]).query_pairs(POINT_MIN - 1e-9, p=np.inf, output_type="ndarray")
     edge_keys = {e.key for e in wp.edges}
     for i, j in sorted((int(idx[p]), int(idx[q])) for p, q in pairs):
         a, b = nums[i], nums[j]
         dist = math.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+        if dist >= POINT_MIN - 1e-9:
+            continue
         if frozenset((a, b)) in edge_keys:
             continue  # reported as W312
         p = wp.points[b] if wp.points[b].line >= wp.points[a].line else wp.points[a]

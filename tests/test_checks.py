@@ -327,3 +327,9 @@ def test_every_documented_code_has_a_test():
     for module in (world_module, interpoints, checks):
         for code in _documented(module):
             assert f'"{code}"' in text, code
+
+
+def test_absurd_coordinates_are_checked_without_overflow():
+    w = parse_world("width 1e300\nheight 5\n0 0 1e300 5\n")
+    wp = parse_interpoints("1 1 1\n2 1e299 2 0\n32 1e299 900 0\nEDGE 1 2\n", w)
+    assert "W313" in [d.code for d in wp.diagnostics]

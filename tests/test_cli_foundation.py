@@ -227,3 +227,12 @@ def test_installed_command_runs_without_traceback(tmp_path):
                        cwd=ROOT, timeout=60)
     assert r.returncode == 1 and "error[E203]" in r.stdout
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", [["validate"], ["plan", "1", "2"], ["map", "--width", "30"]])
+def test_absurd_map_gives_messages_not_tracebacks(tmp_path, command):
+    (tmp_path / "Ias.wld").write_text("width 1e300\nheight 5\n0 0 1e300 5\n")
+    (tmp_path / "interpoints.txt").write_text("1 1 1\n2 1e299 2 0\nEDGE 1 2\n")
+    r = run(*command, "--map", str(tmp_path))
+    assert r.exception is None or isinstance(r.exception, SystemExit)
+    assert r.exit_code in (0, 1)

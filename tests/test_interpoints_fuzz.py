@@ -110,3 +110,53 @@ def test_ias_waypoints_against_a_mutated_world_never_raise(data):
 def test_mutated_waypoints_without_a_world_never_raise(data):
     text = mutate(IAS_POINTS, data)
     assert_well_formed(parse_interpoints(text), text)
+
+
+COORD = st.one_of(st.integers(0, 40000), st.floats(0, 1e300, allow_nan=False),
+                  st.sampled_from([0, 1e-300, 1e299, 5e307]))
+POINT_NO = st.integers(-2, 40)
+
+
+@st.composite
+def plausible_files(draw) -> str:
+    """Well-formed lines with arbitrary numbers: points, edges, corners, any magnitude."""
+    lines = []
+    for _ in range(draw(st.integers(0, 12))):
+        kind = draw(st.sampled_from(["point", "edge", "corner"]))
+        if kind == "point":
+            loc = draw(st.sampled_from(["", " CORNER", " CORRIDOR {} HORIZONTAL",
+                                        " WALL {} VERTICAL"]))
+            lines.append(f"{draw(POINT_NO)} {draw(COORD)} {draw(COORD)} "
+                         f"{draw(st.integers(0, 360))}" + loc.format(draw(COORD)))
+        elif kind == "edge":
+            door = draw(st.sampled_from(["", " DOOR {} {} HORIZONTAL", " DOOR {} {} VERTICAL"]))
+            lines.append(f"EDGE {draw(POINT_NO)} {draw(POINT_NO)} "
+                         f"{draw(st.floats(0.01, 1e6))}" + door.format(draw(COORD), draw(COORD)))
+        else:
+            lines.append(f"CORNER {draw(COORD)} {draw(COORD)} {draw(st.integers(0, 360))} "
+                         f"{draw(st.sampled_from(['CONVEX', 'CONCAVE']))}")
+    return "\n".join(lines)
+
+
+@SETTINGS
+@given(plausible_files())
+def test_numbers_of_any_magnitude_give_diagnostics_not_exceptions(text):
+    wp = parse_interpoints(text, IAS_WORLD)
+    assert_well_formed(wp, text)
+    assert_well_formed(parse_interpoints(text), text)
+    plan_all_stations(wp)
+
+
+@st.composite
+def plausible_worlds(draw) -> str:
+    lines = [f"width {draw(st.floats(1, 1e300))}", f"height {draw(st.floats(1, 1e300))}"]
+    for _ in range(draw(st.integers(0, 10))):
+        lines.append(" ".join(str(draw(COORD)) for _ in range(4)))
+    return "\n".join(lines)
+
+
+@SETTINGS
+@given(plausible_worlds(), plausible_files())
+def test_any_world_with_any_waypoints_gives_diagnostics_not_exceptions(wtext, ptext):
+    wp = parse_interpoints(ptext, parse_world(wtext))
+    assert_well_formed(wp, ptext)

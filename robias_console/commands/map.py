@@ -99,4 +99,4 @@ def register(app: typer.Typer) -> None:
         draw_floor(canvas, vp, files.world, files.waypoints, graph=graph)
         typer.echo(canvas.render())
         typer.echo(f"{files.world_path.name} + {files.interpoints_path.name}: stations "
-                   f"numbered, @ start; 1 column = {vp.scale:.2f} m")
+                   f"numbered, @ start; 1 column = {vp.scale:.3g} m")

@@ -16,7 +16,7 @@ from robias_console.commands.validate import FileProblem, load_map
 
 
 def _mm(v: float) -> str:
-    return f"{v * 1000:.0f}"
+    return f"{v * 1000:.0f}" if abs(v) < 1e9 else f"{v * 1000:.4g}"
 
 
 def format_plan(p: Plan, start: int, target: int) -> str:
