@@ -61,7 +61,7 @@ from core.diagnostics import Diagnostic, Severity
 from core.frames import LASER_MAX_RANGE
 
 if TYPE_CHECKING:
-    from core.interpoints import Point, Waypoints
+    from core.interpoints import Edge, Point, Waypoints
     from core.world import World
 
 ROBOT_RADIUS = 0.27
@@ -149,7 +149,7 @@ def _check_numbers(out: _Out, wp: Waypoints, pts: list[Point]) -> None:
 
 
 def _check_edges(out: _Out, wp: Waypoints) -> None:
-    first: dict[frozenset[int], object] = {}
+    first: dict[frozenset[int], Edge] = {}
     for e in wp.edges:
         for role, n in (("a", e.a), ("b", e.b)):
             if n not in wp.points:
@@ -162,14 +162,14 @@ def _check_edges(out: _Out, wp: Waypoints) -> None:
         prev = first.get(e.key)
         if prev is None:
             first[e.key] = e
-        elif (prev.cost, prev.door) != (e.cost, e.door):  # type: ignore[attr-defined]
+        elif (prev.cost, prev.door) != (e.cost, e.door):
             out.add(_E, e.line, "line", "E306",
-                    f"edge {e.a}-{e.b} is already written on line {prev.line} "  # type: ignore
+                    f"edge {e.a}-{e.b} is already written on line {prev.line} "
                     "with another cost or door",
                     "keep one edge between two points (edges are undirected)")
         else:
             out.add(_W, e.line, "line", "W307",
-                    f"edge {e.a}-{e.b} is already written on line {prev.line}",  # type: ignore
+                    f"edge {e.a}-{e.b} is already written on line {prev.line}",
                     "remove the repeated edge (edges are undirected)")
         lo, hi = COST_ADVICE
         if not lo <= e.cost <= hi:

@@ -360,7 +360,8 @@ def _parse_point(ln: _Line) -> Point | None:
 
 
 def _parse_edge(ln: _Line) -> Edge | None:
-    ln.mark("keyword", ln.take())  # type: ignore[arg-type]
+    ln.mark("keyword", ln.toks[0])
+    ln.i = 1
     ends: list[int | None] = []
     for role, what in (("a", "first point number"), ("b", "second point number")):
         tok = ln.take()
@@ -412,7 +413,8 @@ def _parse_edge(ln: _Line) -> Edge | None:
 
 
 def _parse_corner(ln: _Line) -> Corner | None:
-    ln.mark("keyword", ln.take())  # type: ignore[arg-type]
+    ln.mark("keyword", ln.toks[0])
+    ln.i = 1
     x = ln.number("x", "corner X (mm)", _CORNER_USAGE, positive_coord=True)
     y = ln.number("y", "corner Y (mm)", _CORNER_USAGE, positive_coord=True)
     o = ln.number("orientation", "orientation (degrees)", _CORNER_USAGE, angle=True)
