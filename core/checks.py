@@ -22,6 +22,8 @@ W312  an edge is shorter than 1 m
 W313  two points are closer than 1 m
 W314  a CORNER is declared twice
 W315  a point uses CORNER localization but no corner is declared within laser range
+W316  an end point of a DOOR edge is not centred on its door
+W317  an intermediate point has no localization info
 ====  ===========================================================================
 
 World codes (with the world of the same map folder):
@@ -123,6 +125,8 @@ def check_waypoints(wp: Waypoints, world: World | None = None, *,
     _check_edges(out, wp)
     _check_corner_decls(out, wp, world is None)
     _check_spacing(out, wp)
+    _check_door_alignment(out, wp)
+    _check_localization_present(out, wp)
     if world is not None:
         # absurd coordinates (1e300 mm) may overflow: they are reported, not computed
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -200,6 +204,38 @@ def _check_edges(out: _Out, wp: Waypoints) -> None:
         if not adj[n]:
             out.add(_W, p.line, "number", "W310", f"point {n} is on no edge",
                     f"connect it: `EDGE {n} M`, or remove it")
+
+
+DOOR_ALIGN_TOL = 0.10
+"""How far (m) the end points of a DOOR edge may be from the door's centre across its wall."""
+
+
+def _check_door_alignment(out: _Out, wp: Waypoints) -> None:
+    for e in wp.edges:
+        d = e.door
+        if d is None:
+            continue
+        horiz = d.orientation == "HORIZONTAL"
+        for role, n in (("a", e.a), ("b", e.b)):
+            p = wp.points.get(n)
+            if p is None:
+                continue
+            off = (p.x - d.x) if horiz else (p.y - d.y)
+            if abs(off) > DOOR_ALIGN_TOL:
+                axis = "x" if horiz else "y"
+                out.add(_W, e.line, role, "W316",
+                        f"point {n} is {_m(abs(off))} m off the centre of the door it leads "
+                        f"through ({axis} = {_mm(d.x if horiz else d.y)})",
+                        "the thesis: place a point on each side of a door, centred on it")
+
+
+def _check_localization_present(out: _Out, wp: Waypoints) -> None:
+    for p in wp.points.values():
+        if p.is_intermediate and p.localization is None:
+            out.add(_W, p.line, "number", "W317",
+                    f"intermediate point {p.number} has no localization info",
+                    "the thesis: give every intermediate point a localization method where "
+                    "possible (`N X Y 0 CORNER`, `... CORRIDOR W H|V`, `... WALL C H|V`)")
 
 
 def _check_corner_decls(out: _Out, wp: Waypoints, corner_points: bool) -> None:

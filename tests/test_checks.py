@@ -147,6 +147,21 @@ def test_corner_point_without_any_corner_in_range_is_a_warning_without_world():
     assert "W315" in codes(text, with_world=False)
 
 
+def test_door_edge_point_off_the_door_centre_is_a_warning():
+    text = changed("33 4500 1500", "33 4800 1500")
+    d = [d for d in diags(text, with_world=False) if d.code == "W316"]
+    assert len(d) == 1 and "point 33" in d[0].message
+
+
+def test_intermediate_point_without_localization_is_a_warning():
+    assert codes(changed("33 4500 1500 0 CORNER", "33 4500 1500"), with_world=False) == [
+        "W317"]
+
+
+def test_stations_need_no_localization():
+    assert codes(changed("2 2000 1500 90 WALL 0 HORIZONTAL", "2 2000 1500 90")) == []
+
+
 # ------------------------------------------------------------------ world
 
 
