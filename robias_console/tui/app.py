@@ -146,32 +146,38 @@ class ConsoleApp(App[None]):
     # -- layout --------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
         cfg = getattr(self.session, "config", None)
+        # the main screen's widgets, kept so that they can be reached from any screen
+        self._map = MapPanel(self.world, self.waypoints,
+                             reach_radius=getattr(cfg, "reach_radius", 0.6),
+                             clearance_radius=getattr(cfg, "clearance_radius", 0.35),
+                             sonar_box=_sonar_box(), id="map")
+        self._log = MessageLog(id="log")
+        self._status = StatusPanel(id="status")
+        self._cmdline = CommandLine(id="cmdline")
+        self._footer = KeyFooter(id="footer")
         with Horizontal(id="main"):
             with Vertical(id="left"):
-                yield MapPanel(self.world, self.waypoints,
-                               reach_radius=getattr(cfg, "reach_radius", 0.6),
-                               clearance_radius=getattr(cfg, "clearance_radius", 0.35),
-                               sonar_box=_sonar_box(), id="map")
-                yield MessageLog(id="log")
+                yield self._map
+                yield self._log
             with Vertical(id="right"):
-                yield StatusPanel(id="status")
-        yield CommandLine(id="cmdline")
-        yield KeyFooter(id="footer")
+                yield self._status
+        yield self._cmdline
+        yield self._footer
 
     @property
     def map(self) -> MapPanel:
-        return self.query_one(MapPanel)
+        return self._map
 
     @property
     def log_view(self) -> MessageLog:
-        return self.query_one(MessageLog)
+        return self._log
 
     def on_mount(self) -> None:
         self.theme = "ansi-dark"
         self.map.border_title = "map"
         self.log_view.border_title = "messages"
-        self.query_one(StatusPanel).border_title = "status"
-        self.query_one(KeyFooter).keys = LIVE_KEYS
+        self._status.border_title = "status"
+        self._footer.keys = LIVE_KEYS
         self.map.focus()
         self.on_resize()
         if self.session is not None:
@@ -250,7 +256,7 @@ class ConsoleApp(App[None]):
                            recording=str(self.record_path) if self.record_path else None)
 
     def _refresh_status(self) -> None:
-        status = self.query_one(StatusPanel)
+        status = self._status
         status.view = self.map.view
         status.info = self._info()
         mode = "replay " + str(self.player.recording.path.name) if (
@@ -505,7 +511,7 @@ class ConsoleApp(App[None]):
 
     def watch_mode(self, mode: str) -> None:
         if self.is_mounted:
-            self.query_one(KeyFooter).keys = REPLAY_KEYS if mode == "replay" else LIVE_KEYS
+            self._footer.keys = REPLAY_KEYS if mode == "replay" else LIVE_KEYS
 
     def action_leave_replay(self) -> None:
         if self.mode != "replay":
@@ -587,12 +593,12 @@ class ConsoleApp(App[None]):
 
     # -- command line --------------------------------------------------------------------
     def action_command_line(self) -> None:
-        cl = self.query_one(CommandLine)
+        cl = self._cmdline
         cl.add_class("-open")
         cl.focus()
 
     def on_command_line_closed(self, message: CommandLine.Closed) -> None:
-        cl = self.query_one(CommandLine)
+        cl = self._cmdline
         cl.remove_class("-open")
         self.map.focus()
 

@@ -161,10 +161,8 @@ class EditorScreen(Screen):
         if d is None:
             hint.update(Text("no problems", style="green"))
         else:
-            t = Text(f"{d.severity.value} {d.code} line {d.line}: ", style="bold")
-            t.append(d.message)
-            if d.hint:
-                t.append(f"\nhint: {d.hint}", style="italic")
+            t = Text(f"{d.code} {d.line}:{d.col} ", style="bold red" if d.is_error else "yellow")
+            t.append(f"hint: {d.hint}" if d.hint else d.message, style="italic" if d.hint else "")
             hint.update(t)
 
     def on_option_list_option_highlighted(self, event: OptionList.OptionHighlighted) -> None:

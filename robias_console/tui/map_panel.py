@@ -108,11 +108,12 @@ class MapPanel(Widget, can_focus=True):
         """The current frame (recomputed when anything drawn changed)."""
         w, h = self.size.width, self.size.height
         key = (id(self.view), w, h, self.center, self.scale, self.braille, id(self.waypoints),
-               self.app.no_color if self.is_attached else False)
+               id(self.world), self.follow)
         if key != self._frame_key:
             self._frame = render_map(self.world, self.waypoints, self.view, w, h,
                                      center=self.center, scale=self.scale,
-                                     braille=self.braille, style=self.style)
+                                     braille=self.braille, style=self.style,
+                                     cursor=not self.follow)
             self._frame_key = key
             self.frames_drawn += 1
         return self._frame

@@ -35,8 +35,14 @@ def draw_minimap(world: World, waypoints: Waypoints, width: int, height: int,
         cv.segments(np.array(plain), EDGE, "." if not braille else None)
     if doors:
         cv.segments(np.array(doors), DOOR_OPEN, "=" if not braille else None)
+    crowded = cv.vp.scale > 0.5  # m per cell: too coarse for every number
     for n, p in pts.items():
-        cv.text(p.x, p.y, str(n), STATION if (p.is_station or p.is_start) else WAYPOINT)
+        if p.is_station or p.is_start:
+            cv.text(p.x, p.y, str(n), STATION)
+        elif crowded:
+            cv.points(p.x, p.y, WAYPOINT, "o")
+        else:
+            cv.text(p.x, p.y, str(n), WAYPOINT)
     return cv
 
 

@@ -72,9 +72,9 @@ def box_corners(pose: Pose, front: float, back: float, half_width: float) -> np.
                             pose.y + s * local[:, 0] + c * local[:, 1]))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RobotView:
-    """One moment as the console shows it (SI units)."""
+    """One moment as the console shows it (SI units). Compared by identity (it holds arrays)."""
 
     cycle: int = -1
     time: float = 0.0
