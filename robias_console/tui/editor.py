@@ -127,7 +127,8 @@ class EditorScreen(Screen):
 
     def _show_title(self) -> None:
         mark = " [modified]" if self.modified else ""
-        self.query_one("#editor-title", Static).update(Text(f"{self.path}{mark}", style="bold"))
+        shown = f"{self.path.parent.name}/{self.path.name}"  # the map folder and the file
+        self.query_one("#editor-title", Static).update(Text(f"{shown}{mark}", style="bold"))
 
     def _show(self, waypoints: Waypoints) -> None:
         diags = waypoints.diagnostics

@@ -22,7 +22,8 @@ def fit_viewport(world: World, width: int, height: int) -> Viewport:
 
 def draw_minimap(world: World, waypoints: Waypoints, width: int, height: int,
                  braille: bool = True) -> Canvas:
-    """Walls (dots), edges (door edges highlighted) and point numbers, fitted to the size."""
+    """Walls (Braille dots), edges (``.``; ``=`` through a door) and point numbers, fitted to
+    the size."""
     cv = Canvas(fit_viewport(world, width, height), braille=braille)
     cv.segments(world.segments, WALL)
     pts = waypoints.points
@@ -31,10 +32,10 @@ def draw_minimap(world: World, waypoints: Waypoints, width: int, height: int,
         if e.a in pts and e.b in pts:
             seg = (pts[e.a].x, pts[e.a].y, pts[e.b].x, pts[e.b].y)
             (doors if e.door is not None else plain).append(seg)
-    if plain:
-        cv.segments(np.array(plain), EDGE, "." if not braille else None)
+    if plain:  # characters over the Braille walls: edges stay apart from walls without colour
+        cv.segments(np.array(plain), EDGE, ".", as_text=True)
     if doors:
-        cv.segments(np.array(doors), DOOR_OPEN, "=" if not braille else None)
+        cv.segments(np.array(doors), DOOR_OPEN, "=", as_text=True)
     crowded = cv.vp.scale > 0.5  # m per cell: too coarse for every number
     for n, p in pts.items():
         if p.is_station or p.is_start:

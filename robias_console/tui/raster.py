@@ -133,9 +133,10 @@ class Canvas:
         col, row = self._cells(x, y)
         self._plot(np.atleast_1d(col), np.atleast_1d(row), style, char)
 
-    def _plot(self, col: np.ndarray, row: np.ndarray, style: int, char) -> None:
+    def _plot(self, col: np.ndarray, row: np.ndarray, style: int, char,
+              as_text: bool = False) -> None:
         h, w = self.vp.height, self.vp.width
-        if self.braille:
+        if self.braille and not as_text:
             sc = np.floor(col * 2).astype(np.int64)
             sr = np.floor(row * 4).astype(np.int64)
             ok = (sc >= 0) & (sr >= 0) & (sc < 2 * w) & (sr < 4 * h)
@@ -154,11 +155,13 @@ class Canvas:
         c, r = c[ok], r[ok]
         self.chars[r, c] = ch
         self.styles[r, c] = style
-        self._text[r, c] = False
+        self._text[r, c] = as_text
 
-    def segments(self, segs: np.ndarray, style: int, char: str | None = None) -> None:
+    def segments(self, segs: np.ndarray, style: int, char: str | None = None,
+                 as_text: bool = False) -> None:
         """Draw world segments ``(N, 4)`` (m); ASCII picks ``-|/\\`` by direction unless
-        ``char`` is given."""
+        ``char`` is given. ``as_text`` draws characters even in Braille mode (over the dots),
+        for lines that must stay apart from the walls without colour."""
         segs = np.asarray(segs, dtype=float).reshape(-1, 4)
         if segs.shape[0] == 0:
             return
@@ -175,13 +178,13 @@ class Canvas:
         cs = _clip_segments(cs, -1.0, -1.0, w + 1.0, h + 1.0)
         if cs.shape[0] == 0:
             return
-        step = 0.25 if self.braille else 0.5
+        step = 0.25 if self.braille and not as_text else 0.5
         col, row, idx = sample_segments(cs, step)
-        if self.braille or char is not None:
-            self._plot(col, row, style, char or ".")
+        if (self.braille and not as_text) or char is not None:
+            self._plot(col, row, style, char or ".", as_text)
             return
         chars = _direction_chars(cs[:, 2] - cs[:, 0], cs[:, 3] - cs[:, 1])[idx]
-        self._plot(col, row, style, chars)
+        self._plot(col, row, style, chars, as_text)
 
     def polyline(self, xy: np.ndarray, style: int, char: str | None = None) -> None:
         """Draw a path through the ``(N, 2)`` world points."""
