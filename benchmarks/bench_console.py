@@ -1,0 +1,94 @@
+"""Console figures: cost of drawing a map frame, and CPU use of the console at 1x speed.
+
+    .venv/bin/python benchmarks/bench_console.py            # all figures
+    .venv/bin/python benchmarks/bench_console.py --cpu-seconds 10
+
+1. Map frame: :func:`robias_console.tui.overlays.render_map` (every layer drawn, then turned into
+   Textual strips, i.e. what the map panel does when its view changes) for a panel of 80x24 and
+   200x60 cells, ASCII and Braille, at the default zoom (0.25 m per cell, following the robot)
+   and fitted to the whole floor (all 153 walls in view). The view is a real one: the embedded
+   simulator on its way to station 5, with a laser scan, sonar, the plan and its circles.
+2. CPU at 1x: the whole app headless (Textual's ``run_test``) for N wall seconds, GoTo 5 at real
+   time; process CPU time / wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import statistics
+import time
+
+from robias_console.session import Session
+from robias_console.tui.overlays import MapStyle, render_map
+from robias_console.tui.view import ViewBuilder
+
+
+def real_view():
+    s = Session()
+    s.goto(5)
+    b = ViewBuilder()
+    for _ in range(150):  # 15 s: in the corridor, laser and sonar on walls and doors
+        b.update(s.step())
+    return s, b.view
+
+
+def bench_frames(frames: int) -> list[tuple]:
+    s, view = real_view()
+    world, wp = s.world, s.waypoints
+    out = []
+    for w, h in ((80, 24), (200, 60)):
+        for braille in (False, True):
+            for zoom in ("0.25 m/cell", "whole floor"):
+                if zoom == "whole floor":
+                    scale = max(world.width / w, world.height / (2 * h)) * 1.02
+                    center = (world.width / 2, world.height / 2)
+                else:
+                    scale, center = 0.25, (view.estimate.x, view.estimate.y)
+                style = MapStyle()
+                render_map(world, wp, view, w, h, center=center, scale=scale, braille=braille,
+                           style=style)  # warm the door cache, as the panel does
+                times = []
+                for _ in range(frames):
+                    t0 = time.perf_counter()
+                    render_map(world, wp, view, w, h, center=center, scale=scale,
+                               braille=braille, style=style)
+                    times.append((time.perf_counter() - t0) * 1000)
+                times.sort()
+                out.append((f"{w}x{h}", "braille" if braille else "ascii", zoom,
+                            statistics.median(times), times[int(0.95 * (len(times) - 1))],
+                            times[-1]))
+    return out
+
+
+async def _cpu(seconds: float) -> tuple[float, float, int, int]:
+    from robias_console.tui.app import ConsoleApp
+
+    app = ConsoleApp(Session(), start_paused=False)
+    async with app.run_test(size=(120, 40)) as pilot:
+        app.goto(5)
+        await pilot.pause(0.2)
+        c0, w0, n0, f0 = time.process_time(), time.perf_counter(), app.cycles_run, \
+            app.map.frames_drawn
+        await asyncio.sleep(seconds)
+        c1, w1 = time.process_time(), time.perf_counter()
+        return (c1 - c0) / (w1 - w0), w1 - w0, app.cycles_run - n0, app.map.frames_drawn - f0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--cpu-seconds", type=float, default=10.0)
+    args = ap.parse_args()
+    print("map frame (render_map: all layers + strips), ms over", args.frames, "frames")
+    print(f"  {'panel':8} {'mode':8} {'zoom':12} {'median':>7} {'p95':>7} {'max':>7}")
+    for size, mode, zoom, med, p95, mx in bench_frames(args.frames):
+        print(f"  {size:8} {mode:8} {zoom:12} {med:7.2f} {p95:7.2f} {mx:7.2f}")
+    share, wall, cycles, frames = asyncio.run(_cpu(args.cpu_seconds))
+    print(f"console at 1x, headless 120x40, GoTo 5: CPU {share * 100:.1f} % of one core over "
+          f"{wall:.1f} s wall ({cycles} cycles = {cycles / wall:.1f} cycles/s, "
+          f"{frames} map frames = {frames / wall:.1f} frames/s)")
+
+
+if __name__ == "__main__":
+    main()
