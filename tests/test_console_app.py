@@ -148,9 +148,12 @@ async def test_editor_saves_atomically_and_loads_into_the_idle_navigator(map_cop
         assert path.read_text(encoding="utf-8") == area.text
         assert not editor.modified
         assert [p.name for p in map_copy.iterdir() if p.suffix == ".tmp"] == []
+        estimate = app.session.navigator.estimate
         await pilot.press("ctrl+l")
         await pilot.pause()
         assert 47 in app.session.navigator.waypoints.points
+        assert 47 in app.session.navigator.graph  # the planner's graph is the new one
+        assert app.session.navigator.estimate == estimate
         assert 47 in app.map.waypoints.points
 
 
@@ -284,3 +287,59 @@ async def test_a_resize_redraws_the_map_to_the_new_size():
         await pilot.pause()
         assert app.map.frame()[0].cell_length > w0
         assert len(app.map.frame()) > 20
+
+
+@sync
+async def test_an_obstacle_is_dropped_at_the_cursor_and_removed_again():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.run_cycles(1)
+        await pilot.press("b")  # the cursor is on the robot: refused
+        assert app.map.view.obstacles == ()
+        await pilot.press("left")
+        x, y = app.map.cursor
+        await pilot.press("b")
+        app.run_cycles(1)
+        (ob,) = app.map.view.obstacles
+        assert ob.geometry[0] < x < ob.geometry[2] and ob.geometry[1] < y < ob.geometry[3]
+        assert "%" in "".join(strip.text for strip in app.map.frame())
+        await pilot.press("b")
+        app.run_cycles(1)
+        assert app.map.view.obstacles == ()
+
+
+@sync
+async def test_a_door_is_closed_and_opened_from_the_cursor():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.run_cycles(1)
+        app.map.follow = False
+        app.map.center = (16.2, 8.6)  # next to the PC-Labor 2 door
+        await pilot.press("d")
+        app.run_cycles(1)
+        assert app.map.view.doors[(16.2, 8.35)] is False
+        await pilot.press("d")
+        app.run_cycles(1)
+        assert app.map.view.doors[(16.2, 8.35)] is True
+
+
+@sync
+async def test_reloaded_waypoints_change_the_next_plan(map_copy):
+    app = ConsoleApp(Session(map_copy), start_paused=True)
+    async with app.run_test(size=(80, 24)):
+        app.run_cycles(5)
+        text = (map_copy / "interpoints.txt").read_text(encoding="utf-8")
+        # take the west door edge 38-37 out: station 5 is then reached through the east door
+        edited = "\n".join("; " + ln if ln.split()[:3] == ["EDGE", "38", "37"] else ln
+                           for ln in text.splitlines()) + "\n"
+        from core.interpoints import parse_interpoints
+
+        wp = parse_interpoints(edited, app.session.world)
+        assert wp.ok
+        done, why = app.load_waypoints(edited, wp)
+        assert done, why
+        app.goto(5)
+        app.run_cycles(3)
+        seq = app.map.view.sequence
+        assert seq and not any({a, b} == {37, 38} for a, b in zip(seq, seq[1:], strict=False))
+        assert 42 in seq

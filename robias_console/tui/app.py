@@ -35,6 +35,7 @@ from robias_console.tui.editor import EditorScreen
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.map_panel import MapPanel
 from robias_console.tui.message_log import MessageLog
+from robias_console.tui.reload import reload_waypoints
 from robias_console.tui.replay import ReplayPlayer
 from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
 from robias_console.tui.view import RobotView, ViewBuilder
@@ -405,24 +406,43 @@ class ConsoleApp(App[None]):
         s = self.session
         if remove is None:
             remove = hit is not None
-        if remove:
-            if hit is None:
-                self.log_view.add("no obstacle at the cursor", kind="console")
-                return
-            if not hasattr(s, "remove_obstacle"):
-                self.log_view.add("this session cannot remove obstacles", kind="error")
-                return
-            s.remove_obstacle(getattr(hit, "id", None))
-            self.log_view.add(f"obstacle {getattr(hit, 'id', '')} removed", time_s=s.time,
+        if remove and hit is None:
+            self.log_view.add("no obstacle at the cursor", kind="console")
+            return
+        robot = self.map.view.truth or self.map.view.estimate
+        if not remove and robot is not None and \
+                math.hypot(robot.x - x, robot.y - y) < OBSTACLE_HALF * 1.5 + 0.3:
+            self.log_view.add("the cursor is on the robot: pan away (arrows) to drop a box",
                               kind="console")
             return
-        if not hasattr(s, "add_obstacle"):
-            self.log_view.add("this session cannot place obstacles", kind="error")
+        # The session queues and records operator commands; one without obstacle commands
+        # gets the change straight into the simulator, between two cycles (the app is single
+        # threaded), which a recording would not hold: refuse that while recording.
+        queued = hasattr(s, "add_obstacle") and hasattr(s, "remove_obstacle")
+        if not queued and self.recorder is not None:
+            self.log_view.add("this session does not record obstacle commands: stop the "
+                              "recording to place or remove obstacles", kind="error")
             return
-        s.add_obstacle(box=(x - OBSTACLE_HALF, y - OBSTACLE_HALF, x + OBSTACLE_HALF,
-                            y + OBSTACLE_HALF))
+        target = s if queued else s.sim
+        if remove:
+            oid = getattr(hit, "id", None)
+            target.remove_obstacle(oid)
+            self.log_view.add(f"obstacle {oid} removed", time_s=s.time, kind="console")
+            return
+        target.add_obstacle(box=(x - OBSTACLE_HALF, y - OBSTACLE_HALF, x + OBSTACLE_HALF,
+                                 y + OBSTACLE_HALF), name="operator")
         self.log_view.add(f"box dropped at {x * 1000:.0f} {y * 1000:.0f}", time_s=s.time,
                           kind="console")
+        self._show_truth_now()
+
+    def _show_truth_now(self) -> None:
+        """Show an operator's change to the world before the next cycle reports it."""
+        if self.session is None or self.mode != "live" or self.session.last is None:
+            return
+        rec = dataclasses.replace(self.session.last, truth=self.session.sim.truth())
+        self.builder.update(rec)
+        self.map.view = self.builder.view
+        self._refresh_status()
 
     # -- recording -----------------------------------------------------------------------
     def action_record(self) -> None:
@@ -575,16 +595,10 @@ class ConsoleApp(App[None]):
         if self.recorder is not None:
             return False, "not loaded: stop the recording first (it holds one waypoint file)"
         s = self.session
-        if hasattr(s, "reload_waypoints"):
-            s.reload_waypoints(waypoints, text)
-        else:
-            nav = s.navigator
-            if hasattr(nav, "set_waypoints"):
-                nav.set_waypoints(waypoints)
-            else:
-                nav.waypoints = waypoints
-            s.waypoints = waypoints
-            s.meta = dataclasses.replace(s.meta, interpoints_text=text)
+        try:
+            reload_waypoints(s, waypoints, text)
+        except ValueError as exc:
+            return False, f"not loaded: {exc}"
         if self.mode == "live":
             self._set_map(s.world, waypoints)
         self.log_view.add(f"waypoints loaded: {len(waypoints.points)} points, "
