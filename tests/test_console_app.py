@@ -343,3 +343,15 @@ async def test_reloaded_waypoints_change_the_next_plan(map_copy):
         seq = app.map.view.sequence
         assert seq and not any({a, b} == {37, 38} for a, b in zip(seq, seq[1:], strict=False))
         assert 42 in seq
+
+
+@sync
+async def test_console_keys_do_nothing_under_a_dialog():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("r")
+        assert isinstance(app.screen, ResumePrompt)
+        await pilot.press("g", "space", "q")
+        assert isinstance(app.screen, ResumePrompt) and app.driver.paused and app.is_running
+        await pilot.press("escape")
+        assert not isinstance(app.screen, ResumePrompt)

@@ -54,6 +54,9 @@ REPLAY_KEYS = ((
     ("o", "Open"), (":", "Command"), ("esc", "Leave replay"), ("q", "Quit"))
 
 IDLE_STATES = {NavState.READY.value, NavState.DONE.value}
+_CONSOLE_ACTIONS = {"goto", "resume", "pause", "faster", "slower", "follow", "zoom", "braille",
+                    "door", "obstacle", "record", "edit", "open", "command_line",
+                    "quit_console", "step", "seek_by", "seek_to", "leave_replay"}
 
 
 def default_recording_path(now: datetime | None = None) -> Path:
@@ -269,6 +272,13 @@ class ConsoleApp(App[None]):
         assert self.player is not None
         self.map.view = self.player.view()
         self._refresh_status()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The console's keys act only on the main screen (not under a dialog or the editor)."""
+        if action in _CONSOLE_ACTIONS and self.screen_stack and \
+                self.screen is not self.screen_stack[0]:
+            return False
+        return True
 
     # -- state questions -----------------------------------------------------------------
     @property
