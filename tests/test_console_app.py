@@ -355,3 +355,16 @@ async def test_console_keys_do_nothing_under_a_dialog():
         assert isinstance(app.screen, ResumePrompt) and app.driver.paused and app.is_running
         await pilot.press("escape")
         assert not isinstance(app.screen, ResumePrompt)
+
+
+@sync
+async def test_the_editor_picks_up_a_change_on_disk_when_it_has_none_of_its_own(map_copy):
+    app = ConsoleApp(Session(map_copy), start_paused=True)
+    path = map_copy / "interpoints.txt"
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("e", "escape")
+        path.write_text(path.read_text(encoding="utf-8") + "; added outside\n",
+                        encoding="utf-8")
+        await pilot.press("e")
+        await pilot.pause()
+        assert app.screen.text.endswith("; added outside\n") and not app.screen.modified

@@ -591,6 +591,11 @@ class ConsoleApp(App[None]):
         ok, why = self.load_waypoints(message.text, message.waypoints)
         (self.notify if ok else self._warn)(why)
 
+    def on_editor_screen_saved(self, message: EditorScreen.Saved) -> None:
+        what = "draft with errors, not loadable" if message.draft else "ctrl+l loads it"
+        self.log_view.add(f"saved {message.path.name} ({what})", kind="console",
+                          time_s=self.session.time if self.session else None)
+
     def _warn(self, text: str) -> None:
         self.notify(text, severity="warning")
 

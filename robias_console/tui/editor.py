@@ -107,6 +107,17 @@ class EditorScreen(Screen):
         self._show(self.waypoints)
         self.query_one(InterpointsArea).focus()
 
+    def on_screen_resume(self) -> None:
+        """Coming back to the editor: pick up a change made on disk meanwhile, or warn."""
+        if not changed_on_disk(self.path, self.stamp):
+            return
+        if self.modified:
+            self.notify(f"{self.path.name} was changed on disk; ctrl+r takes that version, "
+                        "ctrl+s asks before overwriting it", severity="warning")
+        else:
+            self.reload_from_disk()
+            self.notify(f"{self.path.name} was changed on disk: reloaded")
+
     # -- live diagnostics --------------------------------------------------------------------
     @property
     def text(self) -> str:
