@@ -33,7 +33,7 @@ from core.events import (
     Outcome,
     Reason,
 )
-from core.frames import CYCLE_S, STOP, SensorFrame, VelocityCommand
+from core.frames import STOP, SensorFrame, VelocityCommand
 from core.geometry import IDENTITY, Pose, compose, inverse, wrap_angle
 from core.gradient import GradientPlanner
 from core.interpoints import Orientation, Point, Waypoints
@@ -161,7 +161,6 @@ class Navigator:
         self._progress_since = 0.0
         self._bumps = 0
         self._passes = 0
-        self._last_command = STOP
         self._backoff_v = 0.0
 
     # ------------------------------------------------------------------ tour-guide interface
@@ -223,7 +222,6 @@ class Navigator:
             self._fail(Reason.SENSOR_MISSING)
         else:
             command = self._run(frame)
-        self._last_command = command
         return NavOutput(
             command=command,
             state=self.state,
@@ -706,8 +704,3 @@ class Navigator:
             self._finish(Reason.REACHED)
             return STOP
         return STOP
-
-
-def cycles_for(seconds: float) -> int:
-    """Number of 100 ms cycles in ``seconds``."""
-    return int(round(seconds / CYCLE_S))

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from core.events import NavOutput, Outcome
+from core.frames import CYCLE_S
 
 
 class Navigation(Protocol):
@@ -32,7 +33,8 @@ def _wait(nav: Navigation, max_cycles: int) -> Outcome:
         out = nav.advance()
         if out.outcome is not None:
             return out.outcome
-    raise NavigationTimeout(f"navigation did not end within {max_cycles} cycles")
+    raise NavigationTimeout(f"navigation did not end within {max_cycles} cycles "
+                            f"({max_cycles * CYCLE_S:.0f} s of simulated time)")
 
 
 def goto(nav: Navigation, station: int, max_cycles: int = 9000) -> Outcome:

@@ -7,10 +7,10 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
-from core.events import Outcome, Reason, Result
+from core import tourguide
+from core.events import Reason, Result
 from core.frames import CYCLE_S
 from core.geometry import wrap_angle
-from core.tourguide import NavigationTimeout
 from robias_console.session import CycleRecord, Session
 
 
@@ -97,19 +97,18 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
     session.add_listener(listen)
     t0_sim, t0_wall = session.time, time.perf_counter()
     resumes = 0
+    max_cycles = int(round(max_time_s / CYCLE_S))
     try:
-        session.goto(station)
-        outcome = _wait(session, max_time_s)
+        outcome = tourguide.goto(session, station, max_cycles)
         while outcome.result is Result.ERROR and on_error == "resume" and \
                 resumes < max_resumes and outcome.reason is not Reason.INVALID_TARGET:
-            session.run_for(resume_after_s)
+            session.run_for(resume_after_s)  # the tour guide asks the visitors for help
             resumes += 1
-            session.resume(True)
-            outcome = _wait(session, max_time_s)
+            outcome = tourguide.resume(session, True, max_cycles)
         if outcome.result is Result.ERROR and on_error in ("resume", "skip") and \
                 outcome.reason is not Reason.INVALID_TARGET:
-            session.resume(False)  # end this GoTo; the leg keeps the ERROR that ended it
-            _wait(session, max_time_s)
+            # end this GoTo; the leg keeps the ERROR that ended it
+            tourguide.resume(session, False, max_cycles)
     finally:
         session.remove_listener(listen)
     truth = session.sim.truth().pose
@@ -132,12 +131,3 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
                        "mean_correction_m": (sum(stats.fixes) / len(stats.fixes))
                        if stats.fixes else 0.0},
         resumes=resumes, events=stats.events)
-
-
-def _wait(session: Session, max_time_s: float) -> Outcome:
-    outcome = session.run_until_outcome(max_time_s)
-    if outcome is None:
-        raise NavigationTimeout(
-            f"navigation did not end within {max_time_s:.0f} s of simulated time "
-            f"({int(max_time_s / CYCLE_S)} cycles)")
-    return outcome
