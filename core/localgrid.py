@@ -349,7 +349,8 @@ class LocalGrid:
     -----
     Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or :meth:`add_frame`) in the map
     frame, i.e. with the *pose estimate*, then cut the cycle's :meth:`window`. The state is the
-    map raster and one hit-time per cell; the same calls give bit-identical windows.
+    map raster and two hit-times per cell (laser; sonar and contacts); the same calls give
+    bit-identical windows.
     """
 
     def __init__(self, world: World, config: GridConfig = GridConfig()) -> None:
@@ -412,10 +413,14 @@ class LocalGrid:
         cfg = self.config
         r = np.asarray(ranges, dtype=float)
         pts = laser_points(r, pose, cfg.laser_offset, cfg.laser_max_range)
-        reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range), r - cfg.laser_clear_margin,
-                         cfg.laser_clear_range)
-        reach = np.clip(np.nan_to_num(reach, nan=0.0), 0.0, cfg.laser_clear_range)
-        # every other beam (0.5 deg apart, 4.4 cm at 5 m: each cell is crossed several times)
+        # a return clears short of itself, no return (inf, >= max range) the whole range; a
+        # reading that says nothing (nan, <= 0) clears nothing
+        with np.errstate(invalid="ignore"):
+            reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range),
+                             r - cfg.laser_clear_margin, cfg.laser_clear_range)
+            reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
+        reach = np.clip(reach, 0.0, cfg.laser_clear_range)
+        # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
         step = 0.75 * cfg.resolution
         d = np.arange(step, cfg.laser_clear_range + step, step)
         reach = reach[::2]

@@ -219,6 +219,16 @@ def test_a_scan_seeing_through_a_cell_clears_it():
     assert cell not in cells and lattice(8.0, 5.0) in cells
 
 
+def test_a_beam_without_a_reading_clears_nothing():
+    ranges = no_laser()
+    ranges[180] = 1.0
+    grid = LocalGrid(world())
+    grid.add_laser(ranges, Pose(5.0, 5.0, 0.0), 0.0)
+    silent = np.full(LASER_BEAMS, np.nan)
+    grid.add_laser(silent, Pose(4.0, 5.0, 0.0), 0.1)
+    assert lattice(6.0, 5.0) in occupied_world_cells(grid.window((5.0, 5.0), 0.1), "sensor_occ")
+
+
 def test_a_scan_clears_only_short_of_its_returns_and_within_its_range():
     grid = LocalGrid(world(), GridConfig(laser_clear_range=5.0, laser_clear_margin=0.15))
     grid.add_points(np.array([[6.0, 5.0]]), 0.0)        # not a laser return: not cleared
