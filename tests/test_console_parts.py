@@ -1,4 +1,4 @@
-"""The console's pure parts: command line, pacing, raster, map layers, view, status, footer."""
+"""The console's pure parts: command line, pacing, map layers, view, status, footer."""
 
 from __future__ import annotations
 
@@ -14,11 +14,11 @@ from core.frames import LASER_ANGLES, LaserScan
 from core.geometry import Pose
 from core.interpoints import parse_interpoints
 from core.world import parse_world
+from robias_console.mapview import Canvas
 from robias_console.tui.command_parser import CommandError, parse_command
 from robias_console.tui.driver import SimDriver
 from robias_console.tui.key_footer import layout_keys
-from robias_console.tui.overlays import MapStyle, draw_map
-from robias_console.tui.raster import Canvas, Viewport, sample_segments
+from robias_console.tui.overlays import MapStyle, canvas_strips, draw_map
 from robias_console.tui.status_panel import ConsoleInfo, status_rows
 from robias_console.tui.view import RobotView, scan_points
 
@@ -130,49 +130,6 @@ def test_driver_speeds_go_from_real_time_to_max():
     assert [d.slower() for _ in range(12)][-1] == 1.0
 
 
-# -- raster -------------------------------------------------------------------------------
-
-
-def test_viewport_maps_centre_to_middle_cell_and_rows_grow_down():
-    vp = Viewport((10.0, 5.0), 0.5, 20, 10)
-    col, row = vp.to_cells(np.array([10.0, 10.0]), np.array([5.0, 6.0]))
-    assert col.tolist() == [10.0, 10.0] and row.tolist() == [5.0, 4.0]
-    assert vp.to_world(10, 5) == pytest.approx((10.25, 4.5))
-
-
-def test_segments_are_sampled_densely_enough_to_leave_no_gap():
-    x, y, i = sample_segments(np.array([[0.0, 0.0, 10.0, 0.0], [0.0, 0.0, 0.0, 3.0]]), 0.5)
-    assert np.diff(np.sort(x[i == 0])).max() <= 0.5 and i.tolist().count(1) == 7
-
-
-def test_ascii_lines_pick_their_character_by_direction():
-    cv = Canvas(Viewport((5.0, 5.0), 1.0, 10, 5))
-    cv.segments(np.array([[0, 9, 10, 9], [5, 0, 5, 10]], dtype=float), 1)
-    rows = cv.rows()
-    assert "|" in rows[2] and set(rows[0]) <= {"-", "|", " "}
-
-
-def test_braille_mode_has_four_times_the_rows_of_dots():
-    cv = Canvas(Viewport((1.0, 1.0), 1.0, 2, 1), braille=True)
-    cv.points(np.array([0.25, 0.25, 0.25, 0.25]), np.array([1.9, 1.4, 0.9, 0.4]), 1)
-    assert cv.rows()[0][0] == "\u2847"  # dots 1, 2, 3 and 7: the whole left column
-
-
-def test_far_away_segments_cost_nothing_and_draw_nothing():
-    cv = Canvas(Viewport((0.0, 0.0), 0.1, 20, 10))
-    cv.segments(np.array([[100.0, 100.0, 200.0, 100.0]]), 1)
-    assert set("".join(cv.rows())) == {" "}
-
-
-def test_text_and_strips_carry_styles_in_runs():
-    from rich.style import Style
-
-    cv = Canvas(Viewport((0.0, 0.0), 1.0, 6, 1))
-    cv.text_at(1, 0, "ab", 1)
-    strip = cv.strips([None, Style(bold=True)])[0]
-    assert [s.text for s in strip] == [" ", "ab", "   "]
-
-
 # -- map layers ---------------------------------------------------------------------------
 
 WORLD = parse_world("width 6000\nheight 3000\n0 0 6000 0\n0 3000 6000 3000\n"
@@ -184,7 +141,7 @@ WAYPOINTS = parse_interpoints("2 1000 1500 0\n3 5000 1500 0\nEDGE 2 3 1.0 DOOR 3
 def _rows(view, **kw):
     kw.setdefault("center", (3.0, 1.5))
     kw.setdefault("scale", 0.1)
-    return draw_map(WORLD, WAYPOINTS, view, 60, 15, **kw).rows()
+    return draw_map(WORLD, WAYPOINTS, view, 60, 15, **kw).lines()
 
 
 def test_map_shows_the_estimate_with_its_heading_and_the_truth_beside_it():
@@ -218,6 +175,22 @@ def test_map_draws_people_and_obstacles():
                      sonar_ok=False)
     text = "".join(_rows(view))
     assert "P" in text and "%" in text
+
+
+def test_map_in_braille_mode_draws_walls_as_dots_and_keeps_text():
+    rows = _rows(RobotView(estimate=Pose(2.0, 1.5, 0.0), sonar_ok=False), braille=True)
+    text = "".join(rows)
+    assert any(0x2800 < ord(ch) <= 0x28FF for ch in text) and "@" in text and "-" not in text
+
+
+def test_map_panel_strips_carry_the_styles_in_runs():
+    from rich.style import Style
+
+    cv = Canvas(6, 1)
+    cv.text(1, 0, "ab", 1)
+    strip = canvas_strips(cv, [None, Style(bold=True)])[0]
+    assert [seg.text for seg in strip] == [" ", "ab", "   "]
+    assert strip.cell_length == 6
 
 
 def test_door_boxes_come_from_the_gap_in_the_wall():

@@ -9,41 +9,47 @@ from textual.widget import Widget
 
 from core.interpoints import Waypoints
 from core.world import World
-from robias_console.tui.overlays import DOOR_OPEN, EDGE, PALETTE, STATION, WALL, WAYPOINT
-from robias_console.tui.raster import Canvas, Viewport
-
-
-def fit_viewport(world: World, width: int, height: int) -> Viewport:
-    """The viewport that shows the whole world in ``width`` x ``height`` cells."""
-    w, h = max(width, 1), max(height, 1)
-    scale = max(world.width / w, world.height / (2 * h)) * 1.02
-    return Viewport((world.width / 2, world.height / 2), scale, w, h)
+from robias_console.mapview import Canvas, Viewport
+from robias_console.tui.overlays import (
+    DOOR_OPEN,
+    EDGE,
+    PALETTE,
+    STATION,
+    WALL,
+    WAYPOINT,
+    canvas_strips,
+)
 
 
 def draw_minimap(world: World, waypoints: Waypoints, width: int, height: int,
                  braille: bool = True) -> Canvas:
     """Walls (Braille dots), edges (``.``; ``=`` through a door) and point numbers, fitted to
     the size."""
-    cv = Canvas(fit_viewport(world, width, height), braille=braille)
-    cv.segments(world.segments, WALL)
+    vp = Viewport.fit(world.bounds, width, height)
+    cv = Canvas(vp.cols, vp.rows, braille=braille)
     pts = waypoints.points
+    crowded = vp.scale > 0.5  # m per cell: too coarse for every number
+    for n, p in pts.items():
+        if p.is_station or p.is_start or not crowded:
+            cv.text_at(p.x, p.y, str(n), vp, STATION if (p.is_station or p.is_start)
+                       else WAYPOINT)
+    cv.segments(world.segments, vp, WALL)
     plain, doors = [], []
     for e in waypoints.edges:
         if e.a in pts and e.b in pts:
             seg = (pts[e.a].x, pts[e.a].y, pts[e.b].x, pts[e.b].y)
             (doors if e.door is not None else plain).append(seg)
-    if plain:  # characters over the Braille walls: edges stay apart from walls without colour
-        cv.segments(np.array(plain), EDGE, ".", as_text=True)
+    # Edges as characters over the Braille walls, so that they stay apart from the walls
+    # without colour: the canvas draws characters while its ``braille`` flag is off.
+    cv.braille = False
+    if plain:
+        cv.segments(np.array(plain), vp, EDGE, ".")
     if doors:
-        cv.segments(np.array(doors), DOOR_OPEN, "=", as_text=True)
-    crowded = cv.vp.scale > 0.5  # m per cell: too coarse for every number
-    for n, p in pts.items():
-        if p.is_station or p.is_start:
-            cv.text(p.x, p.y, str(n), STATION)
-        elif crowded:
-            cv.points(p.x, p.y, WAYPOINT, "o")
-        else:
-            cv.text(p.x, p.y, str(n), WAYPOINT)
+        cv.segments(np.array(doors), vp, DOOR_OPEN, "=")
+    if crowded:
+        cv.points(np.array([(p.x, p.y) for p in pts.values() if p.is_intermediate]
+                           ).reshape(-1, 2), vp, WAYPOINT, "o")
+    cv.braille = braille
     return cv
 
 
@@ -67,6 +73,6 @@ class MiniMap(Widget):
         if key != self._key:
             cv = draw_minimap(self.world, self.waypoints, self.size.width, self.size.height,
                               self.braille)
-            self._frame = cv.strips(PALETTE)
+            self._frame = canvas_strips(cv, PALETTE)
             self._key = key
         return self._frame[y] if 0 <= y < len(self._frame) else Strip.blank(self.size.width)

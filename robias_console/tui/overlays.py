@@ -1,4 +1,4 @@
-"""What the map shows, layer by layer, on a :class:`~robias_console.tui.raster.Canvas`.
+"""What the map shows, layer by layer, on a :class:`robias_console.mapview.Canvas`.
 
 Bottom to top: walls; the sonar box (``;``); the planned trajectory from the robot through the
 remaining waypoints (``~``); the reach circle (cyan ``,``) and clearance circle (magenta `````)
@@ -17,7 +17,7 @@ Examples
 >>> wp = parse_interpoints("2 1000 1000 0\\n32 3000 1000")
 >>> view = RobotView(estimate=Pose(2.0, 1.0, 0.0), sonar_ok=False)
 >>> cv = draw_map(w, wp, view, 20, 6, center=(2.0, 1.0), scale=0.2)
->>> print("\\n".join(r.rstrip() for r in cv.rows()))
+>>> print(cv.render())
 --------------------
 <BLANKLINE>
 <BLANKLINE>
@@ -32,13 +32,14 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from rich.segment import Segment
 from rich.style import Style
 from textual.strip import Strip
 
 from core.geometry import Pose
 from core.interpoints import Waypoints
 from core.world import World
-from robias_console.tui.raster import Canvas, Viewport
+from robias_console.mapview import Canvas, Viewport
 from robias_console.tui.view import RobotView, box_corners
 
 # style indices into PALETTE
@@ -108,18 +109,18 @@ def _box_segments(x1, y1, x2, y2) -> np.ndarray:
     return np.array([[x1, y1, x2, y1], [x2, y1, x2, y2], [x2, y2, x1, y2], [x1, y2, x1, y1]])
 
 
-def _doors(cv: Canvas, world: World, waypoints: Waypoints, view: RobotView,
+def _doors(cv: Canvas, vp: Viewport, world: World, waypoints: Waypoints, view: RobotView,
            style: MapStyle) -> None:
     for centre, (x1, y1, x2, y2) in style.door_boxes(world, waypoints):
         is_open = _door_state(view.doors, centre)
         st = DOOR_CLOSED if is_open is False else DOOR_OPEN
         ch = "#" if is_open is False else "="
-        cv.segments(_box_segments(x1, y1, x2, y2), st, ch)
+        cv.segments(_box_segments(x1, y1, x2, y2), vp, st, ch)
         if is_open is False:  # the leaf across the gap
             if x2 - x1 >= y2 - y1:
-                cv.segments(np.array([[x1, (y1 + y2) / 2, x2, (y1 + y2) / 2]]), st, ch)
+                cv.segments(np.array([[x1, (y1 + y2) / 2, x2, (y1 + y2) / 2]]), vp, st, ch)
             else:
-                cv.segments(np.array([[(x1 + x2) / 2, y1, (x1 + x2) / 2, y2]]), st, ch)
+                cv.segments(np.array([[(x1 + x2) / 2, y1, (x1 + x2) / 2, y2]]), vp, st, ch)
 
 
 def _door_state(doors: dict, centre: tuple[float, float]) -> bool | None:
@@ -133,7 +134,7 @@ def _door_state(doors: dict, centre: tuple[float, float]) -> bool | None:
     return None
 
 
-def _obstacles(cv: Canvas, view: RobotView) -> None:
+def _obstacles(cv: Canvas, vp: Viewport, view: RobotView) -> None:
     for ob in view.obstacles:
         kind = getattr(ob, "kind", None)
         geom = getattr(ob, "geometry", ob)
@@ -141,25 +142,26 @@ def _obstacles(cv: Canvas, view: RobotView) -> None:
             kind = "box" if len(geom) == 4 else "circle"
         if kind == "box":
             x1, y1, x2, y2 = geom
-            cv.segments(_box_segments(x1, y1, x2, y2), OBSTACLE, "%")
-            cv.points((x1 + x2) / 2, (y1 + y2) / 2, OBSTACLE, "%")
+            cv.segments(_box_segments(x1, y1, x2, y2), vp, OBSTACLE, "%")
+            cv.points([((x1 + x2) / 2, (y1 + y2) / 2)], vp, OBSTACLE, "%")
         else:
             x, y, r = geom
-            cv.circles(x, y, r, OBSTACLE, "%")
-            cv.points(x, y, OBSTACLE, "%")
+            cv.circle(x, y, r, vp, OBSTACLE, "%")
+            cv.points([(x, y)], vp, OBSTACLE, "%")
 
 
-def _people(cv: Canvas, view: RobotView) -> None:
+def _people(cv: Canvas, vp: Viewport, view: RobotView) -> None:
     if not view.people:
         return
     p = np.asarray(view.people, dtype=float).reshape(-1, 3)
-    if cv.vp.scale < 0.12:
-        cv.circles(p[:, 0], p[:, 1], p[:, 2], PERSON, "p")
-    for x, y, _ in p:
-        cv.text(x, y, "P", PERSON)
+    for x, y, r in p:
+        if vp.scale < 0.12:
+            cv.circle(x, y, r, vp, PERSON, "p")
+        cv.text_at(x, y, "P", vp, PERSON)
 
 
-def _plan(cv: Canvas, waypoints: Waypoints, view: RobotView, style: MapStyle) -> None:
+def _plan(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView,
+          style: MapStyle) -> None:
     seq = list(view.sequence)
     if not seq:
         return
@@ -171,32 +173,31 @@ def _plan(cv: Canvas, waypoints: Waypoints, view: RobotView, style: MapStyle) ->
     xy = [(p.x, p.y) for p in pts]
     if view.estimate is not None:
         xy.insert(0, (view.estimate.x, view.estimate.y))
-    cv.polyline(np.array(xy), PLAN, "~")
+    cv.polyline(np.array(xy), vp, PLAN, char="~")
     nxt = pts[0]
-    cv.circles(nxt.x, nxt.y, style.reach_radius, REACH, ",")
-    cv.circles(nxt.x, nxt.y, style.clearance_radius, CLEAR, "`")
+    cv.circle(nxt.x, nxt.y, style.reach_radius, vp, REACH, ",")
+    cv.circle(nxt.x, nxt.y, style.clearance_radius, vp, CLEAR, "`")
 
 
-def _labels(cv: Canvas, waypoints: Waypoints, view: RobotView) -> None:
+def _labels(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView) -> None:
     current = view.waypoint
     for n, p in waypoints.points.items():
         st = CURRENT if n == current else (STATION if p.is_station or p.is_start else WAYPOINT)
-        cv.text(p.x, p.y, str(n), st)
+        cv.text_at(p.x, p.y, str(n), vp, st)
 
 
-def _robot(cv: Canvas, pose: Pose, body: str, style: int) -> None:
-    if cv.vp.scale < 0.1:
-        cv.circles(pose.x, pose.y, ROBOT_RADIUS, style, "o")
-    col, row = cv.vp.to_cells(pose.x, pose.y)
-    c, r = int(np.floor(col)), int(np.floor(row))
-    cv.text_at(c, r, body, style)
+def _robot(cv: Canvas, vp: Viewport, pose: Pose, body: str, style: int) -> None:
+    if vp.scale < 0.1:
+        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, style, "o")
+    c, r = vp.cell_of(pose.x, pose.y)
+    cv.text(c, r, body, style)
     dc = math.cos(pose.theta)
     dr = -math.sin(pose.theta)
     step_c = int(round(dc * 1.0))
     step_r = int(round(dr * 0.8))
     if step_c == 0 and step_r == 0:
         step_c = 1 if dc >= 0 else -1
-    cv.text_at(c + step_c, r + step_r, _heading_char(pose.theta), style)
+    cv.text(c + step_c, r + step_r, _heading_char(pose.theta), style)
 
 
 def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, height: int, *,
@@ -204,28 +205,32 @@ def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, he
              style: MapStyle | None = None, cursor: bool = False) -> Canvas:
     """Draw every layer of the map for ``view`` into a new canvas of ``width`` x ``height``."""
     style = style or MapStyle()
-    cv = Canvas(Viewport(center, scale, max(width, 1), max(height, 1)), braille=braille)
-    cv.segments(world.segments, WALL)
+    w, h = max(width, 1), max(height, 1)
+    vp = Viewport(w, h, float(center[0]), float(center[1]), float(scale))
+    cv = Canvas(w, h, braille=braille)
+    # Text first: mapview's lines and dots never overwrite text. Among texts the last wins:
+    # labels, people, the cursor, the true pose, the estimate on top.
     est = view.estimate
+    _labels(cv, vp, waypoints, view)
+    _people(cv, vp, view)
+    if cursor:
+        cv.text_at(center[0], center[1], "+", vp, CURSOR)
+    if view.truth is not None:
+        _robot(cv, vp, view.truth, "T", TRUTH)
+    if est is not None:
+        _robot(cv, vp, est, "@", ROBOT)
+    # then lines and points bottom to top: each paints over what is under it
+    cv.segments(world.segments, vp, WALL)
     if est is not None and view.sonar_ok:
         front, back, half = style.sonar_box
-        corners = box_corners(est, front, back, half)
-        cv.polyline(np.vstack((corners, corners[:1])), SONAR_BOX, ";")
-    _plan(cv, waypoints, view, style)
+        cv.polyline(box_corners(est, front, back, half), vp, SONAR_BOX, closed=True, char=";")
+    _plan(cv, vp, waypoints, view, style)
     if len(view.laser_xy):
-        cv.points(view.laser_xy[:, 0], view.laser_xy[:, 1], LASER, ".")
+        cv.points(view.laser_xy, vp, LASER, ".")
     if len(view.sonar_xy):
-        cv.points(view.sonar_xy[:, 0], view.sonar_xy[:, 1], SONAR, "o")
-    _doors(cv, world, waypoints, view, style)  # above the readings: a shut leaf stays visible
-    _obstacles(cv, view)
-    _people(cv, view)
-    _labels(cv, waypoints, view)
-    if view.truth is not None:
-        _robot(cv, view.truth, "T", TRUTH)
-    if est is not None:
-        _robot(cv, est, "@", ROBOT)
-    if cursor:
-        cv.text(center[0], center[1], "+", CURSOR)
+        cv.points(view.sonar_xy, vp, SONAR, "o")
+    _doors(cv, vp, world, waypoints, view, style)  # above the readings: a shut leaf shows
+    _obstacles(cv, vp, view)
     return cv
 
 
@@ -237,4 +242,10 @@ def render_map(world: World, waypoints: Waypoints, view: RobotView, width: int, 
         return []
     cv = draw_map(world, waypoints, view, width, height, center=center, scale=scale,
                   braille=braille, style=style, cursor=cursor)
-    return cv.strips(PALETTE)
+    return canvas_strips(cv, PALETTE)
+
+
+def canvas_strips(cv: Canvas, palette: list[Style | None]) -> list[Strip]:
+    """A canvas as Textual strips, one segment per run of one style."""
+    return [Strip([Segment(text, palette[st]) for text, st in cv.runs(r)], cv.cols)
+            for r in range(cv.rows)]
