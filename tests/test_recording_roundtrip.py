@@ -174,18 +174,19 @@ def test_commands_round_trip_with_their_cycle(recorded):
     assert {k for _, k, _ in got} >= {"goto", "door", "resume"}
 
 
-def test_truth_round_trips_as_plain_data(recorded):
+def test_truth_round_trips_as_json(recorded):
     path, records, _ = recorded
     rec = read_recording(path)
     for got, want in zip(rec.cycles, records, strict=True):
-        assert got.truth == codec.encode_truth(want.truth)
+        assert got.raw[ch.TOPIC_TRUTH] == codec.encode_truth(want.truth)
 
 
 def test_truth_decodes_back_to_the_simulator_type(recorded):
     path, records, _ = recorded
     rec = read_recording(path)
     for got, want in zip(rec.cycles, records, strict=True):
-        assert decode_truth(got.truth) == want.truth
+        assert got.truth == want.truth
+        assert decode_truth(got.raw[ch.TOPIC_TRUTH]) == want.truth
 
 
 def test_session_meta_travels_in_the_file(recorded):

@@ -269,7 +269,7 @@ def test_resimulation_replays_an_operator_door_command(tmp_path):
     r.close(s.outcomes)
     rec = read_recording(path)
     assert [c.kind for cy in rec.cycles for c in cy.commands] == ["goto", "door"]
-    assert rec.cycles[-1].truth["doors"][0] == {"x": 16.2, "y": 8.35, "open": False}
+    assert rec.cycles[-1].truth.doors[(16.2, 8.35)] is False
     assert resimulate(rec).ok
 
 

@@ -244,8 +244,8 @@ def resimulate(rec: Recording) -> CheckResult:
         diff = _compare_outputs(c.cycle, c.raw, out, c.raw_bytes)
         if diff is not None:
             return CheckResult(n, len(rec.cycles), diff, "resimulate")
-        if c.truth is not None:
-            d = first_difference(c.truth, codec.encode_truth(sim.truth()))
+        if c.raw.get(ch.TOPIC_TRUTH) is not None:
+            d = first_difference(c.raw[ch.TOPIC_TRUTH], codec.encode_truth(sim.truth()))
             if d is not None:
                 return CheckResult(n, len(rec.cycles), Difference(c.cycle, ch.TOPIC_TRUTH, *d),
                                    "resimulate")

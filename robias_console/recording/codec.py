@@ -334,7 +334,8 @@ def decode_truth(d: dict) -> Any:
     """The :class:`sim.simulator.Truth` a :func:`encode_truth` message was made from."""
     from sim.simulator import TrueObstacle, Truth
 
-    extra = {k: v for k, v in d.items() if k not in _TRUTH_FIELDS}
+    names = {f.name for f in dataclasses.fields(Truth)}
+    extra = {k: v for k, v in d.items() if k not in _TRUTH_FIELDS and k in names}
     return Truth(
         time=unreal(d["time"]),
         pose=decode_pose(d["pose"]),

@@ -52,14 +52,16 @@ class RecordedCommand:
 
 @dataclass(slots=True)
 class RecordedCycle:
-    """One cycle read back: inputs, outputs, the simulator's truth (plain data) and, for the
-    replay check, the exact JSON of every output channel (``raw[topic]``)."""
+    """One cycle read back: inputs, outputs, the simulator's truth (a
+    :class:`sim.simulator.Truth`; plain data if today's Truth cannot hold it) and, for the
+    replay check, the exact JSON of the frame, truth and every output channel
+    (``raw[topic]``)."""
 
     cycle: int
     frame: SensorFrame
     commands: tuple[RecordedCommand, ...]
     output: NavOutput
-    truth: dict | None
+    truth: Any
     raw: dict[str, Any]
     raw_bytes: dict[str, Any] = field(default_factory=dict)
     """The output channels' messages exactly as stored (bytes; a tuple for events)."""
@@ -261,15 +263,26 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
         fx = codec.loads_message(fixes[cycle][0]) if cycle in fixes else None
         cmds = tuple(RecordedCommand(int(d["cycle"]), d["kind"], dict(d["args"]))
                      for d in (codec.loads_message(c) for c in commands.get(cycle, [])))
-        truth = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
+        raw_truth = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
         out.append(RecordedCycle(
             cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
-            output=codec.decode_output(od, ev, fx), truth=truth,
+            output=codec.decode_output(od, ev, fx), truth=_truth(raw_truth),
             raw={ch.TOPIC_OUTPUT: od, ch.TOPIC_EVENT: sorted(ev, key=lambda e: e["index"]),
-                 ch.TOPIC_FIX: fx, ch.TOPIC_FRAME: fd},
+                 ch.TOPIC_FIX: fx, ch.TOPIC_FRAME: fd, ch.TOPIC_TRUTH: raw_truth},
             raw_bytes={ch.TOPIC_OUTPUT: bytes(outputs[cycle][0]),
                        ch.TOPIC_EVENT: tuple(bytes(b) for _, b in sorted(
                            zip((e["index"] for e in ev), events.get(cycle, []), strict=True))),
                        ch.TOPIC_FIX: bytes(fixes[cycle][0]) if cycle in fixes else None}))
     return out
 
+
+
+def _truth(d: dict | None):
+    """The recorded truth as today's :class:`sim.simulator.Truth`, or the plain data when
+    today's Truth cannot hold it (a recording from a simulator with other fields)."""
+    if d is None:
+        return None
+    try:
+        return codec.decode_truth(d)
+    except (KeyError, TypeError, ValueError):
+        return d
