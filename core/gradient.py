@@ -663,7 +663,7 @@ class GradientPlanner:
         exists = math.isfinite(at_robot) and math.isfinite(cost[goal_cell])
         cells = descent_path(pred, (ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
         if exists:
-            cells = self._commit(win, cost, cells, (ru, rv), at_robot, goal_key)
+            cells = self._commit(win, cost, fld, pred, cells, (ru, rv), goal_key)
         else:
             self._kept = None
         path = np.column_stack(((win.cell0[0] + cells[:, 0]) * win.resolution,
@@ -719,11 +719,12 @@ class GradientPlanner:
                 direction = math.atan2(dv[1], dv[0])
         return result(heading_command(direction, pose.theta, speed, cfg), direction)
 
-    def _commit(self, win: Window, cost: np.ndarray, cells: np.ndarray, robot: tuple,
-                best: float, goal_key) -> np.ndarray:
+    def _commit(self, win: Window, cost: np.ndarray, fld: np.ndarray, pred: np.ndarray,
+                cells: np.ndarray, robot: tuple, goal_key) -> np.ndarray:
         """Keep last cycle's way while it is free and at most ``commitment`` costlier than the
         cheapest one: two nearly equal ways (left or right around someone) must not make the
-        robot turn to and fro as the readings flicker."""
+        robot turn to and fro as the readings flicker. Where the old way no longer ends at the
+        goal cell (a clipped goal moves with the robot) it is continued by the descent path."""
         cfg = self.config
         chosen = cells
         kept = self._kept
@@ -736,11 +737,17 @@ class GradientPlanner:
             if d2[k0] <= 2.0 and tail[:, 0].min() >= 0 and tail[:, 1].min() >= 0 and \
                     tail[:, 0].max() < n and tail[:, 1].max() < m:
                 c = cost[tail[:, 0], tail[:, 1]]
-                if np.isfinite(c).all():
+                end = fld[tail[-1, 0], tail[-1, 1]]
+                if np.isfinite(c).all() and math.isfinite(end):
                     steps = np.hypot(*np.diff(tail, axis=0).T)
                     along = float((steps * (1.0 + 0.5 * (c[:-1] + c[1:]))).sum())
                     along += math.sqrt(d2[k0]) * (1.0 + float(c[0]))
-                    if along * win.resolution <= best * (1.0 + cfg.commitment) + 0.1:
+                    best = float(fld[cells[0, 0], cells[0, 1]])
+                    if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
+                        if end > 0.0:
+                            more = descent_path(pred, (int(tail[-1, 0]), int(tail[-1, 1])),
+                                                4 * (n + m))
+                            tail = np.vstack((tail, more[1:]))
                         chosen = tail
         self._kept = (goal_key, chosen + np.asarray(win.cell0))
         return chosen

@@ -430,6 +430,19 @@ def test_robot_follows_the_gradient_around_a_box_to_the_goal_without_touching_it
     assert length < 1.3 * math.dist((start.x, start.y), goal)
 
 
+def test_robot_heads_steadily_for_a_goal_far_outside_the_window():
+    grid = LocalGrid(parse_world("width 30000\nheight 10000\n0 0 30000 0\n0 10000 30000 10000\n"
+                                 "12000 3000 12000 7000\n"))      # a wall to go around
+    start, goal = Pose(2.0, 5.0, 0.0), (28.0, 5.0)
+    poses, res = drive(grid, start, goal, 300)
+    assert res.goal_clipped and res.path_exists
+    assert poses[-1].x > 2.0 + 8.0                          # 30 s at up to 0.4 m/s: 8 m on
+    assert all(p.x >= q.x - 0.02 for q, p in zip(poses, poses[1:], strict=False))  # no going back
+    closest = min(point_segment_distance(p.x, p.y, np.array([[12.0, 3.0, 12.0, 7.0]])).min()
+                  for p in poses)
+    assert closest >= 0.27
+
+
 def test_exact_approach_stops_within_two_centimetres_and_turns_to_the_final_heading():
     grid = LocalGrid(room(with_box=False))
     goal, heading = (4.0, 3.0), math.radians(90.0)
