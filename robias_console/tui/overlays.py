@@ -111,16 +111,20 @@ def _box_segments(x1, y1, x2, y2) -> np.ndarray:
 
 def _doors(cv: Canvas, vp: Viewport, world: World, waypoints: Waypoints, view: RobotView,
            style: MapStyle) -> None:
+    shut, opened = [], []  # one draw call per kind (each call costs a pass over the grid)
     for centre, (x1, y1, x2, y2) in style.door_boxes(world, waypoints):
         is_open = _door_state(view.doors, centre)
-        st = DOOR_CLOSED if is_open is False else DOOR_OPEN
-        ch = "#" if is_open is False else "="
-        cv.segments(_box_segments(x1, y1, x2, y2), vp, st, ch)
-        if is_open is False:  # the leaf across the gap
-            if x2 - x1 >= y2 - y1:
-                cv.segments(np.array([[x1, (y1 + y2) / 2, x2, (y1 + y2) / 2]]), vp, st, ch)
-            else:
-                cv.segments(np.array([[(x1 + x2) / 2, y1, (x1 + x2) / 2, y2]]), vp, st, ch)
+        box = _box_segments(x1, y1, x2, y2)
+        if is_open is False:  # the box and the leaf across the gap
+            leaf = ([x1, (y1 + y2) / 2, x2, (y1 + y2) / 2] if x2 - x1 >= y2 - y1
+                    else [(x1 + x2) / 2, y1, (x1 + x2) / 2, y2])
+            shut.append(np.vstack((box, [leaf])))
+        else:
+            opened.append(box)
+    if opened:
+        cv.segments(np.vstack(opened), vp, DOOR_OPEN, "=")
+    if shut:
+        cv.segments(np.vstack(shut), vp, DOOR_CLOSED, "#")
 
 
 def _door_state(doors: dict, centre: tuple[float, float]) -> bool | None:
