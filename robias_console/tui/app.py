@@ -475,8 +475,6 @@ class ConsoleApp(App[None]):
         s = self.session
         try:
             rec = Recorder(path, s.meta, world=s.world)
-        except TypeError:
-            rec = Recorder(path, s.meta)
         except OSError as exc:
             self.log_view.add(f"cannot record to {path}: {exc}", kind="error")
             return
