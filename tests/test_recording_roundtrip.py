@@ -222,8 +222,8 @@ def test_every_protobuf_message_decodes_with_the_schema_in_the_file(recorded):
         if name == "foxglove.LaserScan":
             assert msg.HasField("timestamp") and msg.HasField("pose")
             assert msg.pose.HasField("position") and msg.pose.HasField("orientation")
-            assert msg.pose.orientation.w != 0.0 or msg.pose.orientation.z != 0.0
-            assert len(msg.ranges) == 361 and msg.frame_id == ch.FRAME_ODOM
+            assert msg.pose.orientation.w == 1.0 and msg.pose.position.x == 0.0
+            assert len(msg.ranges) == 361 and msg.frame_id == ch.FRAME_BASE
             assert msg.start_angle == pytest.approx(-math.pi / 2)
         elif name in ("foxglove.PoseInFrame",):
             assert msg.HasField("timestamp") and msg.HasField("pose") and msg.frame_id

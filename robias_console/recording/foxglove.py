@@ -83,16 +83,16 @@ def _color(rgba: tuple[float, float, float, float]) -> Color:
 
 
 def laser_scan(scan: LaserScan) -> FgLaserScan:
-    """A scan in the ``odom`` frame, taken at its odometric pose; ranges exact (float64).
-
-    ``inf`` (no return) stays ``inf``: Foxglove draws no point for it.
+    """A scan in the robot's ``base_link`` frame at its stamp (identity pose, w = 1); ranges
+    exact (float64). Foxglove places it through ``/tf`` (``odom -> base_link`` at the stamp is
+    the scan's odometric pose). ``inf`` (no return) stays ``inf``: no point is drawn for it.
     """
     ranges = np.asarray(scan.ranges, dtype=float)
     n = len(ranges)
     start, end = (float(LASER_ANGLES[0]), float(LASER_ANGLES[-1])) if n == len(LASER_ANGLES) \
         else (-math.pi / 2, math.pi / 2)
-    return FgLaserScan(timestamp=timestamp(scan.stamp), frame_id=FRAME_ODOM,
-                       pose=fg_pose(scan.pose), start_angle=start, end_angle=end,
+    return FgLaserScan(timestamp=timestamp(scan.stamp), frame_id=FRAME_BASE,
+                       pose=fg_pose(), start_angle=start, end_angle=end,
                        ranges=ranges.tolist())
 
 
