@@ -368,3 +368,23 @@ async def test_the_editor_picks_up_a_change_on_disk_when_it_has_none_of_its_own(
         await pilot.press("e")
         await pilot.pause()
         assert app.screen.text.endswith("; added outside\n") and not app.screen.modified
+
+
+@sync
+async def test_no_color_gives_a_monochrome_console_that_still_shows_every_layer(monkeypatch):
+    import re
+
+    monkeypatch.setenv("NO_COLOR", "1")
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.goto(5)
+        app.run_cycles(60)
+        await pilot.pause()
+        assert app.no_color
+        svg = app.export_screenshot()
+        fills = set(re.findall(r"fill: #([0-9a-f]{6})", svg))
+        channels = [[int(f[i:i + 2], 16) for i in (0, 2, 4)] for f in fills]
+        assert channels and all(max(c) - min(c) <= 8 for c in channels)  # greys only
+        text = "".join(strip.text for strip in app.map.frame())
+        for glyph in ("@", "~", ".", "o", ";", ","):  # robot, plan, laser, sonar, box, circle
+            assert glyph in text

@@ -188,7 +188,7 @@ def test_map_panel_strips_carry_the_styles_in_runs():
 
     cv = Canvas(6, 1)
     cv.text(1, 0, "ab", 1)
-    strip = canvas_strips(cv, [None, Style(bold=True)])[0]
+    strip = canvas_strips(cv, [Style(), Style(bold=True)])[0]
     assert [seg.text for seg in strip] == [" ", "ab", "   "]
     assert strip.cell_length == 6
 

@@ -46,7 +46,7 @@ from robias_console.tui.view import RobotView, box_corners
 WALL, DOOR_OPEN, DOOR_CLOSED, SONAR_BOX, PLAN, REACH, CLEAR, LASER, SONAR = range(1, 10)
 OBSTACLE, PERSON, STATION, WAYPOINT, CURRENT, TRUTH, ROBOT, CURSOR, EDGE = range(10, 19)
 
-PALETTE: list[Style | None] = [None] * 19
+PALETTE: list[Style] = [Style()] * 19  # Style(), never None: Textual's NO_COLOR filter needs one
 PALETTE[WALL] = Style(bold=True)
 PALETTE[DOOR_OPEN] = Style(color="green")
 PALETTE[DOOR_CLOSED] = Style(color="red", bold=True)
@@ -249,7 +249,7 @@ def render_map(world: World, waypoints: Waypoints, view: RobotView, width: int, 
     return canvas_strips(cv, PALETTE)
 
 
-def canvas_strips(cv: Canvas, palette: list[Style | None]) -> list[Strip]:
+def canvas_strips(cv: Canvas, palette: list[Style]) -> list[Strip]:
     """A canvas as Textual strips, one segment per run of one style."""
     return [Strip([Segment(text, palette[st]) for text, st in cv.runs(r)], cv.cols)
             for r in range(cv.rows)]
