@@ -18,8 +18,6 @@ from robias_console.tui.replay import ReplayPlayer
 
 GOLDEN = Path(__file__).resolve().parent.parent / "recordings" / "nominal_leg.mcap"
 
-pytestmark = pytest.mark.skipif(not GOLDEN.exists(), reason="golden recording not present")
-
 
 def sync(fn):
     @functools.wraps(fn)
