@@ -8,9 +8,9 @@ deterministic. :func:`resimulate` also re-runs the simulator from the recorded s
 seed in closed loop (today's simulator driven by today's navigator) and compares the sensor
 frames, laser ranges and simulator truth too.
 
->>> result = check(read_recording(Path("recordings/nominal.mcap")))  # doctest: +SKIP
->>> result.ok, result.cycles                                          # doctest: +SKIP
-(True, 431)
+>>> result = check(read_recording(Path("recordings/nominal_leg.mcap")))  # doctest: +SKIP
+>>> result.ok, result.cycles == result.total                             # doctest: +SKIP
+(True, True)
 """
 
 from __future__ import annotations

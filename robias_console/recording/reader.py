@@ -5,9 +5,9 @@ its summary and footer (the writer was killed) still yields everything up to its
 complete chunk; such a recording is reported *incomplete* (``Recording.complete`` is False and
 ``Recording.problem`` says why) instead of failing.
 
->>> rec = read_recording(Path("recordings/nominal.mcap"))     # doctest: +SKIP
->>> rec.complete, len(rec.cycles), rec.cycles[0].output.state  # doctest: +SKIP
-(True, 431, <NavState.PLANNING: 'planning'>)
+>>> rec = read_recording(Path("recordings/nominal_leg.mcap"))         # doctest: +SKIP
+>>> rec.complete, rec.cycles[0].cycle, rec.outcomes[-1].reason.value  # doctest: +SKIP
+(True, 0, 'reached')
 """
 
 from __future__ import annotations
