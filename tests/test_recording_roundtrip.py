@@ -406,3 +406,32 @@ def test_any_sensor_frame_survives_the_frame_codec(cycle, time, odo, vel, laser_
     assert (g.laser is None and f.laser is None) or \
         (g.laser.stamp, g.laser.pose, g.laser.ranges.tobytes()) == \
         (f.laser.stamp, f.laser.pose, f.laser.ranges.tobytes())
+
+
+def test_foxglove_views_agree_with_the_exact_channels(recorded):
+    """/tf map->odom->base_link lands on the estimate; /pose/estimate is the estimate."""
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+
+    rec = read_recording(recorded[0])
+    est = {c.cycle: c.output.estimate for c in rec.cycles}
+    _, chans, msgs = raw_messages(recorded[0])
+    n = 0
+    for m in msgs:
+        topic = chans[m.channel_id].topic
+        if topic == ch.TOPIC_TF:
+            tfs = {t.child_frame_id: t for t in FrameTransforms.FromString(m.data).transforms}
+            a, b = tfs[ch.FRAME_ODOM], tfs[ch.FRAME_BASE]
+            ta = 2 * math.atan2(a.rotation.z, a.rotation.w)
+            x = a.translation.x + math.cos(ta) * b.translation.x - math.sin(ta) * b.translation.y
+            y = a.translation.y + math.sin(ta) * b.translation.x + math.cos(ta) * b.translation.y
+            e = est[m.sequence]
+            assert (x, y) == pytest.approx((e.x, e.y), abs=1e-9)
+            n += 1
+        elif topic == ch.TOPIC_ESTIMATE:
+            p = PoseInFrame.FromString(m.data).pose
+            e = est[m.sequence]
+            assert (p.position.x, p.position.y) == (e.x, e.y)
+            d = 2 * math.atan2(p.orientation.z, p.orientation.w) - e.theta
+            assert abs(math.atan2(math.sin(d), math.cos(d))) < 1e-9
+    assert n == len(rec.cycles)
