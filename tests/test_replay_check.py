@@ -280,3 +280,21 @@ def test_goto_record_writes_a_recording_that_passes_the_check(tmp_path):
     rec = read_recording(path)
     assert rec.complete and rec.outcomes and rec.outcomes[-1].station == 2
     assert check(rec).ok
+
+
+def test_a_robot_without_ground_truth_records_and_checks(tmp_path):
+    """A real robot has no simulator truth: its records carry ``truth=None``."""
+    import dataclasses
+
+    s = Session()
+    path = tmp_path / "robot.mcap"
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(lambda rec: r.write(dataclasses.replace(rec, truth=None)))
+    s.goto(2)
+    for _ in range(60):
+        s.step()
+    r.close()
+    rec = read_recording(path)
+    assert all(c.truth is None for c in rec.cycles)
+    assert rec.channel_counts[ch.TOPIC_TRUTH] == rec.channel_counts[ch.TOPIC_TRUTH_POSE] == 0
+    assert check(rec).ok
