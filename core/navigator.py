@@ -119,19 +119,9 @@ class Navigator:
         if not waypoints.ok:
             raise ValueError("the waypoint file has errors and cannot be loaded")
         self.world = world
-        self.waypoints = waypoints
         self.config = config or NavConfig()
-        self.graph: nx.Graph = build_graph(waypoints)
-        self.gaps: dict[tuple[int, int], DoorGap] = {}
-        for e in waypoints.edges:
-            if e.door is not None:
-                gap = find_gap(world, e.door)
-                if gap is not None:
-                    self.gaps[(e.a, e.b)] = self.gaps[(e.b, e.a)] = gap
+        self._load(waypoints)
         self._since_fix_m = 0.0            # driven since the last localization fix (m)
-        self._unique_gaps = {(round(g.door.x, 3), round(g.door.y, 3)): g
-                             for g in self.gaps.values()}
-        self._doors_passed: set[tuple[float, float]] = set()
         self.grid = LocalGrid(world)
         self.gradient = GradientPlanner()
         self.state = NavState.READY
@@ -162,6 +152,38 @@ class Navigator:
         self._bumps = 0
         self._passes = 0
         self._backoff_v = 0.0
+
+    def _load(self, waypoints: Waypoints) -> None:
+        self.waypoints = waypoints
+        self.graph: nx.Graph = build_graph(waypoints)
+        self.gaps: dict[tuple[int, int], DoorGap] = {}
+        for e in waypoints.edges:
+            if e.door is not None:
+                gap = find_gap(self.world, e.door)
+                if gap is not None:
+                    self.gaps[(e.a, e.b)] = self.gaps[(e.b, e.a)] = gap
+        self._unique_gaps = {(round(g.door.x, 3), round(g.door.y, 3)): g
+                             for g in self.gaps.values()}
+        self._doors_passed: set[tuple[float, float]] = set()
+
+    def set_waypoints(self, waypoints: Waypoints) -> None:
+        """Load another waypoint file while idle (Ready or Done); the pose estimate stays.
+
+        Raises
+        ------
+        ValueError
+            The file has errors, or a GoTo is running or waiting for Resume.
+        """
+        if not waypoints.ok:
+            raise ValueError("the waypoint file has errors and cannot be loaded")
+        if self.state not in (NavState.READY, NavState.DONE):
+            raise ValueError(f"the navigator is busy ({self.state.value})")
+        self._load(waypoints)
+        self._work_graph = self.graph
+        if self.last_point is not None and self.last_point not in waypoints.points:
+            self.last_point = None
+        if self._started and self.last_point is None:
+            self.last_point = self._point_at(self.estimate, 0.5)
 
     # ------------------------------------------------------------------ tour-guide interface
     def goto(self, station: int) -> None:

@@ -32,7 +32,9 @@ class OperatorCommand:
     """An operator's command, applied at the start of cycle ``cycle``.
 
     Kinds: ``goto`` {station}, ``resume`` {proceed}, ``door`` {x, y, open} (m),
-    ``obstacle`` {box: [x1, y1, x2, y2]} or {circle: [x, y, r]} (m), ``remove_obstacle`` {index}.
+    ``obstacle`` {box: [x1, y1, x2, y2]} or {circle: [x, y, r]} (m, optional ``visible_to``,
+    ``name``), ``remove_obstacle`` {id}, ``waypoints`` {text} (an ``interpoints.txt`` loaded
+    into the idle navigator).
     """
 
     cycle: int
@@ -129,6 +131,7 @@ class Session:
         self.last: CycleRecord | None = None
         self.outcomes: list[Outcome] = []
         self._queue: list[tuple[str, dict]] = []
+        self._applied: list[tuple[str, dict]] = []  # applied between cycles, recorded with the next
         self._listeners: list[Callable[[CycleRecord], None]] = []
         self._command = STOP
 
@@ -141,6 +144,46 @@ class Session:
 
     def set_door(self, at: tuple[float, float], open: bool) -> None:
         self._queue.append(("door", {"x": float(at[0]), "y": float(at[1]), "open": bool(open)}))
+
+    def add_obstacle(self, *, box: tuple[float, float, float, float] | None = None,
+                     circle: tuple[float, float, float] | None = None,
+                     visible_to: tuple[str, ...] = ("laser", "sonar"), name: str = "") -> int:
+        """Drop an obstacle (m) into the simulated world now; returns its id.
+
+        Applied between two cycles and recorded as an ``obstacle`` command of the next one,
+        which is where a re-simulation applies it too.
+        """
+        args: dict = {"visible_to": list(visible_to), "name": name}
+        if box is not None:
+            args["box"] = [float(v) for v in box]
+        if circle is not None:
+            args["circle"] = [float(v) for v in circle]
+        command = OperatorCommand(self.cycle, "obstacle", args)
+        apply_command(command, self.navigator, self.sim)
+        self._applied.append(("obstacle", args))
+        return max(self.sim.obstacles)
+
+    def remove_obstacle(self, oid: int) -> None:
+        """Take an obstacle (by its simulator id) out of the world now (recorded likewise)."""
+        if oid not in self.sim.obstacles:
+            raise ValueError(f"there is no obstacle {oid}")
+        self.sim.remove_obstacle(int(oid))
+        self._applied.append(("remove_obstacle", {"id": int(oid)}))
+
+    def reload_waypoints(self, waypoints: Waypoints, text: str) -> None:
+        """Load edited waypoints (parsed from ``text``) into the idle navigator, now.
+
+        The change is recorded as a ``waypoints`` command of the next cycle, so a replay check
+        loads them at the same point. The simulator keeps the doors it started with.
+
+        Raises
+        ------
+        ValueError
+            The file has errors, or the navigator is not idle.
+        """
+        self.navigator.set_waypoints(waypoints)
+        self.waypoints = waypoints
+        self._applied.append(("waypoints", {"text": text}))
 
     def add_listener(self, fn: Callable[[CycleRecord], None]) -> None:
         self._listeners.append(fn)
@@ -165,10 +208,13 @@ class Session:
     # -- one cycle -----------------------------------------------------------------------
     def step(self) -> CycleRecord:
         cycle = self.cycle
-        commands = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._queue)
+        applied = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._applied)
+        queued = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._queue)
+        self._applied.clear()
         self._queue.clear()
-        for c in commands:
+        for c in queued:
             apply_command(c, self.navigator, self.sim)
+        commands = applied + queued
         frame = self.sim.step(self._command)
         output = self.navigator.step(frame)
         self._command = output.command
@@ -204,11 +250,24 @@ class Session:
 
 
 def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator | None) -> None:
-    """Hand an operator command to whom it is for (navigator or simulator)."""
+    """Hand an operator command to whom it is for (navigator or simulator).
+
+    With ``sim=None`` (a replay check of the navigator alone) world changes are skipped.
+    """
     a = command.args
     if command.kind == "goto":
         navigator.goto(int(a["station"]))
     elif command.kind == "resume":
         navigator.resume(bool(a["proceed"]))
-    elif command.kind == "door" and sim is not None:
+    elif command.kind == "waypoints":
+        navigator.set_waypoints(parse_interpoints(a["text"], navigator.world))
+    elif sim is None:
+        return
+    elif command.kind == "door":
         sim.set_door((float(a["x"]), float(a["y"])), bool(a["open"]))
+    elif command.kind == "obstacle":
+        shape = {"box": tuple(a["box"])} if "box" in a else {"circle": tuple(a["circle"])}
+        sim.add_obstacle(**shape, visible_to=tuple(a.get("visible_to", ("laser", "sonar"))),
+                         name=str(a.get("name", "")))
+    elif command.kind == "remove_obstacle":
+        sim.remove_obstacle(int(a["id"]))

@@ -88,8 +88,8 @@ def format_summary(s: dict) -> str:
                  + (f" ({sc['lines']} lines)" if sc["sha256"] else " (map only)")
                  + f", seed {s['seed']}")
     if s["commands"]:
-        cmds = ", ".join(f"{c['kind']} {' '.join(str(v) for v in c['args'].values())} "
-                         f"@{c['cycle'] * CYCLE_S:.1f}s" for c in s["commands"][:8])
+        cmds = ", ".join(f"{c['kind']} {_args(c['args'])} @{c['cycle'] * CYCLE_S:.1f}s"
+                         for c in s["commands"][:8])
         more = f" (+{len(s['commands']) - 8} more)" if len(s["commands"]) > 8 else ""
         lines.append(f"commands    {cmds}{more}")
     if s["outcomes"]:
@@ -103,3 +103,9 @@ def format_summary(s: dict) -> str:
     for topic, c in s["channels"].items():
         lines.append(f"  {topic:{width}s}  {c['schema']:26s} {c['messages']:7d}")
     return "\n".join(lines)
+
+
+def _args(args: dict) -> str:
+    """A command's arguments in a few words (a loaded waypoint file by its size)."""
+    return " ".join(f"({v.count(chr(10)) + 1} lines)" if isinstance(v, str) and "\n" in v
+                    else str(v) for v in args.values())

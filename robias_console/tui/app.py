@@ -35,7 +35,6 @@ from robias_console.tui.editor import EditorScreen
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.map_panel import MapPanel
 from robias_console.tui.message_log import MessageLog
-from robias_console.tui.reload import reload_waypoints
 from robias_console.tui.replay import ReplayPlayer
 from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
 from robias_console.tui.view import RobotView, ViewBuilder
@@ -425,21 +424,13 @@ class ConsoleApp(App[None]):
             self.log_view.add("the cursor is on the robot: pan away (arrows) to drop a box",
                               kind="console")
             return
-        # The session queues and records operator commands; one without obstacle commands
-        # gets the change straight into the simulator, between two cycles (the app is single
-        # threaded), which a recording would not hold: refuse that while recording.
-        queued = hasattr(s, "add_obstacle") and hasattr(s, "remove_obstacle")
-        if not queued and self.recorder is not None:
-            self.log_view.add("this session does not record obstacle commands: stop the "
-                              "recording to place or remove obstacles", kind="error")
-            return
-        target = s if queued else s.sim
+        # queued and recorded by the session, applied at the next cycle boundary
         if remove:
             oid = getattr(hit, "id", None)
-            target.remove_obstacle(oid)
+            s.remove_obstacle(oid)
             self.log_view.add(f"obstacle {oid} removed", time_s=s.time, kind="console")
             return
-        target.add_obstacle(box=(x - OBSTACLE_HALF, y - OBSTACLE_HALF, x + OBSTACLE_HALF,
+        s.add_obstacle(box=(x - OBSTACLE_HALF, y - OBSTACLE_HALF, x + OBSTACLE_HALF,
                                  y + OBSTACLE_HALF), name="operator")
         self.log_view.add(f"box dropped at {x * 1000:.0f} {y * 1000:.0f}", time_s=s.time,
                           kind="console")
@@ -605,11 +596,9 @@ class ConsoleApp(App[None]):
             return False, f"not loaded: {len(waypoints.errors)} error(s)"
         if self.tour_running:
             return False, "not loaded: the navigator is busy (wait until it is ready)"
-        if self.recorder is not None:
-            return False, "not loaded: stop the recording first (it holds one waypoint file)"
         s = self.session
         try:
-            reload_waypoints(s, waypoints, text)
+            s.reload_waypoints(waypoints, text)  # recorded as a `waypoints` command
         except ValueError as exc:
             return False, f"not loaded: {exc}"
         if self.mode == "live":
