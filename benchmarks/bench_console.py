@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import gc
 import statistics
 import time
 
@@ -35,6 +36,8 @@ def real_view():
 
 def bench_frames(frames: int) -> list[tuple]:
     s, view = real_view()
+    gc.collect()
+    gc.freeze()  # as the console does once it has started
     world, wp = s.world, s.waypoints
     out = []
     for w, h in ((80, 24), (200, 60)):

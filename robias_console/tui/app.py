@@ -12,6 +12,7 @@ In replay the same panels show a recording; nothing is sent anywhere.
 from __future__ import annotations
 
 import dataclasses
+import gc
 import math
 import time
 from collections.abc import Callable
@@ -193,6 +194,12 @@ class ConsoleApp(App[None]):
         if self._initial_replay is not None:
             self.open_replay(Path(self._initial_replay))
         self._refresh_status()
+        # What exists now (map, graph, physics space, widgets) lives as long as the app: keep
+        # it out of the garbage collector's full passes, which otherwise stall a frame by
+        # tens of milliseconds. (Not under tests, which start many apps in one process.)
+        if not self.is_headless:
+            gc.collect()
+            gc.freeze()
         self.set_interval(self.tick_s, self.tick, name="session")
 
     def on_resize(self, event=None) -> None:
