@@ -108,11 +108,13 @@ class Navigator:
         A loaded ``interpoints.txt`` without errors.
     config : NavConfig, optional
 
-    Examples
-    --------
-    >>> nav = Navigator(world, waypoints)           # doctest: +SKIP
-    >>> nav.goto(5)                                  # doctest: +SKIP
-    >>> out = nav.step(frame)                        # doctest: +SKIP
+    Notes
+    -----
+    Drive it one cycle at a time: ``nav.goto(5)`` (or ``nav.resume(True)``) is taken at the
+    next ``nav.step(frame)``; every step returns the command for the robot, and the step that
+    ends the navigation carries ``outcome``. The first frame's odometry is the start pose (a
+    driver sets it from the world's ``position``, as Saphira does). ``robias_console.session``
+    joins it to the simulator; ``core.tourguide`` wraps the blocking GoTo/Resume contract.
     """
 
     def __init__(self, world: World, waypoints: Waypoints, config: NavConfig | None = None):
