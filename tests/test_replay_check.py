@@ -298,3 +298,25 @@ def test_a_robot_without_ground_truth_records_and_checks(tmp_path):
     assert all(c.truth is None for c in rec.cycles)
     assert rec.channel_counts[ch.TOPIC_TRUTH] == rec.channel_counts[ch.TOPIC_TRUTH_POSE] == 0
     assert check(rec).ok
+
+
+def test_reloaded_waypoints_are_redrawn_recorded_and_replayed(tmp_path):
+    from core.interpoints import parse_interpoints
+
+    s = Session()
+    path = tmp_path / "reload.mcap"
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.step()
+    text = s.meta.interpoints_text + "\n; edited in the console\n"
+    s.reload_waypoints(parse_interpoints(text, s.world), text)
+    s.goto(2)
+    for _ in range(40):
+        s.step()
+    r.close()
+    rec = read_recording(path)
+    assert rec.channel_counts[ch.TOPIC_WAYPOINTS] == 2
+    cmds = [c for cy in rec.cycles for c in cy.commands]
+    assert cmds[0].kind == "waypoints" and cmds[0].args["text"] == text
+    assert check(rec).ok
+    assert "operator  waypoints text=(" in run(path).output

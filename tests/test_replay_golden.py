@@ -45,3 +45,13 @@ def test_golden_scenario_text_travels_in_its_recording():
     for g in GOLDEN:
         rec = read_recording(RECORDINGS / f"{g.name}.mcap")
         assert rec.scenario_text == (RECORDINGS / f"{g.name}.toml").read_text(encoding="utf-8")
+
+
+def test_a_golden_run_with_a_world_change_resimulates_identically():
+    """way_blocked_resume removes an obstacle: re-simulation must apply it at the same cycle."""
+    from robias_console.recording.check import resimulate
+
+    rec = read_recording(RECORDINGS / "way_blocked_resume.mcap")
+    assert "remove_obstacle" in [c.kind for cy in rec.cycles for c in cy.commands]
+    result = resimulate(rec)
+    assert result.difference is None, result.difference.describe()

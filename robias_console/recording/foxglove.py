@@ -229,6 +229,13 @@ def outcome_log(t: float, o: Outcome) -> Log:
                f"{o.result.value} {o.reason.value} (station {o.station}): {o.message}")
 
 
+def short(value: object) -> str:
+    """A command argument in a few words: a loaded file by its number of lines."""
+    if isinstance(value, str) and "\n" in value:
+        return f"({value.count(chr(10)) + 1} lines)"
+    return str(value)
+
+
 def command_log(t: float, kind: str, args: dict) -> Log:
-    text = " ".join(f"{k}={v}" for k, v in args.items())
+    text = " ".join(f"{k}={short(v)}" for k, v in args.items())
     return log(t, Log.Level.INFO, "operator", f"{kind} {text}".strip())

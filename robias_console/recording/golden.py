@@ -13,6 +13,7 @@ Script steps::
     ("resume", proceed)        queue Resume(proceed)
     ("wait", s)                step s simulated seconds
     ("wait_until", t)          step until the simulated time is t seconds
+    ("remove_obstacle", name)  the operator takes the obstacle of that name out of the world
 """
 
 from __future__ import annotations
@@ -43,10 +44,10 @@ GOLDEN: tuple[Golden, ...] = (
            (("goto", 7), ("until_outcome", 240.0), ("wait", 0.5)),
            (Reason.REACHED,)),
     Golden("way_blocked_resume",
-           "people stand across the corridor: way blocked, they walk away, the operator "
-           "says Resume(continue) and the robot reaches station 2",
-           (("goto", 2), ("until_outcome", 60.0), ("wait_until", 15.0), ("resume", True),
-            ("until_outcome", 120.0), ("wait", 0.5)),
+           "boxes block the corridor: way blocked; the operator takes them away and says "
+           "Resume(continue), and the robot reaches station 2",
+           (("goto", 2), ("until_outcome", 60.0), ("wait", 1.0), ("remove_obstacle", "boxes"),
+            ("wait", 1.0), ("resume", True), ("until_outcome", 120.0), ("wait", 0.5)),
            (Reason.WAY_BLOCKED, Reason.REACHED)),
 )
 
@@ -83,6 +84,12 @@ def record_golden(g: Golden, folder: Path) -> tuple[Path, list[Outcome]]:
             elif kind == "wait_until":
                 while session.time < step[1] - 1e-9:
                     session.step()
+            elif kind == "remove_obstacle":
+                ids = [o.id for o in session.sim.truth().obstacles if o.name == step[1]]
+                if not ids:
+                    raise GoldenError(f"{g.name}: no obstacle named {step[1]!r}")
+                for oid in ids:
+                    session.remove_obstacle(oid)
             elif kind == "until_outcome":
                 if session.run_until_outcome(step[1]) is None:
                     raise GoldenError(f"{g.name}: no outcome within {step[1]} s")

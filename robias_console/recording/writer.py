@@ -189,6 +189,8 @@ class Recorder:
             add(ch.TOPIC_COMMAND, t_ns, cycle,
                 {"cycle": int(cmd.cycle), "kind": str(cmd.kind), "args": codec.plain(cmd.args)})
             add(ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd.kind, cmd.args))
+            if cmd.kind == "waypoints" and isinstance(cmd.args.get("text"), str):
+                self._new_waypoints(cmd.args["text"], t_ns, cycle, t)
 
         outputs = codec.encode_outputs(cycle, out)
         add(ch.TOPIC_OUTPUT, t_ns, cycle, outputs[ch.TOPIC_OUTPUT])
@@ -225,6 +227,15 @@ class Recorder:
             self.flush()
 
     __call__ = write
+
+    def _new_waypoints(self, text: str, t_ns: int, cycle: int, t: float) -> None:
+        """Edited waypoints were loaded: draw them, and the plan over them, from now on."""
+        waypoints = _parse_waypoints(text, self._world)
+        if not waypoints.ok:
+            return
+        self._waypoints = waypoints
+        self._add(ch.TOPIC_WAYPOINTS, t_ns, cycle, fg.waypoints_scene(waypoints, t))
+        self._last_sequence = None
 
     def flush(self) -> None:
         """Close the current chunk (if it has messages) and hand the bytes to the OS."""
