@@ -4,12 +4,14 @@ Laser (SICK LMS200): 361 beams over the front 180 deg (``core.frames.LASER_ANGLE
 the robot centre (the real scanner sits a little ahead of it; the simulator puts it at the
 centre, so the scan pose is the robot pose). Range noise is Gaussian with
 ``laser_range_sigma`` (5 mm), each beam's direction is off by a Gaussian ``laser_angle_sigma``
-(0.04 deg); no return within 8 m reads ``inf``.
+(0.04 deg); no return within 8 m reads ``inf``. Ranges are reported in whole millimetres, as
+the LMS200 reports them.
 
 Sonar: 16 transducers on a ring of radius ``SONAR_RING`` (m) at ``SONAR_ANGLES_DEG``; each
 is a cone of half-angle ``SONAR_HALF_ANGLE`` sampled by ``SONAR_CONE_RAYS`` rays, the shortest
 return wins. Echoes closer than 0.15 m read 0.15 m, none within 5 m reads ``inf``; noise is
-Gaussian with ``sonar_range_sigma`` plus 1 % of the range. Indices 0..7 (the front ring)
+Gaussian with ``sonar_range_sigma`` plus 1 % of the range; whole millimetres, as the Pioneer
+reports them. Indices 0..7 (the front ring)
 form the ``"low"`` row, 8..15 the ``"high"`` row (``SONAR_ROW``): scenario objects can be
 visible to one row only.
 """
@@ -72,7 +74,7 @@ class Laser:
                       LASER_MAX_RANGE)
         noise = self.params.laser_range_sigma * rng.standard_normal(r.shape[0])
         hit = np.isfinite(r)
-        r[hit] = np.clip(r[hit] + noise[hit], 0.0, LASER_MAX_RANGE)
+        r[hit] = np.round(np.clip(r[hit] + noise[hit], 0.0, LASER_MAX_RANGE), 3)
         return r
 
 
@@ -109,5 +111,6 @@ class Sonar:
         noise = rng.standard_normal(16)
         hit = np.isfinite(out)
         sig = self.params.sonar_range_sigma + 0.01 * out[hit]
-        out[hit] = np.clip(out[hit] + sig * noise[hit], SONAR_MIN_RANGE, SONAR_MAX_RANGE)
+        out[hit] = np.round(np.clip(out[hit] + sig * noise[hit], SONAR_MIN_RANGE,
+                                    SONAR_MAX_RANGE), 3)
         return out
