@@ -15,33 +15,14 @@ from hypothesis import strategies as st
 
 from core.frames import LASER_ANGLES
 from core.lines import LineParams, extract_lines, scan_points
+from tests.scanhelpers import box, cast_scan
 
 ANGLE_SIGMA = math.radians(0.04)
 
 
-def cast(pose, segments, rng=None, range_sigma=0.005, angle_sigma=ANGLE_SIGMA, max_range=8.0):
+def cast(pose, segments, rng=None, **noise):
     """Ranges seen from ``pose`` (x, y, theta) along LASER_ANGLES against (N, 4) segments."""
-    x, y, th = pose
-    a = th + LASER_ANGLES
-    if rng is not None:
-        a = a + rng.normal(0.0, angle_sigma, a.shape)
-    dx, dy = np.cos(a)[:, None], np.sin(a)[:, None]
-    s = np.asarray(segments, dtype=float).reshape(-1, 4)
-    ex, ey = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-    wx, wy = s[:, 0] - x, s[:, 1] - y
-    den = dx * ey - dy * ex
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (wx * ey - wy * ex) / den
-        u = (wx * dy - wy * dx) / den
-    t = np.where((np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1), t, np.inf).min(axis=1)
-    if rng is not None:
-        t = t + rng.normal(0.0, range_sigma, t.shape)
-    t[t > max_range] = np.inf
-    return t
-
-
-def box(x1, y1, x2, y2):
-    return [[x1, y1, x2, y1], [x2, y1, x2, y2], [x2, y2, x1, y2], [x1, y2, x1, y1]]
+    return cast_scan(*pose, segments, rng, **noise)
 
 
 def angle_between(a, b):

@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.frames import LASER_ANGLES
 from core.geometry import Pose, wrap_angle
 from core.interpoints import (
     Corner,
@@ -33,36 +32,17 @@ from core.localization import (
     localize_any,
 )
 from core.world import parse_world
+from tests.scanhelpers import box, cast_scan
 
 MAPS = Path(__file__).resolve().parent.parent / "maps" / "ias"
 ANGLE_SIGMA = math.radians(0.04)
 DEG = math.pi / 180.0
 
 
-def cast(pose: Pose, segments, seed: int | None = 0, range_sigma=0.005, angle_sigma=ANGLE_SIGMA,
-         max_range=8.0) -> np.ndarray:
+def cast(pose: Pose, segments, seed: int | None = 0, **noise) -> np.ndarray:
     """Ranges seen from ``pose`` along LASER_ANGLES against ``(N, 4)`` world segments (m)."""
     rng = None if seed is None else np.random.default_rng(seed)
-    a = pose.theta + LASER_ANGLES
-    if rng is not None:
-        a = a + rng.normal(0.0, angle_sigma, a.shape)
-    dx, dy = np.cos(a)[:, None], np.sin(a)[:, None]
-    s = np.asarray(segments, dtype=float).reshape(-1, 4)
-    ex, ey = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-    wx, wy = s[:, 0] - pose.x, s[:, 1] - pose.y
-    den = dx * ey - dy * ex
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (wx * ey - wy * ex) / den
-        u = (wx * dy - wy * dx) / den
-    t = np.where((np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1), t, np.inf).min(axis=1)
-    if rng is not None:
-        t = t + rng.normal(0.0, range_sigma, t.shape)
-    t[t > max_range] = np.inf
-    return t
-
-
-def box(x1, y1, x2, y2):
-    return [[x1, y1, x2, y1], [x2, y1, x2, y2], [x2, y2, x1, y2], [x1, y2, x1, y1]]
+    return cast_scan(pose.x, pose.y, pose.theta, segments, rng, **noise)
 
 
 def off(pose: Pose, dx: float, dy: float, dth_deg: float) -> Pose:
