@@ -17,7 +17,6 @@ from core.frames import LASER_ANGLES
 from core.lines import LineParams, extract_lines, scan_points
 from tests.scanhelpers import box, cast_scan
 
-ANGLE_SIGMA = math.radians(0.04)
 
 
 def cast(pose, segments, rng=None, **noise):

@@ -35,7 +35,6 @@ from core.world import parse_world
 from tests.scanhelpers import box, cast_scan
 
 MAPS = Path(__file__).resolve().parent.parent / "maps" / "ias"
-ANGLE_SIGMA = math.radians(0.04)
 DEG = math.pi / 180.0
 
 
