@@ -18,7 +18,6 @@ from core.lines import LineParams, extract_lines, scan_points
 from tests.scanhelpers import box, cast_scan
 
 
-
 def cast(pose, segments, rng=None, **noise):
     """Ranges seen from ``pose`` (x, y, theta) along LASER_ANGLES against (N, 4) segments."""
     return cast_scan(*pose, segments, rng, **noise)
