@@ -6,21 +6,18 @@ Prints, for every ``recordings/*.mcap``: cycles, read time, check time (best of 
 speed in multiples of real time (wall clock and CPU time), and the CPU time per cycle spent in
 the navigator and in the comparison; then the
 bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
-M simulated minutes, default 5) with the compressed share of each channel, and what the same
-session would take with laser and sonar at the sensors' 1 mm resolution.
+M simulated minutes, default 5) with the compressed share of each channel.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
-import dataclasses
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import zstandard
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
@@ -87,29 +84,11 @@ def channel_shares(path: Path) -> list[tuple[str, int]]:
     return sorted(sizes, key=lambda x: -x[1])
 
 
-def _mm(a):
-    a = np.array(a, dtype=float)
-    hit = np.isfinite(a)
-    a[hit] = np.round(a[hit] * 1000.0) / 1000.0
-    return a
-
-
-def at_mm_resolution(rec):
-    """The cycle record with laser and sonar ranges rounded to 1 mm (what a SICK LMS200 and
-    the Pioneer sonar report), for the what-if figure."""
-    f = rec.frame
-    laser = None if f.laser is None else dataclasses.replace(f.laser, ranges=_mm(f.laser.ranges))
-    sonar = None if f.sonar is None else _mm(f.sonar)
-    return dataclasses.replace(rec, frame=dataclasses.replace(f, laser=laser, sonar=sonar))
-
-
 def long_session(minutes: float, folder: Path) -> Path:
     path = folder / "long.mcap"
     s = Session()
     r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
     s.add_listener(r.write)
-    what_if = Recorder(folder / "long_mm.mcap", s.meta, world=s.world, waypoints=s.waypoints)
-    s.add_listener(lambda rec: what_if.write(at_mm_resolution(rec)))
     stations = [2, 3, 10, 7, 8, 9, 4, 5, 6]
     end = int(round(minutes * 60 / CYCLE_S))
     i = 0
@@ -122,7 +101,6 @@ def long_session(minutes: float, folder: Path) -> Path:
             i += 1
             s.goto(stations[i % len(stations)])
     r.close(s.outcomes)
-    what_if.close(s.outcomes)
     return path
 
 
@@ -150,10 +128,6 @@ def main(argv: list[str]) -> int:
         print(f"  {args.minutes:.0f}-minute scripted session: {path.stat().st_size / 1e6:.2f} MB, "
               f"{bpm / 1e3:.0f} kB/min -> {10 * bpm / 1e6:.1f} MB per 10 minutes "
               f"(recorded in {wall:.1f} s wall)")
-        mm = per_minute(Path(tmp) / "long_mm.mcap")
-        print(f"  what-if, the same session with laser and sonar ranges at 1 mm resolution "
-              f"(as the LMS200 reports them): {mm / 1e3:.0f} kB/min -> "
-              f"{10 * mm / 1e6:.1f} MB per 10 minutes")
         shares = channel_shares(path)
         total = sum(n for _, n in shares)
         print("  channel shares (each channel compressed alone):")
