@@ -40,7 +40,7 @@ async def wait_until(pilot, predicate, timeout_s: float = 30.0) -> bool:
 
 async def full_speed(pilot, app):
     while app.driver.speed != float("inf"):
-        await pilot.press("plus_sign")
+        await pilot.press("plus")
 
 
 @pytest.fixture

@@ -39,7 +39,7 @@ async def test_replay_plays_a_golden_recording_to_its_outcome():
     async with app.run_test(size=(80, 24)) as pilot:
         assert app.mode == "replay" and app.player.position == 0
         while app.player.speed != float("inf"):
-            await pilot.press("plus_sign")
+            await pilot.press("plus")
         assert await wait_until(pilot, lambda: app.player.at_end)
         await pilot.pause(0.2)
         recording = app.player.recording
