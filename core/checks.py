@@ -61,6 +61,7 @@ from scipy.spatial import cKDTree
 
 from core.diagnostics import Diagnostic, Severity
 from core.frames import LASER_MAX_RANGE
+from core.geometry import wrap_angle
 
 if TYPE_CHECKING:
     from core.interpoints import Edge, Point, Waypoints
@@ -539,7 +540,7 @@ def _check_start_pose(out: _Out, wp: Waypoints, world: World) -> None:
     p, s = wp.points.get(1), world.start
     if p is None or s is None:
         return
-    dth = abs((p.final_angle - s.theta + math.pi) % (2 * math.pi) - math.pi)
+    dth = abs(wrap_angle(p.final_angle - s.theta))
     if math.hypot(p.x - s.x, p.y - s.y) > 0.01 or dth > math.radians(1.0):
         out.add(_W, p.line, "x", "W413",
                 f"start point 1 ({_mm(p.x)} {_mm(p.y)} {math.degrees(p.final_angle):.0f}) "
@@ -724,7 +725,7 @@ def _world_corners(world: World, x: float, y: float) -> list[tuple[float, float]
     out = []
     for i in range(len(rays)):
         for k in range(i + 1, len(rays)):
-            diff = (rays[k] - rays[i] + math.pi) % (2 * math.pi) - math.pi
+            diff = wrap_angle(rays[k] - rays[i])
             if abs(abs(diff) - math.pi / 2) <= CORNER_ANGLE_TOL:
                 out.append(rays[i] + diff / 2)
     return out
@@ -746,7 +747,7 @@ def _check_corners_world(out: _Out, wp: Waypoints, world: World, fs: FreeSpace,
         found = _world_corners(world, c.x, c.y)
         want = c.orientation if c.convex else c.orientation + math.pi
         match = [b for b in found
-                 if abs((b - want + math.pi) % (2 * math.pi) - math.pi) <= CORNER_ORIENT_TOL]
+                 if abs(wrap_angle(b - want)) <= CORNER_ORIENT_TOL]
         kind = "convex" if c.convex else "concave"
         if match and free:
             # the solid must lie towards the orientation, the waypoints' space opposite it

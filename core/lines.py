@@ -49,6 +49,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
+from core.geometry import wrap_angle
 
 
 @dataclass(frozen=True, slots=True)
@@ -198,7 +199,7 @@ class _Moments:
         if d < 0.0:
             d = -d
             alpha += math.pi
-        alpha = (alpha + math.pi) % (2.0 * math.pi) - math.pi
+        alpha = wrap_angle(alpha)
         s2 = 0.5 * (mxx + myy - math.sqrt(4.0 * mxy * mxy + (myy - mxx) ** 2))
         return alpha, d, math.sqrt(max(s2, 0.0))
 
