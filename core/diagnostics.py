@@ -57,10 +57,5 @@ class Diagnostic:
         return d
 
 
-def has_errors(diagnostics: list[Diagnostic]) -> bool:
-    """True when any diagnostic is an error."""
-    return any(d.is_error for d in diagnostics)
-
-
 def sort_key(d: Diagnostic) -> tuple[int, int, str]:
     return (d.line, d.col, d.code)

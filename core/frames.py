@@ -17,7 +17,6 @@ CYCLE_S = 0.1
 """Length of one control cycle in seconds."""
 
 LASER_BEAMS = 361
-LASER_FOV = np.pi
 LASER_MAX_RANGE = 8.0
 LASER_ANGLES = np.linspace(-np.pi / 2, np.pi / 2, LASER_BEAMS)
 """Beam angles of the SICK LMS200 relative to the robot heading (rad), right to left."""

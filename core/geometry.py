@@ -1,4 +1,4 @@
-"""Small geometry helpers: poses, angle wrapping, frame transforms, segment tests."""
+"""Small geometry helpers: poses, angle wrapping, frame transforms, point-to-segment distance."""
 
 from __future__ import annotations
 
@@ -41,26 +41,6 @@ class Pose:
 
     def as_tuple(self) -> tuple[float, float, float]:
         return (self.x, self.y, self.theta)
-
-
-def segments_intersect(p1, p2, segs: np.ndarray, eps: float = 1e-9) -> np.ndarray:
-    """Which of ``segs`` (an ``(N, 4)`` array of ``x1 y1 x2 y2``) properly cross segment p1-p2.
-
-    Touching at an end point counts as crossing. Returns a boolean array of length N.
-    """
-    segs = np.asarray(segs, dtype=float).reshape(-1, 4)
-    ax, ay = p1
-    bx, by = p2
-    cx, cy, dx, dy = segs[:, 0], segs[:, 1], segs[:, 2], segs[:, 3]
-    rx, ry = bx - ax, by - ay
-    sx, sy = dx - cx, dy - cy
-    den = rx * sy - ry * sx
-    qpx, qpy = cx - ax, cy - ay
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qpx * sy - qpy * sx) / den
-        u = (qpx * ry - qpy * rx) / den
-    ok = np.abs(den) > eps
-    return ok & (t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)
 
 
 def point_segment_distance(px: float, py: float, segs: np.ndarray) -> np.ndarray:
