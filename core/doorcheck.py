@@ -29,6 +29,8 @@ def door_blocked_fraction(
     margin : float
         A beam is blocked when it ends before passing the door line by this much (m): an
         open door lets the beam through into the room behind it.
+    max_range : float
+        Beams that reach the opening only beyond this distance (m) are not counted.
 
     Returns
     -------

@@ -14,8 +14,8 @@ from core.world import World
 class DoorGap:
     """The opening of a door in metres.
 
-    ``a`` and ``b`` are the two jamb positions along the wall (x for a HORIZONTAL wall, y for
-    a VERTICAL one), ``centre`` the door's DOOR centre, ``orientation`` its wall's.
+    ``a`` and ``b`` are the two jamb positions along the wall (x for a HORIZONTAL
+    wall, y for a VERTICAL one); ``door`` is the DOOR it belongs to (centre and orientation).
     """
 
     door: Door
