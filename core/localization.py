@@ -231,8 +231,7 @@ def _lines_arrays(lines: Sequence[LineSegment]) -> tuple[np.ndarray, ...]:
     alpha = np.array([s.alpha for s in lines], dtype=float)
     d = np.array([s.d for s in lines], dtype=float)
     length = np.array([s.length for s in lines], dtype=float)
-    n = np.array([s.n for s in lines], dtype=int)
-    return alpha, d, length, n
+    return alpha, d, length
 
 
 def detect_corners(lines: Sequence[LineSegment],
@@ -313,7 +312,7 @@ def detect_corridors(lines: Sequence[LineSegment], width: float,
     """
     if not lines:
         return ()
-    alpha, d, length, _ = _lines_arrays(lines)
+    alpha, d, length = _lines_arrays(lines)
     ok = length >= params.corridor_min_length
     anti = np.abs((alpha[:, None] - alpha[None, :]) % (2.0 * math.pi) - math.pi)
     w = d[:, None] + d[None, :]
