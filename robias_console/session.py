@@ -19,6 +19,7 @@ from core.navigator import NavConfig, Navigator
 from core.world import World, parse_world
 from robias_console import __version__
 from robias_console.paths import default_map_dir, interpoints_file, world_file
+from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, load_scenario
 from sim.simulator import Simulator, Truth
 
@@ -70,12 +71,10 @@ class SessionMeta:
 def load_map(map_dir: Path) -> tuple[World, Waypoints, str, str]:
     """Read and parse a map folder; raise :class:`SessionError` when it cannot be used."""
     wld, ipt = world_file(map_dir), interpoints_file(map_dir)
-    texts = []
-    for path in (wld, ipt):
-        try:
-            texts.append(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError) as exc:
-            raise SessionError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        texts = [read_text(wld), read_text(ipt)]
+    except FileProblem as exc:
+        raise SessionError(f"cannot read the map: {exc}") from None
     world = parse_world(texts[0])
     errors = [d for d in world.diagnostics if d.is_error]
     if errors:
@@ -109,9 +108,9 @@ class Session:
         self.world, self.waypoints, world_text, ipt_text = load_map(self.map_dir)
         if scenario_path is not None:
             try:
-                scenario_text = Path(scenario_path).read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as exc:
-                raise SessionError(f"{scenario_path}: cannot read: {exc}") from None
+                scenario_text = read_text(Path(scenario_path))
+            except FileProblem as exc:
+                raise SessionError(f"cannot read the scenario: {exc}") from None
             try:
                 self.scenario = load_scenario(Path(scenario_path), self.waypoints)
             except Exception as exc:  # ScenarioError and friends carry file, key and reason

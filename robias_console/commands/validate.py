@@ -4,7 +4,7 @@ Each problem is printed as ``PATH:LINE:COL: severity[CODE]: message`` with an in
 hint line, followed by a summary line per file. Exit 0 when there is no error (warnings
 allowed), 1 when there is one, 2 when a file is missing or unreadable.
 
-The helpers here (:func:`read_text`, :func:`load_map`) are shared by ``plan`` and ``map``.
+The helper :func:`load_map` is shared by ``plan`` and ``map``.
 """
 
 from __future__ import annotations
@@ -19,34 +19,7 @@ from core.diagnostics import Diagnostic
 from core.interpoints import Waypoints, parse_interpoints
 from core.world import World, parse_world
 from robias_console.paths import default_map_dir, interpoints_file, world_file
-
-
-class FileProblem(Exception):
-    """A file that cannot be read at all (missing, a folder, no permission)."""
-
-
-def read_text(path: Path) -> str:
-    """The text of ``path``: UTF-8, or Latin-1 for old files with umlauts in comments.
-
-    Raises
-    ------
-    FileProblem
-        With a one-line message naming the file.
-    """
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise FileProblem(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise FileProblem(f"{path}: is a folder, not a file") from None
-    except PermissionError:
-        raise FileProblem(f"{path}: permission denied") from None
-    except OSError as exc:
-        raise FileProblem(f"{path}: cannot read: {exc.strerror or exc}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        return data.decode("latin-1")
+from robias_console.textfile import FileProblem, read_text
 
 
 def is_world_path(path: Path) -> bool:
