@@ -93,6 +93,8 @@ class GridConfig:
     contact_memory_s : float
         How long a bumper contact stays an obstacle (s): what the bumpers feel may be
         invisible to every other sensor.
+    contact_width : float
+        Length (m) of the piece of surface marked across each pressed bumper.
     bumper_reach : float
         Distance (m) from the robot centre at which a pressed bumper marks its obstacle.
     """
@@ -111,8 +113,9 @@ class GridConfig:
     sonar_cone_half_angle_deg: float = 15.0
     sonar_half_angle_deg: float = 7.5
     sonar_arc_samples: int = 9
-    contact_memory_s: float = 5.0
+    contact_memory_s: float = 30.0
     bumper_reach: float = 0.33
+    contact_width: float = 0.5
 
     def __post_init__(self) -> None:
         if not (self.resolution > 0 and self.size_m >= 2 * self.resolution):
@@ -504,7 +507,13 @@ class LocalGrid:
             return
         ang = _BUMPER_BEARING[pressed]
         r = self.config.bumper_reach
-        pts = _to_world(pose, r * np.cos(ang), r * np.sin(ang))
+        # a bumper feels a surface, not a point: mark a short piece of it, tangent to the robot
+        half = 0.5 * self.config.contact_width
+        s = np.arange(-half, half + 1e-9, 0.5 * self.config.resolution)
+        c, n = np.cos(ang)[:, None], np.sin(ang)[:, None]
+        px = (r * c - s[None, :] * n).ravel()
+        py = (r * n + s[None, :] * c).ravel()
+        pts = _to_world(pose, px, py)
         self.add_points(pts, t + max(self.config.contact_memory_s - self.config.memory_s, 0.0))
 
     def occupied_near(self, x: float, y: float, radius: float, which: str = "all") -> bool:

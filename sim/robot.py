@@ -106,6 +106,11 @@ class Robot:
         """Take the command ``v`` (m/s), ``w`` (rad/s) for the coming cycle: limited, ramped."""
         v = min(max(v, -MAX_V), MAX_V) if math.isfinite(v) else 0.0
         w = min(max(w, -MAX_W), MAX_W) if math.isfinite(w) else 0.0
+        if any(self.bumpers):
+            # pressed against something the wheels stall: the ramp starts from the real speed
+            a = self.body.angle
+            vx, vy = self.body.velocity
+            self.v = vx * math.cos(a) + vy * math.sin(a)
         self.v = _ramp(self.v, v, ACC_V * CYCLE_S)
         self.w = _ramp(self.w, w, ACC_W * CYCLE_S)
         self.bumpers = [False] * BUMPER_COUNT
