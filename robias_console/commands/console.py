@@ -45,8 +45,10 @@ def register(app: typer.Typer) -> None:
 
             try:
                 read_recording(replay)
-            except (RecordingError, OSError) as exc:
-                fail(f"{replay}: cannot replay: {exc}")
+            except RecordingError as exc:
+                fail(str(exc))
+            except OSError as exc:
+                fail(f"{replay}: cannot read: {exc.strerror or exc}")
         if record is not None and session is None:
             fail("--record needs a live session (leave out --replay, or give --map)")
         ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()
