@@ -85,6 +85,14 @@ class NavConfig:
         return cls(**{k: v for k, v in d.items() if k in names})
 
 
+def _shifted_along(pose: Pose, gap: DoorGap, offset: float) -> Pose:
+    """``pose`` moved by ``-offset`` (m) along the wall of ``gap``'s door: the correction a
+    measured door opening (:class:`core.doorcheck.Opening`) gives."""
+    if gap.door.orientation is Orientation.HORIZONTAL:
+        return Pose(pose.x - offset, pose.y, pose.theta)
+    return Pose(pose.x, pose.y - offset, pose.theta)
+
+
 # Sub-phases of the states that take several cycles.
 _PH_NONE = ""
 _PH_START_FIX = "start_fix"
@@ -409,7 +417,7 @@ class Navigator:
             corrected = result.pose
             dist = estimate.distance_to(corrected)
             dth = math.degrees(abs(wrap_angle(corrected.theta - estimate.theta)))
-            if getattr(result, "rejected", False) or dist > self.config.fix_gate_m or \
+            if result.rejected or dist > self.config.fix_gate_m or \
                     dth > self.config.fix_gate_deg:
                 self._event("badfix", f"localization at {point.number} rejected: it would "
                             f"correct {dist:.2f} m, {dth:.0f} deg", point=point.number)
@@ -558,7 +566,6 @@ class Navigator:
             if abs(err) > math.radians(4.0):
                 return self._turn_command(err)
             self._set_phase(_PH_DOOR_LOOK)
-            self._phase_since = self._time
             return STOP
         # _PH_DOOR_LOOK: a scan taken after the turn decides
         scan = frame.laser
@@ -575,11 +582,8 @@ class Navigator:
                         f"({opening.width:.2f} m wide)")
             if self.config.localization and abs(opening.offset) <= self.config.door_fix_gate_m:
                 # the opening fixes the coordinate along the wall (thesis: "the expected opening")
-                if gap.door.orientation is Orientation.HORIZONTAL:
-                    corrected = Pose(at_scan.x - opening.offset, at_scan.y, at_scan.theta)
-                else:
-                    corrected = Pose(at_scan.x, at_scan.y - opening.offset, at_scan.theta)
-                self._apply_fix(corrected, scan.pose, self.waypoints.points[a], "door")
+                self._apply_fix(_shifted_along(at_scan, gap, opening.offset), scan.pose,
+                                self.waypoints.points[a], "door")
             return STOP
         fraction = door_blocked_fraction(scan.ranges, at_scan, gap)
         if fraction is not None and fraction >= self.config.door_blocked_fraction:
@@ -597,7 +601,7 @@ class Navigator:
         at_scan = self._estimate_at(scan.pose)
         result = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
         self._since_fix_m = 0.0  # tried: wait another stretch whatever came of it
-        if result is None or getattr(result, "rejected", False):
+        if result is None or result.rejected:
             return
         point = self.waypoints.points[self.last_point]
         self._apply_fix(result.pose, scan.pose, point, result.method)
@@ -626,19 +630,16 @@ class Navigator:
             # heading errors shift far wall points along the wall: fix heading first
             method = "door"
             first = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
-            if first is not None and not getattr(first, "rejected", False) and \
+            if first is not None and not first.rejected and \
                     first.method != "corner":
                 at_scan, method = first.pose, f"{first.method}+door"
             opening = measure_opening(scan.ranges, at_scan, gap, width_tol=0.15)
             if opening is None or abs(opening.offset) > self.config.door_fix_gate_m:
                 continue
             self._doors_passed.add(key)
-            if horizontal:
-                corrected = Pose(at_scan.x - opening.offset, at_scan.y, at_scan.theta)
-            else:
-                corrected = Pose(at_scan.x, at_scan.y - opening.offset, at_scan.theta)
             point = self.waypoints.points[self.last_point]
-            self._apply_fix(corrected, scan.pose, point, method)
+            self._apply_fix(_shifted_along(at_scan, gap, opening.offset), scan.pose, point,
+                            method)
             return
 
     def _turn_command(self, err: float) -> VelocityCommand:
