@@ -453,6 +453,7 @@ class Navigator:
         if frame.bumped:
             self._bumps += 1
             self.grid.mark_contact(self.estimate, frame.bumpers)
+            self._progress_since = self._time  # trying around gets its own time
             self._event("bump", f"bumper contact ({self._bumps}): backing off",
                         bumpers=[i for i, b in enumerate(frame.bumpers) if b])
             if self._bumps >= cfg.bump_limit:

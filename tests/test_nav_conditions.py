@@ -94,4 +94,12 @@ def test_a_bumper_contact_stops_forward_motion_at_once(invisible_box_run):
 def test_after_a_contact_the_robot_backs_off_and_goes_around(invisible_box_run):
     result, _ = invisible_box_run
     assert any(e["kind"] == "bump" for e in result.events)
-    assert result.ok or result.reason == Reason.WAY_BLOCKED.value
+    assert result.ok and result.final_error_m <= 0.10
+
+
+def test_an_invisible_wall_across_the_corridor_is_reported_as_way_blocked(tmp_path):
+    session = session_with(tmp_path, "[[obstacles]]\nbox = [19600, 8400, 19900, 10800]\n"
+                                     "visible_to = []\n")
+    result = run_leg(session, 2, max_time_s=300)
+    assert result.bumper_contacts >= 1
+    assert result.reason == Reason.WAY_BLOCKED.value
