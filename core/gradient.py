@@ -435,6 +435,12 @@ def clearance_speed(clearance: float, config: GradientConfig | None = None) -> f
     return cfg.v_min + (cfg.v_max - cfg.v_min) * f
 
 
+def _turn_to(err: float, cfg: GradientConfig) -> VelocityCommand:
+    """Turn on the spot towards a heading error ``err`` (rad), at ``w_min .. w_max``."""
+    w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(err))), err)
+    return VelocityCommand(0.0, w)
+
+
 def heading_command(direction: float, theta: float, speed: float,
                     config: GradientConfig | None = None) -> VelocityCommand:
     """Steer heading ``theta`` towards world angle ``direction`` (rad), at most ``speed`` (m/s).
@@ -448,15 +454,9 @@ def heading_command(direction: float, theta: float, speed: float,
     cfg = config or GradientConfig()
     e = wrap_angle(direction - theta)
     if abs(e) > cfg.turn_in_place:
-        w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(e))), e)
-        return VelocityCommand(0.0, w)
+        return _turn_to(e, cfg)
     w = max(-cfg.w_max, min(cfg.w_max, cfg.k_heading * e))
     return VelocityCommand(speed * (1.0 - abs(e) / cfg.turn_in_place), w)
-
-
-def _turn_to(err: float, cfg: GradientConfig) -> VelocityCommand:
-    w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(err))), err)
-    return VelocityCommand(0.0, w)
 
 
 # --------------------------------------------------------------------------- planner
