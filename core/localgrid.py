@@ -46,7 +46,6 @@ from core.world import World
 
 _EPS = 1e-9
 _CONE_SAMPLES = 9
-_IDENTITY = Pose(0.0, 0.0, 0.0)
 _BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
                                        -108.0, -144.0, 180.0, 144.0, 108.0]))
 
@@ -350,10 +349,10 @@ class LocalGrid:
 
     Notes
     -----
-    Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or :meth:`add_frame`) in the map
-    frame, i.e. with the *pose estimate*, then cut the cycle's :meth:`window`. The state is the
-    map raster and two hit-times per cell (laser; sonar and contacts); the same calls give
-    bit-identical windows.
+    Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or a whole frame with
+    :meth:`update`) in the map frame, i.e. with the *pose estimate*, then cut the cycle's
+    :meth:`window`. The state is the map raster and two hit-times per cell (laser; sonar and
+    contacts); the same calls give bit-identical windows.
     """
 
     def __init__(self, world: World, config: GridConfig = GridConfig()) -> None:
@@ -382,15 +381,6 @@ class LocalGrid:
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
         when the planner is handed the grid itself."""
-
-    @property
-    def map_raster(self) -> np.ndarray:
-        """The global map raster (read-only), indexed ``[ix, iy]`` from :attr:`raster_origin`."""
-        return self._map
-
-    @property
-    def raster_origin(self) -> tuple[float, float]:
-        return self._origin
 
     def clear_sensors(self) -> None:
         """Forget every sensor obstacle (e.g. after a large pose correction)."""
@@ -464,21 +454,6 @@ class LocalGrid:
             return
         marks = _sonar_arcs(ranges, pose, cfg, cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
         self.add_points(marks[~explained].reshape(-1, 2), time)
-
-    def add_frame(self, frame: SensorFrame, correction: Pose = _IDENTITY) -> None:
-        """Add a frame's new laser scan and its sonar, mapping odometry into the map frame.
-
-        ``correction`` is the transform from the odometry frame to the map frame (the pose
-        estimate of a reading is ``correction ⊕ odometric pose``). The scan uses its own
-        (older) pose and stamp, the sonar the frame's odometry and time.
-        """
-        def to_map(p: Pose) -> Pose:
-            return correction.compose(p.x, p.y, p.theta)
-
-        if frame.laser is not None and frame.laser_ok:
-            self.add_laser(frame.laser.ranges, to_map(frame.laser.pose), frame.laser.stamp)
-        if frame.sonar is not None:
-            self.add_sonar(frame.sonar, to_map(frame.odometry), frame.time)
 
     def update(self, frame: SensorFrame, estimate_at: Callable[[Pose], Pose]) -> None:
         """Add a frame's readings and advance :attr:`time` to ``frame.time``.
