@@ -21,9 +21,6 @@ import math
 
 import numpy as np
 
-_EMPTY_SEGS = np.zeros((0, 4))
-_EMPTY_CIRCLES = np.zeros((0, 3))
-
 
 def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray:
     """Distance along each ray to the first segment or circle it hits.
@@ -97,18 +94,6 @@ def box_segments(x1: float, y1: float, x2: float, y2: float) -> np.ndarray:
     return np.array([[xa, ya, xb, ya], [xb, ya, xb, yb], [xb, yb, xa, yb], [xa, yb, xa, ya]])
 
 
-def segments_near(segments: np.ndarray, x: float, y: float, reach: float) -> np.ndarray:
-    """Rows of ``segments`` whose bounding box comes within ``reach`` of ``(x, y)``."""
-    if not len(segments):
-        return segments
-    s = segments
-    gx = np.maximum(np.maximum(np.minimum(s[:, 0], s[:, 2]) - x, x - np.maximum(s[:, 0], s[:, 2])),
-                    0.0)
-    gy = np.maximum(np.maximum(np.minimum(s[:, 1], s[:, 3]) - y, y - np.maximum(s[:, 1], s[:, 3])),
-                    0.0)
-    return s[gx * gx + gy * gy <= reach * reach]
-
-
 class SegmentGrid:
     """Static segments bucketed in square cells, for range-limited casts.
 
@@ -117,7 +102,7 @@ class SegmentGrid:
     segments : ndarray, shape (N, 4)
         Static segments (m).
     width, height : float
-        Extent of the world (m); casts from outside use the nearest cell.
+        Extent of the world (m); a cast from outside it gets every segment.
     cell : float
         Cell size (m), 1 m by default.
 
@@ -160,8 +145,8 @@ class SegmentGrid:
 
         Conservative: every segment truly within reach is returned, some farther ones too.
         """
-        i = min(max(int(x // self.cell), 0), self.nx - 1)
-        j = min(max(int(y // self.cell), 0), self.ny - 1)
         if not (0.0 <= x <= self.nx * self.cell and 0.0 <= y <= self.ny * self.cell):
             return self.segments  # outside the grid: no culling guarantee, check everything
+        i = min(int(x // self.cell), self.nx - 1)
+        j = min(int(y // self.cell), self.ny - 1)
         return self._table(float(reach))[i * self.ny + j]

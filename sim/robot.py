@@ -23,7 +23,6 @@ from core.geometry import Pose, wrap_angle
 ROBOT_RADIUS = 0.27
 """Contact radius of the robot (m)."""
 ROBOT_MASS = 30.0
-CRUISE_V = 0.4
 MAX_V = 0.8
 MAX_W = math.radians(100.0)
 ACC_V = 0.5
