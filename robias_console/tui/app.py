@@ -34,7 +34,7 @@ from robias_console.tui.dialogs import ConfirmPrompt, PathPrompt, ResumePrompt, 
 from robias_console.tui.driver import SimDriver, speed_label
 from robias_console.tui.editor import EditorScreen
 from robias_console.tui.key_footer import KeyFooter
-from robias_console.tui.map_panel import MapPanel
+from robias_console.tui.map_panel import ZOOM_STEP, MapPanel
 from robias_console.tui.message_log import MessageLog
 from robias_console.tui.replay import ReplayPlayer
 from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
@@ -93,8 +93,8 @@ class ConsoleApp(App[None]):
         Binding("plus,equals_sign", "faster", "Faster"),
         Binding("minus", "slower", "Slower"),
         Binding("f", "follow", "Follow"),
-        Binding("z", "zoom(0.7142857)", "Zoom in"),
-        Binding("x", "zoom(1.4)", "Zoom out"),
+        Binding("z", f"zoom({1 / ZOOM_STEP})", "Zoom in"),
+        Binding("x", f"zoom({ZOOM_STEP})", "Zoom out"),
         Binding("m", "braille", "Braille"),
         Binding("d", "door", "Door"),
         Binding("b", "obstacle", "Obstacle"),
@@ -676,7 +676,7 @@ class ConsoleApp(App[None]):
             if a["how"] == "fit":
                 self.map.fit()
             else:
-                self.action_zoom(1 / 1.4 if a["how"] == "in" else 1.4)
+                self.action_zoom(1 / ZOOM_STEP if a["how"] == "in" else ZOOM_STEP)
         elif n == "follow":
             self.action_follow()
         elif n == "braille":

@@ -21,13 +21,14 @@ from core.world import World
 from robias_console.tui.overlays import MapStyle, render_map
 from robias_console.tui.view import RobotView
 
-ZOOM_STEP = 1.4
+ZOOM_STEP = 1.4  # factor of one zoom key press
 MIN_SCALE = 0.02   # m per cell
 MAX_SCALE = 2.0
 
 
 class MapPanel(Widget, can_focus=True):
-    """Pan with the arrows, zoom with ``z``/``x``, ``f`` follows the robot, ``m`` Braille."""
+    """The floor map: pans with the arrows; the console's ``z``/``x`` zoom it (by
+    :data:`ZOOM_STEP`), ``f`` makes it follow the robot, ``m`` draws it in Braille."""
 
     BINDINGS = [
         Binding("up", "pan(0, 1)", "Pan", show=False),
