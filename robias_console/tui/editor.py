@@ -271,8 +271,3 @@ class EditorScreen(Screen):
                 self.dismiss()
         self.app.push_screen(ConfirmPrompt(
             "Unsaved changes. Leave the editor? (they stay here until you save or quit)"), answer)
-
-    @property
-    def external_change(self) -> bool:
-        """True when the file on disk is no longer the one loaded or last saved."""
-        return changed_on_disk(self.path, self.stamp)
