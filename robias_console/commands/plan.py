@@ -1,6 +1,6 @@
 """``robias plan START TARGET``: the waypoint sequence the navigator would plan.
 
-Exit 0 with a plan, 1 when the target is unknown or unreachable (or the waypoint file has
+Exit 0 with a plan, 1 when the target is unknown or unreachable (or the world or waypoint file has
 errors), 2 when the map's files cannot be read.
 """
 
@@ -47,11 +47,13 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"robias: error: {exc}", err=True)
             raise typer.Exit(2) from None
         wp = files.waypoints
-        if not wp.ok:
-            n = len(wp.errors)
-            typer.echo(f"robias: error: {files.interpoints_path} has {n} error"
-                       f"{'s' if n != 1 else ''}: run `robias validate` to see them", err=True)
-            raise typer.Exit(1)
+        for path, diags in ((files.world_path, files.world.diagnostics),
+                            (files.interpoints_path, wp.diagnostics)):
+            n = sum(d.is_error for d in diags)
+            if n:
+                typer.echo(f"robias: error: {path} has {n} error{'s' if n != 1 else ''}: "
+                           "run `robias validate` to see them", err=True)
+                raise typer.Exit(1)
         try:
             p = plan(build_graph(wp), start, target)
         except PlanError as exc:
