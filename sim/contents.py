@@ -204,8 +204,8 @@ class Person:
         self.body.position = self._pos
 
 
-def add_walls(space: pymunk.Space, world: World) -> list[pymunk.Segment]:
-    """Every world segment as a static pymunk segment (all solid)."""
+def add_walls(space: pymunk.Space, world: World) -> None:
+    """Add every world segment to ``space`` as a static pymunk segment (all solid)."""
     shapes = []
     for x1, y1, x2, y2 in world.segments:
         seg = pymunk.Segment(space.static_body, (float(x1), float(y1)), (float(x2), float(y2)),
@@ -214,7 +214,6 @@ def add_walls(space: pymunk.Space, world: World) -> list[pymunk.Segment]:
         seg.collision_type = COLLISION_WALL
         shapes.append(seg)
     space.add(*shapes)
-    return shapes
 
 
 def box_shape(space: pymunk.Space, box: tuple[float, float, float, float],
@@ -252,9 +251,9 @@ class SensorGeometry:
     circles: dict[str, np.ndarray]
 
 
-def sensor_geometry(doors: list[DoorState], obstacles: list[Obstacle],
-                    people: list[Person]) -> SensorGeometry:
-    """Collect the closed doors, obstacles and people each sensor sees."""
+def sensor_geometry(doors: list[DoorState], obstacles: list[Obstacle]) -> SensorGeometry:
+    """Collect the closed doors and the obstacles each sensor sees (people move: the
+    simulator adds them each cycle)."""
     segs: dict[str, list[np.ndarray]] = {k: [] for k in ("laser", *SONAR_ROWS)}
     circ: dict[str, list[tuple[float, float, float]]] = {k: [] for k in ("laser", *SONAR_ROWS)}
     for d in doors:
@@ -269,10 +268,6 @@ def sensor_geometry(doors: list[DoorState], obstacles: list[Obstacle],
                 segs[k].append(box_segments(*o.geometry))
             else:
                 circ[k].append(o.geometry)  # type: ignore[arg-type]
-    for p in people:
-        x, y = p.position
-        for k in circ:
-            circ[k].append((x, y, p.spec.radius))
     return SensorGeometry(
         {k: (np.vstack(v) if v else np.zeros((0, 4))) for k, v in segs.items()},
         {k: (np.array(v, dtype=float).reshape(-1, 3)) for k, v in circ.items()},

@@ -306,7 +306,7 @@ class Simulator:
     def _geometry(self) -> SensorGeometry:
         if self._static_geom is None:
             self._static_geom = sensor_geometry(list(self.doors.values()),
-                                                list(self.obstacles.values()), [])
+                                                list(self.obstacles.values()))
         g = self._static_geom
         if not self.people:
             return g
