@@ -70,5 +70,7 @@ def start_recording(session: Session, path: Path | None):
     return recorder
 
 
-def fmt_m(x: float) -> str:
-    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3f} m"
+def fmt(x: float | None, spec: str, unit: str = "") -> str:
+    """``x`` in format ``spec`` followed by ``unit``, or ``-`` when it is missing (None, NaN:
+    the station is not in the waypoint file)."""
+    return "-" if x is None or math.isnan(x) else f"{x:{spec}}{unit}"

@@ -17,7 +17,7 @@ from robias_console.commands._run import (
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
-    fmt_m,
+    fmt,
     open_session,
     start_recording,
 )
@@ -29,7 +29,8 @@ def summary(r: LegResult) -> str:
         f"GoTo({r.station}): {r.outcome} ({r.reason}) -- \"{r.message}\"",
         f"  simulated time   {r.sim_time_s:.1f} s   (wall {r.wall_time_s:.2f} s, "
         f"{r.sim_time_s / max(r.wall_time_s, 1e-9):.0f}x real time)",
-        f"  final error      {fmt_m(r.final_error_m)}, {r.final_heading_error_deg:.2f} deg",
+        f"  final error      {fmt(r.final_error_m, '.3f', ' m')}, "
+        f"{fmt(r.final_heading_error_deg, '.2f', ' deg')}",
         f"  path driven      {r.path_length_m:.2f} m (planned {r.planned_length_m:.2f} m)",
         f"  bumper contacts  {r.bumper_contacts}",
         f"  localizations    {r.localizations['count']} "

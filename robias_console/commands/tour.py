@@ -21,6 +21,7 @@ from robias_console.commands._run import (
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
+    fmt,
     open_session,
     start_recording,
 )
@@ -37,7 +38,7 @@ def table(results: list[LegResult]) -> Table:
         t.add_column(col, justify="left" if left else "right", no_wrap=True)
     for r in results:
         t.add_row(str(r.station), r.outcome, r.reason, f"{r.sim_time_s:.0f}",
-                  f"{r.final_error_m:.3f}/{r.final_heading_error_deg:.1f}°",
+                  f"{fmt(r.final_error_m, '.3f')}/{fmt(r.final_heading_error_deg, '.1f', '°')}",
                   f"{r.path_length_m:.1f}/{r.planned_length_m:.1f}",
                   str(r.bumper_contacts), str(r.localizations["count"]), str(r.resumes))
     return t
