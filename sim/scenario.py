@@ -64,6 +64,15 @@ SENSORS = ("laser", "sonar")
 SONAR_ROWS = ("low", "high")
 
 
+DOOR_MATCH = 1.5e-3
+"""How close (m, in x and in y) a scenario's door centre must be to a DOOR centre."""
+
+
+def same_door(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """Whether two door centres (m) name the same door (within ``DOOR_MATCH``)."""
+    return abs(a[0] - b[0]) < DOOR_MATCH and abs(a[1] - b[1]) < DOOR_MATCH
+
+
 class ScenarioError(ValueError):
     """A scenario file is not valid; the message names file, key and what was expected."""
 
@@ -328,7 +337,7 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         if "at" not in d:
             raise ctx.fail(f"{key}.at", "the door centre [x_mm, y_mm] of a DOOR edge")
         x, y = ctx.numbers(d["at"], f"{key}.at", 2, "[x_mm, y_mm]")
-        match = [c for c in centres if abs(c[0] - x * MM) < 1.5e-3 and abs(c[1] - y * MM) < 1.5e-3]
+        match = [c for c in centres if same_door(c, (x * MM, y * MM))]
         if not match:
             known = ", ".join(f"[{c[0] / MM:.0f}, {c[1] / MM:.0f}]" for c in centres) or "none"
             raise ctx.fail(f"{key}.at", f"the centre of a DOOR edge in interpoints.txt ({known})",

@@ -48,10 +48,16 @@ from sim.contents import (
 from sim.odometry import Odometry, body_motion
 from sim.raycast import SegmentGrid
 from sim.robot import COLLISION_DOOR, ROBOT_RADIUS, SUBSTEPS, Robot
-from sim.scenario import SENSORS, SONAR_ROWS, ObstacleSpec, PersonSpec, Scenario, ScenarioError
+from sim.scenario import (
+    SENSORS,
+    SONAR_ROWS,
+    ObstacleSpec,
+    PersonSpec,
+    Scenario,
+    ScenarioError,
+    same_door,
+)
 from sim.sensors import Laser, Sonar
-
-_MATCH = 1.5e-3  # m: how close a door centre must be to a DOOR centre
 
 
 @dataclass(frozen=True, slots=True)
@@ -195,10 +201,10 @@ class Simulator:
 
     def _door(self, at: tuple[float, float]) -> DoorState:
         for centre, door in self.doors.items():
-            if abs(centre[0] - at[0]) < _MATCH and abs(centre[1] - at[1]) < _MATCH:
+            if same_door(centre, at):
                 return door
         for centre, err in self._door_errors.items():
-            if abs(centre[0] - at[0]) < _MATCH and abs(centre[1] - at[1]) < _MATCH:
+            if same_door(centre, at):
                 raise ScenarioError(f"{self.scenario.source or self.scenario.name}: {err}")
         known = ", ".join(f"[{c[0] * 1000:.0f}, {c[1] * 1000:.0f}]" for c in self.doors) or "none"
         raise ScenarioError(f"no DOOR edge has its centre at [{at[0] * 1000:.0f}, "
