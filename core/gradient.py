@@ -134,6 +134,8 @@ class GradientConfig:
             raise ValueError("GradientConfig: need 0 < robot_radius < safe_distance")
         if not 0 <= self.v_min <= self.v_max:
             raise ValueError("GradientConfig: need 0 <= v_min <= v_max")
+        if not self.slow_distance > self.robot_radius:
+            raise ValueError("GradientConfig: need slow_distance > robot_radius")
         if self.steering not in ("path", "gradient"):
             raise ValueError(f"GradientConfig: steering must be 'path' or 'gradient', got "
                              f"{self.steering!r}")
