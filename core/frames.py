@@ -52,7 +52,7 @@ class SensorFrame:
     cycle : int
         Cycle number, 0-based.
     time : float
-        Simulated time in seconds (``cycle * CYCLE_S`` after the step).
+        Simulated time in seconds at the end of the cycle: ``(cycle + 1) * CYCLE_S``.
     odometry : Pose
         Integrated wheel odometry; drifts without bound.
     velocity : tuple[float, float]
