@@ -27,6 +27,11 @@ def read_text(path: Path) -> str:
         raise FileProblem(f"{path}: permission denied") from None
     except OSError as exc:
         raise FileProblem(f"{path}: cannot read: {exc.strerror or exc}") from None
+    return decode(data)
+
+
+def decode(data: bytes) -> str:
+    """``data`` as UTF-8, or as Latin-1 when it is not UTF-8 (old files with umlauts)."""
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:

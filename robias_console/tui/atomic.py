@@ -25,6 +25,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from robias_console.textfile import decode
+
 
 @dataclass(frozen=True, slots=True)
 class FileStamp:
@@ -70,11 +72,12 @@ class ExternalChangeError(RuntimeError):
 
 
 def read_text_stamped(path: Path) -> tuple[str, FileStamp]:
-    """Read a UTF-8 text file and its stamp from the same bytes (newlines kept as they are)."""
+    """Read a text file (UTF-8, or Latin-1 like :func:`robias_console.textfile.read_text`)
+    and its stamp from the same bytes (newlines kept as they are)."""
     with open(path, "rb") as fh:
         st = os.fstat(fh.fileno())
         data = fh.read()
-    return data.decode("utf-8"), FileStamp.of_bytes(data, st)
+    return decode(data), FileStamp.of_bytes(data, st)
 
 
 def changed_on_disk(path: Path, expected: FileStamp | None) -> bool:
