@@ -61,7 +61,7 @@ from scipy.spatial import cKDTree
 
 from core.diagnostics import Diagnostic, Severity
 from core.frames import LASER_MAX_RANGE
-from core.geometry import wrap_angle
+from core.geometry import closest_on_segments, wrap_angle
 
 if TYPE_CHECKING:
     from core.interpoints import Edge, Point, Waypoints
@@ -348,18 +348,6 @@ def _blocked(a: np.ndarray, s: np.ndarray, margin: float = 0.02) -> np.ndarray:
     return hit.any(axis=1)
 
 
-def _point_seg_dist(px: np.ndarray, py: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Distances (P, N) from points to segments, with the closest points (qx, qy)."""
-    ax, ay = s[None, :, 0], s[None, :, 1]
-    vx, vy = s[None, :, 2] - ax, s[None, :, 3] - ay
-    ll = vx * vx + vy * vy
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(ll > 0, ((px[:, None] - ax) * vx + (py[:, None] - ay) * vy) / ll, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    qx, qy = ax + t * vx, ay + t * vy
-    return np.hypot(px[:, None] - qx, py[:, None] - qy), qx, qy
-
-
 def _ray_distances(ox: np.ndarray, oy: np.ndarray, dx: float, dy: float,
                    s: np.ndarray, reach: float) -> np.ndarray:
     """Distance along each ray from ``(ox, oy)`` in direction ``(dx, dy)`` to the first
@@ -502,7 +490,7 @@ def _check_against_world(out: _Out, wp: Waypoints, world: World) -> None:
     if len(segs) == 0:
         return
     if pts:
-        dist, _, _ = _point_seg_dist(px, py, segs)
+        dist, _, _ = closest_on_segments(px, py, segs)
         nearest = dist.argmin(axis=1)
         for i, p in enumerate(pts):
             d = float(dist[i, nearest[i]])
@@ -673,7 +661,7 @@ def _check_localization(out: _Out, wp: Waypoints, world: World) -> None:
             idx = np.flatnonzero(cand)
             seen = False
             if idx.size:
-                d, qx, qy = _point_seg_dist(np.array([p.x]), np.array([p.y]), segs[idx])
+                d, qx, qy = closest_on_segments(np.array([p.x]), np.array([p.y]), segs[idx])
                 near = d[0] <= reach
                 if near.any():
                     sight = np.column_stack([np.full(idx.size, p.x), np.full(idx.size, p.y),
@@ -698,7 +686,7 @@ def _visible_wall_coord(x: float, y: float, horiz: bool, want: float, segs: np.n
     idx = np.flatnonzero(np.abs(segs[:, a] - segs[:, b]) < 1e-6)
     if idx.size == 0:
         return None
-    d, qx, qy = _point_seg_dist(np.array([x]), np.array([y]), segs[idx])
+    d, qx, qy = closest_on_segments(np.array([x]), np.array([y]), segs[idx])
     near = d[0] <= reach
     if not near.any():
         return None
@@ -715,7 +703,7 @@ def _world_corners(world: World, x: float, y: float) -> list[tuple[float, float]
     """Corners of the world at ``(x, y)``: for every pair of walls meeting there at about
     90 degrees, the direction (rad) of the bisector of the wedge between them."""
     segs = world.segments
-    d, _, _ = _point_seg_dist(np.array([x]), np.array([y]), segs)
+    d, _, _ = closest_on_segments(np.array([x]), np.array([y]), segs)
     rays: list[float] = []
     for j in np.flatnonzero(d[0] <= CORNER_POS_TOL):
         x1, y1, x2, y2 = segs[j]

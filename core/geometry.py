@@ -43,17 +43,38 @@ class Pose:
         return (self.x, self.y, self.theta)
 
 
-def point_segment_distance(px: float, py: float, segs: np.ndarray) -> np.ndarray:
-    """Distance from point ``(px, py)`` to each segment of an ``(N, 4)`` array."""
+def closest_on_segments(px, py, segs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Distances from points to segments, and the closest points on the segments.
+
+    Parameters
+    ----------
+    px, py : array_like, shape (P,)
+        The points (m).
+    segs : np.ndarray
+        ``(N, 4)`` of ``x1 y1 x2 y2`` (m); a zero-length segment is its end point.
+
+    Returns
+    -------
+    dist, qx, qy : np.ndarray
+        Each ``(P, N)``: the distance from point ``i`` to segment ``j`` and the point of the
+        segment closest to it.
+    """
     segs = np.asarray(segs, dtype=float).reshape(-1, 4)
-    ax, ay, bx, by = segs[:, 0], segs[:, 1], segs[:, 2], segs[:, 3]
-    vx, vy = bx - ax, by - ay
+    px = np.asarray(px, dtype=float).reshape(-1)[:, None]
+    py = np.asarray(py, dtype=float).reshape(-1)[:, None]
+    ax, ay = segs[None, :, 0], segs[None, :, 1]
+    vx, vy = segs[None, :, 2] - ax, segs[None, :, 3] - ay
     ll = vx * vx + vy * vy
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(ll > 0, ((px - ax) * vx + (py - ay) * vy) / ll, 0.0)
     t = np.clip(t, 0.0, 1.0)
     qx, qy = ax + t * vx, ay + t * vy
-    return np.hypot(px - qx, py - qy)
+    return np.hypot(px - qx, py - qy), qx, qy
+
+
+def point_segment_distance(px: float, py: float, segs: np.ndarray) -> np.ndarray:
+    """Distance from point ``(px, py)`` to each segment of an ``(N, 4)`` array."""
+    return closest_on_segments(px, py, segs)[0][0]
 
 
 def compose(a: Pose, b: Pose) -> Pose:
