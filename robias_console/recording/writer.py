@@ -31,7 +31,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 from mcap_protobuf.schema import register_schema
 
 from core.events import Outcome
-from core.interpoints import Waypoints
+from core.interpoints import Waypoints, parse_interpoints
 from core.world import World, parse_world
 from robias_console import __version__
 from robias_console.recording import channels as ch
@@ -54,12 +54,6 @@ _PROTO_TYPES: dict[str, type] = {
 
 class RecordingClosedError(RuntimeError):
     """Writing to a recorder that was closed."""
-
-
-def _parse_waypoints(text: str, world: World) -> Waypoints:
-    from core.interpoints import parse_interpoints  # the parser lives beside the model
-
-    return parse_interpoints(text, world)
 
 
 def attachment_texts(meta: Any) -> list[tuple[str, str, str]]:
@@ -116,7 +110,7 @@ class Recorder:
         self.path = Path(path)
         self._world = world if world is not None else parse_world(meta.world_text)
         self._waypoints = waypoints if waypoints is not None else \
-            _parse_waypoints(meta.interpoints_text, self._world)
+            parse_interpoints(meta.interpoints_text, self._world)
         self._flush_cycles = max(1, int(flush_cycles))
         self._flush_bytes = int(flush_bytes)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
@@ -226,11 +220,9 @@ class Recorder:
         if self._pending_cycles >= self._flush_cycles or self._pending_bytes >= self._flush_bytes:
             self.flush()
 
-    __call__ = write
-
     def _new_waypoints(self, text: str, t_ns: int, cycle: int, t: float) -> None:
         """Edited waypoints were loaded: draw them, and the plan over them, from now on."""
-        waypoints = _parse_waypoints(text, self._world)
+        waypoints = parse_interpoints(text, self._world)
         if not waypoints.ok:
             return
         self._waypoints = waypoints
