@@ -35,7 +35,7 @@ class Pose:
                     wrap_angle(self.theta + dtheta))
 
     def to_world(self, px: float, py: float) -> tuple[float, float]:
-        """A point given in this pose's frame, in world coordinates."""
+        """A point given in this pose's frame, in world coordinates (arrays work too)."""
         c, s = math.cos(self.theta), math.sin(self.theta)
         return self.x + c * px - s * py, self.y + s * px + c * py
 

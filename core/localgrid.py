@@ -332,8 +332,8 @@ def _sonar_arcs(ranges: np.ndarray, pose: Pose, config: GridConfig, half_angle_d
 
 
 def _to_world(pose: Pose, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-    c, s = math.cos(pose.theta), math.sin(pose.theta)
-    return np.column_stack((pose.x + c * px - s * py, pose.y + s * px + c * py))
+    """Robot-frame points ``px, py`` (m) in world coordinates, as a ``(K, 2)`` array."""
+    return np.column_stack(pose.to_world(px, py))
 
 
 class LocalGrid:

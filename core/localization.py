@@ -371,15 +371,12 @@ def _choose(cands: list[_Candidate], params: LocalizationParams) -> _Candidate |
 
 def _residual(cand: _Candidate, lines: Sequence[LineSegment], pts: np.ndarray) -> float:
     """RMS distance (m) of the candidate's line points, placed with its pose, from its model."""
-    p = cand.pose
-    c, s = math.cos(p.theta), math.sin(p.theta)
     sq, n = 0.0, 0
     for k, beta, off in cand.model:
         seg = lines[k]
         q = pts[seg.first:seg.last + 1]
         q = q[~np.isnan(q[:, 0])]
-        wx = p.x + c * q[:, 0] - s * q[:, 1]
-        wy = p.y + s * q[:, 0] + c * q[:, 1]
+        wx, wy = cand.pose.to_world(q[:, 0], q[:, 1])
         dist = wx * math.cos(beta) + wy * math.sin(beta) - off
         sq += float(np.dot(dist, dist))
         n += dist.size
