@@ -178,7 +178,7 @@ class _Ctx:
         where = f"`{key}`: " if key else ""
         return ScenarioError(f"{self.source}: {where}expected {expected}{tail}")
 
-    def table(self, value: Any, key: str, allowed: dict[str, str]) -> dict:
+    def table(self, value: Any, key: str, allowed: tuple[str, ...]) -> dict:
         if not isinstance(value, dict):
             raise self.fail(key, "a table", value)
         for k in value:
@@ -235,19 +235,14 @@ def _join(prefix: str, key: str) -> str:
     return f"{prefix}.{key}" if prefix else key
 
 
-_TOP = {
-    "name": "string", "seed": "integer", "start": "point number or [x, y, theta]",
-    "start_offset": "[dx, dy, dtheta]", "odometry": "table", "sensors": "table",
-    "doors": "array of tables", "obstacles": "array of tables", "people": "array of tables",
-    "faults": "table",
-}
-_ODOM = {"scale_error": "", "heading_drift_deg_per_m": "", "noise": ""}
-_SENS = {"laser_period": "", "laser_range_sigma": "", "laser_angle_sigma": "",
-         "sonar_range_sigma": ""}
-_DOOR = {"at": "", "state": "", "at_time": ""}
-_OBST = {"box": "", "circle": "", "visible_to": "", "sonar_rows": "", "name": ""}
-_PERSON = {"path": "", "speed": "", "loop": "", "start_time": "", "radius": ""}
-_FAULTS = {"laser_off_at": "", "sonar_off_at": ""}
+_TOP = ("name", "seed", "start", "start_offset", "odometry", "sensors", "doors", "obstacles",
+        "people", "faults")
+_ODOM = ("scale_error", "heading_drift_deg_per_m", "noise")
+_SENS = ("laser_period", "laser_range_sigma", "laser_angle_sigma", "sonar_range_sigma")
+_DOOR = ("at", "state", "at_time")
+_OBST = ("box", "circle", "visible_to", "sonar_rows", "name")
+_PERSON = ("path", "speed", "loop", "start_time", "radius")
+_FAULTS = ("laser_off_at", "sonar_off_at")
 
 
 def _door_centres(waypoints: Waypoints) -> list[tuple[float, float]]:
