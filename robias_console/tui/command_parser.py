@@ -6,13 +6,13 @@ Grammar (case-insensitive, words may be abbreviated to their first letter where 
     resume continue|abort | r c|a   Resume (also yes/no, 1/0, true/false)
     pause | run | toggle            pause or run the simulation
     speed N | speed max | speed +|- simulation speed factor
-    door open|close [X Y]           a door (X Y in mm; default: the door nearest the cursor)
+    door open|close|toggle [X Y]    a door (X Y in mm; default: the door nearest the cursor)
     obstacle [X Y] | drop [X Y]     drop a box (X Y in mm; default: at the cursor)
     remove [X Y]                    remove the obstacle there (default: at the cursor)
-    record on|off | rec             recording
+    record [on|off] | rec [on|off]  recording (no word: toggle)
     open FILE                       replay a recording
     seek SECONDS | step [N]         replay only
-    zoom in|out | follow | braille  the map
+    zoom in|out|fit | follow | braille   the map
     edit | quit | help
 
 Examples
@@ -50,9 +50,10 @@ _YES = {"c", "continue", "y", "yes", "1", "true", "on", "proceed"}
 _NO = {"a", "abort", "n", "no", "0", "false", "off", "stop"}
 
 HELP = (
-    "goto N | resume continue|abort | pause | run | speed N|max|+|- | door open|close [X Y] | "
-    "obstacle [X Y] | remove [X Y] | record on|off | open FILE | seek S | step [N] | "
-    "zoom in|out | follow | braille | edit | quit"
+    "goto N | resume continue|abort | pause | run | speed N|max|+|- | "
+    "door open|close|toggle [X Y] | obstacle [X Y] | remove [X Y] | record [on|off] | "
+    "open FILE | seek S | step [N] | "
+    "zoom in|out|fit | follow | braille | edit | quit"
 )
 
 
