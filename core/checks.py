@@ -547,12 +547,9 @@ def _check_edges_world(out: _Out, wp: Waypoints, world: World) -> None:
     ea = np.array([(wp.points[e.a].x, wp.points[e.a].y, wp.points[e.b].x, wp.points[e.b].y)
                    for e in edges])
     cross = _crosses(ea, segs)
-    gaps = {}
-    for e in edges:
-        if e.door is not None:
-            g = find_gap(world, e.door)
-            if g is not None:
-                gaps[(g.door.orientation, round(g.a, 3), round(g.b, 3))] = g
+    gap_of = {k: find_gap(world, e.door) for k, e in enumerate(edges) if e.door is not None}
+    gaps = {(g.door.orientation, round(g.a, 3), round(g.b, 3)): g
+            for g in gap_of.values() if g is not None}
     for k, e in enumerate(edges):
         if e.door is None:
             for g in gaps.values():
@@ -575,7 +572,7 @@ def _check_edges_world(out: _Out, wp: Waypoints, world: World) -> None:
         if e.door is None:
             continue
         d = e.door
-        gap = find_gap(world, d)
+        gap = gap_of[k]
         horiz = d.orientation == "HORIZONTAL"
         if gap is None:
             out.add(_E, e.line, "door", "E405",
