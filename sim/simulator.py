@@ -261,9 +261,9 @@ class Simulator:
 
         Give an :class:`~sim.scenario.ObstacleSpec`, or exactly one of ``box`` (x1, y1, x2, y2)
         and ``circle`` (x, y, r), in metres. ``visible_to`` names the sensors that see it
-        ("laser", "sonar"); ``sonar_rows`` the sonar rows ("low", "high").
-
-        >>> # sim.add_obstacle(circle=(9.0, 9.6, 0.3), visible_to=("laser",))
+        ("laser", "sonar"); ``sonar_rows`` the sonar rows ("low", "high"). For example
+        ``sim.add_obstacle(circle=(9.0, 9.6, 0.3), visible_to=("laser",))`` places a post only
+        the laser sees.
         """
         if spec is None:
             if (box is None) == (circle is None):
