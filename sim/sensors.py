@@ -25,6 +25,7 @@ from core.frames import (
     LASER_ANGLES,
     LASER_MAX_RANGE,
     SONAR_ANGLES_DEG,
+    SONAR_COUNT,
     SONAR_MAX_RANGE,
     SONAR_MIN_RANGE,
 )
@@ -92,9 +93,10 @@ class Sonar:
         oy = y + SONAR_RING * np.sin(ang)
         same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
                 and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
-        groups = (("low", slice(0, 16)),) if same else (("low", slice(0, 8)),
-                                                         ("high", slice(8, 16)))
-        out = np.empty(16)
+        half = SONAR_COUNT // 2
+        groups = (("low", slice(0, SONAR_COUNT)),) if same else (
+            ("low", slice(0, half)), ("high", slice(half, SONAR_COUNT)))
+        out = np.empty(SONAR_COUNT)
         for row, sl in groups:
             segs = base
             extra = dyn.segments[row]
@@ -106,7 +108,7 @@ class Sonar:
             r = cast_rays(rox, roy, np.cos(rays), np.sin(rays), segs, dyn.circles[row],
                           SONAR_MAX_RANGE)
             out[sl] = r.reshape(-1, SONAR_CONE_RAYS).min(axis=1)
-        noise = rng.standard_normal(16)
+        noise = rng.standard_normal(SONAR_COUNT)
         hit = np.isfinite(out)
         sig = self.params.sonar_range_sigma + 0.01 * out[hit]
         out[hit] = np.round(np.clip(out[hit] + sig * noise[hit], SONAR_MIN_RANGE,
