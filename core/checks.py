@@ -239,7 +239,7 @@ def _check_localization_present(out: _Out, wp: Waypoints) -> None:
                     "possible (`N X Y 0 CORNER`, `... CORRIDOR W H|V`, `... WALL C H|V`)")
 
 
-def _check_corner_decls(out: _Out, wp: Waypoints, corner_points: bool) -> None:
+def _check_corner_decls(out: _Out, wp: Waypoints, without_world: bool) -> None:
     seen: dict[tuple[float, float], int] = {}
     for c in wp.corners:
         k = (round(c.x, 3), round(c.y, 3))
@@ -249,7 +249,7 @@ def _check_corner_decls(out: _Out, wp: Waypoints, corner_points: bool) -> None:
                     "remove the repeated CORNER line")
         else:
             seen[k] = c.line
-    if not wp.points or not corner_points:
+    if not wp.points or not without_world:
         return  # with a world, W412 checks CORNER points with line of sight
     if wp.corners:
         cxy = np.array([(c.x, c.y) for c in wp.corners])

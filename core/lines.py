@@ -243,7 +243,8 @@ def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,
     ranges : ndarray, shape (N,)
         Ranges (m) along ``angles``; ``inf`` = no return.
     params : LineParams
-        Block gap (m), minimum points, ``sigma_max`` (m), maximum range (m).
+        Block gap (m), minimum points, ``sigma_max`` (m), ``split_distance`` (m), maximum
+        range (m).
     angles : ndarray, shape (N,)
         Beam angles (rad) relative to the robot heading, increasing (right to left).
 
