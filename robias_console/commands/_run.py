@@ -12,11 +12,11 @@ from robias_console.paths import default_map_dir
 from robias_console.session import Session, SessionError
 
 MAP_OPTION = typer.Option(None, "--map", help="Map folder with *.wld and interpoints.txt "
-                          "[default: the embedded IAS floor].", file_okay=False)
+                          "\\[default: the embedded IAS floor].", file_okay=False)
 SCENARIO_OPTION = typer.Option(None, "--scenario", help="Scenario TOML file, or the name of "
                                "one in the map's scenarios/ folder (e.g. nominal).")
 SEED_OPTION = typer.Option(None, "--seed", min=0, help="Seed of the simulation (0 or more) "
-                           "[default: the scenario's].")
+                           "\\[default: the scenario's].")
 JSON_OPTION = typer.Option(False, "--json", help="Print one JSON object instead of a summary.")
 RECORD_OPTION = typer.Option(None, "--record", help="Record the session to this MCAP file.",
                              dir_okay=False)

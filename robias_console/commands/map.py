@@ -10,6 +10,7 @@ import typer
 
 from core.interpoints import Waypoints
 from core.world import World
+from robias_console.commands._run import MAP_OPTION
 from robias_console.commands.validate import FileProblem, load_map
 from robias_console.mapview import Canvas, Viewport
 
@@ -69,15 +70,14 @@ def register(app: typer.Typer) -> None:
     @app.command("map")
     def map_cmd(
         width: int = typer.Option(None, "--width", min=10, max=2000,
-                                  help="Columns [default: the terminal's width]."),
+                                  help="Columns \\[default: the terminal's width]."),
         height: int = typer.Option(None, "--height", min=4, max=1000,
-                                   help="Rows [default: what the floor needs, at most the "
+                                   help="Rows \\[default: what the floor needs, at most the "
                                    "terminal's height]."),
         braille: bool = typer.Option(False, "--braille", help="Draw with Braille dots "
                                      "(2 x 4 per character)."),
         graph: bool = typer.Option(False, "--graph", help="Also draw the waypoint graph."),
-        map_dir: Path = typer.Option(None, "--map", help="Map folder [default: the embedded "
-                                     "IAS floor].", file_okay=False),
+        map_dir: Path = MAP_OPTION,
     ) -> None:
         """Print the floor plan with the stations numbered (@ is the start point)."""
         try:

@@ -12,6 +12,7 @@ from pathlib import Path
 import typer
 
 from core.planner import Plan, PlanError, build_graph, plan
+from robias_console.commands._run import MAP_OPTION
 from robias_console.commands.validate import FileProblem, load_map
 
 
@@ -36,8 +37,7 @@ def register(app: typer.Typer) -> None:
     def plan_cmd(
         start: int = typer.Argument(..., help="Start point number (1 is the start position)."),
         target: int = typer.Argument(..., help="Target point number (a station 2..31)."),
-        map_dir: Path = typer.Option(None, "--map", help="Map folder [default: the embedded "
-                                     "IAS floor].", file_okay=False),
+        map_dir: Path = MAP_OPTION,
         as_json: bool = typer.Option(False, "--json", help="Print the plan as a JSON object."),
     ) -> None:
         """Plan the waypoint sequence from START to TARGET (Dijkstra, length x cost)."""

@@ -18,6 +18,7 @@ import typer
 from core.diagnostics import Diagnostic
 from core.interpoints import Waypoints, parse_interpoints
 from core.world import World, parse_world
+from robias_console.commands._run import MAP_OPTION
 from robias_console.paths import default_map_dir, interpoints_file, world_file
 from robias_console.textfile import FileProblem, read_text
 
@@ -98,9 +99,8 @@ def register(app: typer.Typer) -> None:
     def validate_cmd(
         files: list[Path] = typer.Argument(
             None, help="Files to check: *.wld is a world, anything else a waypoint file "
-            "[default: the map's world and interpoints.txt].", show_default=False),
-        map_dir: Path = typer.Option(None, "--map", help="Map folder [default: the embedded "
-                                     "IAS floor].", file_okay=False),
+            "\\[default: the map's world and interpoints.txt].", show_default=False),
+        map_dir: Path = MAP_OPTION,
         as_json: bool = typer.Option(False, "--json", help="Print the diagnostics as a JSON "
                                      "list."),
     ) -> None:
