@@ -423,13 +423,10 @@ class LocalGrid:
             c, sn = np.cos(ang), np.sin(ang)
             ox = pose.x + cfg.laser_offset * math.cos(pose.theta)
             oy = pose.y + cfg.laser_offset * math.sin(pose.theta)
-            res = cfg.resolution
-            ix = np.floor((ox + c[:, None] * d[None, :])[inside] / res + 0.5).astype(np.int64)
-            iy = np.floor((oy + sn[:, None] * d[None, :])[inside] / res + 0.5).astype(np.int64)
-            ix += self._pad
-            iy += self._pad
-            ok = (ix >= 0) & (ix < self._seen.shape[0]) & (iy >= 0) & (iy < self._seen.shape[1])
-            self._seen[ix[ok], iy[ok]] = -np.inf
+            passed = np.column_stack(((ox + c[:, None] * d[None, :])[inside],
+                                      (oy + sn[:, None] * d[None, :])[inside]))
+            ix, iy = _cells(passed, self._origin, cfg.resolution, self._seen.shape, self._pad)
+            self._seen[ix, iy] = -np.inf
         ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
         self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
 
