@@ -85,7 +85,7 @@ class LocalizationFix:
 
     cycle: int
     point: int
-    method: str                # "corner" | "corridor" | "wall"
+    method: str    # "corner" | "corridor" | "wall" | "door" | "corridor+door" | "wall+door"
     before: Pose
     after: Pose
 
