@@ -146,10 +146,6 @@ class Viewport:
         return replace(self, cx=ax + (self.cx - ax) / factor, cy=ay + (self.cy - ay) / factor,
                        scale=self.scale / factor)
 
-    def resized(self, cols: int, rows: int) -> Viewport:
-        """The same centre and scale on a grid of another size."""
-        return replace(self, cols=max(int(cols), 1), rows=max(int(rows), 1))
-
 
 class Canvas:
     """A ``cols`` x ``rows`` character grid with a style number per cell.
