@@ -196,14 +196,6 @@ class Session:
         """Simulated time in seconds at the end of the last cycle."""
         return self.cycle * CYCLE_S
 
-    @property
-    def running(self) -> bool:
-        """True while a GoTo or Resume has not ended."""
-        from core.events import NavState
-
-        return self.navigator.state not in (NavState.READY, NavState.DONE,
-                                            NavState.WAIT_RESUME)
-
     # -- one cycle -----------------------------------------------------------------------
     def step(self) -> CycleRecord:
         cycle = self.cycle
