@@ -259,7 +259,7 @@ class ConsoleApp(App[None]):
         if self.mode == "replay" and self.player is not None:
             return ConsoleInfo(mode="replay", speed=self.player.speed, paused=self.player.paused,
                                recording=str(self.record_path) if self.record_path else None,
-                               replay_end=self.player.duration, source="recording")
+                               replay_end=self.player.duration)
         d = self.driver
         return ConsoleInfo(mode="live", speed=d.speed if d else 1.0,
                            paused=d.paused if d else True,

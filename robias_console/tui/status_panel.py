@@ -22,7 +22,6 @@ class ConsoleInfo:
     paused: bool = False
     recording: str | None = None        # path of the recording being written
     replay_end: float | None = None     # length of the recording (s), in replay mode
-    source: str = "simulator"
 
 
 LABEL_W = 7
