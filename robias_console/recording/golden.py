@@ -9,10 +9,8 @@ Script steps::
 
     ("goto", station)          queue GoTo(station)
     ("until_outcome", s)       step until the navigator reports an outcome (at most s seconds)
-    ("door", x, y, open)       the operator opens/closes a door (DOOR centre, m)
     ("resume", proceed)        queue Resume(proceed)
     ("wait", s)                step s simulated seconds
-    ("wait_until", t)          step until the simulated time is t seconds
     ("remove_obstacle", name)  the operator takes the obstacle of that name out of the world
 """
 
@@ -77,13 +75,8 @@ def record_golden(g: Golden, folder: Path) -> tuple[Path, list[Outcome]]:
                 session.goto(step[1])
             elif kind == "resume":
                 session.resume(step[1])
-            elif kind == "door":
-                session.set_door((step[1], step[2]), step[3])
             elif kind == "wait":
                 session.run_for(step[1])
-            elif kind == "wait_until":
-                while session.time < step[1] - 1e-9:
-                    session.step()
             elif kind == "remove_obstacle":
                 ids = [o.id for o in session.sim.truth().obstacles if o.name == step[1]]
                 if not ids:
