@@ -157,7 +157,7 @@ def parse_world(text: str) -> World:
     >>> w.segments.round(3).tolist()
     [[0.0, 0.0, 2.0, 0.0], [1.0, 0.0, 1.0, 0.5]]
     >>> [d.code for d in parse_world("width 2000\\nheight 1000\\npop").diagnostics]
-    ['E105']
+    ['W113', 'E105']
     """
     diags: list[Diagnostic] = []
     segs: list[tuple[float, float, float, float]] = []
