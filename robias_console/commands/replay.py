@@ -20,14 +20,13 @@ def _fail(message: str, as_json: bool, file: Path) -> None:
 
 def _timeline(rec) -> list[str]:
     """Commands, state changes, events, fixes and outcomes, one line each."""
-    from robias_console.recording.foxglove import short
+    from robias_console.recording.foxglove import args_text
 
     lines, state = [], None
     for c in rec.cycles:
         t = f"[{c.cycle * CYCLE_S:7.1f} s]"
         for cmd in c.commands:
-            args = " ".join(f"{k}={short(v)}" for k, v in cmd.args.items())
-            lines.append(f"{t} operator  {cmd.kind} {args}".rstrip())
+            lines.append(f"{t} operator  {cmd.kind} {args_text(cmd.args)}".rstrip())
         out = c.output
         if out.state != state:
             lines.append(f"{t} state     {out.state.value}"

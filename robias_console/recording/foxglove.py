@@ -236,6 +236,11 @@ def short(value: object) -> str:
     return str(value)
 
 
+def args_text(args: dict) -> str:
+    """A command's arguments as ``key=value`` words, each value :func:`short`."""
+    return " ".join(f"{k}={short(v)}" for k, v in args.items())
+
+
 def command_log(t: float, kind: str, args: dict) -> Log:
-    text = " ".join(f"{k}={short(v)}" for k, v in args.items())
+    text = args_text(args)
     return log(t, Log.Level.INFO, "operator", f"{kind} {text}".strip())

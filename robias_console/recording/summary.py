@@ -6,6 +6,7 @@ import hashlib
 
 from core.frames import CYCLE_S
 from robias_console.recording import channels as ch
+from robias_console.recording.foxglove import short
 from robias_console.recording.reader import Recording
 
 
@@ -106,6 +107,5 @@ def format_summary(s: dict) -> str:
 
 
 def _args(args: dict) -> str:
-    """A command's arguments in a few words (a loaded waypoint file by its size)."""
-    return " ".join(f"({v.count(chr(10)) + 1} lines)" if isinstance(v, str) and "\n" in v
-                    else str(v) for v in args.values())
+    """A command's argument values in a few words (a loaded waypoint file by its size)."""
+    return " ".join(short(v) for v in args.values())

@@ -235,8 +235,11 @@ class ConsoleApp(App[None]):
 
     def _log_record(self, rec) -> None:
         log, t = self.log_view, rec.frame.time
-        for c in rec.commands:
-            log.add(f"operator: {c.kind} {_args(c.args)}", time_s=t, kind="console")
+        if rec.commands:
+            from robias_console.recording.foxglove import args_text
+
+            for c in rec.commands:
+                log.add(f"operator: {c.kind} {args_text(c.args)}", time_s=t, kind="console")
         for e in rec.output.events:
             kind = "fix" if e.kind.startswith("fix") or e.kind == "localized" else "event"
             log.add(e.text, time_s=t, kind=kind)
@@ -709,10 +712,6 @@ class ConsoleApp(App[None]):
     def on_unmount(self) -> None:
         if self.recorder is not None:
             self.stop_recording()
-
-
-def _args(args: dict) -> str:
-    return " ".join(f"{k}={v}" for k, v in args.items())
 
 
 def _obstacle_contains(ob, x: float, y: float) -> bool:
