@@ -75,12 +75,11 @@ class Viewport:
 
     @classmethod
     def fit(cls, bounds: tuple[float, float, float, float], cols: int, rows: int,
-            aspect: float = CELL_ASPECT, margin: float = 0.0) -> Viewport:
-        """The viewport that shows ``bounds`` (xmin, ymin, xmax, ymax; m) whole, centred,
-        with ``margin`` metres around it."""
+            aspect: float = CELL_ASPECT) -> Viewport:
+        """The viewport that shows ``bounds`` (xmin, ymin, xmax, ymax; m) whole, centred."""
         x0, y0, x1, y1 = bounds
-        w = max(x1 - x0 + 2 * margin, 1e-9)
-        h = max(y1 - y0 + 2 * margin, 1e-9)
+        w = max(x1 - x0, 1e-9)
+        h = max(y1 - y0, 1e-9)
         cols, rows = max(int(cols), 1), max(int(rows), 1)
         # the last column/row must still contain the far edge: divide by (n - tiny)
         scale = max(w / (cols - 1e-6), h / ((rows - 1e-6) * aspect))
@@ -352,12 +351,9 @@ class Canvas:
         return [("".join(map(chr, codes[a:b])), int(st[a]))
                 for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
 
-    def render(self, strip: bool = True) -> str:
-        """The grid as one string; ``strip`` removes trailing spaces of each row."""
-        rows = self.lines()
-        if strip:
-            rows = [r.rstrip() for r in rows]
-        return "\n".join(rows)
+    def render(self) -> str:
+        """The grid as one string, without the trailing spaces of each row."""
+        return "\n".join(r.rstrip() for r in self.lines())
 
 
 def _clip_segments(c: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
