@@ -310,7 +310,8 @@ class Navigator:
 
     def _plan(self) -> None:
         self.state = NavState.PLANNING
-        start = self.last_point if self.last_point is not None else self._nearest_point()
+        start = self.last_point if self.last_point is not None else \
+            self._nearest_point(self.estimate)
         try:
             route = plan_route(self._work_graph, start, self.target)
         except PlanError as exc:
@@ -333,15 +334,17 @@ class Navigator:
             self._enter_door_check()
 
     def _point_at(self, pose: Pose, radius: float) -> int | None:
-        near = [p for p in self.waypoints.points.values()
-                if math.hypot(p.x - pose.x, p.y - pose.y) <= radius]
-        return min(near, key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.number)
-                   ).number if near else None
+        """The nearest point within ``radius`` (m) of ``pose``, or None."""
+        if not self.waypoints.points:
+            return None
+        n = self._nearest_point(pose)
+        p = self.waypoints.points[n]
+        return n if math.hypot(p.x - pose.x, p.y - pose.y) <= radius else None
 
-    def _nearest_point(self) -> int:
-        est = self.estimate
+    def _nearest_point(self, pose: Pose) -> int:
+        """The point nearest to ``pose`` (of equally near ones the lowest number)."""
         return min(self.waypoints.points.values(),
-                   key=lambda p: (math.hypot(p.x - est.x, p.y - est.y), p.number)).number
+                   key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.number)).number
 
     # ------------------------------------------------------------------ outcome
     def _fail(self, reason: Reason) -> None:
