@@ -1,11 +1,11 @@
 """Pacing the embedded session from the console's timer.
 
 The console calls :meth:`SimDriver.advance` from a 10 Hz ``set_interval`` on its own event
-loop. At speed factor ``k`` the driver runs ``k`` simulated cycles (100 ms each) per wall second
-of 0.1 s, carrying fractions over; at ``inf`` it runs as many cycles as fit in the time budget
-of the tick. Everything happens on one thread, between two cycles: operator commands queued in
-the session are applied at the next cycle boundary, so a run stays deterministic whatever the
-speed, the machine or the redraws.
+loop. At speed factor ``k`` the driver runs ``k`` simulated cycles (100 ms each) per 0.1 s of
+wall time (``k`` times real time), carrying fractions over; at ``inf`` it runs as many cycles as
+fit in the time budget of the tick. Everything happens on one thread, between two cycles:
+operator commands queued in the session are applied at the next cycle boundary, so a run stays
+deterministic whatever the speed, the machine or the redraws.
 
 Examples
 --------
