@@ -29,6 +29,14 @@ MAX_CATCH_UP_S = 0.5
 """A stalled event loop is not made up for beyond this much wall time."""
 
 
+def step_speed(factor: float, step: int) -> float:
+    """The factor of :data:`SPEEDS` after ``factor`` (``step`` > 0) or before it (< 0);
+    ``factor`` itself at either end."""
+    if step > 0:
+        return next((s for s in SPEEDS if s > factor), factor)
+    return next((s for s in reversed(SPEEDS) if s < factor), factor)
+
+
 def speed_label(factor: float) -> str:
     """``"1x"``, ``"20x"``, ``"max"``."""
     return "max" if math.isinf(factor) else f"{factor:g}x"
@@ -66,13 +74,11 @@ class SimDriver:
         self._owed = 0.0
 
     def faster(self) -> float:
-        above = [s for s in SPEEDS if s > self._speed]
-        self.speed = above[0] if above else self._speed
+        self.speed = step_speed(self._speed, 1)
         return self._speed
 
     def slower(self) -> float:
-        below = [s for s in SPEEDS if s < self._speed]
-        self.speed = below[-1] if below else self._speed
+        self.speed = step_speed(self._speed, -1)
         return self._speed
 
     def toggle_pause(self) -> bool:

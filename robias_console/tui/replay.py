@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from core.frames import CYCLE_S
-from robias_console.tui.driver import SPEEDS
+from robias_console.tui.driver import MAX_CATCH_UP_S, step_speed
 from robias_console.tui.view import RobotView, make_view
 
 
@@ -87,13 +87,11 @@ class ReplayPlayer:
         return self.paused
 
     def faster(self) -> float:
-        above = [s for s in SPEEDS if s > self.speed]
-        self.speed = above[0] if above else self.speed
+        self.speed = step_speed(self.speed, 1)
         return self.speed
 
     def slower(self) -> float:
-        below = [s for s in SPEEDS if s < self.speed]
-        self.speed = below[-1] if below else self.speed
+        self.speed = step_speed(self.speed, -1)
         return self.speed
 
     def advance(self) -> list:
@@ -106,7 +104,7 @@ class ReplayPlayer:
         if math.isinf(self.speed):
             n = 1000
         else:
-            self._owed += self.speed * min(now - last, 0.5) / CYCLE_S
+            self._owed += self.speed * min(now - last, MAX_CATCH_UP_S) / CYCLE_S
             n = int(self._owed + 1e-9)  # 0.1 s ticks do not add up exactly
             self._owed -= n
         return self.step(n) if n else []
