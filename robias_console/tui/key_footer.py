@@ -31,9 +31,6 @@ def layout_keys(keys: KeyHelp, width: int) -> list[list[tuple[str, str]]]:
 class KeyFooter(Widget):
     """Shows ``keys`` (reactive) as ``key label`` pairs; grows to as many lines as it needs."""
 
-    DEFAULT_CSS = """
-    KeyFooter { height: auto; }
-    """
     COMPONENT_CLASSES = {"key-footer--key", "key-footer--label"}
 
     keys: reactive[KeyHelp] = reactive((), layout=True)

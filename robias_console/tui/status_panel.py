@@ -111,10 +111,6 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
 class StatusPanel(Widget):
     """Renders :func:`status_rows` of the reactive ``view`` and ``info``."""
 
-    DEFAULT_CSS = """
-    StatusPanel { height: auto; }
-    """
-
     view: reactive[RobotView] = reactive(RobotView, layout=True)
     info: reactive[ConsoleInfo] = reactive(ConsoleInfo, layout=True)
 
