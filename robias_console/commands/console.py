@@ -28,7 +28,7 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
     ) -> None:
-        """Open the operator console on the IAS floor with the simulated robot at the start.
+        """Open the operator console on the map (the IAS floor by default), robot at the start.
 
         Keyboard only, 80x24 or larger, works over SSH; NO_COLOR is honoured. Keys are shown
         in the footer (g GoTo, r Resume, space run/pause, +/- speed, e editor, o replay,
