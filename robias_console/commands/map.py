@@ -11,7 +11,7 @@ import typer
 from core.interpoints import Waypoints
 from core.world import World
 from robias_console.commands._run import MAP_OPTION
-from robias_console.commands.validate import FileProblem, load_map
+from robias_console.commands.validate import FileProblem, error_summary, load_map
 from robias_console.mapview import Canvas, Viewport
 
 STYLE_WALL, STYLE_HIDDEN, STYLE_EDGE, STYLE_POINT, STYLE_LABEL = range(1, 6)
@@ -79,12 +79,19 @@ def register(app: typer.Typer) -> None:
         graph: bool = typer.Option(False, "--graph", help="Also draw the waypoint graph."),
         map_dir: Path = MAP_OPTION,
     ) -> None:
-        """Print the floor plan with the stations numbered (@ is the start point)."""
+        """Print the floor plan with the stations numbered (@ is the start point).
+
+        Exit 0 with a map, 1 when the world file has errors, 2 when a file cannot be read.
+        """
         try:
             files = load_map(map_dir)
         except FileProblem as exc:
             typer.echo(f"robias: error: {exc}", err=True)
             raise typer.Exit(2) from None
+        problem = error_summary(files.world_path, files.world.diagnostics)
+        if problem:  # the walls cannot be drawn (waypoint errors still leave a useful map)
+            typer.echo(f"robias: error: {problem}", err=True)
+            raise typer.Exit(1)
         term = shutil.get_terminal_size((100, 30))
         cols = width if width is not None else max(term.columns, 10)
         bounds = content_bounds(files.world, files.waypoints)

@@ -13,7 +13,7 @@ import typer
 
 from core.planner import Plan, PlanError, build_graph, plan
 from robias_console.commands._run import MAP_OPTION
-from robias_console.commands.validate import FileProblem, load_map
+from robias_console.commands.validate import FileProblem, error_summary, load_map
 
 
 def _mm(v: float) -> str:
@@ -49,10 +49,9 @@ def register(app: typer.Typer) -> None:
         wp = files.waypoints
         for path, diags in ((files.world_path, files.world.diagnostics),
                             (files.interpoints_path, wp.diagnostics)):
-            n = sum(d.is_error for d in diags)
-            if n:
-                typer.echo(f"robias: error: {path} has {n} error{'s' if n != 1 else ''}: "
-                           "run `robias validate` to see them", err=True)
+            problem = error_summary(path, diags)
+            if problem:
+                typer.echo(f"robias: error: {problem}", err=True)
                 raise typer.Exit(1)
         try:
             p = plan(build_graph(wp), start, target)

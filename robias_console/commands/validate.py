@@ -54,6 +54,14 @@ def load_map(map_dir: Path | None) -> MapFiles:
     return MapFiles(wpath, ipath, world, waypoints)
 
 
+def error_summary(path: Path, diagnostics) -> str | None:
+    """``PATH has N errors: run `robias validate` to see them``, or None without errors."""
+    n = sum(d.is_error for d in diagnostics)
+    if not n:
+        return None
+    return f"{path} has {n} error{'s' if n != 1 else ''}: run `robias validate` to see them"
+
+
 def _world_beside(path: Path) -> tuple[World | None, str | None]:
     """The world of the folder holding ``path``, for the semantic checks, and a note when
     there is none."""
