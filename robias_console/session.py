@@ -16,9 +16,9 @@ from core.events import NavOutput, Outcome
 from core.frames import CYCLE_S, STOP, SensorFrame
 from core.interpoints import Waypoints, parse_interpoints
 from core.navigator import NavConfig, Navigator
-from core.world import World, parse_world
-from robias_console import __version__
-from robias_console.paths import default_map_dir, interpoints_file, world_file
+from robias_console import __version__, mapfiles
+from robias_console.mapfiles import MapFiles
+from robias_console.paths import default_map_dir
 from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, load_scenario
 from sim.simulator import Simulator, Truth
@@ -68,24 +68,19 @@ class SessionMeta:
     map_dir: str
 
 
-def load_map(map_dir: Path) -> tuple[World, Waypoints, str, str]:
+def load_map(map_dir: Path) -> MapFiles:
     """Read and parse a map folder; raise :class:`SessionError` when it cannot be used."""
-    wld, ipt = world_file(map_dir), interpoints_file(map_dir)
     try:
-        texts = [read_text(wld), read_text(ipt)]
+        files = mapfiles.load_map(map_dir)
     except FileProblem as exc:
         raise SessionError(f"cannot read the map: {exc}") from None
-    world = parse_world(texts[0])
-    errors = [d for d in world.diagnostics if d.is_error]
-    if errors:
-        raise SessionError(errors[0].format(str(wld)) + f"\n({len(errors)} error(s) in all; "
-                           f"run `robias validate {wld}`)")
-    waypoints = parse_interpoints(texts[1], world)
-    errors = [d for d in waypoints.diagnostics if d.is_error]
-    if errors:
-        raise SessionError(errors[0].format(str(ipt)) + f"\n({len(errors)} error(s) in all; "
-                           f"run `robias validate {ipt}`)")
-    return world, waypoints, texts[0], texts[1]
+    for path, diags in ((files.world_path, files.world.diagnostics),
+                        (files.interpoints_path, files.waypoints.diagnostics)):
+        errors = [d for d in diags if d.is_error]
+        if errors:
+            raise SessionError(errors[0].format(str(path)) + f"\n({len(errors)} error(s) in "
+                               f"all; run `robias validate {path}`)")
+    return files
 
 
 class Session:
@@ -105,7 +100,9 @@ class Session:
     def __init__(self, map_dir: Path | None = None, scenario_path: Path | None = None,
                  seed: int | None = None, config: NavConfig | None = None):
         self.map_dir = Path(map_dir) if map_dir is not None else default_map_dir()
-        self.world, self.waypoints, world_text, ipt_text = load_map(self.map_dir)
+        files = load_map(self.map_dir)
+        self.world, self.waypoints = files.world, files.waypoints
+        world_text, ipt_text = files.world_text, files.interpoints_text
         if scenario_path is not None:
             try:
                 scenario_text = read_text(Path(scenario_path))

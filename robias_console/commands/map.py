@@ -11,8 +11,10 @@ import typer
 from core.interpoints import Waypoints
 from core.world import World
 from robias_console.commands._run import MAP_OPTION
-from robias_console.commands.validate import FileProblem, error_summary, load_map
+from robias_console.commands.validate import error_summary
+from robias_console.mapfiles import load_map
 from robias_console.mapview import Canvas, Viewport
+from robias_console.textfile import FileProblem
 
 STYLE_WALL, STYLE_HIDDEN, STYLE_EDGE, STYLE_POINT, STYLE_LABEL = range(1, 6)
 

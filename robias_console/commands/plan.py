@@ -13,7 +13,9 @@ import typer
 
 from core.planner import Plan, PlanError, build_graph, plan
 from robias_console.commands._run import MAP_OPTION
-from robias_console.commands.validate import FileProblem, error_summary, load_map
+from robias_console.commands.validate import error_summary
+from robias_console.mapfiles import load_map
+from robias_console.textfile import FileProblem
 
 
 def _mm(v: float) -> str:

@@ -4,19 +4,18 @@ Each problem is printed as ``PATH:LINE:COL: severity[CODE]: message`` with an in
 hint line, followed by a summary line per file. Exit 0 when there is no error (warnings
 allowed), 1 when there is one, 2 when a file is missing or unreadable.
 
-The helper :func:`load_map` is shared by ``plan`` and ``map``.
+The helper :func:`error_summary` is shared by ``plan`` and ``map``.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 import typer
 
 from core.diagnostics import Diagnostic
-from core.interpoints import Waypoints, parse_interpoints
+from core.interpoints import parse_interpoints
 from core.world import World, parse_world
 from robias_console.commands._run import MAP_OPTION
 from robias_console.paths import default_map_dir, interpoints_file, world_file
@@ -25,33 +24,6 @@ from robias_console.textfile import FileProblem, read_text
 
 def is_world_path(path: Path) -> bool:
     return path.suffix.lower() == ".wld"
-
-
-@dataclass(frozen=True)
-class MapFiles:
-    """A map folder's parsed files."""
-
-    world_path: Path
-    interpoints_path: Path
-    world: World
-    waypoints: Waypoints
-
-
-def load_map(map_dir: Path | None) -> MapFiles:
-    """Read and parse the world and waypoint files of ``map_dir`` (default: the IAS floor).
-
-    Raises
-    ------
-    FileProblem
-        When either file cannot be read.
-    """
-    md = map_dir if map_dir is not None else default_map_dir()
-    if not md.is_dir():
-        raise FileProblem(f"{md}: no such map folder")
-    wpath, ipath = world_file(md), interpoints_file(md)
-    world = parse_world(read_text(wpath))
-    waypoints = parse_interpoints(read_text(ipath), world)
-    return MapFiles(wpath, ipath, world, waypoints)
 
 
 def error_summary(path: Path, diagnostics) -> str | None:

@@ -1,0 +1,40 @@
+"""A map folder's world and waypoint files, read and parsed (no checks beyond parsing)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from core.interpoints import Waypoints, parse_interpoints
+from core.world import World, parse_world
+from robias_console.paths import default_map_dir, interpoints_file, world_file
+from robias_console.textfile import FileProblem, read_text
+
+
+@dataclass(frozen=True)
+class MapFiles:
+    """A map folder's files: their paths, texts and parsed contents."""
+
+    world_path: Path
+    interpoints_path: Path
+    world_text: str
+    interpoints_text: str
+    world: World
+    waypoints: Waypoints
+
+
+def load_map(map_dir: Path | None) -> MapFiles:
+    """Read and parse the world and waypoint files of ``map_dir`` (default: the IAS floor).
+
+    Raises
+    ------
+    FileProblem
+        When the folder or either file cannot be read.
+    """
+    md = map_dir if map_dir is not None else default_map_dir()
+    if not md.is_dir():
+        raise FileProblem(f"{md}: no such map folder")
+    wpath, ipath = world_file(md), interpoints_file(md)
+    wtext, itext = read_text(wpath), read_text(ipath)
+    world = parse_world(wtext)
+    return MapFiles(wpath, ipath, wtext, itext, world, parse_interpoints(itext, world))
