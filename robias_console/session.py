@@ -20,7 +20,7 @@ from robias_console import __version__, mapfiles
 from robias_console.mapfiles import MapFiles
 from robias_console.paths import default_map_dir
 from robias_console.textfile import FileProblem, read_text
-from sim.scenario import Scenario, load_scenario
+from sim.scenario import Scenario, ScenarioError, parse_scenario
 from sim.simulator import Simulator, Truth
 
 
@@ -108,9 +108,10 @@ class Session:
                 scenario_text = read_text(Path(scenario_path))
             except FileProblem as exc:
                 raise SessionError(f"cannot read the scenario: {exc}") from None
-            try:
-                self.scenario = load_scenario(Path(scenario_path), self.waypoints)
-            except Exception as exc:  # ScenarioError and friends carry file, key and reason
+            try:  # parse the text read above: the recorded text is the parsed one
+                self.scenario = parse_scenario(scenario_text, self.waypoints,
+                                               source=str(scenario_path))
+            except ScenarioError as exc:  # it names file, key and what was expected
                 raise SessionError(str(exc)) from None
         else:
             scenario_text = ""

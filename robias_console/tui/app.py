@@ -583,7 +583,12 @@ class ConsoleApp(App[None]):
             return
         if not self.is_screen_installed("editor"):
             path = interpoints_file(Path(self.session.map_dir))
-            self.install_screen(EditorScreen(path, self.session.world), "editor")
+            try:
+                screen = EditorScreen(path, self.session.world)
+            except (OSError, ValueError) as exc:  # unreadable: say so, keep the console
+                self._warn(f"cannot edit {path}: {getattr(exc, 'strerror', None) or exc}")
+                return
+            self.install_screen(screen, "editor")
         self.push_screen("editor")
 
     def on_editor_screen_load_request(self, message: EditorScreen.LoadRequest) -> None:
