@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
 
 from core.navigator import NavConfig
+from core.tourguide import NavigationTimeout
 from robias_console.paths import default_map_dir
 from robias_console.session import Session, SessionError
 
@@ -56,18 +59,26 @@ def open_session(map_dir: Path | None, scenario: str | None, seed: int | None,
         raise  # unreachable: fail() exits
 
 
-def start_recording(session: Session, path: Path | None):
-    """A recorder listening to ``session``, or None."""
-    if path is None:
-        return None
-    from robias_console.recording.writer import Recorder
+@contextmanager
+def headless_run(session: Session, record: Path | None) -> Iterator[None]:
+    """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens);
+    a navigation that does not end in time is an ERROR (exit 1) with its message."""
+    recorder = None
+    if record is not None:
+        from robias_console.recording.writer import Recorder
 
+        try:
+            recorder = Recorder(record, session.meta)
+        except OSError as exc:
+            fail(f"{record}: cannot write the recording: {exc.strerror or exc}")
+        session.add_listener(recorder.write)
     try:
-        recorder = Recorder(path, session.meta)
-    except OSError as exc:
-        fail(f"{path}: cannot write the recording: {exc.strerror or exc}")
-    session.add_listener(recorder.write)
-    return recorder
+        yield
+    except NavigationTimeout as exc:
+        fail(str(exc), 1)
+    finally:
+        if recorder is not None:
+            recorder.close(session.outcomes)
 
 
 def fmt(x: float | None, spec: str, unit: str = "") -> str:

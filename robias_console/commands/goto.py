@@ -7,7 +7,6 @@ from pathlib import Path
 
 import typer
 
-from core.tourguide import NavigationTimeout
 from robias_console.commands._run import (
     JSON_OPTION,
     MAP_OPTION,
@@ -16,10 +15,9 @@ from robias_console.commands._run import (
     RECORD_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
-    fail,
     fmt,
+    headless_run,
     open_session,
-    start_recording,
 )
 from robias_console.legs import LegResult, run_leg
 
@@ -56,14 +54,8 @@ def register(app: typer.Typer) -> None:
         Exit 0 for OK, 1 for ERROR, 2 for bad usage or bad files.
         """
         session = open_session(map_dir, scenario, seed, no_localization)
-        recorder = start_recording(session, record)
-        try:
+        with headless_run(session, record):
             result = run_leg(session, station, max_time_s=max_time)
-        except NavigationTimeout as exc:
-            fail(str(exc), 1)
-        finally:
-            if recorder is not None:
-                recorder.close(session.outcomes)
         if as_json:
             typer.echo(json.dumps(result.to_dict(), indent=2))
         else:

@@ -11,7 +11,6 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from core.tourguide import NavigationTimeout
 from robias_console.commands._run import (
     JSON_OPTION,
     MAP_OPTION,
@@ -22,8 +21,8 @@ from robias_console.commands._run import (
     SEED_OPTION,
     fail,
     fmt,
+    headless_run,
     open_session,
-    start_recording,
 )
 from robias_console.legs import LegResult, run_leg
 
@@ -71,34 +70,28 @@ def register(app: typer.Typer) -> None:
         if on_error not in ON_ERROR:
             fail(f"--on-error must be one of {', '.join(ON_ERROR)}, not {on_error!r}")
         session = open_session(map_dir, scenario, seed, no_localization)
-        recorder = start_recording(session, record)
         results: list[LegResult] = []
         err = Console(stderr=True)
-        try:
-            with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                          TextColumn("{task.completed}/{task.total} legs"),
-                          TextColumn("sim {task.fields[sim]:.0f} s"), TimeElapsedColumn(),
-                          console=err, transient=True, disable=not err.is_terminal) as bar:
-                task = bar.add_task("tour", total=len(stations), sim=0.0)
+        with headless_run(session, record), \
+                Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                         TextColumn("{task.completed}/{task.total} legs"),
+                         TextColumn("sim {task.fields[sim]:.0f} s"), TimeElapsedColumn(),
+                         console=err, transient=True, disable=not err.is_terminal) as bar:
+            task = bar.add_task("tour", total=len(stations), sim=0.0)
 
-                def tick(rec) -> None:
-                    if rec.cycle % 50 == 0:
-                        bar.update(task, sim=session.time)
+            def tick(rec) -> None:
+                if rec.cycle % 50 == 0:
+                    bar.update(task, sim=session.time)
 
-                for station in stations:
-                    bar.update(task, description=f"GoTo({station})")
-                    r = run_leg(session, station, max_time_s=max_time, on_error=on_error,
-                                resume_after_s=resume_after, max_resumes=max_resumes,
-                                on_cycle=tick)
-                    results.append(r)
-                    bar.advance(task)
-                    if not r.ok and on_error != "skip":
-                        break
-        except NavigationTimeout as exc:
-            fail(str(exc), 1)
-        finally:
-            if recorder is not None:
-                recorder.close(session.outcomes)
+            for station in stations:
+                bar.update(task, description=f"GoTo({station})")
+                r = run_leg(session, station, max_time_s=max_time, on_error=on_error,
+                            resume_after_s=resume_after, max_resumes=max_resumes,
+                            on_cycle=tick)
+                results.append(r)
+                bar.advance(task)
+                if not r.ok and on_error != "skip":
+                    break
         if as_json:
             typer.echo(json.dumps([r.to_dict() for r in results], indent=2))
         else:
