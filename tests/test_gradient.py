@@ -8,7 +8,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from core.frames import LASER_ANGLES, STOP, VelocityCommand
+from core.frames import STOP, VelocityCommand
 from core.geometry import Pose, point_segment_distance, wrap_angle
 from core.gradient import (
     GradientConfig,
@@ -23,6 +23,7 @@ from core.gradient import (
 )
 from core.localgrid import GridConfig, LocalGrid, Window
 from core.world import parse_world
+from tests.scanhelpers import cast_scan
 
 RES = 0.1
 DT = 0.1
@@ -386,18 +387,8 @@ def box_segments() -> np.ndarray:
 
 
 def laser_scan(pose: Pose, segs: np.ndarray) -> np.ndarray:
-    """Ranges of the 361 beams against segments (a minimal ray cast for the test)."""
-    ang = pose.theta + LASER_ANGLES
-    dx, dy = np.cos(ang)[:, None], np.sin(ang)[:, None]
-    px, py = segs[:, 0][None, :] - pose.x, segs[:, 1][None, :] - pose.y
-    ex, ey = (segs[:, 2] - segs[:, 0])[None, :], (segs[:, 3] - segs[:, 1])[None, :]
-    den = dx * ey - dy * ex
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (px * ey - py * ex) / den
-        u = (px * dy - py * dx) / den
-    ok = (np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1)
-    r = np.where(ok, t, np.inf).min(axis=1)
-    return np.where(r < 8.0, r, np.inf)
+    """Ranges of the 361 beams against segments, without noise."""
+    return cast_scan(pose.x, pose.y, pose.theta, segs)
 
 
 def drive(grid: LocalGrid, start: Pose, goal, cycles: int, *, laser_segs=None, exact=False,

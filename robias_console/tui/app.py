@@ -349,16 +349,15 @@ class ConsoleApp(App[None]):
         self._refresh_status()
 
     def action_faster(self) -> None:
-        src = self.player if self.mode == "replay" else self.driver
-        if src is not None:
-            src.faster()
-            self.notify(f"speed {speed_label(src.speed)}", timeout=1.5)
-        self._refresh_status()
+        self._change_speed(faster=True)
 
     def action_slower(self) -> None:
+        self._change_speed(faster=False)
+
+    def _change_speed(self, faster: bool) -> None:
         src = self.player if self.mode == "replay" else self.driver
         if src is not None:
-            src.slower()
+            (src.faster if faster else src.slower)()
             self.notify(f"speed {speed_label(src.speed)}", timeout=1.5)
         self._refresh_status()
 
