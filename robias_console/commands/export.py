@@ -65,5 +65,29 @@ def export_aria(
     _write(path, format_aria(aria_from_map(files)).encode("ascii", "replace"))
 
 
+@export_app.command("ros-map")
+def export_ros_map(
+    resolution: float = typer.Option(0.05, "--resolution", min=0.005, max=10.0,
+                                     help="Metres per cell."),
+    out: Path = typer.Option(Path("."), "--out", help="Folder to write NAME.pgm and "
+                             "NAME.yaml into.", file_okay=False),
+    map_dir: Path = MAP_OPTION,
+) -> None:
+    """Write the world as a ROS occupancy map (PGM P5 + YAML) for map_server/nav2_map_server.
+
+    Walls and table tops are occupied (black), the rest of the world free (white); origin
+    [0, 0, 0] is the world's lower-left corner, the image's first row its top.
+    """
+    from robias_console.interop.ros_map import occupancy, pgm_bytes, yaml_text
+
+    files = _load(map_dir, need_waypoints=False)
+    if not out.is_dir():
+        fail(f"{out}: no such folder", 2)
+    stem = files.world_path.stem
+    grid = occupancy(files.world, resolution)
+    _write(out / f"{stem}.pgm", pgm_bytes(grid, f"{files.world_path.name} at {resolution} m"))
+    _write(out / f"{stem}.yaml", yaml_text(f"{stem}.pgm", resolution).encode("ascii"))
+
+
 def register(app: typer.Typer) -> None:
     app.add_typer(export_app)
