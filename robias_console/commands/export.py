@@ -89,5 +89,28 @@ def export_ros_map(
     _write(out / f"{stem}.yaml", yaml_text(f"{stem}.pgm", resolution).encode("ascii"))
 
 
+@export_app.command("nav2-route")
+def export_nav2_route(
+    out: Path = typer.Option(None, "--out", help="The GeoJSON file to write \\[default: "
+                             "the world's name with .geojson, in the current folder].",
+                             dir_okay=False),
+    map_dir: Path = MAP_OPTION,
+) -> None:
+    """Write the waypoint graph as a Nav2 Route Server GeoJSON graph (map frame, metres).
+
+    Points become nodes (id = point number; kind, final angle and localization hint in
+    their metadata), each edge two directed edges whose cost is our planner's weight
+    (length x relative cost, not overridable), doors in the edges' metadata.
+    """
+    import json
+
+    from robias_console.interop.nav2_route import route_from_waypoints
+
+    files = _load(map_dir, need_waypoints=True)
+    path = out if out is not None else Path(files.world_path.stem + ".geojson")
+    graph = route_from_waypoints(files.waypoints, name=files.world_path.stem)
+    _write(path, (json.dumps(graph, indent=1) + "\n").encode("utf-8"))
+
+
 def register(app: typer.Typer) -> None:
     app.add_typer(export_app)
