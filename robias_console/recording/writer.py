@@ -28,7 +28,6 @@ from typing import Any
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, IndexType, Writer
-from mcap_protobuf.schema import register_schema
 
 from core.events import Outcome
 from core.interpoints import Waypoints, parse_interpoints
@@ -36,20 +35,11 @@ from core.world import World, parse_world
 from robias_console import __version__
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
-from robias_console.recording import foxglove as fg
+from robias_console.recording.stream import CycleMessages, message_bytes, proto_schema
 
 FLUSH_CYCLES = 20
 FLUSH_BYTES = 256 * 1024
 _NEVER = 1 << 40  # chunk size for mcap's own finalisation: we close chunks ourselves
-
-_PROTO_TYPES: dict[str, type] = {
-    "foxglove.LaserScan": fg.FgLaserScan,
-    "foxglove.FrameTransforms": fg.FrameTransforms,
-    "foxglove.PoseInFrame": fg.PoseInFrame,
-    "foxglove.PosesInFrame": fg.PosesInFrame,
-    "foxglove.SceneUpdate": fg.SceneUpdate,
-    "foxglove.Log": fg.Log,
-}
 
 
 class RecordingClosedError(RuntimeError):
@@ -123,14 +113,11 @@ class Recorder:
         self._pending_bytes = 0
         self._pending_cycles = 0
         self._cycles = 0
-        self._last_time_ns = 0
-        self._outcomes: list[Outcome] = []
-        self._last_sequence: tuple[int, ...] | None = None
-        self._last_doors: dict | None = None
+        self._messages = CycleMessages(self._world, self._waypoints)
         self._closed = False
         self.counts: dict[str, int] = dict.fromkeys(self._channels, 0)
-        self._add(ch.TOPIC_MAP, 0, 0, fg.world_scene(self._world))
-        self._add(ch.TOPIC_WAYPOINTS, 0, 0, fg.waypoints_scene(self._waypoints))
+        for m in self._messages.opening():
+            self._add(*m)
         self.flush()
 
     # -- set-up ---------------------------------------------------------------------------
@@ -138,7 +125,8 @@ class Recorder:
         schema_ids: dict[str, int] = {}
         for topic, name in ch.PROTOBUF_TOPICS.items():
             if name not in schema_ids:
-                schema_ids[name] = register_schema(self._mcap, _PROTO_TYPES[name])
+                schema_ids[name] = self._mcap.register_schema(
+                    name=name, encoding=SchemaEncoding.Protobuf, data=proto_schema(name))
             self._channels[topic] = self._mcap.register_channel(
                 topic=topic, message_encoding=MessageEncoding.Protobuf,
                 schema_id=schema_ids[name])
@@ -158,8 +146,7 @@ class Recorder:
 
     # -- writing --------------------------------------------------------------------------
     def _add(self, topic: str, t_ns: int, cycle: int, message: Any) -> None:
-        data = codec.message_bytes(message) if isinstance(message, dict) \
-            else message.SerializeToString()
+        data = message_bytes(message)
         self._mcap.add_message(channel_id=self._channels[topic], log_time=t_ns, data=data,
                                publish_time=t_ns, sequence=cycle)
         self._pending_bytes += len(data)
@@ -170,64 +157,13 @@ class Recorder:
         ``rec.truth`` (a :class:`CycleRecord`). Usable directly as a session listener."""
         if self._closed:
             raise RecordingClosedError(f"{self.path}: the recording is closed")
-        cycle, frame, out = int(rec.cycle), rec.frame, rec.output
-        t = float(frame.time)
-        t_ns = max(self._last_time_ns, int(round(t * 1e9)))
-        self._last_time_ns = t_ns
-        add = self._add
-
-        add(ch.TOPIC_FRAME, t_ns, cycle, codec.encode_frame(frame))
-        if frame.laser is not None:
-            add(ch.TOPIC_LASER, t_ns, cycle, fg.laser_scan(frame.laser))
-        for cmd in rec.commands:
-            add(ch.TOPIC_COMMAND, t_ns, cycle,
-                {"cycle": int(cmd.cycle), "kind": str(cmd.kind), "args": codec.plain(cmd.args)})
-            add(ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd.kind, cmd.args))
-            if cmd.kind == "waypoints" and isinstance(cmd.args.get("text"), str):
-                self._new_waypoints(cmd.args["text"], t_ns, cycle, t)
-
-        outputs = codec.encode_outputs(cycle, out)
-        add(ch.TOPIC_OUTPUT, t_ns, cycle, outputs[ch.TOPIC_OUTPUT])
-        for e, d in zip(out.events, outputs[ch.TOPIC_EVENT], strict=True):
-            add(ch.TOPIC_EVENT, t_ns, cycle, d)
-            add(ch.TOPIC_LOG, t_ns, cycle, fg.event_log(t, e))
-        if out.fix is not None:
-            add(ch.TOPIC_FIX, t_ns, cycle, outputs[ch.TOPIC_FIX])
-            add(ch.TOPIC_LOG, t_ns, cycle, fg.fix_log(t, out.fix))
-        if out.outcome is not None:
-            self._outcomes.append(out.outcome)
-            add(ch.TOPIC_LOG, t_ns, cycle, fg.outcome_log(t, out.outcome))
-
-        truth = getattr(rec, "truth", None)
-        true_pose = None
-        if truth is not None:
-            add(ch.TOPIC_TRUTH, t_ns, cycle, {"cycle": cycle, "truth": codec.encode_truth(truth)})
-            true_pose = truth.pose
-            add(ch.TOPIC_TRUTH_POSE, t_ns, cycle, fg.pose_in_frame(true_pose, t))
-            doors = dict(getattr(truth, "doors", {}) or {})
-            if doors != self._last_doors:
-                add(ch.TOPIC_DOORS, t_ns, cycle, fg.doors_scene(self._waypoints, doors, t))
-                self._last_doors = doors
-        add(ch.TOPIC_TF, t_ns, cycle, fg.frame_transforms(t, out.estimate, frame.odometry,
-                                                          true_pose))
-        add(ch.TOPIC_ESTIMATE, t_ns, cycle, fg.pose_in_frame(out.estimate, t))
-        if tuple(out.sequence) != self._last_sequence:
-            add(ch.TOPIC_PLAN, t_ns, cycle, fg.plan(t, out.sequence, self._waypoints))
-            self._last_sequence = tuple(out.sequence)
+        for m in self._messages.cycle(rec):
+            self._add(*m)
 
         self._cycles += 1
         self._pending_cycles += 1
         if self._pending_cycles >= self._flush_cycles or self._pending_bytes >= self._flush_bytes:
             self.flush()
-
-    def _new_waypoints(self, text: str, t_ns: int, cycle: int, t: float) -> None:
-        """Edited waypoints were loaded: draw them, and the plan over them, from now on."""
-        waypoints = parse_interpoints(text, self._world)
-        if not waypoints.ok:
-            return
-        self._waypoints = waypoints
-        self._add(ch.TOPIC_WAYPOINTS, t_ns, cycle, fg.waypoints_scene(waypoints, t))
-        self._last_sequence = None
 
     def flush(self) -> None:
         """Close the current chunk (if it has messages) and hand the bytes to the OS."""
@@ -253,7 +189,7 @@ class Recorder:
         if self._closed:
             return
         self._closed = True
-        final = list(self._outcomes if outcomes is None else outcomes)
+        final = list(self._messages.outcomes if outcomes is None else outcomes)
         self._mcap.flush()
         self._mcap.add_metadata(ch.META_END, {
             "complete": "true",
