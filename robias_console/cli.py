@@ -40,4 +40,8 @@ for _info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.nam
 
 
 def main() -> None:
-    app()
+    import sys
+
+    from robias_console.interop.address import optional_address
+
+    app(args=optional_address(sys.argv[1:]))

@@ -25,6 +25,10 @@ RECORD_OPTION = typer.Option(None, "--record", help="Record the session to this 
                              dir_okay=False)
 NO_LOC_OPTION = typer.Option(False, "--no-localization",
                              help="Switch localization off (to see odometry drift).")
+FOXGLOVE_OPTION = typer.Option(None, "--foxglove", metavar="[HOST:PORT]",
+                               help="Stream the session live to Foxglove over its WebSocket "
+                               "protocol (ws://127.0.0.1:8765 when no address is given; "
+                               "headless runs then go at real time).")
 MAX_TIME_OPTION = typer.Option(900.0, "--max-time", help="Give up a leg after this many "
                                "simulated seconds.", min=1.0)
 
@@ -60,9 +64,11 @@ def open_session(map_dir: Path | None, scenario: str | None, seed: int | None,
 
 
 @contextmanager
-def headless_run(session: Session, record: Path | None) -> Iterator[None]:
-    """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens);
-    a navigation that does not end in time is an ERROR (exit 1) with its message."""
+def headless_run(session: Session, record: Path | None,
+                 foxglove: str | None = None) -> Iterator[None]:
+    """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens),
+    streamed live to Foxglove at real time when ``foxglove`` (an address) is given; a
+    navigation that does not end in time is an ERROR (exit 1) with its message."""
     recorder = None
     if record is not None:
         from robias_console.recording.writer import Recorder
@@ -73,12 +79,37 @@ def headless_run(session: Session, record: Path | None) -> Iterator[None]:
             fail(f"{record}: cannot write the recording: {exc.strerror or exc}")
         session.add_listener(recorder.write)
     try:
-        yield
+        with foxglove_live(session, foxglove, pace=1.0):
+            yield
     except NavigationTimeout as exc:
         fail(str(exc), 1)
     finally:
         if recorder is not None:
             recorder.close(session.outcomes)
+
+
+@contextmanager
+def foxglove_live(session: Session | None, address: str | None,
+                  pace: float | None = None) -> Iterator[None]:
+    """Stream ``session`` live to Foxglove at ``address`` while the block runs (nothing
+    when ``address`` is None); a bad address or a busy port is a usage error (exit 2)."""
+    if address is None:
+        yield
+        return
+    if session is None:
+        fail("--foxglove needs a live session (leave out --replay, or give --map)")
+    from robias_console.interop.foxglove_live import LiveError, attach_live
+
+    try:
+        live = attach_live(session, address, pace=pace)
+    except LiveError as exc:
+        fail(str(exc))
+    typer.echo(f"Foxglove live: {live.url}" + (" (real time)" if pace == 1.0 else ""),
+               err=True)
+    try:
+        yield
+    finally:
+        live.close()
 
 
 def fmt(x: float | None, spec: str, unit: str = "") -> str:

@@ -7,10 +7,12 @@ from pathlib import Path
 import typer
 
 from robias_console.commands._run import (
+    FOXGLOVE_OPTION,
     MAP_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
+    foxglove_live,
     open_session,
 )
 
@@ -27,6 +29,7 @@ def register(app: typer.Typer) -> None:
                                     "live session."),
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
+        foxglove: str = FOXGLOVE_OPTION,
     ) -> None:
         """Open the operator console on the map (the IAS floor by default), robot at the start.
 
@@ -51,4 +54,5 @@ def register(app: typer.Typer) -> None:
                 fail(f"{replay}: cannot read: {exc.strerror or exc}")
         if record is not None and session is None:
             fail("--record needs a live session (leave out --replay, or give --map)")
-        ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()
+        with foxglove_live(session, foxglove):
+            ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()

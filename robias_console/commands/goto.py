@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from robias_console.commands._run import (
+    FOXGLOVE_OPTION,
     JSON_OPTION,
     MAP_OPTION,
     MAX_TIME_OPTION,
@@ -46,6 +47,7 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         as_json: bool = JSON_OPTION,
         record: Path = RECORD_OPTION,
+        foxglove: str = FOXGLOVE_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
     ) -> None:
@@ -54,7 +56,7 @@ def register(app: typer.Typer) -> None:
         Exit 0 for OK, 1 for ERROR, 2 for bad usage or bad files.
         """
         session = open_session(map_dir, scenario, seed, no_localization)
-        with headless_run(session, record):
+        with headless_run(session, record, foxglove):
             result = run_leg(session, station, max_time_s=max_time)
         if as_json:
             typer.echo(json.dumps(result.to_dict(), indent=2))

@@ -12,6 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from robias_console.commands._run import (
+    FOXGLOVE_OPTION,
     JSON_OPTION,
     MAP_OPTION,
     MAX_TIME_OPTION,
@@ -52,6 +53,7 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         as_json: bool = JSON_OPTION,
         record: Path = RECORD_OPTION,
+        foxglove: str = FOXGLOVE_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
         on_error: str = typer.Option("stop", "--on-error",
@@ -72,7 +74,7 @@ def register(app: typer.Typer) -> None:
         session = open_session(map_dir, scenario, seed, no_localization)
         results: list[LegResult] = []
         err = Console(stderr=True)
-        with headless_run(session, record), \
+        with headless_run(session, record, foxglove), \
                 Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                          TextColumn("{task.completed}/{task.total} legs"),
                          TextColumn("sim {task.fields[sim]:.0f} s"), TimeElapsedColumn(),
