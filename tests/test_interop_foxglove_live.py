@@ -190,3 +190,24 @@ def test_foxglove_with_a_bad_address_exits_2():
     r = CliRunner().invoke(app, ["goto", "2", "--foxglove", "localhost:http"])
     assert r.exit_code == 2
     assert "expected HOST:PORT" in r.output
+
+
+def test_console_streams_its_session_live_while_it_runs(session):
+    from robias_console.tui.app import ConsoleApp
+
+    async def drive():
+        with LiveStream(session.world, session.waypoints, port=0) as stream:
+            session.add_listener(stream.write)
+            c = await Client.open(stream.url)
+            await c.subscribe(ch.TOPIC_ESTIMATE)
+            await asyncio.sleep(0.2)
+            app = ConsoleApp(session)
+            async with app.run_test(size=(80, 24)) as pilot:
+                got = await asyncio.wait_for(c.messages(3), 20)
+                await pilot.press("q")
+            await c.ws.close()
+            return got, stream.cycles
+
+    got, cycles = asyncio.run(drive())
+    assert [topic for topic, _, _ in got] == [ch.TOPIC_ESTIMATE] * 3
+    assert cycles >= 3 and session.cycle >= 3
