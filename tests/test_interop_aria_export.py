@@ -88,7 +88,9 @@ def test_export_aria_header_describes_lines_and_world(exported):
     assert meta["LineMinPos"] == [str(lines[:, [0, 2]].min()), str(lines[:, [1, 3]].min())]
     assert meta["LineMaxPos"] == [str(lines[:, [0, 2]].max()), str(lines[:, [1, 3]].max())]
     assert meta["MinPos"] == ["0", "0"] and meta["MaxPos"] == ["37200", "30000"]
-    assert meta["NumPoints"] == ["0"] and exported["points"] == []
+    # no laser points, and no `NumPoints: 0`: ARIA's getArgUInt refuses a count of 0,
+    # which makes AMRISim reject the whole map
+    assert "NumPoints" not in meta and exported["points"] == []
 
 
 def test_export_aria_robot_home_is_point_1_with_its_heading(exported):
@@ -124,3 +126,56 @@ def test_export_aria_into_a_missing_folder_exits_2(tmp_path):
     r = runner.invoke(app, ["export", "aria", "--out", str(tmp_path / "no" / "x.map")])
     assert r.exit_code == 2
     assert "no such folder" in r.output
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _amrisim() -> Path | None:
+    """AMRISim as ``/work/shared/tools/build-amrisim.sh`` builds it, when it has been built."""
+    import os
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    binary = cache / "robias-amrisim" / "AMRISim" / "AMRISim"
+    return binary if binary.is_file() and shutil.which("xvfb-run") else None
+
+
+@pytest.mark.skipif(_amrisim() is None, reason="AMRISim is not built on this machine")
+def test_amrisim_loads_the_exported_map_and_puts_the_robot_at_home(tmp_path):
+    """The real reader: AMRISim (AriaCoda's ArMap) loads the file, with every line."""
+    import os
+    import signal
+    import subprocess
+    import time
+
+    out = tmp_path / "ias.map"
+    assert runner.invoke(app, ["export", "aria", "--out", str(out)]).exit_code == 0
+    binary = _amrisim()
+    log = tmp_path / "amrisim.log"
+    with open(log, "w") as fh:
+        proc = subprocess.Popen(
+            ["xvfb-run", "-a", str(binary), "--no-gui", "--bind-to-address", "127.0.0.1",
+             "--no-network-discovery", "--no-crash-restart", "-m", str(out),
+             "-r", "peoplebot-sh:robias", "-p", str(free_port())],
+            stdout=fh, stderr=subprocess.STDOUT, cwd=tmp_path, start_new_session=True,
+            env=os.environ | {"AMRISIM": str(binary.parent)})
+    want = "Starting robots at map's default starting place of: 21.600000, 9.600000, 180"
+    try:
+        deadline = time.monotonic() + 30
+        while (want not in log.read_text(errors="replace") and proc.poll() is None
+               and time.monotonic() < deadline):
+            time.sleep(0.2)
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(20)
+    text = log.read_text(errors="replace")
+    assert want in text, text[-2000:]
+    w = parse_world((MAP / "Ias.wld").read_text())
+    seen = int((w.laser_visible | w.sonar_visible).sum())
+    assert f"myNumLines: {seen}," in text
+    assert "will be 37.200000 x 30.000000 meters in size" in text

@@ -10,8 +10,9 @@ Export (:func:`aria_from_map`):
 - each station becomes ``Cairn: GoalWithHeading`` when its final angle is written, else
   ``Cairn: Goal``; the label is the station's number, or the name kept by an import;
 - ``LineMinPos``/``LineMaxPos``/``NumLines`` describe the lines; ``MinPos``/``MaxPos`` the
-  world rectangle (``NumPoints: 0``: we have no laser points, and ARIA's bounds then come
-  from the lines). Headings are written in ARIA's range (-180, 180].
+  world rectangle; there is no ``NumPoints`` (we have no laser points, ARIA's bounds then come
+  from the lines, and ARIA refuses a count of 0). Headings are written in ARIA's range
+  (-180, 180].
 
 Import (:func:`map_from_aria`) is the inverse, with the extensions below kept in comments
 (Saphira and our parsers ignore them) so that an export gives the same map back:
@@ -129,7 +130,7 @@ def aria_from_map(files: MapFiles) -> AriaMap:
         ys = [v for ln in lines for v in (ln[1], ln[3])]
         boxes["LineMinPos"] = (min(xs), min(ys))
         boxes["LineMaxPos"] = (max(xs), max(ys))
-    return AriaMap("2D-Map", boxes, 0, len(lines), tuple(cairns), tuple(lines), (), ())
+    return AriaMap("2D-Map", boxes, None, len(lines), tuple(cairns), tuple(lines), (), ())
 
 
 # --------------------------------------------------------------------------- import

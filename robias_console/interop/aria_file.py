@@ -295,17 +295,18 @@ def format_cairn(c: Cairn) -> str:
 def format_aria(m: AriaMap) -> str:
     """The text of an ARIA map: intro, header (boxes and counts in ArMapScan's order),
     the other metadata, the Cairns, then LINES and DATA. The counts written are the real
-    ones; the boxes are written as held."""
+    ones, and left out when zero (ARIA refuses ``NumPoints: 0``: ``getArgUInt`` accepts only
+    counts above 0, and its own writer leaves them out); the boxes are written as held."""
     out = [m.intro]
     for key in ("MinPos", "MaxPos"):
         if key in m.boxes:
             out.append(f"{key}: {m.boxes[key][0]} {m.boxes[key][1]}")
-    if m.points or m.num_points is not None:
+    if m.points:  # a count of 0 is refused by ARIA (ArArgumentBuilder::getArgUInt wants > 0)
         out.append(f"NumPoints: {len(m.points)}")
     for key in ("LineMinPos", "LineMaxPos"):
         if key in m.boxes:
             out.append(f"{key}: {m.boxes[key][0]} {m.boxes[key][1]}")
-    if m.lines or m.num_lines is not None:
+    if m.lines:
         out.append(f"NumLines: {len(m.lines)}")
     out += list(m.other)
     out += [format_cairn(c) for c in m.cairns]
