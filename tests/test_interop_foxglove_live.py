@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 from websockets.asyncio.client import connect
 
 from robias_console.cli import app
+from robias_console.interop.address import optional_address, parse_address
 from robias_console.interop.foxglove_live import LiveError, LiveStream, attach_live
 from robias_console.recording import channels as ch
 from robias_console.recording.writer import Recorder
@@ -211,3 +212,29 @@ def test_console_streams_its_session_live_while_it_runs(session):
     got, cycles = asyncio.run(drive())
     assert [topic for topic, _, _ in got] == [ch.TOPIC_ESTIMATE] * 3
     assert cycles >= 3 and session.cycle >= 3
+
+
+@pytest.mark.parametrize(("argv", "want"), [
+    (["goto", "2", "--foxglove"], ["goto", "2", "--foxglove=127.0.0.1:8765"]),
+    (["tour", "--foxglove", "2", "3"], ["tour", "--foxglove=127.0.0.1:8765", "2", "3"]),
+    (["console", "--foxglove", "--seed", "3"],
+     ["console", "--foxglove=127.0.0.1:8765", "--seed", "3"]),
+    (["goto", "2", "--foxglove", "0.0.0.0:9000"], ["goto", "2", "--foxglove", "0.0.0.0:9000"]),
+    (["goto", "2", "--foxglove", ":9000"], ["goto", "2", "--foxglove", ":9000"]),
+])
+def test_foxglove_without_an_address_takes_the_default_one(argv, want):
+    assert optional_address(argv) == want
+
+
+@pytest.mark.parametrize(("text", "want"), [
+    (None, ("127.0.0.1", 8765)), (":9000", ("127.0.0.1", 9000)), ("9001", ("127.0.0.1", 9001)),
+    ("0.0.0.0:8765", ("0.0.0.0", 8765)), ("[::1]:8765", ("::1", 8765)),
+    ("robot.local", ("robot.local", 8765)),
+])
+def test_foxglove_addresses_are_host_and_port(text, want):
+    assert parse_address(text) == want
+
+
+def test_foxglove_port_out_of_range_is_an_error():
+    with pytest.raises(LiveError, match="port 0..65535"):
+        parse_address("127.0.0.1:70000")
