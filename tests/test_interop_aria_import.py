@@ -211,3 +211,20 @@ def test_parse_aria_of_any_text_returns_a_map_or_raises_its_syntax_error(text):
     except AriaSyntaxError as exc:
         lines = max(len(text.splitlines()), 1)
         assert all(1 <= p.line <= lines for p in exc.problems)
+
+
+def test_import_aria_of_a_map_without_lines_or_points_says_there_is_nothing(tmp_path):
+    r, out = import_map(tmp_path, '2D-Map\nCairn: Goal 0 0 0 "" ICON "a"\nLINES\nDATA\n',
+                        "empty.map")
+    assert r.exit_code == 1
+    assert "empty.map: the map has no LINES and no DATA" in r.output
+    assert not out.exists()
+
+
+def test_import_aria_without_a_home_leaves_point_1_to_the_user(tmp_path):
+    no_home = "\n".join(ln for ln in HAND_MAP.splitlines() if "RobotHome" not in ln) + "\n"
+    r, out = import_map(tmp_path, no_home, "nohome.map")
+    assert r.exit_code == 0, r.output
+    assert "write point 1 (the start) yourself" in r.stdout
+    wp = parse_interpoints((out / "interpoints.txt").read_text())
+    assert 1 not in wp.points and "E303" in {d.code for d in wp.diagnostics}

@@ -199,7 +199,8 @@ def map_from_aria(m: AriaMap, name: str) -> ImportedMap:
     Raises
     ------
     AriaImportError
-        When the map has no lines, no goals and no home: nothing to make a world of.
+        When the map has no LINES and no DATA (nothing to make a world of), a ForbiddenLine
+        lacks its end points, or the files made of it would not pass their own parsers.
     """
     bounds = m.data_bounds()
     if bounds is None or not (m.lines or m.points):
@@ -279,8 +280,14 @@ def map_from_aria(m: AriaMap, name: str) -> ImportedMap:
         tag = f' ;@aria "{g.label}"' if g.label != str(n) else ""
         ip.append(f"{n} {_fmt(g.x + dx)} {_fmt(g.y + dy)}{angle}{tag}")
     interpoints_text = "\n".join(ip) + "\n"
-    # what we write must read back: a bug here is ours, not the user's
-    assert parse_world(world_text).ok, "import wrote a world with errors"
-    assert not [d for d in parse_interpoints(interpoints_text).diagnostics
-                if d.code.startswith("E2")], "import wrote a waypoint file with syntax errors"
+    # what we write must read back; a map beyond what our files allow (say a world larger
+    # than the world language accepts) is said so, with the first problem
+    syntax = [d for d in parse_interpoints(interpoints_text).diagnostics
+              if d.code.startswith("E2")]  # the graph's own errors are the user's to fix
+    for what, diags in (("world", parse_world(world_text).diagnostics),
+                        ("waypoint file", syntax)):
+        errors = [d for d in diags if d.is_error]
+        if errors:
+            raise AriaImportError(f"{name}: the {what} made of it would have "
+                                  f"{len(errors)} error(s), the first: {errors[0].message}")
     return ImportedMap(world_text, interpoints_text, tuple(notes))
