@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from pathlib import Path
 
 
@@ -25,14 +25,15 @@ def write_atomic(path: Path, data: bytes) -> int:
         raise OutputProblem(f"{folder}: no such folder")
     if path.is_dir():
         raise OutputProblem(f"{path}: is a folder, not a file")
+    # not tempfile.mkstemp: its files are private (0600); this one gets the umask's mode
+    tmp = folder / f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
         try:
-            with os.fdopen(fd, "wb") as fh:
+            with open(tmp, "xb") as fh:
                 fh.write(data)
             os.replace(tmp, path)
         except BaseException:
-            Path(tmp).unlink(missing_ok=True)
+            tmp.unlink(missing_ok=True)
             raise
     except OSError as exc:
         raise OutputProblem(f"{path}: cannot write: {exc.strerror or exc}") from None
