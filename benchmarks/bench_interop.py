@@ -5,6 +5,7 @@
   route GeoJSON;
 - import time of the exported ARIA map back into a world and waypoint file (parse,
   convert, and the self-check the import does), and the sizes of what it writes;
+- what streaming live costs the session loop per cycle;
 - the live stream's bandwidth at 1x: a GoTo(2) streamed at real time for ``--seconds``
   wall seconds to a WebSocket client subscribed to every channel, counting the bytes of
   the frames it receives (payloads plus the protocol's 13-byte message header; the
@@ -133,6 +134,23 @@ def bandwidth(seconds: float) -> None:
           f"payloads {live.bytes_sent / sim / 1000:.1f} kB per simulated second")
 
 
+def live_cost(seconds: float = 30.0) -> None:
+    """What streaming costs the session loop: ms per cycle of a GoTo(2), bare and live (no
+    client connected: the messages are built and handed to the server all the same)."""
+    costs = []
+    for live in (False, True):
+        session = Session()
+        session.goto(2)
+        stream = attach_live(session, "127.0.0.1:0") if live else None
+        t0 = time.perf_counter()
+        session.run_for(seconds)
+        costs.append((time.perf_counter() - t0) / session.cycle * 1000.0)
+        if stream is not None:
+            stream.close()
+    print(f"session cycle, GoTo(2), {seconds:.0f} s simulated: {costs[0]:.2f} ms bare, "
+          f"{costs[1]:.2f} ms streaming live (+{costs[1] - costs[0]:.2f} ms)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0,
@@ -143,6 +161,7 @@ def main() -> None:
     files_and_times()
     if args.aria_map:
         import_other(args.aria_map)
+    live_cost()
     bandwidth(args.seconds)
 
 
