@@ -47,12 +47,17 @@ def rasterise(world, res: float, rows: int, cols: int, origin) -> np.ndarray:
     ys = origin[1] + (rows - np.arange(rows) - 0.5) * res
     xs = origin[0] + (np.arange(cols) + 0.5) * res
     X, Y = np.meshgrid(xs, ys)
-    px, py = X.ravel(), Y.ravel()
-    occ = np.zeros(px.size, dtype=bool)
-    for i in range(0, px.size, 20000):
-        d, _, _ = closest_on_segments(px[i:i + 20000], py[i:i + 20000], world.segments)
-        occ[i:i + 20000] = (d <= res / 2 * (1 + 1e-6)).any(axis=1)
-    out = np.where(occ, 100, 0).reshape(rows, cols)
+    occ = np.zeros((rows, cols), dtype=bool)
+    segs = world.segments
+    lo, hi = segs[:, [1, 3]].min(axis=1), segs[:, [1, 3]].max(axis=1)
+    for r0 in range(0, rows, 16):  # bands of rows, each against the segments near it
+        band_y = ys[r0:r0 + 16]
+        near = (hi >= band_y.min() - res) & (lo <= band_y.max() + res)
+        if not near.any():
+            continue
+        d, _, _ = closest_on_segments(X[r0:r0 + 16].ravel(), Y[r0:r0 + 16].ravel(), segs[near])
+        occ[r0:r0 + 16] = (d <= res / 2 * (1 + 1e-6)).any(axis=1).reshape(-1, cols)
+    out = np.where(occ, 100, 0)
     out[((Y > world.height + 1e-9) | (X > world.width + 1e-9)) & (out == 0)] = -1
     return out
 
