@@ -228,3 +228,14 @@ def test_import_aria_without_a_home_leaves_point_1_to_the_user(tmp_path):
     assert "write point 1 (the start) yourself" in r.stdout
     wp = parse_interpoints((out / "interpoints.txt").read_text())
     assert 1 not in wp.points and "E303" in {d.code for d in wp.diagnostics}
+
+
+def test_the_ias_floor_exported_imported_and_exported_again_is_the_same_file(tmp_path):
+    first, again = tmp_path / "ias.map", tmp_path / "again.map"
+    assert runner.invoke(app, ["export", "aria", "--out", str(first)]).exit_code == 0
+    r = runner.invoke(app, ["import", "aria", str(first), "--out", str(tmp_path / "floor")])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(app, ["export", "aria", "--map", str(tmp_path / "floor"), "--out",
+                            str(again)])
+    assert r.exit_code == 0, r.output
+    assert again.read_bytes() == first.read_bytes()
