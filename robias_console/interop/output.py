@@ -1,4 +1,12 @@
-"""Writing exported files: whole or not at all, and a line saying what was written."""
+"""Writing exported files: whole or not at all, and a line saying what was written.
+
+Examples
+--------
+>>> import tempfile
+>>> path = Path(tempfile.mkdtemp()) / "ias.yaml"
+>>> describe(path, write_atomic(path, b"image: ias.pgm\n")).endswith("ias.yaml (15 B)")
+True
+"""
 
 from __future__ import annotations
 
