@@ -4,7 +4,7 @@ Examples
 --------
 >>> import tempfile
 >>> path = Path(tempfile.mkdtemp()) / "ias.yaml"
->>> describe(path, write_atomic(path, b"image: ias.pgm\n")).endswith("ias.yaml (15 B)")
+>>> describe(path, write_atomic(path, b"image: ias.pgm\\n")).endswith("ias.yaml (15 B)")
 True
 """
 
