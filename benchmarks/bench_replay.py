@@ -23,25 +23,26 @@ from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 
 from core.frames import CYCLE_S
-from robias_console.recording.check import _compare_outputs, build_navigator, check
+from robias_console.recording.check import _compare_outputs, check, replay_session
 from robias_console.recording.reader import read_recording
 from robias_console.recording.writer import Recorder
-from robias_console.session import Session, apply_command
+from robias_console.session import Session
 
 ROOT = Path(__file__).resolve().parent.parent / "recordings"
 
 
 def split(rec) -> tuple[float, float]:
-    """CPU seconds spent in the navigator and in the comparison, over one check."""
-    nav, _, _ = build_navigator(rec)
+    """CPU seconds spent in the session's step (the navigator) and in the comparison, over
+    one check."""
+    session = replay_session(rec, simulate=False)
     t_nav = t_cmp = 0.0
-    for c in rec.cycles:
+    for c, stored in zip(rec.cycles, rec.stored, strict=True):
         for cmd in c.commands:
-            apply_command(cmd, nav, None)
+            session.submit(cmd)
         t0 = time.process_time()
-        out = nav.step(c.frame)
+        out = session.step(c.frame).output
         t1 = time.process_time()
-        _compare_outputs(c.cycle, c.raw, out, c.raw_bytes)
+        _compare_outputs(c.cycle, stored, out)
         t_nav, t_cmp = t_nav + t1 - t0, t_cmp + time.process_time() - t1
     return t_nav, t_cmp
 
@@ -66,7 +67,7 @@ def bench_check(path: Path) -> None:
     print(f"  {path.name:30s} {len(rec.cycles):5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
           f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
           f"(CPU {sim_s / c_check:4.0f}x; read+check {sim_s / (t_read + t_check):4.0f}x; "
-          f"CPU split: navigator {1e3 * t_nav / len(rec.cycles):.2f} ms/cycle, "
+          f"CPU split: session step {1e3 * t_nav / len(rec.cycles):.2f} ms/cycle, "
           f"comparison {1e6 * t_cmp / len(rec.cycles):.0f} us/cycle)")
 
 

@@ -7,6 +7,7 @@ All values are SI: metres, radians, seconds.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,6 +28,12 @@ SONAR_ANGLES_DEG = (90, 50, 30, 10, -10, -30, -50, -90) * 2
 SONAR_COUNT = 16
 SONAR_MIN_RANGE = 0.15
 SONAR_MAX_RANGE = 5.0
+SONAR_RING = 0.2
+"""Radius (m) of the ring the transducers sit on, around the robot centre."""
+SONAR_HALF_ANGLE = math.radians(15.0)
+"""Half opening angle (rad) of one transducer's cone."""
+SONAR_CONE_RAYS = 7
+"""Rays a simulated cone is sampled by (the shortest return wins)."""
 BUMPER_COUNT = 10  # 0..4 front (left to right), 5..9 rear (right to left)
 
 

@@ -11,7 +11,8 @@ from core import tourguide
 from core.events import Reason, Result
 from core.frames import CYCLE_S
 from core.geometry import wrap_angle
-from robias_console.session import CycleRecord, Session
+from robias_console.record import CycleRecord
+from robias_console.session import Session
 
 
 @dataclass

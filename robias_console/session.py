@@ -1,71 +1,64 @@
 """The session loop: simulator and navigator joined, one 100 ms cycle at a time.
 
-One cycle: operator commands queued since the last cycle are applied (and recorded with this
-cycle's number) -> the simulator advances by the last velocity command and produces a
-:class:`core.frames.SensorFrame` -> the navigator answers with a :class:`core.events.NavOutput`
--> every listener (a recorder, the console) gets the :class:`CycleRecord`.
+One cycle: the commands (:mod:`robias_console.record`) queued since the last cycle are
+applied (and recorded with this cycle's number) -> the simulator advances by the last
+velocity command and produces a :class:`core.frames.SensorFrame` -> the navigator answers
+with a :class:`core.events.NavOutput` -> every listener (a recorder, the console) gets the
+:class:`~robias_console.record.CycleRecord`.
+
+A session built from a recording's :class:`~robias_console.record.SessionMeta`
+(:meth:`Session.from_meta`) runs the same loop again: with ``simulate=True`` today's simulator
+makes the frames, with ``simulate=False`` there is no simulator and each :meth:`Session.step`
+is handed the recorded frame (the replay check of the navigator alone).
+
+Examples
+--------
+>>> session = Session()
+>>> session.goto(2)
+>>> rec = session.step()
+>>> rec.cycle, [c.kind for c in rec.commands], rec.output.target
+(0, ['goto'], 2)
+>>> again = Session.from_meta(session.meta, simulate=False)
+>>> again.submit(GoTo(2))
+>>> again.step(rec.frame).output == rec.output
+True
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from core.events import NavOutput, Outcome
 from core.frames import CYCLE_S, STOP, SensorFrame
 from core.interpoints import Waypoints, parse_interpoints
 from core.navigator import NavConfig, Navigator
+from core.truth import Truth
+from core.world import parse_world
 from robias_console import __version__, mapfiles
 from robias_console.mapfiles import MapFiles
 from robias_console.paths import default_map_dir
+from robias_console.record import (
+    OPERATOR,
+    AddObstacle,
+    Command,
+    CycleRecord,
+    GoTo,
+    LoadWaypoints,
+    RemoveObstacle,
+    Resume,
+    SessionMeta,
+    SetDoor,
+)
 from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, ScenarioError, parse_scenario
-from sim.simulator import Simulator, Truth
+from sim.simulator import Simulator
+
+__all__ = ["CycleRecord", "Session", "SessionError", "SessionMeta", "load_map"]
 
 
 class SessionError(Exception):
     """A map or scenario that cannot be loaded; the message says which file and why."""
-
-
-@dataclass(frozen=True, slots=True)
-class OperatorCommand:
-    """An operator's command, applied at the start of cycle ``cycle``.
-
-    Kinds: ``goto`` {station}, ``resume`` {proceed}, ``door`` {x, y, open} (m),
-    ``obstacle`` {box: [x1, y1, x2, y2]} or {circle: [x, y, r]} (m, optional ``visible_to``,
-    ``name``), ``remove_obstacle`` {id}, ``waypoints`` {text} (an ``interpoints.txt`` loaded
-    into the idle navigator).
-    """
-
-    cycle: int
-    kind: str
-    args: dict = field(default_factory=dict)
-
-
-@dataclass(frozen=True, slots=True)
-class CycleRecord:
-    """Everything one cycle consumed and produced."""
-
-    cycle: int
-    frame: SensorFrame
-    commands: tuple[OperatorCommand, ...]
-    output: NavOutput
-    truth: Truth
-
-
-@dataclass(frozen=True, slots=True)
-class SessionMeta:
-    """What a run was made of: enough to run it again."""
-
-    world_text: str
-    interpoints_text: str
-    scenario_text: str
-    scenario_name: str
-    seed: int
-    nav_config: dict
-    version: str
-    map_dir: str
 
 
 def load_map(map_dir: Path) -> MapFiles:
@@ -95,79 +88,146 @@ class Session:
     seed : int, optional
         Overrides the scenario's seed.
     config : NavConfig, optional
+
+    Raises
+    ------
+    SessionError
+        A map or scenario that cannot be read or has errors.
     """
+
+    sim: Simulator | None
+    """The simulated robot and floor; ``None`` in a session fed with recorded frames."""
+    scenario: Scenario | None
 
     def __init__(self, map_dir: Path | None = None, scenario_path: Path | None = None,
                  seed: int | None = None, config: NavConfig | None = None):
-        self.map_dir = Path(map_dir) if map_dir is not None else default_map_dir()
-        files = load_map(self.map_dir)
-        self.world, self.waypoints = files.world, files.waypoints
-        world_text, ipt_text = files.world_text, files.interpoints_text
+        map_dir = Path(map_dir) if map_dir is not None else default_map_dir()
+        files = load_map(map_dir)
+        scenario_text = ""
         if scenario_path is not None:
             try:
                 scenario_text = read_text(Path(scenario_path))
             except FileProblem as exc:
                 raise SessionError(f"cannot read the scenario: {exc}") from None
-            try:  # parse the text read above: the recorded text is the parsed one
-                self.scenario = parse_scenario(scenario_text, self.waypoints,
-                                               source=str(scenario_path))
-            except ScenarioError as exc:  # it names file, key and what was expected
-                raise SessionError(str(exc)) from None
+        self._setup(files, scenario_text, str(scenario_path or ""), seed, config or NavConfig(),
+                    map_dir, simulate=True)
+
+    @classmethod
+    def from_meta(cls, meta: SessionMeta, *, simulate: bool = True) -> Session:
+        """The session ``meta`` describes, ready to run again from cycle 0.
+
+        Built from the texts in ``meta`` (world, waypoints, scenario), its seed and navigator
+        configuration; nothing is read from disk. With ``simulate=False`` the session has no
+        simulator (and its scenario is not parsed): every :meth:`step` must be handed the
+        frame, and commands that change the world are recorded but not applied.
+
+        Raises
+        ------
+        SessionError
+            A text that no longer parses (its first error, with line and column).
+        """
+        world = parse_world(meta.world_text)
+        waypoints = parse_interpoints(meta.interpoints_text, world)
+        files = MapFiles(Path(meta.map_dir or ".") / "world.wld",
+                         Path(meta.map_dir or ".") / "interpoints.txt", meta.world_text,
+                         meta.interpoints_text, world, waypoints)
+        for name, diags in (("world.wld", world.diagnostics),
+                            ("interpoints.txt", waypoints.diagnostics)):
+            errors = [d for d in diags if d.is_error]
+            if errors:
+                raise SessionError(f"the recorded {name} no longer parses: "
+                                   + errors[0].format(name))
+        session = cls.__new__(cls)
+        session._setup(files, meta.scenario_text, "scenario.toml", meta.seed,
+                       NavConfig.from_dict(meta.nav_config), Path(meta.map_dir or "."),
+                       simulate=simulate, scenario_name=meta.scenario_name)
+        return session
+
+    def _setup(self, files: MapFiles, scenario_text: str, scenario_source: str,
+               seed: int | None, config: NavConfig, map_dir: Path, *, simulate: bool,
+               scenario_name: str = "") -> None:
+        self.map_dir = map_dir
+        self.world, self.waypoints = files.world, files.waypoints
+        self.scenario = None
+        if simulate or not scenario_text.strip():
+            if scenario_text.strip():
+                try:  # parse the text read: the recorded text is the parsed one
+                    self.scenario = parse_scenario(scenario_text, self.waypoints,
+                                                   source=scenario_source)
+                except ScenarioError as exc:  # it names file, key and what was expected
+                    raise SessionError(str(exc)) from None
+            else:
+                self.scenario = Scenario.default()
+        if seed is not None:
+            self.seed = int(seed)
         else:
-            scenario_text = ""
-            self.scenario = Scenario.default()
-        self.seed = int(seed) if seed is not None else int(self.scenario.seed)
-        self.config = config or NavConfig()
-        self.sim = Simulator(self.world, self.waypoints, self.scenario, self.seed)
+            self.seed = int(self.scenario.seed) if self.scenario is not None else 0
+        self.config = config
+        self.sim = None
+        if simulate:
+            try:
+                self.sim = Simulator(self.world, self.waypoints, self.scenario, self.seed)
+            except ScenarioError as exc:
+                raise SessionError(str(exc)) from None
         self.navigator = Navigator(self.world, self.waypoints, self.config)
+        name = self.scenario.name if self.scenario is not None else scenario_name
         self.meta = SessionMeta(
-            world_text=world_text, interpoints_text=ipt_text, scenario_text=scenario_text,
-            scenario_name=self.scenario.name, seed=self.seed,
-            nav_config=self.config.to_dict(), version=__version__, map_dir=str(self.map_dir))
+            world_text=files.world_text, interpoints_text=files.interpoints_text,
+            scenario_text=scenario_text, scenario_name=name, seed=self.seed,
+            nav_config=self.config.to_dict(), version=__version__, map_dir=str(map_dir))
         self.cycle = 0
         self.last: CycleRecord | None = None
         self.outcomes: list[Outcome] = []
-        self._queue: list[tuple[str, dict]] = []
-        self._applied: list[tuple[str, dict]] = []  # applied between cycles, recorded with the next
+        self._queue: list[Command] = []
+        self._applied: list[Command] = []  # applied between cycles, recorded with the next
         self._listeners: list[Callable[[CycleRecord], None]] = []
         self._command = STOP
 
-    # -- operator commands (queued, applied at the next cycle boundary) ----------------
-    def goto(self, station: int) -> None:
-        self._queue.append(("goto", {"station": int(station)}))
+    # -- commands (queued, applied at the next cycle boundary) ---------------------------
+    def submit(self, command: Command) -> None:
+        """Queue ``command``: it is applied, and recorded, at the start of the next cycle."""
+        self._queue.append(command)
 
-    def resume(self, proceed: bool) -> None:
-        self._queue.append(("resume", {"proceed": bool(proceed)}))
+    def goto(self, station: int, *, source: str = OPERATOR) -> None:
+        """Queue GoTo(station)."""
+        self.submit(GoTo(int(station), source=source))
 
-    def set_door(self, at: tuple[float, float], open: bool) -> None:
-        self._queue.append(("door", {"x": float(at[0]), "y": float(at[1]), "open": bool(open)}))
+    def resume(self, proceed: bool, *, source: str = OPERATOR) -> None:
+        """Queue Resume(continue) (``proceed=True``) or Resume(abort)."""
+        self.submit(Resume(bool(proceed), source=source))
+
+    def set_door(self, at: tuple[float, float], open: bool, *, source: str = OPERATOR) -> None:
+        """Queue opening or closing the door whose DOOR centre is ``at`` (m)."""
+        self.submit(SetDoor(float(at[0]), float(at[1]), bool(open), source=source))
 
     def add_obstacle(self, *, box: tuple[float, float, float, float] | None = None,
                      circle: tuple[float, float, float] | None = None,
-                     visible_to: tuple[str, ...] = ("laser", "sonar"), name: str = "") -> int:
+                     visible_to: tuple[str, ...] = ("laser", "sonar"), name: str = "",
+                     source: str = OPERATOR) -> int:
         """Drop an obstacle (m) into the simulated world now; returns its id.
 
         Applied between two cycles and recorded as an ``obstacle`` command of the next one,
         which is where a re-simulation applies it too.
         """
-        args: dict = {"visible_to": list(visible_to), "name": name}
-        if box is not None:
-            args["box"] = [float(v) for v in box]
-        if circle is not None:
-            args["circle"] = [float(v) for v in circle]
-        command = OperatorCommand(self.cycle, "obstacle", args)
-        apply_command(command, self.navigator, self.sim)
-        self._applied.append(("obstacle", args))
-        return max(self.sim.obstacles)
+        if self.sim is None:
+            raise ValueError("there is no simulated world to drop an obstacle into")
+        command = AddObstacle(box=None if box is None else tuple(float(v) for v in box),
+                              circle=None if circle is None else tuple(float(v) for v in circle),
+                              visible_to=tuple(visible_to), name=name, source=source)
+        oid = self.sim.add_obstacle(box=command.box, circle=command.circle,
+                                    visible_to=command.visible_to, name=command.name)
+        self._applied.append(command)
+        return oid
 
-    def remove_obstacle(self, oid: int) -> None:
+    def remove_obstacle(self, oid: int, *, source: str = OPERATOR) -> None:
         """Take an obstacle (by its simulator id) out of the world now (recorded likewise)."""
-        if oid not in self.sim.obstacles:
+        if self.sim is None or oid not in self.sim.obstacles:
             raise ValueError(f"there is no obstacle {oid}")
         self.sim.remove_obstacle(int(oid))
-        self._applied.append(("remove_obstacle", {"id": int(oid)}))
+        self._applied.append(RemoveObstacle(int(oid), source=source))
 
-    def reload_waypoints(self, waypoints: Waypoints, text: str) -> None:
+    def reload_waypoints(self, waypoints: Waypoints, text: str, *,
+                         source: str = OPERATOR) -> None:
         """Load edited waypoints (parsed from ``text``) into the idle navigator, now.
 
         The change is recorded as a ``waypoints`` command of the next cycle, so a replay check
@@ -180,7 +240,7 @@ class Session:
         """
         self.navigator.set_waypoints(waypoints)
         self.waypoints = waypoints
-        self._applied.append(("waypoints", {"text": text}))
+        self._applied.append(LoadWaypoints(text, source=source))
 
     def add_listener(self, fn: Callable[[CycleRecord], None]) -> None:
         self._listeners.append(fn)
@@ -194,20 +254,33 @@ class Session:
         """Simulated time in seconds at the end of the last cycle."""
         return self.cycle * CYCLE_S
 
+    def truth(self) -> Truth | None:
+        """The simulator's truth now (``None`` without a simulator)."""
+        return self.sim.truth() if self.sim is not None else None
+
     # -- one cycle -----------------------------------------------------------------------
-    def step(self) -> CycleRecord:
-        cycle = self.cycle
-        applied = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._applied)
-        queued = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._queue)
+    def step(self, frame: SensorFrame | None = None) -> CycleRecord:
+        """Run one cycle and hand its record to every listener.
+
+        ``frame`` is what the robot reported, for a session without a simulator (a replay
+        check); a simulated session makes its own and must not be handed one.
+        """
+        if (frame is None) == (self.sim is None):
+            raise ValueError("a simulated session makes its own frames; one without a "
+                             "simulator must be handed each frame" if frame is not None
+                             else "this session has no simulator: hand step() the frame")
+        queued = tuple(self._queue)
+        commands = tuple(self._applied) + queued
         self._applied.clear()
         self._queue.clear()
         for c in queued:
-            apply_command(c, self.navigator, self.sim)
-        commands = applied + queued
-        frame = self.sim.step(self._command)
+            c.apply(self.navigator, self.sim)
+        if self.sim is not None:
+            frame = self.sim.step(self._command)
         output = self.navigator.step(frame)
         self._command = output.command
-        record = CycleRecord(cycle, frame, commands, output, self.sim.truth())
+        record = CycleRecord(self.cycle, frame, commands, output,
+                             self.sim.truth() if self.sim is not None else None)
         if output.outcome is not None:
             self.outcomes.append(output.outcome)
         self.cycle += 1
@@ -236,27 +309,3 @@ class Session:
     def run_for(self, seconds: float) -> None:
         for _ in range(int(round(seconds / CYCLE_S))):
             self.step()
-
-
-def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator | None) -> None:
-    """Hand an operator command to whom it is for (navigator or simulator).
-
-    With ``sim=None`` (a replay check of the navigator alone) world changes are skipped.
-    """
-    a = command.args
-    if command.kind == "goto":
-        navigator.goto(int(a["station"]))
-    elif command.kind == "resume":
-        navigator.resume(bool(a["proceed"]))
-    elif command.kind == "waypoints":
-        navigator.set_waypoints(parse_interpoints(a["text"], navigator.world))
-    elif sim is None:
-        return
-    elif command.kind == "door":
-        sim.set_door((float(a["x"]), float(a["y"])), bool(a["open"]))
-    elif command.kind == "obstacle":
-        shape = {"box": tuple(a["box"])} if "box" in a else {"circle": tuple(a["circle"])}
-        sim.add_obstacle(**shape, visible_to=tuple(a.get("visible_to", ("laser", "sonar"))),
-                         name=str(a.get("name", "")))
-    elif command.kind == "remove_obstacle":
-        sim.remove_obstacle(int(a["id"]))

@@ -5,7 +5,7 @@ May use ``core``'s world model and geometry; never imports ``robias_console``.
 Modules
 -------
 scenario   the scenario TOML format: :func:`load_scenario`, :func:`parse_scenario`
-simulator  :class:`Simulator` (``step(command) -> SensorFrame``) and :class:`Truth`
+simulator  :class:`Simulator` (``step(command) -> SensorFrame``, ``truth() -> core.truth.Truth``)
 robot      the robot body: limits, control body, bumpers
 contents   walls, doors (gaps), obstacles, people
 sensors    laser and sonar models

@@ -3,8 +3,8 @@ as geometry for the sensors.
 
 - Walls: every world segment is a thin static pymunk segment (table tops too: solid, even
   though the sensors do not see them).
-- Doors: named by their DOOR centre in ``interpoints.txt``. :func:`find_door_gap` finds the
-  gap in the world's walls around the centre; a closed door is a static box filling it,
+- Doors: named by their DOOR centre in ``interpoints.txt``. :func:`core.doors.find_door_gap`
+  finds the gap in the world's walls around the centre; a closed door is a static box filling it,
   seen by laser and sonar; an open door is no shape at all.
 - Obstacles: boxes and circles, static, each with its own sensor visibility.
 - People: kinematic circles walking a polyline at their speed; a person waits while the
@@ -22,8 +22,6 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from core.doors import find_gap
-from core.interpoints import Door as CoreDoor
 from core.interpoints import Orientation, Waypoints
 from core.world import World
 from sim.raycast import box_segments
@@ -33,65 +31,14 @@ from sim.robot import (
     COLLISION_WALL,
     ROBOT_RADIUS,
 )
-from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec, ScenarioError
+from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec
 
 WALL_RADIUS = 0.005
 """Half thickness of the pymunk wall segments (m)."""
-DOOR_BAND = 0.2
-"""How far (m) from the door centre, across its wall, wall faces belong to the door's wall."""
-THIN_DOOR = 0.05
-"""Half thickness (m) of a door in a wall drawn as a single line."""
 PERSONAL_DISTANCE = 0.3
 """Gap (m) a walking person keeps between itself and the robot."""
 PATIENCE_S = 3.0
 """How long (s) a person waits for the robot before turning back along its path."""
-
-
-def find_door_gap(world: World, centre: tuple[float, float],
-                  orientation: Orientation | str) -> tuple[float, float, float, float]:
-    """The box ``(x1, y1, x2, y2)`` (m) of the wall gap a door at ``centre`` closes.
-
-    Along the wall the gap is :func:`core.doors.find_gap`'s (so the simulator closes exactly
-    the gap the navigator checks); across it, it spans the faces of the walls that end at the
-    jambs (the IAS corridor wall: y 8.3..8.4 m), or ``THIN_DOOR`` either side of a wall drawn
-    as a single line.
-
-    Raises
-    ------
-    ScenarioError
-        When no such gap exists (a wall covers the centre, or nothing bounds it).
-
-    Examples
-    --------
-    >>> from core.world import parse_world
-    >>> w = parse_world("width 5000\\nheight 5000\\n0 2000 2000 2000\\n3000 2000 5000 2000")
-    >>> [round(v, 3) for v in find_door_gap(w, (2.5, 2.0), "HORIZONTAL")]
-    [2.0, 1.95, 3.0, 2.05]
-    """
-    orient = Orientation(str(orientation).upper())
-    gap = find_gap(world, CoreDoor(centre[0], centre[1], orient))
-    where = f"door at [{centre[0] * 1000:.0f}, {centre[1] * 1000:.0f}]"
-    if gap is None:
-        raise ScenarioError(f"{where}: no gap in a {orient.value.lower()} wall of the world "
-                            "around the door centre; expected the centre between two wall ends "
-                            "(check the DOOR edge and the world file)")
-    s = world.segments
-    if orient is Orientation.HORIZONTAL:
-        a1, c1, a2, c2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
-        cc = centre[1]
-    else:
-        a1, c1, a2, c2 = s[:, 1], s[:, 0], s[:, 3], s[:, 2]
-        cc = centre[0]
-    near = (np.abs(c1 - c2) < 1e-6) & (np.abs(c1 - cc) <= DOOR_BAND)
-    lo, hi = np.minimum(a1, a2), np.maximum(a1, a2)
-    bounding = near & ((np.abs(hi - gap.a) < 1e-6) | (np.abs(lo - gap.b) < 1e-6))
-    faces = c1[bounding] if np.any(bounding) else np.array([cc])
-    c_lo, c_hi = float(faces.min()), float(faces.max())
-    if c_hi - c_lo < 1e-6:
-        c_lo, c_hi = c_lo - THIN_DOOR, c_hi + THIN_DOOR
-    if orient is Orientation.HORIZONTAL:
-        return (gap.a, c_lo, gap.b, c_hi)
-    return (c_lo, gap.a, c_hi, gap.b)
 
 
 def door_orientations(waypoints: Waypoints) -> dict[tuple[float, float], Orientation]:

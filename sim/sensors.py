@@ -9,10 +9,11 @@ the LMS200 reports them.
 
 Sonar: 16 transducers on a ring of radius ``SONAR_RING`` (m) at ``SONAR_ANGLES_DEG``; each
 is a cone of half-angle ``SONAR_HALF_ANGLE`` sampled by ``SONAR_CONE_RAYS`` rays, the shortest
-return wins. Echoes closer than 0.15 m read 0.15 m, none within 5 m reads ``inf``; noise is
-Gaussian with ``sonar_range_sigma`` plus 1 % of the range; whole millimetres, as the Pioneer
-reports them. Both rows sit at the same angles; indices 0..7 form the ``"low"`` row,
-8..15 the ``"high"`` row: scenario objects can be visible to one row only.
+return wins (the ring's constants live in :mod:`core.frames`). Echoes closer than 0.15 m
+read 0.15 m, none within 5 m reads ``inf``; noise is Gaussian with ``sonar_range_sigma`` plus
+1 % of the range; whole millimetres, as the Pioneer reports them. Both rows sit at the same
+angles; indices 0..7 form the ``"low"`` row, 8..15 the ``"high"`` row: scenario objects can be
+visible to one row only.
 """
 
 from __future__ import annotations
@@ -25,18 +26,18 @@ from core.frames import (
     LASER_ANGLES,
     LASER_MAX_RANGE,
     SONAR_ANGLES_DEG,
+    SONAR_CONE_RAYS,
     SONAR_COUNT,
+    SONAR_HALF_ANGLE,
     SONAR_MAX_RANGE,
     SONAR_MIN_RANGE,
+    SONAR_RING,
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
 from sim.raycast import SegmentGrid, cast_rays
 from sim.scenario import SensorParams
 
-SONAR_RING = 0.2
-SONAR_HALF_ANGLE = math.radians(15.0)
-SONAR_CONE_RAYS = 7
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
 _CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
 _BEHIND_MARGIN = 0.05

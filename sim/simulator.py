@@ -3,7 +3,8 @@
 ``Simulator.step(command)`` advances the physics by one cycle and returns what the robot
 reports (:class:`core.frames.SensorFrame`): odometry, a laser scan when one is due, the
 sonar ring, the bumpers and the simulated time. What really happened (true pose, contacts,
-doors, obstacles, people) is in :meth:`Simulator.truth`, for tests and the console only.
+doors, obstacles, people) is in :meth:`Simulator.truth` (a :class:`core.truth.Truth`), for
+tests, the recording and the console only.
 
 Randomness comes from ``numpy.random.Generator`` streams derived from ``seed`` (one each
 for the odometry, the laser and the sonar); nothing reads the wall clock. The same world,
@@ -24,14 +25,14 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pymunk
 
+from core.doors import find_door_gap
 from core.frames import CYCLE_S, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.interpoints import Waypoints
+from core.truth import TrueObstacle, Truth
 from core.world import World
 from sim.contents import (
     DoorState,
@@ -41,7 +42,6 @@ from sim.contents import (
     add_walls,
     box_shape,
     door_orientations,
-    find_door_gap,
     obstacle_shape,
     sensor_geometry,
 )
@@ -58,54 +58,6 @@ from sim.scenario import (
     same_door,
 )
 from sim.sensors import Laser, Sonar
-
-
-@dataclass(frozen=True, slots=True)
-class TrueObstacle:
-    """An obstacle as placed: ``kind`` "box" ``(x1, y1, x2, y2)`` or "circle" ``(x, y, r)`` (m)."""
-
-    id: int
-    kind: str
-    geometry: tuple[float, ...]
-    laser: bool
-    sonar: bool
-    name: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class Truth:
-    """Ground truth after the last step (never given to the navigator).
-
-    Attributes
-    ----------
-    time : float
-        Simulated time (s).
-    pose : Pose
-        True robot pose (m, rad).
-    bumpers : tuple[bool, ...]
-        Bumpers pressed during the last step.
-    contacts : int
-        Number of collisions (contacts begun) since the start.
-    doors : dict[tuple[float, float], bool]
-        DOOR centre (m) -> open.
-    door_boxes : dict[tuple[float, float], tuple[float, float, float, float]]
-        DOOR centre (m) -> the gap box the door closes (m).
-    obstacles : tuple[TrueObstacle, ...]
-    people : tuple[tuple[float, float, float], ...]
-        ``(x, y, r)`` of every person (m).
-    odometry : Pose
-        The odometric pose reported in the last frame.
-    """
-
-    time: float
-    pose: Pose
-    bumpers: tuple[bool, ...]
-    contacts: int
-    doors: dict
-    door_boxes: dict
-    obstacles: tuple[TrueObstacle, ...]
-    people: tuple[tuple[float, float, float], ...]
-    odometry: Pose
 
 
 def start_pose(scenario: Scenario, waypoints: Waypoints, world: World) -> Pose:
@@ -170,11 +122,11 @@ class Simulator:
 
         self._door_orient = door_orientations(waypoints)
         self.doors: dict[tuple[float, float], DoorState] = {}
-        self._door_errors: dict[tuple[float, float], ScenarioError] = {}
+        self._door_errors: dict[tuple[float, float], ValueError] = {}
         for centre, orient in self._door_orient.items():
             try:
                 self.doors[centre] = DoorState(centre, find_door_gap(world, centre, orient))
-            except ScenarioError as e:
+            except ValueError as e:  # no gap there: an error once a scenario uses the door
                 self._door_errors[centre] = e
         self._pending_close: set[tuple[float, float]] = set()
         self._events = sorted(scenario.doors, key=lambda e: e.at_time)

@@ -11,7 +11,8 @@ from core.events import NavState
 from core.navigator import NavConfig
 from robias_console.legs import LegResult, run_leg
 from robias_console.paths import default_map_dir
-from robias_console.session import CycleRecord, Session
+from robias_console.record import CycleRecord
+from robias_console.session import Session
 
 MAP = default_map_dir()
 SCENARIOS = MAP / "scenarios"

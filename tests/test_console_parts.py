@@ -13,6 +13,7 @@ from core.events import LocalizationFix
 from core.frames import LASER_ANGLES, LaserScan
 from core.geometry import Pose
 from core.interpoints import parse_interpoints
+from core.truth import TrueObstacle
 from core.world import parse_world
 from robias_console.mapview import Canvas
 from robias_console.tui.command_parser import CommandError, parse_command
@@ -171,8 +172,8 @@ def test_map_labels_stations_with_their_numbers():
 
 
 def test_map_draws_people_and_obstacles():
-    view = RobotView(people=((1.0, 0.5, 0.25),), obstacles=((4.0, 0.5, 4.5, 1.0),),
-                     sonar_ok=False)
+    box = TrueObstacle(1, "box", (4.0, 0.5, 4.5, 1.0), laser=True, sonar=True)
+    view = RobotView(people=((1.0, 0.5, 0.25),), obstacles=(box,), sonar_ok=False)
     text = "".join(_rows(view))
     assert "P" in text and "%" in text
 

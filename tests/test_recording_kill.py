@@ -124,8 +124,8 @@ def test_a_file_cut_anywhere_reads_as_a_prefix_of_the_whole(complete, tmp_path):
         assert len(rec.cycles) >= previous
         previous = len(rec.cycles)
         seen.add(previous)
-        for got, want in zip(rec.cycles, whole.cycles, strict=False):
-            assert got.raw == want.raw
+        for got, want in zip(rec.stored, whole.stored, strict=False):
+            assert got == want
     assert any(0 < n < len(whole.cycles) for n in seen)
 
 

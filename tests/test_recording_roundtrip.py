@@ -24,7 +24,8 @@ from core.geometry import Pose
 from robias_console.paths import default_map_dir
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
-from robias_console.recording.reader import decode_truth, read_recording
+from robias_console.recording.codec import decode_truth
+from robias_console.recording.reader import read_recording
 from robias_console.recording.writer import Recorder
 from robias_console.session import Session
 
@@ -168,25 +169,27 @@ def test_outputs_events_and_fixes_round_trip_exactly(recorded):
 def test_commands_round_trip_with_their_cycle(recorded):
     path, records, _ = recorded
     rec = read_recording(path)
-    got = [(c.cycle, c.kind, c.args) for cy in rec.cycles for c in cy.commands]
-    want = [(c.cycle, c.kind, codec.plain(c.args)) for r in records for c in r.commands]
+    got = [(cy.cycle, c.kind, c.args) for cy in rec.cycles for c in cy.commands]
+    want = [(r.cycle, c.kind, codec.plain(c.args)) for r in records for c in r.commands]
     assert got == want
+    assert [c for cy in rec.cycles for c in cy.commands] == \
+        [c for r in records for c in r.commands]
     assert {k for _, k, _ in got} >= {"goto", "door", "resume"}
 
 
 def test_truth_round_trips_as_json(recorded):
     path, records, _ = recorded
     rec = read_recording(path)
-    for got, want in zip(rec.cycles, records, strict=True):
-        assert got.raw[ch.TOPIC_TRUTH] == codec.encode_truth(want.truth)
+    for got, want in zip(rec.stored, records, strict=True):
+        assert got.truth == codec.encode_truth(want.truth)
 
 
 def test_truth_decodes_back_to_the_simulator_type(recorded):
     path, records, _ = recorded
     rec = read_recording(path)
-    for got, want in zip(rec.cycles, records, strict=True):
+    for got, stored, want in zip(rec.cycles, rec.stored, records, strict=True):
         assert got.truth == want.truth
-        assert decode_truth(got.raw[ch.TOPIC_TRUTH]) == want.truth
+        assert decode_truth(stored.truth) == want.truth
 
 
 def test_session_meta_travels_in_the_file(recorded):

@@ -14,7 +14,7 @@ def test_commands_are_applied_and_recorded_at_the_next_cycle():
     session.run_for(0.5)
     session.goto(2)
     rec = session.step()
-    assert [(c.cycle, c.kind, c.args) for c in rec.commands] == [(5, "goto", {"station": 2})]
+    assert [(rec.cycle, c.kind, c.args) for c in rec.commands] == [(5, "goto", {"station": 2})]
     assert rec.output.target == 2
 
 

@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 from simhelpers import box_world, ias_sim, run
 
-from core.frames import LASER_BEAMS, SONAR_COUNT, VelocityCommand
+from core.frames import LASER_BEAMS, SONAR_COUNT, SONAR_RING, VelocityCommand
 from core.interpoints import Waypoints
 from sim.raycast import cast_rays
 from sim.scenario import Scenario, parse_scenario
-from sim.sensors import SONAR_RING
 from sim.simulator import Simulator
 
 STOP = VelocityCommand()

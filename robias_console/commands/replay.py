@@ -5,10 +5,14 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from core.frames import CYCLE_S
+
+if TYPE_CHECKING:  # the reader is imported when a recording is read
+    from robias_console.recording.reader import Recording
 
 
 def _fail(message: str, as_json: bool, file: Path) -> None:
@@ -18,15 +22,16 @@ def _fail(message: str, as_json: bool, file: Path) -> None:
     raise typer.Exit(2)
 
 
-def _timeline(rec) -> list[str]:
-    """Commands, state changes, events, fixes and outcomes, one line each."""
+def _timeline(rec: Recording) -> list[str]:
+    """Commands (named for who sent them), state changes, events, fixes and outcomes, one
+    line each."""
     from robias_console.recording.foxglove import args_text
 
     lines, state = [], None
     for c in rec.cycles:
         t = f"[{c.cycle * CYCLE_S:7.1f} s]"
         for cmd in c.commands:
-            lines.append(f"{t} operator  {cmd.kind} {args_text(cmd.args)}".rstrip())
+            lines.append(f"{t} {cmd.source:<9} {cmd.kind} {args_text(cmd.args)}".rstrip())
         out = c.output
         if out.state != state:
             lines.append(f"{t} state     {out.state.value}"

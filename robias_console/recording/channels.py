@@ -169,7 +169,7 @@ _TRUTH = _obj(
     },
     ["time", "pose", "odometry", "bumpers", "contacts", "doors", "door_boxes", "obstacles",
      "people"],
-    "sim.simulator.Truth (fields the simulator may add later are kept as plain data)",
+    "core.truth.Truth (a later simulator may add fields; readers ignore what they do not know)",
     additional=True,
 )
 
@@ -194,9 +194,12 @@ JSON_SCHEMAS: dict[str, dict] = {
     ),
     TOPIC_COMMAND: _schema(
         "robias.OperatorCommand",
-        "An operator command and the cycle at whose start it was applied.",
+        "A command and the cycle at whose start it was applied; source is who sent it "
+        "(absent: the operator).",
         {"cycle": _int(0), "kind": {"type": "string"},
-         "args": _free("the command's arguments (station, proceed, x/y/open)")},
+         "args": _free("the command's arguments (station, proceed, x/y/open)"),
+         "source": {"type": "string", "description": "who sent it: operator (when absent) "
+                    "or guide (the tour-guide program)"}},
         ["cycle", "kind", "args"],
     ),
     TOPIC_OUTPUT: _schema(

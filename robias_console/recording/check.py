@@ -1,15 +1,20 @@
 """The replay check: does today's code do exactly what the recorded run did?
 
-:func:`check` feeds the recorded inputs (sensor frames, operator commands at the cycle they
-arrived) to a fresh :class:`core.navigator.Navigator` built from the recorded world file,
-waypoint file and navigator configuration, and compares every output channel, field by
-field, cycle by cycle. Floats compare exactly (bit for bit, so ``-0.0 != 0.0``): the core is
-deterministic. :func:`resimulate` also re-runs the simulator from the recorded scenario and
-seed in closed loop (today's simulator driven by today's navigator) and compares the sensor
-frames, laser ranges and simulator truth too.
+Both checks run the session loop itself: a :class:`~robias_console.session.Session` built
+from the recording's metadata (:meth:`Session.from_meta`: the recorded world file, waypoint
+file, scenario, seed and navigator configuration) is fed the recorded inputs, and every
+output is compared with the recorded one, field by field, cycle by cycle. Floats compare
+exactly (bit for bit, so ``-0.0 != 0.0``): the core is deterministic.
 
->>> result = check(read_recording(Path("recordings/nominal_leg.mcap")))  # doctest: +SKIP
->>> result.ok, result.cycles == result.total                             # doctest: +SKIP
+:func:`check` runs the session without a simulator: each cycle gets the recorded sensor
+frame and the commands recorded at that cycle. :func:`resimulate` runs it with today's
+simulator in closed loop (today's simulator driven by today's navigator) and also compares
+the sensor frames, laser ranges and simulator truth.
+
+>>> from robias_console.recording.golden import RECORDINGS
+>>> from robias_console.recording.reader import read_recording
+>>> result = check(read_recording(RECORDINGS / "nominal_leg.mcap"))
+>>> result.ok, result.cycles == result.total
 (True, True)
 """
 
@@ -22,10 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from core.world import parse_world
+from core.events import NavOutput
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
-from robias_console.recording.reader import Recording
+from robias_console.recording.reader import Recording, StoredCycle
+from robias_console.session import Session, SessionError
 
 ABSENT = "<absent>"
 
@@ -139,115 +145,81 @@ def _ranges_difference(recorded: np.ndarray | None, now: np.ndarray | None):
     return f"ranges[{i}]", float(r[i]), float(n[i])
 
 
-def build_navigator(rec: Recording):
-    """A fresh navigator from the recording's own world, waypoints and configuration."""
-    from core.interpoints import parse_interpoints
-    from core.navigator import NavConfig, Navigator
-
-    world = parse_world(rec.world_text)
-    if not world.ok:
-        raise ReplayError(f"{rec.path}: the recorded world file no longer parses: "
-                          f"{next(d for d in world.diagnostics if d.is_error).message}")
-    waypoints = parse_interpoints(rec.interpoints_text, world)
-    if not waypoints.ok:
-        raise ReplayError(f"{rec.path}: the recorded interpoints.txt no longer parses: "
-                          f"{next(d for d in waypoints.diagnostics if d.is_error).message}")
-    return Navigator(world, waypoints, NavConfig.from_dict(rec.nav_config)), world, waypoints
-
-
-def _compare_outputs(cycle: int, raw: dict[str, Any], out,
-                     raw_bytes: dict[str, Any] | None = None) -> Difference | None:
+def _compare_outputs(cycle: int, stored: StoredCycle, out: NavOutput) -> Difference | None:
     now = codec.encode_outputs(cycle, out)
-    if raw_bytes:
-        # Fast path: the recorder wrote exactly codec.dumps of the same encoding, and repr
-        # keeps every bit of a float, so equal bytes mean equal outputs.
-        fix = now[ch.TOPIC_FIX]
-        if (codec.message_bytes(now[ch.TOPIC_OUTPUT]) == raw_bytes[ch.TOPIC_OUTPUT]
-                and tuple(codec.message_bytes(e) for e in now[ch.TOPIC_EVENT])
-                == raw_bytes[ch.TOPIC_EVENT]
-                and (None if fix is None else codec.message_bytes(fix))
-                == raw_bytes[ch.TOPIC_FIX]):
-            return None
+    # Fast path: the recorder wrote exactly codec.message_bytes of the same encoding, and
+    # repr keeps every bit of a float, so equal bytes mean equal outputs.
+    fix = now[ch.TOPIC_FIX]
+    if (codec.message_bytes(now[ch.TOPIC_OUTPUT]) == stored.output_bytes
+            and tuple(codec.message_bytes(e) for e in now[ch.TOPIC_EVENT]) == stored.event_bytes
+            and (None if fix is None else codec.message_bytes(fix)) == stored.fix_bytes):
+        return None
+    recorded = stored.outputs
     for topic in ch.OUTPUT_TOPICS:
-        d = first_difference(raw[topic], now[topic])
+        d = first_difference(recorded[topic], now[topic])
         if d is not None:
             return Difference(cycle, topic, *d)
     return None
 
 
-def _from_the_start(rec: Recording) -> None:
+def replay_session(rec: Recording, *, simulate: bool) -> Session:
+    """A session made from ``rec``'s metadata, at cycle 0 (see :meth:`Session.from_meta`).
+
+    Raises
+    ------
+    ReplayError
+        The recording starts after cycle 0, or its files no longer load.
+    """
     if rec.cycles and rec.cycles[0].cycle != 0:
         raise ReplayError(f"{rec.path}: the recording starts at cycle {rec.cycles[0].cycle} "
                           "(it was started in the middle of a session): the navigator's state "
                           "at that cycle is not in the file, so it cannot be replayed")
+    try:
+        return Session.from_meta(rec.session_meta(), simulate=simulate)
+    except SessionError as exc:
+        raise ReplayError(f"{rec.path}: {exc}") from None
 
 
 def check(rec: Recording) -> CheckResult:
     """Replay the recorded inputs through today's navigator; stop at the first difference."""
-    from robias_console.session import apply_command
-
-    _from_the_start(rec)
-    nav, _, _ = build_navigator(rec)
-    n = 0
-    for c in rec.cycles:
+    session = replay_session(rec, simulate=False)
+    total, n = len(rec.cycles), 0
+    for c, stored in zip(rec.cycles, rec.stored, strict=True):
         for cmd in c.commands:
-            apply_command(cmd, nav, None)
-        diff = _compare_outputs(c.cycle, c.raw, nav.step(c.frame), c.raw_bytes)
+            session.submit(cmd)
+        out = session.step(c.frame).output
         n += 1
+        diff = _compare_outputs(c.cycle, stored, out)
         if diff is not None:
-            return CheckResult(n, len(rec.cycles), diff)
-    return CheckResult(n, len(rec.cycles), None)
-
-
-def build_simulator(rec: Recording, world, waypoints):
-    """Today's simulator from the recording's scenario text and seed."""
-    from sim.scenario import Scenario, parse_scenario
-    from sim.simulator import Simulator
-
-    if rec.scenario_text.strip():
-        try:
-            scenario = parse_scenario(rec.scenario_text, waypoints, source=f"{rec.path}:scenario")
-        except ValueError as exc:
-            raise ReplayError(f"{rec.path}: the recorded scenario no longer loads: {exc}") from None
-    else:
-        scenario = Scenario.default()
-    seed = rec.seed if rec.seed is not None else int(scenario.seed)
-    return Simulator(world, waypoints, scenario, seed)
+            return CheckResult(n, total, diff)
+    return CheckResult(n, total, None)
 
 
 def resimulate(rec: Recording) -> CheckResult:
     """Re-run simulator and navigator in closed loop; compare frames, outputs and truth."""
-    from core.frames import STOP
-    from robias_console.session import apply_command
+    session = replay_session(rec, simulate=True)
+    total, n = len(rec.cycles), 0
 
-    _from_the_start(rec)
-    nav, world, waypoints = build_navigator(rec)
-    sim = build_simulator(rec, world, waypoints)
-    command = STOP
-    n = 0
-    for c in rec.cycles:
+    def differs(d: Difference) -> CheckResult:
+        return CheckResult(n, total, d, "resimulate")
+
+    for c, stored in zip(rec.cycles, rec.stored, strict=True):
         for cmd in c.commands:
-            apply_command(cmd, nav, sim)
-        frame = sim.step(command)
+            session.submit(cmd)
+        now = session.step()
         n += 1
-        d = first_difference(c.raw[ch.TOPIC_FRAME], codec.encode_frame(frame))
-        if d is None:
-            r = _ranges_difference(None if c.frame.laser is None else c.frame.laser.ranges,
-                                   None if frame.laser is None else frame.laser.ranges)
-            if r is not None:
-                return CheckResult(n, len(rec.cycles), Difference(c.cycle, ch.TOPIC_LASER, *r),
-                                   "resimulate")
-        else:
-            return CheckResult(n, len(rec.cycles), Difference(c.cycle, ch.TOPIC_FRAME, *d),
-                               "resimulate")
-        out = nav.step(frame)
-        diff = _compare_outputs(c.cycle, c.raw, out, c.raw_bytes)
+        d = first_difference(stored.frame, codec.encode_frame(now.frame))
+        if d is not None:
+            return differs(Difference(c.cycle, ch.TOPIC_FRAME, *d))
+        r = _ranges_difference(None if c.frame.laser is None else c.frame.laser.ranges,
+                               None if now.frame.laser is None else now.frame.laser.ranges)
+        if r is not None:
+            return differs(Difference(c.cycle, ch.TOPIC_LASER, *r))
+        diff = _compare_outputs(c.cycle, stored, now.output)
         if diff is not None:
-            return CheckResult(n, len(rec.cycles), diff, "resimulate")
-        if c.raw.get(ch.TOPIC_TRUTH) is not None:
-            d = first_difference(c.raw[ch.TOPIC_TRUTH], codec.encode_truth(sim.truth()))
+            return differs(diff)
+        if stored.truth is not None and now.truth is not None:
+            d = first_difference(stored.truth, codec.encode_truth(now.truth))
             if d is not None:
-                return CheckResult(n, len(rec.cycles), Difference(c.cycle, ch.TOPIC_TRUTH, *d),
-                                   "resimulate")
-        command = out.command
-    return CheckResult(n, len(rec.cycles), None, "resimulate")
+                return differs(Difference(c.cycle, ch.TOPIC_TRUTH, *d))
+    return CheckResult(n, total, None, "resimulate")

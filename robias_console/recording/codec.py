@@ -28,6 +28,8 @@ import numpy as np
 from core.events import Event, LocalizationFix, NavOutput, NavState, Outcome, Reason, Result
 from core.frames import LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose
+from core.truth import TrueObstacle, Truth
+from robias_console.record import OPERATOR, Command, command_from_message
 from robias_console.recording.channels import TOPIC_EVENT, TOPIC_FIX, TOPIC_OUTPUT
 
 _NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
@@ -298,44 +300,52 @@ def decode_output(d: dict, events: list[dict], fix: dict | None) -> NavOutput:
     )
 
 
-_TRUTH_FIELDS = ("time", "pose", "odometry", "bumpers", "contacts", "doors", "door_boxes",
-                 "obstacles", "people")
+def encode_command(cycle: int, cmd: Command) -> dict:
+    """A command applied at the start of ``cycle``, as a ``/robias/command`` message.
 
+    ``source`` is written only when it is not ``"operator"`` (recordings made before
+    commands had a source hold operator commands only).
 
-def encode_truth(t: Any) -> dict:
-    """The simulator's :class:`sim.simulator.Truth` as a ``/robias/truth`` message body.
-
-    Door dicts (keyed by the door centre) become lists of objects; fields this function does
-    not know (added to Truth later) are kept as :func:`plain` data.
+    >>> from robias_console.record import GoTo
+    >>> encode_command(3, GoTo(2)), encode_command(3, GoTo(2, source="guide"))["source"]
+    ({'cycle': 3, 'kind': 'goto', 'args': {'station': 2}}, 'guide')
     """
-    d = {
+    d = {"cycle": int(cycle), "kind": cmd.kind, "args": plain(cmd.args)}
+    if cmd.source != OPERATOR:
+        d["source"] = str(cmd.source)
+    return d
+
+
+def decode_command(d: dict) -> Command:
+    """The typed command of an :func:`encode_command` message (no ``source``: ``"operator"``)."""
+    return command_from_message(d["kind"], d["args"], d.get("source", OPERATOR))
+
+
+def encode_truth(t: Truth) -> dict:
+    """The simulator's :class:`core.truth.Truth` as a ``/robias/truth`` message body.
+
+    Door dicts (keyed by the door centre) become lists of objects.
+    """
+    return {
         "time": real(t.time),
         "pose": encode_pose(t.pose),
         "odometry": encode_pose(t.odometry),
         "bumpers": [bool(b) for b in t.bumpers],
         "contacts": int(t.contacts),
         "doors": [{"x": real(k[0]), "y": real(k[1]), "open": bool(v)}
-                  for k, v in dict(t.doors).items()],
+                  for k, v in t.doors.items()],
         "door_boxes": [{"x": real(k[0]), "y": real(k[1]), "box": [real(b) for b in v]}
-                       for k, v in dict(t.door_boxes).items()],
+                       for k, v in t.door_boxes.items()],
         "obstacles": [{"id": int(o.id), "kind": str(o.kind),
                        "geometry": [real(g) for g in o.geometry], "laser": bool(o.laser),
                        "sonar": bool(o.sonar), "name": str(o.name)} for o in t.obstacles],
         "people": [{"x": real(p[0]), "y": real(p[1]), "r": real(p[2])} for p in t.people],
     }
-    if dataclasses.is_dataclass(t):
-        for f in dataclasses.fields(t):
-            if f.name not in _TRUTH_FIELDS:
-                d[f.name] = plain(getattr(t, f.name))
-    return d
 
 
-def decode_truth(d: dict) -> Any:
-    """The :class:`sim.simulator.Truth` a :func:`encode_truth` message was made from."""
-    from sim.simulator import TrueObstacle, Truth
-
-    names = {f.name for f in dataclasses.fields(Truth)}
-    extra = {k: v for k, v in d.items() if k not in _TRUTH_FIELDS and k in names}
+def decode_truth(d: dict) -> Truth:
+    """The :class:`core.truth.Truth` an :func:`encode_truth` message was made from (fields
+    it does not know, written by a later simulator, are left in the message)."""
     return Truth(
         time=unreal(d["time"]),
         pose=decode_pose(d["pose"]),
@@ -350,5 +360,4 @@ def decode_truth(d: dict) -> Any:
                                      bool(o["laser"]), bool(o["sonar"]), o["name"])
                         for o in d["obstacles"]),
         people=tuple((unreal(p["x"]), unreal(p["y"]), unreal(p["r"])) for p in d["people"]),
-        **extra,
     )

@@ -43,6 +43,7 @@ from core.frames import LASER_ANGLES, LaserScan
 from core.geometry import Pose
 from core.interpoints import Waypoints
 from core.world import World
+from robias_console.record import Command
 from robias_console.recording.channels import (
     FRAME_BASE,
     FRAME_MAP,
@@ -241,6 +242,6 @@ def args_text(args: dict) -> str:
     return " ".join(f"{k}={short(v)}" for k, v in args.items())
 
 
-def command_log(t: float, kind: str, args: dict) -> Log:
-    text = args_text(args)
-    return log(t, Log.Level.INFO, "operator", f"{kind} {text}".strip())
+def command_log(t: float, cmd: Command) -> Log:
+    """A command as a log line, named for who sent it (``operator``, ``guide``)."""
+    return log(t, Log.Level.INFO, cmd.source, f"{cmd.kind} {args_text(cmd.args)}".strip())

@@ -22,6 +22,9 @@ from pathlib import Path
 from core.events import Outcome, Reason
 from robias_console.recording.writer import Recorder
 
+RECORDINGS = Path(__file__).resolve().parents[2] / "recordings"
+"""The golden recordings of a source tree (``recordings/`` beside the packages)."""
+
 
 @dataclass(frozen=True)
 class Golden:

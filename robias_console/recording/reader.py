@@ -5,9 +5,13 @@ its summary and footer (the writer was killed) still yields everything up to its
 complete chunk; such a recording is reported *incomplete* (``Recording.complete`` is False and
 ``Recording.problem`` says why) instead of failing.
 
->>> rec = read_recording(Path("recordings/nominal_leg.mcap"))         # doctest: +SKIP
->>> rec.complete, rec.cycles[0].cycle, rec.outcomes[-1].reason.value  # doctest: +SKIP
-(True, 0, 'reached')
+The cycles come back as the session made them (:class:`robias_console.record.CycleRecord`),
+and beside them (``Recording.stored``) the exact messages the replay check compares.
+
+>>> from robias_console.recording.golden import RECORDINGS
+>>> rec = read_recording(RECORDINGS / "nominal_leg.mcap")
+>>> rec.complete, rec.cycles[0].cycle, rec.cycles[0].commands, rec.outcomes[-1].reason.value
+(True, 0, (GoTo(source='operator', station=2),), 'reached')
 """
 
 from __future__ import annotations
@@ -19,7 +23,6 @@ import zlib
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan as FgLaserScan
@@ -28,11 +31,10 @@ from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
 
-from core.events import NavOutput, Outcome
-from core.frames import SensorFrame
+from core.events import Outcome
+from robias_console.record import CycleRecord, SessionMeta
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
-from robias_console.recording.codec import decode_truth  # noqa: F401 - re-exported
 
 _MAGIC = b"\x89MCAP0\r\n"
 
@@ -42,29 +44,27 @@ class RecordingError(Exception):
 
 
 @dataclass(frozen=True, slots=True)
-class RecordedCommand:
-    """An operator command as recorded: applied at the start of ``cycle``."""
+class StoredCycle:
+    """One cycle's exact channels as stored, for the replay check.
 
-    cycle: int
-    kind: str
-    args: dict
+    The JSON messages decoded (non-finite floats restored; events in their index order,
+    ``fix`` and ``truth`` None when the cycle has none) and the output channels' bytes.
+    """
 
+    frame: dict
+    output: dict
+    events: list[dict]
+    fix: dict | None
+    truth: dict | None
+    output_bytes: bytes
+    event_bytes: tuple[bytes, ...]
+    fix_bytes: bytes | None
 
-@dataclass(slots=True)
-class RecordedCycle:
-    """One cycle read back: inputs, outputs, the simulator's truth (a
-    :class:`sim.simulator.Truth`; plain data if today's Truth cannot hold it) and, for the
-    replay check, the exact JSON of the frame, truth and every output channel
-    (``raw[topic]``)."""
-
-    cycle: int
-    frame: SensorFrame
-    commands: tuple[RecordedCommand, ...]
-    output: NavOutput
-    truth: Any
-    raw: dict[str, Any]
-    raw_bytes: dict[str, Any] = field(default_factory=dict)
-    """The output channels' messages exactly as stored (bytes; a tuple for events)."""
+    @property
+    def outputs(self) -> dict[str, dict | list[dict] | None]:
+        """The output channels by topic, as :func:`codec.encode_outputs` gives them."""
+        return {ch.TOPIC_OUTPUT: self.output, ch.TOPIC_EVENT: self.events,
+                ch.TOPIC_FIX: self.fix}
 
 
 @dataclass(slots=True)
@@ -81,7 +81,9 @@ class Recording:
     interpoints_text: str
     scenario_text: str
     nav_config: dict
-    cycles: list[RecordedCycle]
+    cycles: list[CycleRecord]
+    stored: list[StoredCycle]
+    """``stored[i]`` holds what ``cycles[i]`` was read from, exactly."""
     outcomes: list[Outcome]
     complete: bool
     problem: str | None
@@ -98,10 +100,8 @@ class Recording:
         """Simulated time covered by the recorded cycles (s)."""
         return (self.end_ns - self.start_ns) / 1e9 if self.cycles else 0.0
 
-    def session_meta(self):
-        """The :class:`robias_console.session.SessionMeta` the run was made of."""
-        from robias_console.session import SessionMeta
-
+    def session_meta(self) -> SessionMeta:
+        """What the run was made of (``Session.from_meta`` runs it again)."""
         return SessionMeta(world_text=self.world_text, interpoints_text=self.interpoints_text,
                            scenario_text=self.scenario_text, scenario_name=self.scenario_name,
                            seed=self.seed if self.seed is not None else 0,
@@ -143,7 +143,7 @@ def read_recording(path: Path) -> Recording:
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path}: no such file")
-    state: dict[str, Any] = {"problem": None}
+    state: dict[str, str | None] = {"problem": None}
     schemas: dict[int, Schema] = {}
     chans: dict[int, Channel] = {}
     attachments: dict[str, bytes] = {}
@@ -219,7 +219,7 @@ def read_recording(path: Path) -> Recording:
 
 def _assemble(path, version, session, end, problem, attachments, metadata, by_topic, counts,
               chans, schemas, header, start_ns, end_ns) -> Recording:
-    cycles = _cycles(by_topic)
+    cycles, stored = _cycles(by_topic)
     if end is not None:
         outcomes = [codec.decode_outcome(o) for o in json.loads(end.get("outcomes", "[]"))]
     else:
@@ -233,7 +233,7 @@ def _assemble(path, version, session, end, problem, attachments, metadata, by_to
         interpoints_text=attachments.get(ch.ATTACH_INTERPOINTS, b"").decode("utf-8"),
         scenario_text=attachments.get(ch.ATTACH_SCENARIO, b"").decode("utf-8"),
         nav_config=json.loads(attachments.get(ch.ATTACH_NAV_CONFIG, b"{}") or b"{}"),
-        cycles=cycles, outcomes=outcomes, complete=problem is None, problem=problem,
+        cycles=cycles, stored=stored, outcomes=outcomes, complete=problem is None, problem=problem,
         channel_counts={c.topic: counts.get(c.topic, 0) for c in chans.values()},
         schema_names={c.topic: schemas[c.schema_id].name if c.schema_id in schemas else ""
                       for c in chans.values()},
@@ -242,13 +242,15 @@ def _assemble(path, version, session, end, problem, attachments, metadata, by_to
     )
 
 
-def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
+def _cycles(by_topic: dict[str, dict[int, list[bytes]]]
+            ) -> tuple[list[CycleRecord], list[StoredCycle]]:
     """Join the per-cycle channels on the message sequence (= cycle number)."""
     frames, outputs = by_topic.get(ch.TOPIC_FRAME, {}), by_topic.get(ch.TOPIC_OUTPUT, {})
     lasers, commands = by_topic.get(ch.TOPIC_LASER, {}), by_topic.get(ch.TOPIC_COMMAND, {})
     events, fixes = by_topic.get(ch.TOPIC_EVENT, {}), by_topic.get(ch.TOPIC_FIX, {})
     truths = by_topic.get(ch.TOPIC_TRUTH, {})
-    out: list[RecordedCycle] = []
+    out: list[CycleRecord] = []
+    stored: list[StoredCycle] = []
     for cycle in sorted(frames):
         if cycle not in outputs:  # the last cycle of a killed recording may be partial
             break
@@ -259,30 +261,18 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]) -> list[RecordedCycle]:
             msg.ParseFromString(lasers[cycle][0])
             ranges = np.array(msg.ranges, dtype=float)
         od = codec.loads_message(outputs[cycle][0])
-        ev = [codec.loads_message(e) for e in events.get(cycle, [])]
+        ev = sorted(((codec.loads_message(e), bytes(e)) for e in events.get(cycle, [])),
+                    key=lambda pair: pair[0]["index"])
         fx = codec.loads_message(fixes[cycle][0]) if cycle in fixes else None
-        cmds = tuple(RecordedCommand(int(d["cycle"]), d["kind"], dict(d["args"]))
-                     for d in (codec.loads_message(c) for c in commands.get(cycle, [])))
-        raw_truth = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
-        out.append(RecordedCycle(
+        cmds = tuple(codec.decode_command(codec.loads_message(c))
+                     for c in commands.get(cycle, []))
+        td = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
+        out.append(CycleRecord(
             cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
-            output=codec.decode_output(od, ev, fx), truth=_truth(raw_truth),
-            raw={ch.TOPIC_OUTPUT: od, ch.TOPIC_EVENT: sorted(ev, key=lambda e: e["index"]),
-                 ch.TOPIC_FIX: fx, ch.TOPIC_FRAME: fd, ch.TOPIC_TRUTH: raw_truth},
-            raw_bytes={ch.TOPIC_OUTPUT: bytes(outputs[cycle][0]),
-                       ch.TOPIC_EVENT: tuple(bytes(b) for _, b in sorted(
-                           zip((e["index"] for e in ev), events.get(cycle, []), strict=True))),
-                       ch.TOPIC_FIX: bytes(fixes[cycle][0]) if cycle in fixes else None}))
-    return out
-
-
-
-def _truth(d: dict | None):
-    """The recorded truth as today's :class:`sim.simulator.Truth`, or the plain data when
-    today's Truth cannot hold it (a recording from a simulator with other fields)."""
-    if d is None:
-        return None
-    try:
-        return codec.decode_truth(d)
-    except (KeyError, TypeError, ValueError):
-        return d
+            output=codec.decode_output(od, [e for e, _ in ev], fx),
+            truth=None if td is None else codec.decode_truth(td)))
+        stored.append(StoredCycle(
+            frame=fd, output=od, events=[e for e, _ in ev], fix=fx, truth=td,
+            output_bytes=bytes(outputs[cycle][0]), event_bytes=tuple(b for _, b in ev),
+            fix_bytes=bytes(fixes[cycle][0]) if cycle in fixes else None))
+    return out, stored

@@ -6,6 +6,7 @@ import hashlib
 
 from core.frames import CYCLE_S
 from robias_console.recording import channels as ch
+from robias_console.recording import codec
 from robias_console.recording.foxglove import short
 from robias_console.recording.reader import Recording
 
@@ -23,7 +24,8 @@ def summarize(rec: Recording) -> dict:
 
     Keys: file, bytes, complete, problem, format_version, software_version, library,
     duration_s, cycles, first_cycle, last_cycle, bytes_per_minute, map, scenario, seed,
-    commands, outcomes, channels (topic -> {schema, messages}).
+    commands (as recorded: cycle, kind, args and a ``source`` when not the operator),
+    outcomes, channels (topic -> {schema, messages}).
     """
     cycles = rec.cycles
     minutes = rec.duration_s / 60.0 if cycles else 0.0
@@ -50,8 +52,7 @@ def summarize(rec: Recording) -> dict:
         "scenario": {"name": rec.scenario_name, "lines": _lines(rec.scenario_text),
                      "sha256": _sha(rec.scenario_text) if rec.scenario_text else None},
         "seed": rec.seed,
-        "commands": [{"cycle": c.cycle, "kind": c.kind, "args": c.args}
-                     for cy in cycles for c in cy.commands],
+        "commands": [codec.encode_command(cy.cycle, c) for cy in cycles for c in cy.commands],
         "outcomes": [{"result": o.result.value, "reason": o.reason.value, "station": o.station,
                       "message": o.message} for o in rec.outcomes],
         "channels": {topic: {"schema": rec.schema_names.get(topic, ""), "messages": n}

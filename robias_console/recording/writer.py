@@ -14,18 +14,25 @@ A killed process therefore loses at most the last ``flush_cycles`` cycles.
 
 Example
 -------
->>> rec = Recorder(path, session.meta)            # doctest: +SKIP
->>> session.add_listener(rec.write)               # doctest: +SKIP
->>> outcome = session.run_until_outcome(600.0)    # doctest: +SKIP
->>> rec.close([outcome] if outcome else [])       # doctest: +SKIP
+>>> import tempfile
+>>> from robias_console.session import Session
+>>> session = Session()
+>>> path = Path(tempfile.mkdtemp()) / "leg.mcap"
+>>> rec = Recorder(path, session.meta, world=session.world, waypoints=session.waypoints)
+>>> session.add_listener(rec.write)
+>>> session.goto(2)
+>>> session.run_for(1.0)
+>>> rec.close(session.outcomes)
+>>> rec.cycles, rec.counts["/robias/command"]
+(10, 1)
 """
 
 from __future__ import annotations
 
 import hashlib
 from pathlib import Path
-from typing import Any
 
+from google.protobuf.message import Message as ProtoMessage
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, IndexType, Writer
 from mcap_protobuf.schema import register_schema
@@ -34,6 +41,7 @@ from core.events import Outcome
 from core.interpoints import Waypoints, parse_interpoints
 from core.world import World, parse_world
 from robias_console import __version__
+from robias_console.record import CycleRecord, LoadWaypoints, SessionMeta
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
 from robias_console.recording import foxglove as fg
@@ -56,7 +64,7 @@ class RecordingClosedError(RuntimeError):
     """Writing to a recorder that was closed."""
 
 
-def attachment_texts(meta: Any) -> list[tuple[str, str, str]]:
+def attachment_texts(meta: SessionMeta) -> list[tuple[str, str, str]]:
     """``(name, media type, text)`` of the attachments a recording of ``meta`` carries."""
     return [(ch.ATTACH_WORLD, "text/plain", meta.world_text),
             (ch.ATTACH_INTERPOINTS, "text/plain", meta.interpoints_text),
@@ -69,7 +77,7 @@ def sha256(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def session_metadata(meta: Any) -> dict[str, str]:
+def session_metadata(meta: SessionMeta) -> dict[str, str]:
     """The ``robias.session`` metadata record of a :class:`SessionMeta` (all values strings).
 
     Besides versions, seed and names it holds the SHA-256 of every attachment
@@ -78,7 +86,7 @@ def session_metadata(meta: Any) -> dict[str, str]:
     """
     return {
         "format_version": str(ch.FORMAT_VERSION),
-        "software_version": str(getattr(meta, "version", "") or __version__),
+        "software_version": str(meta.version or __version__),
         "recorder_version": __version__,
         "seed": "" if meta.seed is None else str(int(meta.seed)),
         "scenario_name": str(meta.scenario_name or ""),
@@ -95,8 +103,8 @@ class Recorder:
     path : Path
         The file to write; replaced if it exists.
     meta : SessionMeta
-        ``world_text``, ``interpoints_text``, ``scenario_text``, ``scenario_name``, ``seed``,
-        ``nav_config`` (dict), ``version``, ``map_dir``.
+        What the session was made of: its texts become attachments, the rest the
+        ``robias.session`` metadata record.
     world, waypoints : optional
         The parsed map, when the caller has it (else parsed from ``meta``'s texts); only used
         to draw the map, waypoints and plan for Foxglove.
@@ -104,7 +112,7 @@ class Recorder:
         Close a chunk and flush the file after this many cycles or pending message bytes.
     """
 
-    def __init__(self, path: Path, meta: Any, *, world: World | None = None,
+    def __init__(self, path: Path, meta: SessionMeta, *, world: World | None = None,
                  waypoints: Waypoints | None = None, flush_cycles: int = FLUSH_CYCLES,
                  flush_bytes: int = FLUSH_BYTES) -> None:
         self.path = Path(path)
@@ -149,7 +157,7 @@ class Recorder:
             self._channels[topic] = self._mcap.register_channel(
                 topic=topic, message_encoding=MessageEncoding.JSON, schema_id=sid)
 
-    def _write_meta(self, meta: Any) -> None:
+    def _write_meta(self, meta: SessionMeta) -> None:
         texts = attachment_texts(meta)
         self._mcap.add_metadata(ch.META_SESSION, session_metadata(meta))
         for name, media, text in texts:
@@ -157,7 +165,7 @@ class Recorder:
                                       data=text.encode("utf-8"))
 
     # -- writing --------------------------------------------------------------------------
-    def _add(self, topic: str, t_ns: int, cycle: int, message: Any) -> None:
+    def _add(self, topic: str, t_ns: int, cycle: int, message: dict | ProtoMessage) -> None:
         data = codec.message_bytes(message) if isinstance(message, dict) \
             else message.SerializeToString()
         self._mcap.add_message(channel_id=self._channels[topic], log_time=t_ns, data=data,
@@ -165,9 +173,8 @@ class Recorder:
         self._pending_bytes += len(data)
         self.counts[topic] += 1
 
-    def write(self, rec: Any) -> None:
-        """Record one cycle: ``rec.cycle``, ``rec.frame``, ``rec.commands``, ``rec.output``,
-        ``rec.truth`` (a :class:`CycleRecord`). Usable directly as a session listener."""
+    def write(self, rec: CycleRecord) -> None:
+        """Record one cycle. Usable directly as a session listener."""
         if self._closed:
             raise RecordingClosedError(f"{self.path}: the recording is closed")
         cycle, frame, out = int(rec.cycle), rec.frame, rec.output
@@ -180,11 +187,10 @@ class Recorder:
         if frame.laser is not None:
             add(ch.TOPIC_LASER, t_ns, cycle, fg.laser_scan(frame.laser))
         for cmd in rec.commands:
-            add(ch.TOPIC_COMMAND, t_ns, cycle,
-                {"cycle": int(cmd.cycle), "kind": str(cmd.kind), "args": codec.plain(cmd.args)})
-            add(ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd.kind, cmd.args))
-            if cmd.kind == "waypoints" and isinstance(cmd.args.get("text"), str):
-                self._new_waypoints(cmd.args["text"], t_ns, cycle, t)
+            add(ch.TOPIC_COMMAND, t_ns, cycle, codec.encode_command(cycle, cmd))
+            add(ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd))
+            if isinstance(cmd, LoadWaypoints):
+                self._new_waypoints(cmd.text, t_ns, cycle, t)
 
         outputs = codec.encode_outputs(cycle, out)
         add(ch.TOPIC_OUTPUT, t_ns, cycle, outputs[ch.TOPIC_OUTPUT])
@@ -198,13 +204,13 @@ class Recorder:
             self._outcomes.append(out.outcome)
             add(ch.TOPIC_LOG, t_ns, cycle, fg.outcome_log(t, out.outcome))
 
-        truth = getattr(rec, "truth", None)
+        truth = rec.truth
         true_pose = None
         if truth is not None:
             add(ch.TOPIC_TRUTH, t_ns, cycle, {"cycle": cycle, "truth": codec.encode_truth(truth)})
             true_pose = truth.pose
             add(ch.TOPIC_TRUTH_POSE, t_ns, cycle, fg.pose_in_frame(true_pose, t))
-            doors = dict(getattr(truth, "doors", {}) or {})
+            doors = dict(truth.doors)
             if doors != self._last_doors:
                 add(ch.TOPIC_DOORS, t_ns, cycle, fg.doors_scene(self._waypoints, doors, t))
                 self._last_doors = doors

@@ -25,7 +25,9 @@ from textual.containers import Horizontal, Vertical
 from textual.reactive import reactive
 
 from core.events import NavState
+from core.frames import SONAR_RING
 from core.interpoints import Waypoints, parse_interpoints
+from core.localgrid import GridConfig
 from core.world import World, parse_world
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_line import CommandLine
@@ -418,7 +420,7 @@ class ConsoleApp(App[None]):
         x, y = at if at is not None else self.map.cursor
         hit = None
         for ob in self.map.view.obstacles:
-            if _obstacle_contains(ob, x, y):
+            if ob.contains(x, y):
                 hit = ob
                 break
         s = self.session
@@ -435,7 +437,7 @@ class ConsoleApp(App[None]):
             return
         # queued and recorded by the session, applied at the next cycle boundary
         if remove:
-            oid = getattr(hit, "id", None)
+            oid = hit.id
             s.remove_obstacle(oid)
             self.log_view.add(f"obstacle {oid} removed", time_s=s.time, kind="console")
             return
@@ -718,24 +720,10 @@ class ConsoleApp(App[None]):
             self.stop_recording()
 
 
-def _obstacle_contains(ob, x: float, y: float) -> bool:
-    kind = getattr(ob, "kind", "box")
-    g = getattr(ob, "geometry", ob)
-    if kind == "box":
-        return g[0] <= x <= g[2] and g[1] <= y <= g[3]
-    return math.hypot(x - g[0], y - g[1]) <= g[2]
-
-
 def _sonar_box() -> tuple[float, float, float]:
     """The sonar box drawn around the robot: readings shorter than the grid's ``sonar_box_m``
     from the sonar ring are used (front, back, half width in m)."""
-    try:
-        from core.localgrid import GridConfig
-        from sim.sensors import SONAR_RING
-
-        r = GridConfig().sonar_box_m + SONAR_RING
-    except Exception:  # an older core without the grid's setting
-        r = 1.7
+    r = GridConfig().sonar_box_m + SONAR_RING
     return (r, r, r)
 
 

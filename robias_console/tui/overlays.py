@@ -36,6 +36,7 @@ from rich.segment import Segment
 from rich.style import Style
 from textual.strip import Strip
 
+from core.doors import find_door_gap
 from core.geometry import Pose
 from core.interpoints import Waypoints
 from core.world import World
@@ -84,8 +85,6 @@ class MapStyle:
         """``[(centre, (x1, y1, x2, y2))]`` of every DOOR of ``waypoints`` that has a gap."""
         key = (id(world), id(waypoints))
         if key not in self._doors:
-            from sim.contents import find_door_gap
-
             out, seen = [], set()
             for e in waypoints.edges:
                 d = e.door
@@ -94,7 +93,7 @@ class MapStyle:
                 seen.add((d.x, d.y))
                 try:
                     out.append(((d.x, d.y), find_door_gap(world, (d.x, d.y), d.orientation)))
-                except Exception:  # a door without a gap: the checks report it, we skip it
+                except ValueError:  # a door without a gap: the checks report it, we skip it
                     continue
             self._doors = {key: out}
         return self._doors[key]
@@ -140,11 +139,8 @@ def _door_state(doors: dict, centre: tuple[float, float]) -> bool | None:
 
 def _obstacles(cv: Canvas, vp: Viewport, view: RobotView) -> None:
     for ob in view.obstacles:
-        kind = getattr(ob, "kind", None)
-        geom = getattr(ob, "geometry", ob)
-        if kind is None:
-            kind = "box" if len(geom) == 4 else "circle"
-        if kind == "box":
+        geom = ob.geometry
+        if ob.kind == "box":
             x1, y1, x2, y2 = geom
             cv.segments(_box_segments(x1, y1, x2, y2), vp, OBSTACLE, "%")
             cv.points([((x1 + x2) / 2, (y1 + y2) / 2)], vp, OBSTACLE, "%")

@@ -1,6 +1,7 @@
 """What the console shows of one moment, distilled from cycle records (live or replayed).
 
-:class:`ViewBuilder` turns the stream of :class:`CycleRecord` into :class:`RobotView` values:
+:class:`ViewBuilder` turns the stream of :class:`~robias_console.record.CycleRecord` (live or
+read back from a recording) into :class:`RobotView` values:
 the robot's estimate and (in simulation) true pose, the last laser scan and sonar ranges as
 world points, the navigator's state, plan and last localization fix, doors, obstacles, people.
 Pure data in, pure data out; the widgets only draw it.
@@ -18,9 +19,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.frames import LASER_ANGLES, SONAR_ANGLES_DEG, LaserScan
+from core.frames import LASER_ANGLES, SONAR_ANGLES_DEG, SONAR_RING, LaserScan
 from core.geometry import Pose, wrap_angle
-from sim.sensors import SONAR_RING
+from core.truth import TrueObstacle, Truth
+from robias_console.record import CycleRecord
 
 SONAR_ANGLES = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
 
@@ -92,8 +94,8 @@ class RobotView:
     fix: object | None = None             # core.events.LocalizationFix
     outcome: object | None = None         # core.events.Outcome of the last GoTo/Resume
     doors: dict = field(default_factory=dict)   # (x, y) -> open
-    obstacles: tuple = ()
-    people: tuple = ()
+    obstacles: tuple[TrueObstacle, ...] = ()
+    people: tuple[tuple[float, float, float], ...] = ()
     bumped: bool = False
 
     @property
@@ -105,33 +107,17 @@ class RobotView:
                 wrap_angle(self.estimate.theta - self.truth.theta))
 
 
-def truth_fields(truth) -> tuple[Pose | None, dict, tuple, tuple]:
-    """``(pose, doors, obstacles, people)`` of the simulator's truth, given as a
-    :class:`sim.simulator.Truth` (live) or as the plain data of a recording (replay)."""
+def truth_fields(truth: Truth | None) -> tuple[Pose | None, dict, tuple[TrueObstacle, ...],
+                                               tuple[tuple[float, float, float], ...]]:
+    """``(pose, doors, obstacles, people)`` of the simulator's truth (live or replayed);
+    nothing but empty values for a robot without one."""
     if truth is None:
         return None, {}, (), ()
-    if isinstance(truth, dict):
-        p = truth.get("pose")
-        pose = Pose(float(p["x"]), float(p["y"]), float(p["theta"])) if p else None
-        raw_doors = truth.get("doors") or []
-        items = raw_doors.items() if isinstance(raw_doors, dict) else raw_doors
-        doors = {(float(k[0]), float(k[1])): bool(v) for k, v in items}
-        obstacles = tuple(_Obstacle(str(o.get("kind", "box")), tuple(float(v) for v in
-                                                                     o.get("geometry", ())))
-                          for o in truth.get("obstacles") or [])
-        people = tuple(tuple(float(v) for v in q) for q in truth.get("people") or [])
-        return pose, doors, obstacles, people
-    return (getattr(truth, "pose", None), dict(getattr(truth, "doors", {}) or {}),
-            tuple(getattr(truth, "obstacles", ()) or ()), tuple(getattr(truth, "people", ()) or ()))
+    return truth.pose, dict(truth.doors), truth.obstacles, truth.people
 
 
-@dataclass(frozen=True, slots=True)
-class _Obstacle:
-    kind: str
-    geometry: tuple[float, ...]
-
-
-def make_view(rec, scan_rec=None, fix=None, outcome=None) -> RobotView:
+def make_view(rec: CycleRecord, scan_rec: CycleRecord | None = None, fix=None,
+              outcome=None) -> RobotView:
     """The view of record ``rec``; the laser comes from ``scan_rec`` (the last record with a
     scan, ``rec`` itself by default), ``fix``/``outcome`` are the last ones up to ``rec``."""
     frame, out = rec.frame, rec.output
@@ -144,10 +130,10 @@ def make_view(rec, scan_rec=None, fix=None, outcome=None) -> RobotView:
                                scan_rec.output.estimate)
     sonar = (sonar_points(frame.sonar, est, SONAR_RING) if frame.sonar is not None
              else np.zeros((0, 2)))
-    pose, doors, obstacles, people = truth_fields(getattr(rec, "truth", None))
+    pose, doors, obstacles, people = truth_fields(rec.truth)
     return RobotView(
         cycle=rec.cycle, time=frame.time,
-        state=str(getattr(out.state, "value", out.state)),
+        state=out.state.value,
         target=out.target, waypoint=out.waypoint, sequence=tuple(out.sequence),
         estimate=est, truth=pose, velocity=tuple(frame.velocity),
         laser_xy=laser_xy, laser_ok=frame.laser_ok, sonar_xy=sonar,
@@ -168,8 +154,8 @@ class ViewBuilder:
         self._outcome = None
         self._view: RobotView | None = RobotView(estimate=start, truth=None)
 
-    def update(self, rec) -> None:
-        """Fold one :class:`CycleRecord` (``frame``, ``output``, ``truth``)."""
+    def update(self, rec: CycleRecord) -> None:
+        """Fold one cycle record."""
         if rec.frame.laser is not None:
             self._scan_rec = rec
         if self._rec is not None:
