@@ -46,7 +46,7 @@ def record_session(path, scenario=None, seed=None, station=5, door=None):
         rec = session.step()
         if rec.output.outcome is not None:
             break
-    session.resume(False)
+    session.resume(False, source="guide")  # as the tour-guide socket sends it
     for _ in range(5):
         session.step()
     recorder.close(session.outcomes)
@@ -175,6 +175,12 @@ def test_commands_round_trip_with_their_cycle(recorded):
     assert [c for cy in rec.cycles for c in cy.commands] == \
         [c for r in records for c in r.commands]
     assert {k for _, k, _ in got} >= {"goto", "door", "resume"}
+
+
+def test_a_command_keeps_who_sent_it(recorded):
+    rec = read_recording(recorded[0])
+    sources = {(c.kind, c.source) for cy in rec.cycles for c in cy.commands}
+    assert ("goto", "operator") in sources and ("resume", "guide") in sources
 
 
 def test_truth_round_trips_as_json(recorded):
