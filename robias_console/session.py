@@ -34,7 +34,7 @@ from core.frames import CYCLE_S, STOP, SensorFrame
 from core.interpoints import Waypoints, parse_interpoints
 from core.navigator import NavConfig, Navigator
 from core.truth import Truth
-from core.world import parse_world
+from core.world import World, parse_world
 from robias_console import __version__, mapfiles
 from robias_console.mapfiles import MapFiles
 from robias_console.paths import default_map_dir
@@ -109,7 +109,8 @@ class Session:
                 scenario_text = read_text(Path(scenario_path))
             except FileProblem as exc:
                 raise SessionError(f"cannot read the scenario: {exc}") from None
-        self._setup(files, scenario_text, str(scenario_path or ""), seed, config or NavConfig(),
+        self._setup(files.world, files.waypoints, files.world_text, files.interpoints_text,
+                    scenario_text, str(scenario_path or ""), seed, config or NavConfig(),
                     map_dir, simulate=True)
 
     @classmethod
@@ -128,9 +129,6 @@ class Session:
         """
         world = parse_world(meta.world_text)
         waypoints = parse_interpoints(meta.interpoints_text, world)
-        files = MapFiles(Path(meta.map_dir or ".") / "world.wld",
-                         Path(meta.map_dir or ".") / "interpoints.txt", meta.world_text,
-                         meta.interpoints_text, world, waypoints)
         for name, diags in (("world.wld", world.diagnostics),
                             ("interpoints.txt", waypoints.diagnostics)):
             errors = [d for d in diags if d.is_error]
@@ -138,26 +136,27 @@ class Session:
                 raise SessionError(f"the recorded {name} no longer parses: "
                                    + errors[0].format(name))
         session = cls.__new__(cls)
-        session._setup(files, meta.scenario_text, "scenario.toml", meta.seed,
+        session._setup(world, waypoints, meta.world_text, meta.interpoints_text,
+                       meta.scenario_text, "scenario.toml", meta.seed,
                        NavConfig.from_dict(meta.nav_config), Path(meta.map_dir or "."),
                        simulate=simulate, scenario_name=meta.scenario_name)
         return session
 
-    def _setup(self, files: MapFiles, scenario_text: str, scenario_source: str,
-               seed: int | None, config: NavConfig, map_dir: Path, *, simulate: bool,
-               scenario_name: str = "") -> None:
+    def _setup(self, world: World, waypoints: Waypoints, world_text: str, interpoints_text: str,
+               scenario_text: str, scenario_source: str, seed: int | None, config: NavConfig,
+               map_dir: Path, *, simulate: bool, scenario_name: str = "") -> None:
         self.map_dir = map_dir
-        self.world, self.waypoints = files.world, files.waypoints
-        self.scenario = None
-        if simulate or not scenario_text.strip():
-            if scenario_text.strip():
-                try:  # parse the text read: the recorded text is the parsed one
-                    self.scenario = parse_scenario(scenario_text, self.waypoints,
-                                                   source=scenario_source)
-                except ScenarioError as exc:  # it names file, key and what was expected
-                    raise SessionError(str(exc)) from None
-            else:
-                self.scenario = Scenario.default()
+        self.world, self.waypoints = world, waypoints
+        if not scenario_text.strip():
+            self.scenario = Scenario.default()
+        elif simulate:
+            try:  # parse the text read: the recorded text is the parsed one
+                self.scenario = parse_scenario(scenario_text, self.waypoints,
+                                               source=scenario_source)
+            except ScenarioError as exc:  # it names file, key and what was expected
+                raise SessionError(str(exc)) from None
+        else:  # only the simulator needs it
+            self.scenario = None
         if seed is not None:
             self.seed = int(seed)
         else:
@@ -172,7 +171,7 @@ class Session:
         self.navigator = Navigator(self.world, self.waypoints, self.config)
         name = self.scenario.name if self.scenario is not None else scenario_name
         self.meta = SessionMeta(
-            world_text=files.world_text, interpoints_text=files.interpoints_text,
+            world_text=world_text, interpoints_text=interpoints_text,
             scenario_text=scenario_text, scenario_name=name, seed=self.seed,
             nav_config=self.config.to_dict(), version=__version__, map_dir=str(map_dir))
         self.cycle = 0
@@ -275,6 +274,8 @@ class Session:
         self._queue.clear()
         for c in queued:
             c.apply(self.navigator, self.sim)
+            if isinstance(c, LoadWaypoints):
+                self.waypoints = self.navigator.waypoints
         if self.sim is not None:
             frame = self.sim.step(self._command)
         output = self.navigator.step(frame)

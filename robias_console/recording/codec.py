@@ -21,7 +21,7 @@ import dataclasses
 import enum
 import json
 import math
-from typing import Any
+from typing import TypeAlias
 
 import numpy as np
 
@@ -34,25 +34,28 @@ from robias_console.recording.channels import TOPIC_EVENT, TOPIC_FIX, TOPIC_OUTP
 
 _NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
+Json: TypeAlias = "None | bool | int | float | str | list[Json] | dict[str, Json]"
+"""A JSON value as :mod:`json` reads and writes it."""
+
 
 def real(x: float) -> float:
     """A float for a message (a Python ``float``, non-finite values included)."""
     return float(x)
 
 
-def unreal(v: Any) -> float:
+def unreal(v: object) -> float:
     """A float read from a message; refuses anything that is not a number."""
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ValueError(f"expected a number, got {v!r}")
     return float(v)
 
 
-def dumps(obj: Any) -> bytes:
+def dumps(obj: Json) -> bytes:
     """Compact UTF-8 JSON; refuses NaN/inf literals (use :func:`message_bytes`)."""
     return json.dumps(obj, separators=(",", ":"), allow_nan=False, ensure_ascii=False).encode()
 
 
-def loads(data: bytes | str) -> Any:
+def loads(data: bytes | str) -> Json:
     return json.loads(data)
 
 
@@ -73,7 +76,7 @@ def finite(msg: dict) -> dict:
     """
     found: dict[str, str] = {}
 
-    def walk(v: Any, path: str) -> Any:
+    def walk(v: Json, path: str) -> Json:
         t = type(v)
         if t is float:
             if math.isfinite(v):
@@ -126,7 +129,7 @@ def loads_message(data: bytes | str) -> dict:
     return restore(msg)
 
 
-def plain(value: Any) -> Any:
+def plain(value: object) -> Json:
     """Any value as plain JSON data, for event data and simulator objects.
 
     Dataclasses become objects, enums their value, tuples/arrays lists, numpy scalars Python;
@@ -277,7 +280,7 @@ def decode_fix(d: dict) -> LocalizationFix:
                            decode_pose(d["before"]), decode_pose(d["after"]))
 
 
-def encode_outputs(cycle: int, out: NavOutput) -> dict[str, Any]:
+def encode_outputs(cycle: int, out: NavOutput) -> dict[str, dict | list[dict] | None]:
     """Everything the replay check compares for one cycle, keyed by channel topic."""
     return {
         TOPIC_OUTPUT: encode_output(cycle, out),

@@ -30,6 +30,7 @@ from core.interpoints import Waypoints, parse_interpoints
 from core.localgrid import GridConfig
 from core.world import World, parse_world
 from robias_console.paths import interpoints_file
+from robias_console.record import CycleRecord
 from robias_console.tui.command_line import CommandLine
 from robias_console.tui.command_parser import HELP, ConsoleCommand
 from robias_console.tui.dialogs import ConfirmPrompt, PathPrompt, ResumePrompt, StationPrompt
@@ -235,13 +236,13 @@ class ConsoleApp(App[None]):
             self.map.view = self.builder.view
         self._refresh_status()
 
-    def _log_record(self, rec) -> None:
+    def _log_record(self, rec: CycleRecord) -> None:
         log, t = self.log_view, rec.frame.time
         if rec.commands:
             from robias_console.recording.foxglove import args_text
 
             for c in rec.commands:
-                log.add(f"operator: {c.kind} {args_text(c.args)}", time_s=t, kind="console")
+                log.add(f"{c.source}: {c.kind} {args_text(c.args)}", time_s=t, kind="console")
         for e in rec.output.events:
             kind = "fix" if e.kind.startswith("fix") or e.kind == "localized" else "event"
             log.add(e.text, time_s=t, kind=kind)

@@ -12,12 +12,17 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from core.frames import CYCLE_S
+from robias_console.record import CycleRecord
 from robias_console.tui.driver import MAX_CATCH_UP_S, step_speed
 from robias_console.tui.view import RobotView, make_view
+
+if TYPE_CHECKING:  # the reader (mcap, protobuf) is imported when a recording is opened
+    from robias_console.recording.reader import Recording
 
 
 def _last_index(flags: list[bool]) -> np.ndarray:
@@ -29,7 +34,7 @@ def _last_index(flags: list[bool]) -> np.ndarray:
 class ReplayPlayer:
     """Plays ``recording.cycles``; :meth:`advance` is called by the console's 10 Hz timer."""
 
-    def __init__(self, recording, clock: Callable[[], float] = time.perf_counter):
+    def __init__(self, recording: Recording, clock: Callable[[], float] = time.perf_counter):
         self.recording = recording
         self.cycles = recording.cycles
         if not self.cycles:
@@ -75,7 +80,7 @@ class ReplayPlayer:
         self._owed = 0.0
         return self.position
 
-    def step(self, n: int = 1) -> list:
+    def step(self, n: int = 1) -> list[CycleRecord]:
         """Move ``n`` cycles (back when negative); returns the cycles passed going forward."""
         start = self.position
         self.position = min(max(start + n, 0), len(self.cycles) - 1)
@@ -94,7 +99,7 @@ class ReplayPlayer:
         self.speed = step_speed(self.speed, -1)
         return self.speed
 
-    def advance(self) -> list:
+    def advance(self) -> list[CycleRecord]:
         """Move on by the wall time since the last call at the current speed; returns the
         cycles passed. ``inf`` speed jumps 1000 cycles per call."""
         now = self._clock()
