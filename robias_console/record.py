@@ -261,6 +261,9 @@ def command_from_message(kind: str, args: dict, source: str = OPERATOR) -> Comma
     """
     if not isinstance(args, dict):
         raise ValueError(f"command {kind!r}: args must be an object, got {args!r}")
+    if not isinstance(source, str) or not source:
+        raise ValueError(f"command {kind!r}: source must be a name such as 'operator', got "
+                         f"{source!r}")
     try:
         if kind == "goto":
             return GoTo(_int(args["station"], "goto station"), source=source)
@@ -272,9 +275,16 @@ def command_from_message(kind: str, args: dict, source: str = OPERATOR) -> Comma
         if kind == "obstacle":
             box = _floats(args["box"], "obstacle box") if "box" in args else None
             circle = _floats(args["circle"], "obstacle circle") if "circle" in args else None
+            visible = args.get("visible_to", list(SENSORS))
+            if not isinstance(visible, list | tuple) or not all(isinstance(v, str)
+                                                                for v in visible):
+                raise ValueError(f"obstacle visible_to: expected a list of sensor names, got "
+                                 f"{visible!r}")
+            name = args.get("name", "")
+            if not isinstance(name, str):
+                raise ValueError(f"obstacle name: expected a string, got {name!r}")
             return AddObstacle(box=box, circle=circle,  # type: ignore[arg-type]
-                               visible_to=tuple(str(v) for v in args.get("visible_to", SENSORS)),
-                               name=str(args.get("name", "")), source=source)
+                               visible_to=tuple(visible), name=name, source=source)
         if kind == "remove_obstacle":
             return RemoveObstacle(_int(args["id"], "remove_obstacle id"), source=source)
         if kind == "waypoints":

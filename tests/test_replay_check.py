@@ -207,6 +207,20 @@ def test_an_unknown_format_version_exits_2(fresh, tmp_path):
     assert "format version 99" in result.output
 
 
+def test_a_command_of_an_unknown_kind_exits_2_naming_it(fresh, tmp_path):
+    def teleport(topic, seq, data):
+        if topic == ch.TOPIC_COMMAND:
+            d = json.loads(data)
+            d["kind"] = "teleport"
+            return json.dumps(d).encode()
+        return data
+
+    p = rewrite(fresh, tmp_path / "teleport.mcap", message=teleport)
+    result = run(p, "--check")
+    assert result.exit_code == 2
+    assert "malformed recording" in result.output and "'teleport'" in result.output
+
+
 def test_a_truncated_file_exits_2(fresh, tmp_path):
     p = tmp_path / "half.mcap"
     data = fresh.read_bytes()

@@ -264,8 +264,11 @@ def _cycles(by_topic: dict[str, dict[int, list[bytes]]]
         ev = sorted(((codec.loads_message(e), bytes(e)) for e in events.get(cycle, [])),
                     key=lambda pair: pair[0]["index"])
         fx = codec.loads_message(fixes[cycle][0]) if cycle in fixes else None
-        cmds = tuple(codec.decode_command(codec.loads_message(c))
-                     for c in commands.get(cycle, []))
+        try:
+            cmds = tuple(codec.decode_command(codec.loads_message(c))
+                         for c in commands.get(cycle, []))
+        except ValueError as exc:
+            raise ValueError(f"cycle {cycle}, {ch.TOPIC_COMMAND}: {exc}") from None
         td = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
         out.append(CycleRecord(
             cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
