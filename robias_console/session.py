@@ -110,8 +110,8 @@ class Session:
             except FileProblem as exc:
                 raise SessionError(f"cannot read the scenario: {exc}") from None
         self._setup(files.world, files.waypoints, files.world_text, files.interpoints_text,
-                    scenario_text, str(scenario_path or ""), seed, config or NavConfig(),
-                    map_dir, simulate=True)
+                    scenario_text, None if scenario_path is None else str(scenario_path), seed,
+                    config or NavConfig(), map_dir, simulate=True)
 
     @classmethod
     def from_meta(cls, meta: SessionMeta, *, simulate: bool = True) -> Session:
@@ -137,17 +137,20 @@ class Session:
                                    + errors[0].format(name))
         session = cls.__new__(cls)
         session._setup(world, waypoints, meta.world_text, meta.interpoints_text,
-                       meta.scenario_text, "scenario.toml", meta.seed,
+                       meta.scenario_text,
+                       "scenario.toml" if meta.scenario_text.strip() else None, meta.seed,
                        NavConfig.from_dict(meta.nav_config), Path(meta.map_dir or "."),
                        simulate=simulate, scenario_name=meta.scenario_name)
         return session
 
     def _setup(self, world: World, waypoints: Waypoints, world_text: str, interpoints_text: str,
-               scenario_text: str, scenario_source: str, seed: int | None, config: NavConfig,
-               map_dir: Path, *, simulate: bool, scenario_name: str = "") -> None:
+               scenario_text: str, scenario_source: str | None, seed: int | None,
+               config: NavConfig, map_dir: Path, *, simulate: bool,
+               scenario_name: str = "") -> None:
+        """``scenario_source`` names the scenario text (None: no scenario, the map alone)."""
         self.map_dir = map_dir
         self.world, self.waypoints = world, waypoints
-        if not scenario_text.strip():
+        if scenario_source is None:
             self.scenario = Scenario.default()
         elif simulate:
             try:  # parse the text read: the recorded text is the parsed one
