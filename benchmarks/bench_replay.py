@@ -4,8 +4,8 @@
 
 Prints, for every ``recordings/*.mcap``: cycles, read time, check time (best of 3), the check
 speed in multiples of real time (wall clock and CPU time), and the CPU time per cycle spent in
-the navigator and in the comparison; then the
-bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
+the replayed session's step (the navigator, fed the recorded frame) and in the comparison;
+then the bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
 M simulated minutes, default 5) with the compressed share of each channel.
 """
 
