@@ -15,16 +15,16 @@ boundary by :meth:`~Command.apply`: GoTo and Resume go to the navigator, waypoin
 loaded into it, doors and obstacles change the simulated world (and are skipped when there is
 none: a replay check of the navigator alone, or a real robot).
 
-=====================  ===================  ======================================
-class                  ``kind``             ``args``
-=====================  ===================  ======================================
-:class:`GoTo`          ``goto``             ``{station}``
-:class:`Resume`        ``resume``           ``{proceed}``
-:class:`SetDoor`       ``door``             ``{x, y, open}`` (m)
-:class:`AddObstacle`   ``obstacle``         ``{visible_to, name, box | circle}`` (m)
-:class:`RemoveObstacle`  ``remove_obstacle``  ``{id}``
-:class:`LoadWaypoints`   ``waypoints``        ``{text}`` (an ``interpoints.txt``)
-=====================  ===================  ======================================
+=========================  ===================  ==========================================
+class                      ``kind``             ``args``
+=========================  ===================  ==========================================
+:class:`GoTo`              ``goto``             ``{station}``
+:class:`Resume`            ``resume``           ``{proceed}``
+:class:`SetDoor`           ``door``             ``{x, y, open}`` (m)
+:class:`AddObstacle`       ``obstacle``         ``{visible_to, name, box | circle}`` (m)
+:class:`RemoveObstacle`    ``remove_obstacle``  ``{id}``
+:class:`LoadWaypoints`     ``waypoints``        ``{text}`` (an ``interpoints.txt``)
+=========================  ===================  ==========================================
 
 Examples
 --------
