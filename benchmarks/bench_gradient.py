@@ -23,18 +23,11 @@ import numpy as np
 
 from core.frames import LASER_ANGLES, SONAR_ANGLES_DEG, VelocityCommand
 from core.geometry import Pose, wrap_angle
-from core.gradient import (
-    GradientConfig,
-    GradientPlanner,
-    cost_from_distance,
-    descent_path,
-    heading_command,
-    navigation_function,
-    obstacle_distance,
-    pull_string,
-)
+from core.gradient import GradientConfig, GradientPlanner
 from core.interpoints import parse_interpoints
 from core.localgrid import GridConfig, LocalGrid
+from core.steering import heading_command, pull_string
+from core.wavefront import cost_from_distance, descent_path, navigation_function, obstacle_distance
 from core.world import parse_world
 
 IAS = Path(__file__).resolve().parents[1] / "maps" / "ias"

@@ -1,14 +1,31 @@
-"""Door closed detection: is the expected opening there in the laser scan?"""
+"""The door check: is the expected opening there in the laser scan?
+
+Before a door edge the navigator turns to face the door (:meth:`DoorCheck.heading_error`)
+and decides from one scan taken after the turn (:meth:`DoorCheck.look`): the opening is
+measured (the door is open, and where it is seen corrects the estimate along the wall,
+:func:`shifted_along`), or enough beams through it stop short (the door is closed).
+
+Examples
+--------
+>>> from core.interpoints import Door, Orientation
+>>> check = DoorCheck(32, 33, DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0))
+>>> round(math.degrees(check.heading_error(Pose(2.5, 1.8, 0.0))))    # the door is to the left
+90
+>>> check.look(np.full(361, 0.9), Pose(2.5, 1.8, np.pi / 2), 0.5)[0]  # a leaf 0.9 m ahead
+<DoorVerdict.CLOSED: 'closed'>
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
 from core.doors import DoorGap
 from core.frames import LASER_ANGLES
-from core.geometry import Pose
+from core.geometry import Pose, wrap_angle
 from core.interpoints import Orientation
 
 
@@ -115,3 +132,52 @@ def measure_opening(
         return None
     centre = 0.5 * float(lo + hi)
     return Opening(centre, float(hi - lo), centre - 0.5 * (gap.a + gap.b))
+
+
+def shifted_along(pose: Pose, gap: DoorGap, offset: float) -> Pose:
+    """``pose`` moved by ``-offset`` (m) along the wall of ``gap``'s door: the correction a
+    measured :class:`Opening` gives.
+
+    >>> from core.interpoints import Door, Orientation
+    >>> gap = DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0)
+    >>> shifted_along(Pose(2.5, 1.8, 0.0), gap, -0.1).x
+    2.6
+    """
+    if gap.door.orientation is Orientation.HORIZONTAL:
+        return Pose(pose.x - offset, pose.y, pose.theta)
+    return Pose(pose.x, pose.y - offset, pose.theta)
+
+
+class DoorVerdict(Enum):
+    """What a look at a door found."""
+
+    OPEN = "open"                # its opening is measured
+    CLOSED = "closed"            # the beams through it stop short
+    LOOKS_OPEN = "looks open"    # neither: not enough of it seen to call it closed
+
+
+@dataclass(frozen=True, slots=True)
+class DoorCheck:
+    """The door on the edge ``a`` -> ``b`` the navigator is checking; ``gap`` is None when
+    the world has no gap at its DOOR centre (then there is nothing to check)."""
+
+    a: int
+    b: int
+    gap: DoorGap | None
+
+    def heading_error(self, pose: Pose) -> float:
+        """How far (rad) the robot at ``pose`` must turn to face the door's centre."""
+        cx, cy = self.gap.door.x, self.gap.door.y
+        return wrap_angle(math.atan2(cy - pose.y, cx - pose.x) - pose.theta)
+
+    def look(self, ranges: np.ndarray, at_scan: Pose, blocked_fraction: float
+             ) -> tuple[DoorVerdict, Opening | None]:
+        """Decide from a scan (``ranges`` taken at the estimate ``at_scan``): closed when at
+        least ``blocked_fraction`` of the beams through the opening stop short of it."""
+        opening = measure_opening(ranges, at_scan, self.gap)
+        if opening is not None:
+            return DoorVerdict.OPEN, opening
+        fraction = door_blocked_fraction(ranges, at_scan, self.gap)
+        if fraction is not None and fraction >= blocked_fraction:
+            return DoorVerdict.CLOSED, None
+        return DoorVerdict.LOOKS_OPEN, None

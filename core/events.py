@@ -10,16 +10,42 @@ from core.geometry import Pose
 
 
 class NavState(StrEnum):
-    """The states of the thesis' Fig. 10."""
+    """The states of the thesis' Fig. 10, one for every phase the robot rests in.
+
+    Two are *instant*: ``PLANNING`` and ``ALTERNATIVE`` are decisions taken within one cycle
+    (the robot never rests there); they are reported by the ``state`` events of the cycle
+    they are passed in, every other state also by ``NavOutput.state``. ``READY`` and ``DONE``
+    are *idle*: a GoTo may start, the waypoint file may be replaced.
+
+    >>> sorted(s.value for s in NavState if s.instant)
+    ['alternative', 'planning']
+    >>> NavState.DONE.idle, NavState.WAIT_RESUME.idle
+    (True, False)
+    """
 
     READY = "ready"                      # wait for a new target
-    PLANNING = "planning"                # sequence of intermediate points planning
-    FOLLOWING = "following"              # obstacle-free path calculating
-    LOCALIZING = "localizing"            # robot localization
-    CORRECTING = "correcting"            # position correction (final approach at a station)
-    ALTERNATIVE = "alternative"          # alternative intermediate point finding
+    PLANNING = "planning"                # sequence of intermediate points planning (instant)
+    LOCALIZING = "localizing"            # robot localization: stand until a scan gives the fix
+    FOLLOWING = "following"              # obstacle-free path calculating: drive the sequence
+    BACKING_OFF = "backing_off"          # back away from a bumper contact, then follow again
+    FACING_DOOR = "facing_door"          # turn on the spot towards the door ahead
+    CHECKING_DOOR = "checking_door"      # stand until a scan says whether the door is open
+    CORRECTING = "correcting"            # position correction: drive to the exact station point
+    TURNING = "turning"                  # turn to the station's final heading
+    VERIFYING = "verifying"              # localize at the station again: correct once more?
+    ALTERNATIVE = "alternative"          # alternative intermediate point finding (instant)
     WAIT_RESUME = "wait_resume"          # wait for resume signal
-    DONE = "done"
+    DONE = "done"                        # the station is reached: wait for a new target
+
+    @property
+    def instant(self) -> bool:
+        """Passed within one cycle, never the state a cycle ends in."""
+        return self in (NavState.PLANNING, NavState.ALTERNATIVE)
+
+    @property
+    def idle(self) -> bool:
+        """No navigation is running: GoTo and a new waypoint file are taken."""
+        return self in (NavState.READY, NavState.DONE)
 
 
 class Result(StrEnum):

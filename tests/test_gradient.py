@@ -10,18 +10,16 @@ import pytest
 
 from core.frames import STOP, VelocityCommand
 from core.geometry import Pose, point_segment_distance, wrap_angle
-from core.gradient import (
-    GradientConfig,
-    GradientPlanner,
-    clearance_speed,
+from core.gradient import GradientConfig, GradientPlanner
+from core.localgrid import GridConfig, LocalGrid, Window
+from core.steering import clearance_speed, heading_command
+from core.wavefront import (
     cost_from_distance,
     descent_direction,
-    heading_command,
     intrinsic_cost,
     navigation_function,
     obstacle_distance,
 )
-from core.localgrid import GridConfig, LocalGrid, Window
 from core.world import parse_world
 from tests.scanhelpers import cast_scan
 
@@ -391,16 +389,15 @@ def laser_scan(pose: Pose, segs: np.ndarray) -> np.ndarray:
     return cast_scan(pose.x, pose.y, pose.theta, segs)
 
 
-def drive(grid: LocalGrid, start: Pose, goal, cycles: int, *, laser_segs=None, exact=False,
-          heading=None, tolerance=0.1):
+def drive(grid: LocalGrid, start: Pose, goal, cycles: int, *, laser_segs=None, tolerance=0.1):
     planner = GradientPlanner()
     pose, poses, res = start, [start], None
     for k in range(cycles):
         grid.time = k * DT
         if laser_segs is not None and k % 2 == 0:        # a scan every 200 ms
             grid.add_laser(laser_scan(pose, laser_segs), pose, grid.time)
-        res = planner.update(grid, pose, goal, exact=exact, final_heading=heading)
-        if (exact and res.arrived) or (not exact and math.dist((pose.x, pose.y), goal) < tolerance):
+        res = planner.update(grid, pose, goal)
+        if math.dist((pose.x, pose.y), goal) < tolerance:
             break
         pose = step_unicycle(pose, res.command)
         poses.append(pose)
@@ -432,17 +429,6 @@ def test_robot_heads_steadily_for_a_goal_far_outside_the_window():
     closest = min(point_segment_distance(p.x, p.y, np.array([[12.0, 3.0, 12.0, 7.0]])).min()
                   for p in poses)
     assert closest >= 0.27
-
-
-def test_exact_approach_stops_within_two_centimetres_and_turns_to_the_final_heading():
-    grid = LocalGrid(room(with_box=False))
-    goal, heading = (4.0, 3.0), math.radians(90.0)
-    poses, res = drive(grid, Pose(3.2, 2.6, math.radians(-30.0)), goal, 600, exact=True,
-                       heading=heading)
-    end = poses[-1]
-    assert res.arrived
-    assert math.dist((end.x, end.y), goal) <= 0.02
-    assert abs(wrap_angle(end.theta - heading)) <= math.radians(1.0)
 
 
 def test_same_inputs_give_the_same_outputs():

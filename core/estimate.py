@@ -1,0 +1,229 @@
+"""The pose estimate and every fix that corrects it (thesis 3.4.3).
+
+The estimate is the odometry composed with a correction transform: ``estimate = correction ⊕
+odometry``. A localization fix replaces the correction, it never moves the robot. Fixes come
+from
+
+- the feature of a waypoint (corner, corridor or wall, :func:`core.localization.localize`),
+  asked for with :meth:`Estimate.request` and taken from the next laser scan;
+- whatever the map offers in view once the robot has driven ``relocalize_every_m`` since the
+  last fix (:func:`core.localization.localize_any`);
+- a door gap in a corridor wall seen ahead while driving by (the one feature that fixes the
+  position along a corridor), and the opening measured in a door check.
+
+Units: metres, radians, seconds.
+
+Examples
+--------
+>>> from core.geometry import Pose
+>>> from core.world import parse_world
+>>> from core.localgrid import LocalGrid
+>>> from core.navconfig import NavConfig
+>>> world = parse_world("width 6000\\nheight 6000\\n0 0 6000 0")
+>>> est = Estimate(world, NavConfig(), LocalGrid(world), lambda kind, text, **data: None)
+>>> est.correction = Pose(0.1, 0.0, 0.0)         # a fix found the robot 10 cm further on
+>>> est.at(Pose(2.0, 1.0, 0.0)).x
+2.1
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from core.doorcheck import measure_opening, shifted_along
+from core.doors import DoorGap
+from core.events import LocalizationFix
+from core.frames import SensorFrame
+from core.geometry import IDENTITY, Pose, compose, inverse, wrap_angle
+from core.interpoints import Orientation, Point, Waypoints
+from core.localgrid import LocalGrid
+from core.localization import localize, localize_any
+from core.navconfig import NavConfig
+from core.world import World
+
+Emit = Callable[..., None]
+"""``emit(kind, text, **data)``: how the estimate reports an event."""
+
+
+class Estimate:
+    """The pose estimate of the navigator, its pending localization and its fixes.
+
+    Parameters
+    ----------
+    world : World
+    config : NavConfig
+        ``localization``, the gates ``fix_gate_m``/``fix_gate_deg``/``door_fix_gate_m``,
+        ``scan_wait_s`` and ``relocalize_every_m``.
+    grid : LocalGrid
+        Its sensor memory is cleared when a fix moves the estimate by more than 3 cm.
+    emit : callable
+        ``emit(kind, text, **data)`` reports an event (``fix``, ``nofix``, ``badfix``).
+
+    Attributes
+    ----------
+    pending : Point | None
+        The point whose feature the next usable scan is to find.
+    fix : LocalizationFix | None
+        The fix taken in the current cycle.
+    localized_once : bool
+        Whether any fix was taken yet (the start pose is known).
+    """
+
+    def __init__(self, world: World, config: NavConfig, grid: LocalGrid, emit: Emit) -> None:
+        self.world = world
+        self.config = config
+        self.grid = grid
+        self._emit = emit
+        self.correction = IDENTITY
+        self.odometry = IDENTITY
+        self.started = False
+        self.localized_once = False
+        self.since_fix_m = 0.0            # driven since the last fix (m)
+        self.pending: Point | None = None
+        self.requested_at = 0.0
+        self.fix: LocalizationFix | None = None
+        self._cycle = 0
+        self._time = 0.0
+        self.waypoints: Waypoints | None = None
+        self._gaps: dict[tuple[float, float], DoorGap] = {}
+        self._doors_passed: set[tuple[float, float]] = set()
+
+    def load(self, waypoints: Waypoints, gaps: dict[tuple[float, float], DoorGap]) -> None:
+        """Use these waypoints (corners, points) and door gaps (by rounded door centre)."""
+        self.waypoints = waypoints
+        self._gaps = gaps
+        self._doors_passed = set()
+
+    @property
+    def pose(self) -> Pose:
+        return compose(self.correction, self.odometry)
+
+    def at(self, odometry: Pose) -> Pose:
+        """The estimate at the time the odometry read ``odometry``."""
+        return compose(self.correction, odometry)
+
+    def begin(self, frame: SensorFrame) -> bool:
+        """A new cycle; True on the very first frame, whose odometry is the start pose."""
+        self._cycle, self._time = frame.cycle, frame.time
+        self.fix = None
+        first = not self.started
+        if first:
+            self.odometry = frame.odometry
+            self.started = True
+        self.since_fix_m += frame.odometry.distance_to(self.odometry)
+        self.odometry = frame.odometry
+        return first
+
+    # ------------------------------------------------------------------ at a waypoint
+    def request(self, point: Point) -> None:
+        """Localize with ``point``'s feature from the next scan (nothing when localization is
+        off or the point has no localization info)."""
+        if not self.config.localization or point.localization is None:
+            return
+        self.pending = point
+        self.requested_at = self._time
+
+    def take(self, frame: SensorFrame) -> None:
+        """Try the pending localization with this frame's scan; it ends (with a fix, a
+        rejected or a missing one) unless there is no new scan yet and ``scan_wait_s`` has not
+        passed."""
+        point = self.pending
+        scan = frame.laser
+        if scan is None or scan.stamp <= self.requested_at:
+            if self._time - self.requested_at > self.config.scan_wait_s:
+                self._emit("nofix", f"no laser scan to localize at {point.number}")
+                self.pending = None
+            return
+        estimate = self.at(scan.pose)
+        result = localize(scan.ranges, estimate, point, self.waypoints.corners)
+        if result is None:
+            self._emit("nofix", f"no {point.localization.kind.value.lower()} found at "
+                       f"{point.number}: going on without a fix", point=point.number)
+        else:
+            corrected = result.pose
+            dist = estimate.distance_to(corrected)
+            dth = math.degrees(abs(wrap_angle(corrected.theta - estimate.theta)))
+            if result.rejected or dist > self.config.fix_gate_m or \
+                    dth > self.config.fix_gate_deg:
+                self._emit("badfix", f"localization at {point.number} rejected: it would "
+                           f"correct {dist:.2f} m, {dth:.0f} deg", point=point.number)
+            else:
+                self.apply(corrected, scan.pose, point, result.method)
+        self.pending = None
+
+    def apply(self, corrected: Pose, odometry_at_scan: Pose, point: Point, method: str) -> None:
+        """Take a fix: the robot was at ``corrected`` when the odometry read
+        ``odometry_at_scan``; ``point`` and ``method`` name it in the event."""
+        before = self.at(odometry_at_scan)
+        self.correction = compose(corrected, inverse(odometry_at_scan))
+        self.fix = LocalizationFix(self._cycle, point.number, method, before, corrected)
+        self.localized_once = True
+        self.since_fix_m = 0.0
+        if before.distance_to(corrected) > 0.03:
+            self.grid.clear_sensors()  # what was seen before was placed with the old estimate
+        self._emit("fix", f"localized at {point.number} by {method}: corrected "
+                   f"{before.distance_to(corrected):.3f} m, "
+                   f"{math.degrees(abs(wrap_angle(corrected.theta - before.theta))):.1f} deg",
+                   point=point.number, method=method)
+
+    def door_fix(self, at_scan: Pose, odometry_at_scan: Pose, gap: DoorGap, offset: float,
+                 point: Point, method: str = "door") -> None:
+        """Correct along the wall of ``gap`` by a door opening measured ``offset`` (m) off."""
+        self.apply(shifted_along(at_scan, gap, offset), odometry_at_scan, point, method)
+
+    # ------------------------------------------------------------------ on the way
+    def on_the_way(self, frame: SensorFrame, last_point: int) -> None:
+        """While following (no localization pending): a door gap passed by, else -- after
+        ``relocalize_every_m`` of driving -- whatever the map offers in view. Fixes are named
+        after ``last_point``, the point reached last."""
+        if frame.laser is None or self.pending is not None or not self.config.localization:
+            return
+        self._passing_door_fix(frame, last_point)
+        if self.since_fix_m >= self.config.relocalize_every_m:
+            self._fix_on_the_way(frame, last_point)
+
+    def _fix_on_the_way(self, frame: SensorFrame, last_point: int) -> None:
+        """Localize between waypoints with a corner, corridor or wall in view: detours and
+        long legs must not let the estimate drift."""
+        scan = frame.laser
+        at_scan = self.at(scan.pose)
+        result = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
+        self.since_fix_m = 0.0  # tried: wait another stretch whatever came of it
+        if result is None or result.rejected:
+            return
+        self.apply(result.pose, scan.pose, self.waypoints.points[last_point], result.method)
+
+    def _passing_door_fix(self, frame: SensorFrame, last_point: int) -> None:
+        """Fix the coordinate along a wall from a door opening seen ahead while driving by.
+
+        A door gap is taken once as the robot approaches it (1..2.5 m ahead, 0.5..2 m aside).
+        """
+        scan = frame.laser
+        at_scan = self.at(scan.pose)
+        for key, gap in self._gaps.items():
+            door = gap.door
+            horizontal = door.orientation is Orientation.HORIZONTAL
+            along = (door.x - at_scan.x) if horizontal else (door.y - at_scan.y)
+            across = abs(door.y - at_scan.y) if horizontal else abs(door.x - at_scan.x)
+            heading = math.cos(at_scan.theta) if horizontal else math.sin(at_scan.theta)
+            if key in self._doors_passed:
+                if abs(along) > 5.0:
+                    self._doors_passed.discard(key)
+                continue
+            if not (1.0 <= abs(along) <= 2.5 and 0.5 <= across <= 2.0 and
+                    along * heading > 0.0 and abs(heading) > 0.9):
+                continue
+            # heading errors shift far wall points along the wall: fix heading first
+            method = "door"
+            first = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
+            if first is not None and not first.rejected and \
+                    first.method != "corner":
+                at_scan, method = first.pose, f"{first.method}+door"
+            opening = measure_opening(scan.ranges, at_scan, gap, width_tol=0.15)
+            if opening is None or abs(opening.offset) > self.config.door_fix_gate_m:
+                continue
+            self._doors_passed.add(key)
+            self.door_fix(at_scan, scan.pose, gap, opening.offset,
+                          self.waypoints.points[last_point], method)
+            return

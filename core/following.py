@@ -1,0 +1,245 @@
+"""Following the waypoint sequence: where the robot is in it, and the checkers of each leg.
+
+A *leg* is the way from one point of the sequence to the next. Each cycle of a leg the
+:class:`Follower` asks, in this order: is the final point close enough for the exact approach,
+is an intermediate point reached (the cyan circle), is the next point occupied (its magenta
+clearance circle, for ``occupied_for_s``), is there a free path (the gradient method; none
+for ``no_path_s``), and is the robot making progress (``progress_min_m`` closer within
+``progress_window_s``). The three checkers are small objects in the manner of navigation2's
+progress and goal checkers: ``reset`` at the start of a leg, one question per cycle.
+
+Units: metres, seconds.
+
+Examples
+--------
+>>> p = ProgressChecker(min_m=0.3, window_s=25.0)
+>>> p.reset(0.0)
+>>> p.stuck(5.0, 1.0), p.stuck(4.9, 20.0), p.stuck(4.8, 26.5)
+(False, False, True)
+>>> o = OccupancyChecker(hold_s=2.0)
+>>> o.occupied(True, 0.0), o.occupied(True, 1.0), o.occupied(True, 2.0)
+(False, False, True)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from core.frames import STOP, VelocityCommand
+from core.geometry import Pose, wrap_angle
+from core.gradient import GradientPlanner
+from core.interpoints import Point
+from core.localgrid import LocalGrid, Window
+from core.navconfig import NavConfig
+
+
+class ProgressChecker:
+    """Whether the robot got ``min_m`` closer to the goal within ``window_s``.
+
+    The best distance so far and when it was reached are kept; ``stuck`` is True once
+    ``window_s`` passed without a new best that beats the old one by ``min_m``.
+    """
+
+    def __init__(self, min_m: float, window_s: float) -> None:
+        self.min_m = min_m
+        self.window_s = window_s
+        self.best = math.inf
+        self.since = 0.0
+
+    def reset(self, time: float) -> None:
+        """A new leg at ``time`` (s): no distance known yet."""
+        self.best = math.inf
+        self.since = time
+
+    def restart(self, time: float) -> None:
+        """Give the robot a new window from ``time`` (s), keeping the best distance (after a
+        bumper contact trying around gets its own time)."""
+        self.since = time
+
+    def stuck(self, distance: float, time: float) -> bool:
+        if distance < self.best - self.min_m:
+            self.best = distance
+            self.since = time
+            return False
+        return time - self.since > self.window_s
+
+
+class _HeldChecker:
+    """True once a condition has held without a break for ``hold_s`` (the first cycle it
+    holds only starts the clock)."""
+
+    def __init__(self, hold_s: float) -> None:
+        self.hold_s = hold_s
+        self.since: float | None = None
+
+    def reset(self) -> None:
+        self.since = None
+
+    def _held(self, condition: bool, time: float) -> bool:
+        if not condition:
+            self.since = None
+            return False
+        if self.since is None:
+            self.since = time
+            return False
+        return time - self.since >= self.hold_s
+
+
+class OccupancyChecker(_HeldChecker):
+    """Whether the next point's clearance circle has been occupied for ``hold_s``."""
+
+    def occupied(self, seen: bool, time: float) -> bool:
+        return self._held(seen, time)
+
+
+class NoPathChecker(_HeldChecker):
+    """Whether the gradient method has found no free path for ``hold_s``."""
+
+    def blocked(self, path_exists: bool, time: float) -> bool:
+        return self._held(not path_exists, time)
+
+
+class Leg(Enum):
+    """What one cycle of following found."""
+
+    DRIVE = "drive"                # go on with the command
+    APPROACH = "approach"          # the final point is close: the exact approach takes over
+    REACHED = "reached"            # the intermediate point is reached
+    OCCUPIED = "occupied"          # the next point is occupied
+    NO_PATH = "no path"            # no free path for too long
+    NO_PROGRESS = "no progress"    # no progress for too long
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    leg: Leg
+    command: VelocityCommand = STOP
+    distance: float = math.inf     # to the next point (m)
+
+
+def nearest_point(points: Mapping[int, Point], pose: Pose) -> int:
+    """The point nearest to ``pose`` (of equally near ones the lowest number)."""
+    return min(points.values(),
+               key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.number)).number
+
+
+def point_at(points: Mapping[int, Point], pose: Pose, radius: float) -> int | None:
+    """The nearest point within ``radius`` (m) of ``pose``, or None."""
+    if not points:
+        return None
+    n = nearest_point(points, pose)
+    p = points[n]
+    return n if math.hypot(p.x - pose.x, p.y - pose.y) <= radius else None
+
+
+def escape_command(window: Window, est: Pose, distance: float, speed: float) -> VelocityCommand:
+    """No free path from here: when an obstacle is closer than ``distance`` (m) (someone
+    stepped up to the robot), creep away from it at ``speed`` (m/s) -- if the other side is
+    free -- so that the wavefront can find a way again; else stand."""
+    ii, jj = np.nonzero(window.occ)
+    if ii.size == 0:
+        return STOP
+    cx = window.origin[0] + (ii + 0.5) * window.resolution
+    cy = window.origin[1] + (jj + 0.5) * window.resolution
+    d2 = (cx - est.x) ** 2 + (cy - est.y) ** 2
+    k = int(np.argmin(d2))
+    if d2[k] > distance ** 2:
+        return STOP
+    bearing = wrap_angle(math.atan2(cy[k] - est.y, cx[k] - est.x) - est.theta)
+    ahead = abs(bearing) < math.pi / 2
+    # only if the other side is free for a while: look at the cells behind (or ahead)
+    v = -speed if ahead else speed
+    px, py = est.to_world(math.copysign(0.45, v), 0.0)
+    i, j = window.cell_of(px, py)
+    if not window.inside(i, j) or window.occ[i, j]:
+        return STOP
+    return VelocityCommand(v, 0.0)
+
+
+class Follower:
+    """The sequence being followed, the robot's place in it, and the leg's checkers.
+
+    Attributes
+    ----------
+    sequence : tuple[int, ...]
+        The planned points, the one the robot starts from first.
+    index : int
+        The next point's index in ``sequence``.
+    last_point : int | None
+        The point reached last (also between GoTos).
+    bumps : int
+        Bumper contacts since the GoTo (or Resume).
+    """
+
+    def __init__(self, config: NavConfig) -> None:
+        self.config = config
+        self.sequence: tuple[int, ...] = ()
+        self.index = 0
+        self.last_point: int | None = None
+        self.bumps = 0
+        self.progress = ProgressChecker(config.progress_min_m, config.progress_window_s)
+        self.occupancy = OccupancyChecker(config.occupied_for_s)
+        self.no_path = NoPathChecker(config.no_path_s)
+
+    @property
+    def next_point(self) -> int | None:
+        return self.sequence[self.index] if self.index < len(self.sequence) else None
+
+    @property
+    def final(self) -> bool:
+        return self.index == len(self.sequence) - 1
+
+    def start(self, sequence: tuple[int, ...], time: float) -> None:
+        """Follow ``sequence`` from its first point (where the robot is) at ``time`` (s)."""
+        self.sequence = sequence
+        self.index = 1 if len(sequence) > 1 else 0
+        self.last_point = sequence[0]
+        self.reset_leg(time)
+
+    def advance(self, time: float) -> None:
+        """The next point is reached: the leg after it starts."""
+        self.last_point = self.sequence[self.index]
+        self.index += 1
+        self.reset_leg(time)
+
+    def skip_to(self, index: int, time: float) -> None:
+        self.index = index
+        self.reset_leg(time)
+
+    def clear(self) -> None:
+        self.sequence = ()
+        self.index = 0
+
+    def reset_leg(self, time: float) -> None:
+        self.occupancy.reset()
+        self.no_path.reset()
+        self.progress.reset(time)
+
+    def step(self, est: Pose, goal: Point, grid: LocalGrid, gradient: GradientPlanner,
+             time: float) -> Verdict:
+        """One cycle towards ``goal`` (the next point) from the estimate ``est``."""
+        cfg = self.config
+        d = math.hypot(goal.x - est.x, goal.y - est.y)
+        final = self.final
+        if final and d < cfg.approach_radius:
+            return Verdict(Leg.APPROACH, STOP, d)
+        if not final and d < cfg.reach_radius:
+            return Verdict(Leg.REACHED, STOP, d)
+        seen = d < cfg.clearance_check_range and grid.occupied_near(
+            goal.x, goal.y, cfg.clearance_radius, "sensor")
+        if self.occupancy.occupied(seen, time):
+            return Verdict(Leg.OCCUPIED, STOP, d)
+        result = gradient.update(grid, est, (goal.x, goal.y))
+        if self.no_path.blocked(result.path_exists, time):
+            return Verdict(Leg.NO_PATH, STOP, d)
+        if not result.path_exists:
+            return Verdict(Leg.DRIVE, escape_command(result.window, est, cfg.escape_distance,
+                                                     cfg.escape_speed), d)
+        if self.progress.stuck(d, time):
+            return Verdict(Leg.NO_PROGRESS, STOP, d)
+        return Verdict(Leg.DRIVE, result.command, d)

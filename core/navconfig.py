@@ -1,0 +1,52 @@
+"""The navigator's parameters (:class:`NavConfig`), in SI units; they travel in recordings.
+
+>>> NavConfig.from_dict({"reach_radius": 0.7, "unknown": 1}).reach_radius
+0.7
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Parameters of the navigator (SI units). ``to_dict``/``from_dict`` travel in recordings."""
+
+    reach_radius: float = REACH_RADIUS          # cyan circle: an intermediate point is reached
+    clearance_radius: float = CLEARANCE_RADIUS  # magenta circle: the point is occupied if this is
+    clearance_check_range: float = 2.5   # check occupation when the robot is this close
+    occupied_for_s: float = 2.0          # ... and it stays occupied this long
+    approach_radius: float = 0.5         # switch to the exact final approach
+    target_tolerance: float = 0.03
+    heading_tolerance_deg: float = 1.5
+    approach_speed: float = 0.15
+    approach_max_s: float = 40.0         # give the exact approach this long, then turn
+    turn_speed: float = 0.8              # rad/s
+    final_passes: int = 3
+    no_path_s: float = 6.0
+    progress_window_s: float = 25.0
+    progress_min_m: float = 0.3
+    bump_limit: int = 3
+    backoff_s: float = 1.2
+    backoff_speed: float = 0.15
+    localization: bool = True
+    fix_gate_m: float = 0.6
+    fix_gate_deg: float = 20.0
+    start_fix_required: bool = True
+    door_blocked_fraction: float = 0.5
+    escape_distance: float = 0.45        # creep away from an obstacle this close ...
+    escape_speed: float = 0.08           # ... at this speed, when no path is left
+    relocalize_every_m: float = 1.5      # localize on the way after this much driving
+    door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
+    scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> NavConfig:
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in names})

@@ -1,0 +1,109 @@
+"""From the navigation function to a velocity command: where to head, and how fast.
+
+:func:`pull_string` picks the farthest point of the descent path a straight line reaches
+without more risk; :func:`clearance_at` and :func:`clearance_speed` slow the robot near
+obstacles; :func:`heading_command` turns a direction into a
+:class:`core.frames.VelocityCommand` (on the spot when far off). Units: metres, radians,
+seconds; cell coordinates index ``[ix, iy]`` like :class:`core.localgrid.Window`.
+
+>>> round(clearance_speed(0.635), 3), heading_command(0.0, 0.0, 0.4).v
+(0.225, 0.4)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from core.frames import VelocityCommand
+from core.geometry import wrap_angle
+from core.gradientconfig import GradientConfig
+from core.localgrid import Window
+
+
+def pull_string(cost: np.ndarray, start: tuple[float, float], path: np.ndarray) -> int:
+    """Index of the farthest point of ``path`` the robot can head for in a straight line.
+
+    ``path`` holds cell coordinates ``(K, 2)`` (``path[0]`` the robot's cell), ``start`` the
+    robot's continuous cell coordinates. Point ``k`` qualifies when every cell on the segment
+    from ``start`` to it is finite and no costlier than the costliest cell of ``path[:k+1]``:
+    the short cut takes no more risk than the way it cuts. 0 when none qualifies.
+
+    >>> cost = np.zeros((6, 6)); cost[2:4, 2:4] = np.inf
+    >>> pull_string(cost, (0.0, 0.0), np.array([[0, 0], [1, 1], [1, 2], [1, 3], [2, 4]]))
+    3
+    """
+    k = path.shape[0] - 1
+    if k < 1:
+        return 0
+    n, m = cost.shape
+    ends = path[1:].astype(float)
+    span = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).max()
+    t = np.linspace(0.0, 1.0, int(math.ceil(2.0 * span)) + 2)
+    su = start[0] + t[None, :] * (ends[:, 0:1] - start[0])
+    sv = start[1] + t[None, :] * (ends[:, 1:2] - start[1])
+    ii = np.clip(np.rint(su).astype(np.int64), 0, n - 1)
+    jj = np.clip(np.rint(sv).astype(np.int64), 0, m - 1)
+    seg = cost[ii, jj].max(axis=1)
+    way = np.maximum.accumulate(cost[path[:, 0], path[:, 1]])[1:]
+    ok = np.isfinite(seg) & (seg <= way + 1e-9)
+    hits = np.flatnonzero(ok)
+    return int(hits[-1]) + 1 if hits.size else 0
+
+
+# --------------------------------------------------------------------------- commands
+def clearance_at(win: Window, x: float, y: float, reach: float) -> float:
+    """Distance (m) from ``(x, y)`` to the nearest occupied cell centre within ``reach`` (m) of
+    it (looked for in a square patch), ``inf`` when there is none that close."""
+    n, m = win.occ.shape
+    u, v = win.to_cell(x, y)
+    k = int(math.ceil(reach / win.resolution))
+    i0, j0 = max(round(u) - k, 0), max(round(v) - k, 0)
+    ii, jj = np.nonzero(win.occ[i0:round(u) + k + 1, j0:round(v) + k + 1])
+    if ii.size == 0:
+        return math.inf
+    d2 = ((ii + i0 - u) ** 2 + (jj + j0 - v) ** 2).min()
+    d = math.sqrt(float(d2)) * win.resolution
+    return d if d <= reach else math.inf
+
+
+def clearance_speed(clearance: float, config: GradientConfig | None = None) -> float:
+    """Allowed speed (m/s) at ``clearance`` (m) from the nearest obstacle.
+
+    0 inside the robot radius, ``v_min`` at it, rising linearly to ``v_max`` at
+    ``slow_distance``.
+
+    >>> [round(clearance_speed(c), 3) for c in (0.2, 0.27, 0.635, 2.0)]
+    [0.0, 0.05, 0.225, 0.4]
+    """
+    cfg = config or GradientConfig()
+    if not clearance >= cfg.robot_radius:
+        return 0.0
+    f = min(max((clearance - cfg.robot_radius) / (cfg.slow_distance - cfg.robot_radius), 0.0), 1.0)
+    return cfg.v_min + (cfg.v_max - cfg.v_min) * f
+
+
+def _turn_to(err: float, cfg: GradientConfig) -> VelocityCommand:
+    """Turn on the spot towards a heading error ``err`` (rad), at ``w_min .. w_max``."""
+    w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(err))), err)
+    return VelocityCommand(0.0, w)
+
+
+def heading_command(direction: float, theta: float, speed: float,
+                    config: GradientConfig | None = None) -> VelocityCommand:
+    """Steer heading ``theta`` towards world angle ``direction`` (rad), at most ``speed`` (m/s).
+
+    Beyond ``turn_in_place`` of heading error the robot turns on the spot; below it the speed
+    falls linearly with the error and the turn rate is ``k_heading`` times it.
+
+    >>> heading_command(math.pi / 2, 0.0, 0.4).v, heading_command(0.1, 0.0, 0.4).v > 0.3
+    (0.0, True)
+    """
+    cfg = config or GradientConfig()
+    e = wrap_angle(direction - theta)
+    if abs(e) > cfg.turn_in_place:
+        return _turn_to(e, cfg)
+    w = max(-cfg.w_max, min(cfg.w_max, cfg.k_heading * e))
+    return VelocityCommand(speed * (1.0 - abs(e) / cfg.turn_in_place), w)
+

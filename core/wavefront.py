@@ -1,0 +1,275 @@
+"""The gradient method's fields: intrinsic cost, navigation function and its descent.
+
+On the robot-centred window of :mod:`core.localgrid` (arrays indexed ``[ix, iy]``):
+
+1. **Intrinsic cost** of each cell from its distance ``d`` to the nearest obstacle: infinite
+   when ``d < robot_radius`` (the robot would touch it), falling smoothly to zero at
+   ``safe_distance``: ``cost = cost_scale * ((safe - d) / (safe - radius)) ** cost_exponent``.
+2. **Navigation function** ``N``: the cheapest cost of a path from each cell to the goal cell,
+   over the 8-connected grid, where a step of length ``L`` between cells ``a`` and ``b`` costs
+   ``L * (1 + (cost[a] + cost[b]) / 2)`` -- path length plus intrinsic cost along the way. It
+   is a wavefront from the goal (Dijkstra over a cached grid graph; only the weights change).
+3. **Descent**: the direction of ``-grad N`` at a point, and the descent path along the
+   wavefront's predecessors.
+
+Examples
+--------
+>>> occ = np.zeros((30, 30), dtype=bool)
+>>> occ[15, 5:25] = True                                    # a wall across the middle
+>>> cost = intrinsic_cost(occ, 0.1)
+>>> bool(np.isinf(cost[15, 10])), float(cost[2, 10])        # on the wall; far from it
+(True, 0.0)
+>>> field = navigation_function(cost, (5, 15), resolution=0.1)
+>>> bool(field[25, 15] > 2.0)                               # around the wall, not through it
+True
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from core.gradientconfig import GradientConfig
+
+OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+"""The 8 neighbours of a cell, in the order of a :class:`GridGraph`'s edge slots."""
+_STEP = np.array([math.hypot(di, dj) for di, dj in OFFSETS])
+
+
+# --------------------------------------------------------------------------- intrinsic cost
+def obstacle_distance(occ: np.ndarray, resolution: float, margin: float = 0.0) -> np.ndarray:
+    """Distance (m) from each cell centre to the nearest occupied cell centre, less ``margin``.
+
+    The Euclidean distance transform (floored at 0 after the margin); occupied cells are 0,
+    and all cells are ``inf`` when nothing is occupied. An obstacle may lie anywhere in its
+    cell: a ``margin`` of half a cell makes the distance a lower bound along the axes.
+
+    >>> occ = np.zeros((1, 7), dtype=bool); occ[0, 0] = True
+    >>> obstacle_distance(occ, 0.1).round(3).tolist()
+    [[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]]
+    """
+    occ = np.asarray(occ, dtype=bool)
+    if not occ.any():
+        return np.full(occ.shape, np.inf)
+    d = distance_transform_edt(~occ)
+    d *= resolution
+    if margin:
+        d -= margin
+        np.maximum(d, 0.0, out=d)
+    return d
+
+
+def cost_from_distance(dist: np.ndarray, config: GradientConfig | None = None) -> np.ndarray:
+    """The intrinsic cost of cells at obstacle distance ``dist`` (m).
+
+    ``inf`` below ``robot_radius``, ``cost_scale`` at it, falling as a power to 0 at
+    ``safe_distance`` and beyond.
+
+    >>> cost_from_distance(np.array([0.1, 0.27, 0.485, 0.7, 3.0])).round(3).tolist()
+    [inf, 4.0, 1.0, 0.0, 0.0]
+    """
+    cfg = config or GradientConfig()
+    r, s = cfg.robot_radius, cfg.safe_distance
+    x = np.clip((s - np.asarray(dist, dtype=float)) / (s - r), 0.0, None)
+    cost = cfg.cost_scale * x ** cfg.cost_exponent
+    cost[np.asarray(dist) < r] = np.inf
+    return cost
+
+
+def intrinsic_cost(occ: np.ndarray, cell: float,
+                   config: GradientConfig | None = None) -> np.ndarray:
+    """Intrinsic cost of each cell of the occupancy ``occ`` with cells of side ``cell`` (m).
+
+    ``cost_from_distance(obstacle_distance(occ, cell, config.distance_margin), config)``.
+    """
+    cfg = config or GradientConfig()
+    return cost_from_distance(obstacle_distance(occ, cell, cfg.distance_margin), cfg)
+
+
+# --------------------------------------------------------------------------- navigation function
+class GridGraph:
+    """The 8-connected graph of an ``(n, m)`` grid as a CSR matrix whose structure is built once.
+
+    Node ``i * m + j`` is cell ``(i, j)``; every node has 8 edge slots in the order of
+    ``OFFSETS``; slots leaving the grid point at the node itself with infinite weight (no
+    edge). :meth:`navigation_function` rewrites only the weights in place.
+    """
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        n, m = shape
+        self.shape = (n, m)
+        node = np.arange(n * m, dtype=np.int32).reshape(n, m)
+        indices = np.repeat(node[:, :, None], 8, axis=2)
+        self._slices = []
+        for d, (di, dj) in enumerate(OFFSETS):
+            src = (slice(max(0, -di), n - max(0, di)), slice(max(0, -dj), m - max(0, dj)))
+            dst = (slice(max(0, di), n - max(0, -di)), slice(max(0, dj), m - max(0, -dj)))
+            indices[src + (d,)] = node[dst]
+            self._slices.append((src, dst, d))
+        data = np.full(n * m * 8, np.inf)
+        indptr = np.arange(0, 8 * n * m + 1, 8, dtype=np.int32)
+        self.matrix = csr_matrix((data, indices.ravel(), indptr), shape=(n * m, n * m))
+        self._data = self.matrix.data.reshape(n, m, 8)
+        if not np.shares_memory(self._data, self.matrix.data):
+            raise RuntimeError("GridGraph: the CSR data array was copied")  # pragma: no cover
+        self._planes = np.full((8, n, m), np.inf)      # weights per direction, contiguous
+
+    def set_weights(self, cost: np.ndarray, resolution: float) -> None:
+        """Edge weights ``L * resolution * (1 + (cost[a] + cost[b]) / 2)`` from the cell costs."""
+        half = 0.5 + 0.5 * np.asarray(cost, dtype=float)
+        for (src, dst, d), step in zip(self._slices, _STEP, strict=True):
+            out = self._planes[d][src]
+            np.add(half[src], half[dst], out=out)
+            out *= step * resolution
+        self._data[...] = self._planes.transpose(1, 2, 0)
+
+    def distances(self, source: int, limit: float = np.inf, return_predecessors: bool = False):
+        """Cheapest path costs from node ``source`` to every node, ``(n, m)``; ``inf``: none.
+
+        With a finite ``limit`` only costs up to it are computed (those beyond read ``inf``).
+        With ``return_predecessors`` also the ``(n, m)`` predecessor of every node on its
+        cheapest path from the source (the graph is symmetric: the next node towards it).
+        """
+        if return_predecessors:
+            dist, pred = dijkstra(self.matrix, directed=True, indices=source, limit=limit,
+                                  return_predecessors=True)
+            return dist.reshape(self.shape), pred.reshape(self.shape)
+        dist = dijkstra(self.matrix, directed=True, indices=source, limit=limit)
+        return dist.reshape(self.shape)
+
+
+@functools.lru_cache(maxsize=8)
+def grid_graph(shape: tuple[int, int]) -> GridGraph:
+    """The cached :class:`GridGraph` of a grid shape (one structure per window size)."""
+    return GridGraph(tuple(int(s) for s in shape))
+
+
+def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
+                        resolution: float = 1.0, limit: float = math.inf,
+                        return_predecessors: bool = False):
+    """The wavefront from ``goal_cell``: cheapest path cost from every cell to the goal.
+
+    Parameters
+    ----------
+    cost : np.ndarray
+        ``(n, m)`` intrinsic costs (``inf`` = forbidden), see :func:`intrinsic_cost`.
+    goal_cell : tuple[int, int]
+        The goal's cell index.
+    resolution : float
+        Cell side (m); the result is in metres of free-space path.
+    limit : float
+        Stop the wavefront at this cost: cells beyond it read ``inf`` (faster).
+    return_predecessors : bool
+        Also return, for every cell, the next cell on its cheapest way to the goal.
+
+    Returns
+    -------
+    np.ndarray
+        ``(n, m)`` float array, 0 at the goal, ``inf`` where the goal cannot be reached (and
+        everywhere but the goal when the goal cell itself is forbidden).
+    np.ndarray, optional
+        ``(n, m)`` int array of flat cell indices (``i * m + j``) of the next cell towards the
+        goal; negative at the goal and where there is none.
+
+    Examples
+    --------
+    >>> navigation_function(np.zeros((3, 4)), (0, 0)).round(3).tolist()[2]
+    [2.0, 2.414, 2.828, 3.828]
+    """
+    cost = np.asarray(cost, dtype=float)
+    gi, gj = int(goal_cell[0]), int(goal_cell[1])
+    n, m = cost.shape
+    if not (0 <= gi < n and 0 <= gj < m):
+        raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
+    graph = grid_graph(cost.shape)
+    graph.set_weights(cost, resolution)
+    return graph.distances(gi * m + gj, limit, return_predecessors)
+
+
+# --------------------------------------------------------------------------- gradient
+def _cell_gradient(f: np.ndarray, i: int, j: int) -> tuple[float, float]:
+    """Finite-difference gradient of ``f`` at cell ``(i, j)`` (per cell), one-sided at infs."""
+    n, m = f.shape
+    c = f[i, j]
+    out = []
+    for lo, hi in (((i - 1, j), (i + 1, j)), ((i, j - 1), (i, j + 1))):
+        a = f[lo] if lo[0] >= 0 and lo[1] >= 0 else math.inf
+        b = f[hi] if hi[0] < n and hi[1] < m else math.inf
+        fa, fb = math.isfinite(a), math.isfinite(b)
+        if fa and fb:
+            out.append(0.5 * (b - a))
+        elif fb:
+            out.append(min(b - c, 0.0))
+        elif fa:
+            out.append(max(c - a, 0.0))
+        else:
+            out.append(0.0)
+    return out[0], out[1]
+
+
+def descent_direction(f: np.ndarray, u: float, v: float) -> tuple[float, float] | None:
+    """Unit vector of ``-grad f`` at continuous cell coordinates ``(u, v)`` (centres at integers).
+
+    The gradients of the four surrounding cells are blended bilinearly (cells where ``f`` is
+    infinite take no part). Where they cancel, the step to the cheapest of the 8 neighbours of
+    the nearest cell is used. ``None`` when no neighbour is cheaper (the goal, or no path).
+
+    >>> f = np.add.outer(np.arange(5.0), np.zeros(5))         # rises along +x
+    >>> [round(c, 6) + 0.0 for c in descent_direction(f, 2.3, 2.0)]
+    [-1.0, 0.0]
+    """
+    n, m = f.shape
+    i0, j0 = math.floor(u), math.floor(v)
+    fu, fv = u - i0, v - j0
+    gx = gy = wsum = 0.0
+    for di, dj, w in ((0, 0, (1 - fu) * (1 - fv)), (1, 0, fu * (1 - fv)),
+                      (0, 1, (1 - fu) * fv), (1, 1, fu * fv)):
+        i, j = i0 + di, j0 + dj
+        if w <= 0.0 or not (0 <= i < n and 0 <= j < m) or not math.isfinite(f[i, j]):
+            continue
+        a, b = _cell_gradient(f, i, j)
+        gx += w * a
+        gy += w * b
+        wsum += w
+    norm = math.hypot(gx, gy)
+    if wsum > 0.0 and norm > 1e-9 * wsum:
+        return (float(-gx / norm), float(-gy / norm))
+    i, j = min(max(round(u), 0), n - 1), min(max(round(v), 0), m - 1)
+    best, arg = f[i, j], None
+    for di, dj in OFFSETS:
+        a, b = i + di, j + dj
+        if 0 <= a < n and 0 <= b < m and f[a, b] < best - 1e-12:
+            best, arg = f[a, b], (di, dj)
+    if arg is None:
+        return None
+    s = math.hypot(*arg)
+    return (arg[0] / s, arg[1] / s)
+
+
+def descent_path(pred: np.ndarray, start: tuple[int, int], max_steps: int = 100_000) -> np.ndarray:
+    """The cells ``(K, 2)`` of the cheapest way from ``start`` to the goal, both included.
+
+    Follows the predecessors of :func:`navigation_function` (``return_predecessors=True``):
+    the path the robot takes by descending the navigation function. Stops after
+    ``max_steps`` steps; a start without a way gives just ``[start]``.
+
+    >>> f, pred = navigation_function(np.zeros((4, 3)), (0, 0), return_predecessors=True)
+    >>> descent_path(pred, (3, 2)).tolist()
+    [[3, 2], [2, 1], [1, 0], [0, 0]]
+    """
+    m = pred.shape[1]
+    flat = pred.ravel()
+    p = int(start[0]) * m + int(start[1])
+    cells = [p]
+    for _ in range(max_steps):
+        p = int(flat[p])
+        if p < 0:
+            break
+        cells.append(p)
+    a = np.array(cells, dtype=np.int64)
+    return np.column_stack((a // m, a % m))
