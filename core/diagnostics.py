@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from core.interpoints import Waypoints
 
 
 class Severity(StrEnum):
@@ -59,3 +63,25 @@ class Diagnostic:
 
 def sort_key(d: Diagnostic) -> tuple[int, int, str]:
     return (d.line, d.col, d.code)
+
+
+class Collector:
+    """Collects diagnostics, locating them through the waypoints' token spans."""
+
+    def __init__(self, wp: Waypoints):
+        self.wp = wp
+        self.items: list[Diagnostic] = []
+
+    def add(self, sev: Severity, line: int, role: str, code: str, msg: str, hint: str) -> None:
+        col, end = self.wp.span(line, role)
+        self.items.append(Diagnostic(sev, max(line, 1), col, end, code, msg, hint))
+
+
+def mm(v: float) -> str:
+    """Metres as whole millimetres (absurd values in short scientific notation)."""
+    return f"{v * 1000:.0f}" if abs(v) < 1e9 else f"{v * 1000:.4g}"
+
+
+def metres(v: float) -> str:
+    """Metres with two decimals (absurd values in short scientific notation)."""
+    return f"{v:.2f}" if abs(v) < 1e9 else f"{v:.4g}"

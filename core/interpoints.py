@@ -10,7 +10,7 @@ Syntax (thesis 4.1.5.3, DESIGN 4.2)::
 Millimetres and degrees in the file, metres and radians in the model.
 
 Diagnostic codes of the language itself (the semantic checks, ``E3xx``/``W3xx`` and
-``E4xx``/``W4xx``, live in :mod:`core.checks`):
+``E4xx``/``W4xx``, live in :mod:`core.checks` and :mod:`core.worldchecks`):
 
 ====  ===========================================================================
 E201  unknown command (a line starts with a point number, ``EDGE`` or ``CORNER``)

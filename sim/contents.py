@@ -25,14 +25,10 @@ import pymunk
 from core.doors import find_gap
 from core.interpoints import Door as CoreDoor
 from core.interpoints import Orientation, Waypoints
+from core.robot import ROBOT_RADIUS
 from core.world import World
 from sim.raycast import box_segments
-from sim.robot import (
-    COLLISION_OBSTACLE,
-    COLLISION_PERSON,
-    COLLISION_WALL,
-    ROBOT_RADIUS,
-)
+from sim.robot import COLLISION_OBSTACLE, COLLISION_PERSON, COLLISION_WALL
 from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec, ScenarioError
 
 WALL_RADIUS = 0.005

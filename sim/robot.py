@@ -19,9 +19,8 @@ import pymunk
 
 from core.frames import BUMPER_COUNT, CYCLE_S
 from core.geometry import Pose, wrap_angle
+from core.robot import ROBOT_RADIUS  # the contact radius (m), defined once in core
 
-ROBOT_RADIUS = 0.27
-"""Contact radius of the robot (m)."""
 ROBOT_MASS = 30.0
 MAX_V = 0.8
 MAX_W = math.radians(100.0)

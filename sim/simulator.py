@@ -32,6 +32,7 @@ import pymunk
 from core.frames import CYCLE_S, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.interpoints import Waypoints
+from core.robot import ROBOT_RADIUS
 from core.world import World
 from sim.contents import (
     DoorState,
@@ -47,7 +48,7 @@ from sim.contents import (
 )
 from sim.odometry import Odometry, body_motion
 from sim.raycast import SegmentGrid
-from sim.robot import COLLISION_DOOR, ROBOT_RADIUS, SUBSTEPS, Robot
+from sim.robot import COLLISION_DOOR, SUBSTEPS, Robot
 from sim.scenario import (
     SENSORS,
     SONAR_ROWS,

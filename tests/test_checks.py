@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from core import checks, interpoints
+from core import checks, interpoints, worldchecks
 from core import world as world_module
-from core.checks import free_space
+from core.freespace import free_space
 from core.interpoints import parse_interpoints
 from core.world import parse_world
 
@@ -324,12 +324,12 @@ def _emitted(module) -> set[str]:
 
 
 def test_every_emitted_code_is_documented_and_every_documented_code_is_emitted():
-    for module in (world_module, interpoints, checks):
+    for module in (world_module, interpoints, checks, worldchecks):
         assert _emitted(module) == _documented(module), module.__name__
 
 
 def test_codes_are_1xx_world_2xx_syntax_3xx_graph_4xx_against_the_world():
-    areas = {world_module: "1", interpoints: "2", checks: "34"}
+    areas = {world_module: "1", interpoints: "2", checks: "34", worldchecks: "4"}
     for module, digits in areas.items():
         for code in _documented(module):
             assert code[1] in digits, code
@@ -339,7 +339,7 @@ def test_every_documented_code_has_a_test():
     here = Path(__file__).resolve().parent
     text = "".join((here / f).read_text() for f in (
         "test_world.py", "test_interpoints.py", "test_checks.py"))
-    for module in (world_module, interpoints, checks):
+    for module in (world_module, interpoints, checks, worldchecks):
         for code in _documented(module):
             assert f'"{code}"' in text, code
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.features import LocalizationParams, detect_corners, detect_corridors, detect_walls
 from core.geometry import Pose, wrap_angle
 from core.interpoints import (
     Corner,
@@ -23,14 +24,7 @@ from core.interpoints import (
     parse_interpoints,
 )
 from core.lines import extract_lines
-from core.localization import (
-    LocalizationParams,
-    detect_corners,
-    detect_corridors,
-    detect_walls,
-    localize,
-    localize_any,
-)
+from core.localization import localize, localize_any
 from core.world import parse_world
 from tests.scanhelpers import box, cast_scan
 

@@ -14,7 +14,7 @@ def test_goto_returns_ok_only_when_the_station_is_reached():
     session = Session(MAP)
     outcome = tourguide.goto(session, 2)
     assert outcome.result is Result.OK and outcome.reason is Reason.REACHED
-    assert session.navigator.state is NavState.READY
+    assert session.navigator.state is NavState.DONE
     point, truth = session.waypoints.points[2], session.sim.truth().pose
     assert math.hypot(truth.x - point.x, truth.y - point.y) < 0.1
 

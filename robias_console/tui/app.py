@@ -26,6 +26,7 @@ from textual.reactive import reactive
 
 from core.events import NavState
 from core.interpoints import Waypoints, parse_interpoints
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World, parse_world
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_line import CommandLine
@@ -152,8 +153,8 @@ class ConsoleApp(App[None]):
         cfg = getattr(self.session, "config", None)
         # the main screen's widgets, kept so that they can be reached from any screen
         self._map = MapPanel(self.world, self.waypoints,
-                             reach_radius=getattr(cfg, "reach_radius", 0.6),
-                             clearance_radius=getattr(cfg, "clearance_radius", 0.35),
+                             reach_radius=getattr(cfg, "reach_radius", REACH_RADIUS),
+                             clearance_radius=getattr(cfg, "clearance_radius", CLEARANCE_RADIUS),
                              sonar_box=_sonar_box(), id="map")
         self._log = MessageLog(id="log")
         self._status = StatusPanel(id="status")
@@ -241,6 +242,8 @@ class ConsoleApp(App[None]):
             for c in rec.commands:
                 log.add(f"operator: {c.kind} {args_text(c.args)}", time_s=t, kind="console")
         for e in rec.output.events:
+            if e.kind == "state":
+                continue  # the status panel shows the state; its changes are for recordings
             kind = "fix" if e.kind.startswith("fix") or e.kind == "localized" else "event"
             log.add(e.text, time_s=t, kind=kind)
         o = rec.output.outcome

@@ -17,6 +17,7 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from core.interpoints import Waypoints
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World
 from robias_console.tui.overlays import MapStyle, render_map
 from robias_console.tui.view import RobotView
@@ -43,9 +44,10 @@ class MapPanel(Widget, can_focus=True):
     follow: reactive[bool] = reactive(True)
     braille: reactive[bool] = reactive(False)
 
-    def __init__(self, world: World, waypoints: Waypoints, *, reach_radius: float = 0.6,
-                 clearance_radius: float = 0.35, sonar_box: tuple[float, float, float] = (
-                     2.0, 1.0, 1.0), id: str | None = None, classes: str | None = None):
+    def __init__(self, world: World, waypoints: Waypoints, *, reach_radius: float = REACH_RADIUS,
+                 clearance_radius: float = CLEARANCE_RADIUS,
+                 sonar_box: tuple[float, float, float] = (2.0, 1.0, 1.0), id: str | None = None,
+                 classes: str | None = None):
         super().__init__(id=id, classes=classes)
         self.world = world
         self.waypoints = waypoints

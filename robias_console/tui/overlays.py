@@ -38,6 +38,7 @@ from textual.strip import Strip
 
 from core.geometry import Pose
 from core.interpoints import Waypoints
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS, ROBOT_RADIUS
 from core.world import World
 from robias_console.mapview import Canvas, Viewport
 from robias_console.tui.view import RobotView, box_corners
@@ -66,16 +67,13 @@ PALETTE[ROBOT] = Style(bold=True, reverse=True)
 PALETTE[CURSOR] = Style(bold=True)
 PALETTE[EDGE] = Style(dim=True)
 
-ROBOT_RADIUS = 0.25  # m: drawn body of the PeopleBot when zoomed in
-
-
 @dataclass
 class MapStyle:
     """Sizes the map draws that belong to the navigator (reach and clearance radius, m;
     sonar box ``(front, back, half_width)`` m), and caches of static geometry."""
 
-    reach_radius: float = 0.6
-    clearance_radius: float = 0.35
+    reach_radius: float = REACH_RADIUS
+    clearance_radius: float = CLEARANCE_RADIUS
     sonar_box: tuple[float, float, float] = (1.7, 1.7, 1.7)
     _doors: dict = field(default_factory=dict, repr=False)
 
@@ -192,7 +190,7 @@ def _labels(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView) -> 
 
 def _robot(cv: Canvas, vp: Viewport, pose: Pose, body: str, style: int) -> None:
     if vp.scale < 0.1:
-        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, style, "o")
+        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, style, "o")  # the contact circle
     c, r = vp.cell_of(pose.x, pose.y)
     cv.text(c, r, body, style)
     dc = math.cos(pose.theta)
