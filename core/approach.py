@@ -70,9 +70,10 @@ class FinalApproach:
     since: float = 0.0
     passes: int = 0
 
-    def begin(self) -> None:
-        """A new station: no pass made yet."""
+    def begin(self, time: float) -> None:
+        """A new station at simulated ``time`` (s): no pass made yet, start driving."""
         self.passes = 0
+        self.since = time
 
     def start(self, time: float) -> None:
         """Start (or start again) driving to the point at simulated ``time`` (s)."""

@@ -11,20 +11,23 @@ Examples
 >>> check = DoorCheck(32, 33, DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0))
 >>> round(math.degrees(check.heading_error(Pose(2.5, 1.8, 0.0))))    # the door is to the left
 90
->>> check.look(np.full(361, 0.9), Pose(2.5, 1.8, np.pi / 2), 0.5)[0]  # a leaf 0.9 m ahead
+>>> scan = LaserScan(np.full(361, 0.9), 1.0, Pose(2.5, 1.8, np.pi / 2))  # a leaf 0.9 m ahead
+>>> check.look(scan, 0.5, 1.0, lambda odometry: odometry, 1.0, 0.5)[0]
 <DoorVerdict.CLOSED: 'closed'>
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 
+from core.approach import turn_command
 from core.doors import DoorGap
-from core.frames import LASER_ANGLES
+from core.frames import LASER_ANGLES, LaserScan, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.interpoints import Orientation
 
@@ -151,9 +154,15 @@ def shifted_along(pose: Pose, gap: DoorGap, offset: float) -> Pose:
 class DoorVerdict(Enum):
     """What a look at a door found."""
 
+    WAITING = "waiting"          # no scan taken after the turn yet
+    NO_SCAN = "no scan"          # none came in time: go on without a decision
     OPEN = "open"                # its opening is measured
     CLOSED = "closed"            # the beams through it stop short
     LOOKS_OPEN = "looks open"    # neither: not enough of it seen to call it closed
+
+
+FACED = math.radians(4.0)
+"""The robot faces the door when its centre is within this angle (rad) of the heading."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,14 +179,38 @@ class DoorCheck:
         cx, cy = self.gap.door.x, self.gap.door.y
         return wrap_angle(math.atan2(cy - pose.y, cx - pose.x) - pose.theta)
 
-    def look(self, ranges: np.ndarray, at_scan: Pose, blocked_fraction: float
-             ) -> tuple[DoorVerdict, Opening | None]:
-        """Decide from a scan (``ranges`` taken at the estimate ``at_scan``): closed when at
-        least ``blocked_fraction`` of the beams through the opening stop short of it."""
-        opening = measure_opening(ranges, at_scan, self.gap)
+    def face(self, pose: Pose, turn_speed: float) -> VelocityCommand | None:
+        """The turn towards the door, at most ``turn_speed`` (rad/s); None once it is faced."""
+        err = self.heading_error(pose)
+        return turn_command(err, turn_speed) if abs(err) > FACED else None
+
+    def look(self, scan: LaserScan | None, since: float, time: float,
+             estimate_at: Callable[[Pose], Pose], wait_s: float, blocked_fraction: float
+             ) -> tuple[DoorVerdict, Opening | None, Pose | None]:
+        """Decide from the first scan taken after ``since`` (s), waiting at most ``wait_s``:
+        closed when at least ``blocked_fraction`` of the beams through the opening stop short
+        of it. Returns the verdict, the opening measured and the estimate at the scan
+        (``estimate_at`` maps the scan's odometry to it)."""
+        if scan is None or scan.stamp <= since + 1e-9:
+            verdict = DoorVerdict.NO_SCAN if time - since > wait_s else DoorVerdict.WAITING
+            return verdict, None, None
+        at_scan = estimate_at(scan.pose)
+        opening = measure_opening(scan.ranges, at_scan, self.gap)
         if opening is not None:
-            return DoorVerdict.OPEN, opening
-        fraction = door_blocked_fraction(ranges, at_scan, self.gap)
+            return DoorVerdict.OPEN, opening, at_scan
+        fraction = door_blocked_fraction(scan.ranges, at_scan, self.gap)
         if fraction is not None and fraction >= blocked_fraction:
-            return DoorVerdict.CLOSED, None
-        return DoorVerdict.LOOKS_OPEN, None
+            return DoorVerdict.CLOSED, None, at_scan
+        return DoorVerdict.LOOKS_OPEN, None, at_scan
+
+    def event(self, verdict: DoorVerdict, opening: Opening | None) -> tuple[str, str, dict]:
+        """The event (kind, text, data) that tells a verdict."""
+        between = f"the door between {self.a} and {self.b}"
+        if verdict is DoorVerdict.NO_SCAN:
+            return "door", "no laser scan of the door: going on", {}
+        if verdict is DoorVerdict.CLOSED:
+            return "doorclosed", f"{between} is closed", {"door": [self.gap.door.x,
+                                                                   self.gap.door.y]}
+        if verdict is DoorVerdict.OPEN:
+            return "dooropen", f"{between} is open ({opening.width:.2f} m wide)", {}
+        return "dooropen", f"{between} looks open", {}

@@ -69,3 +69,22 @@ def find_gap(world: World, door: Door, search: float = 3.0, tol: float = 0.12) -
     if c_along - a > search or b - c_along > search:
         return None
     return DoorGap(door, a, b)
+
+
+def door_gaps(world: World, edges) -> dict[tuple[int, int], DoorGap]:
+    """The gap of every DOOR edge whose door the world has, keyed ``(a, b)`` and ``(b, a)``.
+
+    >>> from core.interpoints import Edge
+    >>> from core.world import parse_world
+    >>> w = parse_world("width 5000\\nheight 5000\\n0 2000 1300 2000\\n2300 2000 5000 2000")
+    >>> e = Edge(1, 2, 1.0, Door(1.8, 2.0, Orientation.HORIZONTAL))
+    >>> sorted(door_gaps(w, [e]))
+    [(1, 2), (2, 1)]
+    """
+    gaps: dict[tuple[int, int], DoorGap] = {}
+    for e in edges:
+        if e.door is not None:
+            gap = find_gap(world, e.door)
+            if gap is not None:
+                gaps[(e.a, e.b)] = gaps[(e.b, e.a)] = gap
+    return gaps

@@ -89,10 +89,11 @@ class Estimate:
         self._gaps: dict[tuple[float, float], DoorGap] = {}
         self._doors_passed: set[tuple[float, float]] = set()
 
-    def load(self, waypoints: Waypoints, gaps: dict[tuple[float, float], DoorGap]) -> None:
-        """Use these waypoints (corners, points) and door gaps (by rounded door centre)."""
+    def load(self, waypoints: Waypoints, gaps: dict[tuple[int, int], DoorGap]) -> None:
+        """Use these waypoints (corners, points) and door gaps (by edge, as
+        :func:`core.doors.door_gaps`)."""
         self.waypoints = waypoints
-        self._gaps = gaps
+        self._gaps = {(round(g.door.x, 3), round(g.door.y, 3)): g for g in gaps.values()}
         self._doors_passed = set()
 
     @property

@@ -30,6 +30,7 @@ from enum import Enum
 
 import numpy as np
 
+from core.alternatives import Situation
 from core.frames import STOP, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
@@ -115,11 +116,37 @@ class Leg(Enum):
     NO_PROGRESS = "no progress"    # no progress for too long
 
 
+_TROUBLE = {  # what ends following: the event (kind, text) and the alternative's situation
+    Leg.OCCUPIED: ("occupied", "point {} is occupied", Situation.POINT_OCCUPIED),
+    Leg.NO_PATH: ("blocked", "no free path towards {}", Situation.WAY_BLOCKED),
+    Leg.NO_PROGRESS: ("blocked", "no progress towards {}", Situation.WAY_BLOCKED),
+}
+
+
 @dataclass(frozen=True, slots=True)
 class Verdict:
+    """The cycle's finding: ``leg``, the command, the distance (m) to the next point
+    ``point``; for the findings that call for an alternative also the ``event`` (kind,
+    text) that tells it and the ``situation``."""
+
     leg: Leg
     command: VelocityCommand = STOP
-    distance: float = math.inf     # to the next point (m)
+    distance: float = math.inf
+    point: int = 0
+
+    @property
+    def situation(self) -> Situation | None:
+        return _TROUBLE[self.leg][2] if self.leg in _TROUBLE else None
+
+    @property
+    def event(self) -> tuple[str, str]:
+        kind, text, _ = _TROUBLE[self.leg]
+        return kind, text.format(self.point)
+
+    @property
+    def distance_to_target(self) -> float:
+        """What the alternative rules are told: the distance for an occupied point."""
+        return self.distance if self.leg is Leg.OCCUPIED else math.inf
 
 
 def nearest_point(points: Mapping[int, Point], pose: Pose) -> int:
@@ -194,6 +221,10 @@ class Follower:
     def final(self) -> bool:
         return self.index == len(self.sequence) - 1
 
+    def start_point(self, points: Mapping[int, Point], pose: Pose) -> int:
+        """Where a plan starts: the last point reached, else the point nearest to ``pose``."""
+        return self.last_point if self.last_point is not None else nearest_point(points, pose)
+
     def start(self, sequence: tuple[int, ...], time: float) -> None:
         """Follow ``sequence`` from its first point (where the robot is) at ``time`` (s)."""
         self.sequence = sequence
@@ -225,21 +256,37 @@ class Follower:
         """One cycle towards ``goal`` (the next point) from the estimate ``est``."""
         cfg = self.config
         d = math.hypot(goal.x - est.x, goal.y - est.y)
-        final = self.final
+        final, n = self.final, goal.number
         if final and d < cfg.approach_radius:
-            return Verdict(Leg.APPROACH, STOP, d)
+            return Verdict(Leg.APPROACH, STOP, d, n)
         if not final and d < cfg.reach_radius:
-            return Verdict(Leg.REACHED, STOP, d)
+            return Verdict(Leg.REACHED, STOP, d, n)
         seen = d < cfg.clearance_check_range and grid.occupied_near(
             goal.x, goal.y, cfg.clearance_radius, "sensor")
         if self.occupancy.occupied(seen, time):
-            return Verdict(Leg.OCCUPIED, STOP, d)
+            return Verdict(Leg.OCCUPIED, STOP, d, n)
         result = gradient.update(grid, est, (goal.x, goal.y))
         if self.no_path.blocked(result.path_exists, time):
-            return Verdict(Leg.NO_PATH, STOP, d)
+            return Verdict(Leg.NO_PATH, STOP, d, n)
         if not result.path_exists:
             return Verdict(Leg.DRIVE, escape_command(result.window, est, cfg.escape_distance,
-                                                     cfg.escape_speed), d)
+                                                     cfg.escape_speed), d, n)
         if self.progress.stuck(d, time):
-            return Verdict(Leg.NO_PROGRESS, STOP, d)
-        return Verdict(Leg.DRIVE, result.command, d)
+            return Verdict(Leg.NO_PROGRESS, STOP, d, n)
+        return Verdict(Leg.DRIVE, result.command, d, n)
+
+    def bumped(self, bumpers: tuple[bool, ...], time: float) -> tuple[bool, float]:
+        """One more bumper contact at ``time`` (s): whether that makes ``bump_limit`` (the way
+        is blocked), and the speed (m/s) to back off at -- away from the pressed side."""
+        self.bumps += 1
+        self.progress.restart(time)  # trying around gets its own time
+        speed = self.config.backoff_speed
+        return self.bumps >= self.config.bump_limit, -speed if any(bumpers[:5]) else speed
+
+    def keep_last_point(self, points: Mapping[int, Point], pose: Pose | None) -> None:
+        """New waypoints: forget a last point they do not have; without one take the point
+        within 0.5 m of ``pose`` (when the robot has started)."""
+        if self.last_point is not None and self.last_point not in points:
+            self.last_point = None
+        if pose is not None and self.last_point is None:
+            self.last_point = point_at(points, pose, 0.5)

@@ -80,6 +80,11 @@ class SensorFrame:
     def bumped(self) -> bool:
         return any(self.bumpers)
 
+    @property
+    def missing(self) -> str:
+        """The sensor that is not answering: ``"laser"``, ``"sonar"`` or ``""`` (none)."""
+        return "laser" if not self.laser_ok else "sonar" if self.sonar is None else ""
+
 
 @dataclass(frozen=True, slots=True)
 class VelocityCommand:

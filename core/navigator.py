@@ -15,11 +15,9 @@ gives the cycle's command and makes the transitions; each transition is an event
     Following | Checking door --> Alternative --> Following | Localizing | Wait for resume
     Wait for resume --Resume(true)--> Planning;  --Resume(false) or Stop--> Ready
 
-Planning and Alternative are decisions within one cycle. The components live in their own
-modules: the estimate and its fixes (:mod:`core.estimate`), following the sequence and its
-checkers (:mod:`core.following`), the door check (:mod:`core.doorcheck`), the final approach
-(:mod:`core.approach`), the graph edits (:mod:`core.alternatives`), the obstacle-free path
-(:mod:`core.gradient`).
+Planning and Alternative are decisions within one cycle. The components: :mod:`core.estimate`,
+:mod:`core.following`, :mod:`core.doorcheck`, :mod:`core.approach`, :mod:`core.alternatives`,
+:mod:`core.gradient`.
 """
 
 from __future__ import annotations
@@ -30,12 +28,12 @@ from collections.abc import Callable
 import networkx as nx
 
 from core.alternatives import Situation, find_alternative
-from core.approach import FinalApproach, turn_command
+from core.approach import FinalApproach
 from core.doorcheck import DoorCheck, DoorVerdict
-from core.doors import DoorGap, find_gap
+from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
-from core.following import Follower, Leg, nearest_point, point_at
+from core.following import Follower, Leg, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
 from core.geometry import Pose
 from core.gradient import GradientPlanner
@@ -49,11 +47,11 @@ from core.world import World
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
 
 _WAITING = (NavState.READY, NavState.DONE, NavState.WAIT_RESUME)
-_DOOR_FACED = math.radians(4.0)
 
 
 class Navigator:
-    """The RobIAS navigation software, one cycle at a time.
+    """The RobIAS navigation software, one cycle at a time: ``goto``, ``resume`` and ``stop``
+    are taken at the next :meth:`step`; the step that ends the navigation carries ``outcome``.
 
     Parameters
     ----------
@@ -62,15 +60,6 @@ class Navigator:
     waypoints : Waypoints
         A loaded ``interpoints.txt`` without errors.
     config : NavConfig, optional
-
-    Notes
-    -----
-    Drive it one cycle at a time: ``nav.goto(5)`` (or ``nav.resume(True)``, ``nav.stop()``) is
-    taken at the next ``nav.step(frame)``; every step returns the command for the robot, and
-    the step that ends the navigation carries ``outcome``. The first frame's odometry is the
-    start pose (a driver sets it from the world's ``position``, as Saphira does).
-    ``robias_console.session`` joins it to the simulator; ``core.tourguide`` wraps the
-    blocking GoTo/Resume contract.
     """
 
     def __init__(self, world: World, waypoints: Waypoints, config: NavConfig | None = None):
@@ -101,14 +90,8 @@ class Navigator:
         self.waypoints = waypoints
         self.graph: nx.Graph = build_graph(waypoints)
         self._work: nx.Graph = self.graph  # the graph as the alternatives edited it
-        self.gaps: dict[tuple[int, int], DoorGap] = {}
-        for e in waypoints.edges:
-            if e.door is not None:
-                gap = find_gap(self.world, e.door)
-                if gap is not None:
-                    self.gaps[(e.a, e.b)] = self.gaps[(e.b, e.a)] = gap
-        self.est.load(waypoints, {(round(g.door.x, 3), round(g.door.y, 3)): g
-                                  for g in self.gaps.values()})
+        self.gaps: dict[tuple[int, int], DoorGap] = door_gaps(self.world, waypoints.edges)
+        self.est.load(waypoints, self.gaps)
 
     def set_waypoints(self, waypoints: Waypoints) -> None:
         """Load another waypoint file while idle (Ready or Done); the pose estimate stays.
@@ -123,11 +106,7 @@ class Navigator:
         if not self.state.idle:
             raise ValueError(f"the navigator is busy ({self.state.value})")
         self._load(waypoints)
-        f = self.follower
-        if f.last_point is not None and f.last_point not in waypoints.points:
-            f.last_point = None
-        if self.est.started and f.last_point is None:
-            f.last_point = point_at(waypoints.points, self.estimate, 0.5)
+        self.follower.keep_last_point(waypoints.points, self.estimate if self.est.started else None)
 
     # ------------------------------------------------------------------ tour-guide interface
     def goto(self, station: int) -> None:
@@ -167,9 +146,8 @@ class Navigator:
         command = STOP
         if self.state in _WAITING:
             pass
-        elif not frame.laser_ok or frame.sonar is None:
-            which = "laser" if not frame.laser_ok else "sonar"
-            self._event("sensor", f"the {which} is not answering: stopped")
+        elif frame.missing:
+            self._event("sensor", f"the {frame.missing} is not answering: stopped")
             self._fail(Reason.SENSOR_MISSING)
         else:
             if self.est.pending is not None:
@@ -183,13 +161,16 @@ class Navigator:
 
     def _set(self, state: NavState, then: NavState = NavState.FOLLOWING) -> None:
         """Enter ``state`` now (LOCALIZING goes on to ``then`` once the fix is taken)."""
-        if state is not self.state:
-            self._events.append(Event(self._cycle, "state", f"{self.state.value} -> "
-                                      f"{state.value}", {"from": self.state.value,
-                                                         "to": state.value}))
+        a, b = self.state.value, state.value
+        if a != b:
+            self._events.append(Event(self._cycle, "state", f"{a} -> {b}", {"from": a, "to": b}))
         self.state = state
         self._since = self._time
         self._then = then
+
+    def _after_fix(self, state: NavState) -> None:
+        """Enter ``state``, through LOCALIZING while a localization is pending."""
+        self._set(NavState.LOCALIZING if self.est.pending is not None else state, then=state)
 
     def _event(self, kind: str, text: str, **data) -> None:
         self._events.append(Event(self._cycle, kind, text, data))
@@ -210,9 +191,8 @@ class Navigator:
             self._work = self.graph
             self.follower.bumps = 0
             self._event("goto", f"GoTo({station})", station=station)
-            if not frame.laser_ok or frame.sonar is None:
-                which = "laser" if not frame.laser_ok else "sonar"
-                self._event("sensor", f"the {which} is missing: cannot start")
+            if frame.missing:
+                self._event("sensor", f"the {frame.missing} is missing: cannot start")
                 self._fail(Reason.SENSOR_MISSING)
                 return
             self._plan(first=True)
@@ -240,9 +220,7 @@ class Navigator:
     def _plan(self, first: bool = False) -> None:
         """PLANNING: the sequence of points from the last point reached to the target."""
         self._set(NavState.PLANNING)
-        f = self.follower
-        start = f.last_point if f.last_point is not None else \
-            nearest_point(self.waypoints.points, self.estimate)
+        start = self.follower.start_point(self.waypoints.points, self.estimate)
         try:
             route = plan_route(self._work, start, self.target)
         except PlanError as exc:
@@ -310,16 +288,13 @@ class Navigator:
         """LOCALIZING: stand until the estimate has taken its pending fix, then go on."""
         if self.est.pending is not None:
             return STOP
-        then = self._then
-        if then is NavState.FOLLOWING:  # the start
-            if not self.est.localized_once and self.config.start_fix_required:
-                self._event("lost", "no localization at the start: the start pose is unknown")
-                self._fail(Reason.LOST)
-                return STOP
-            self._set(NavState.FOLLOWING)
+        then, start = self._then, self._then is NavState.FOLLOWING  # FOLLOWING: at the start
+        if start and not self.est.localized_once and self.config.start_fix_required:
+            self._event("lost", "no localization at the start: the start pose is unknown")
+            self._fail(Reason.LOST)
             return STOP
         self._set(then)
-        return HANDLERS[then](self, frame)
+        return STOP if start else HANDLERS[then](self, frame)
 
     def _following(self, frame: SensorFrame) -> VelocityCommand:
         """FOLLOWING: the gradient method towards the next point, and the leg's checkers."""
@@ -335,16 +310,14 @@ class Navigator:
         return self._follow(frame)
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
-        cfg, f = self.config, self.follower
+        f = self.follower
         if frame.bumped:
-            f.bumps += 1
             self.grid.mark_contact(self.estimate, frame.bumpers)
-            f.progress.restart(self._time)  # trying around gets its own time
+            blocked, self._backoff_v = f.bumped(frame.bumpers, self._time)
             self._event("bump", f"bumper contact ({f.bumps}): backing off",
                         bumpers=[i for i, b in enumerate(frame.bumpers) if b])
-            if f.bumps >= cfg.bump_limit:
+            if blocked:
                 return self._alternative(Situation.WAY_BLOCKED)
-            self._backoff_v = -cfg.backoff_speed if any(frame.bumpers[:5]) else cfg.backoff_speed
             self._set(NavState.BACKING_OFF)
             return VelocityCommand(self._backoff_v, 0.0)
         goal = self._goal()
@@ -354,15 +327,9 @@ class Navigator:
             return STOP
         if verdict.leg is Leg.REACHED:
             return self._reached_intermediate(goal)
-        if verdict.leg is Leg.OCCUPIED:
-            self._event("occupied", f"point {goal.number} is occupied")
-            return self._alternative(Situation.POINT_OCCUPIED, distance_to_target=verdict.distance)
-        if verdict.leg is Leg.NO_PATH:
-            self._event("blocked", f"no free path towards {goal.number}")
-            return self._alternative(Situation.WAY_BLOCKED)
-        if verdict.leg is Leg.NO_PROGRESS:
-            self._event("blocked", f"no progress towards {goal.number}")
-            return self._alternative(Situation.WAY_BLOCKED)
+        if verdict.situation is not None:
+            self._event(*verdict.event)
+            return self._alternative(verdict.situation, verdict.distance_to_target)
         return verdict.command
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
@@ -373,7 +340,8 @@ class Navigator:
             self._enter_door_check()
             return STOP
         self.est.request(goal)  # taken from the next scan, on the way
-        result = self.gradient.update(self.grid, self.estimate, (self._goal().x, self._goal().y))
+        nxt = self._goal()
+        result = self.gradient.update(self.grid, self.estimate, (nxt.x, nxt.y))
         return result.command if result.path_exists else STOP
 
     def _enter_door_check(self) -> None:
@@ -382,56 +350,41 @@ class Navigator:
         self._door = DoorCheck(a, b, self.gaps.get((a, b)))
         self.est.request(self.waypoints.points[a])
         self._event("door", f"door ahead between {a} and {b}: checking it")
-        if self.est.pending is not None:
-            self._set(NavState.LOCALIZING, then=NavState.FACING_DOOR)
-        else:
-            self._set(NavState.FACING_DOOR)
+        self._after_fix(NavState.FACING_DOOR)
 
     def _facing_door(self, frame: SensorFrame) -> VelocityCommand:
         """FACING_DOOR: turn on the spot towards the door's centre."""
         if self._door.gap is None:  # no gap in the world at that DOOR: nothing to check
             self._set(NavState.FOLLOWING)
             return STOP
-        err = self._door.heading_error(self.estimate)
-        if abs(err) > _DOOR_FACED:
-            return turn_command(err, self.config.turn_speed)
-        self._set(NavState.CHECKING_DOOR)
-        return STOP
+        command = self._door.face(self.estimate, self.config.turn_speed)
+        if command is None:
+            self._set(NavState.CHECKING_DOOR)
+        return command or STOP
 
     def _checking_door(self, frame: SensorFrame) -> VelocityCommand:
         """CHECKING_DOOR: a scan taken after the turn decides: open, closed or looks open."""
         cfg, door, scan = self.config, self._door, frame.laser
-        if scan is None or scan.stamp <= self._since + 1e-9:
-            if self._time - self._since > cfg.scan_wait_s:
-                self._event("door", "no laser scan of the door: going on")
-                self._set(NavState.FOLLOWING)
+        verdict, opening, at_scan = door.look(scan, self._since, self._time, self.est.at,
+                                              cfg.scan_wait_s, cfg.door_blocked_fraction)
+        if verdict is DoorVerdict.WAITING:
             return STOP
-        at_scan = self.est.at(scan.pose)
-        verdict, opening = door.look(scan.ranges, at_scan, cfg.door_blocked_fraction)
+        kind, text, data = door.event(verdict, opening)
+        self._event(kind, text, **data)
         if verdict is DoorVerdict.CLOSED:
-            self._event("doorclosed", f"the door between {door.a} and {door.b} is closed",
-                        door=[door.gap.door.x, door.gap.door.y])
             return self._alternative(Situation.DOOR_CLOSED)
-        if verdict is DoorVerdict.OPEN:
-            self._event("dooropen", f"the door between {door.a} and {door.b} is open "
-                        f"({opening.width:.2f} m wide)")
-            if cfg.localization and abs(opening.offset) <= cfg.door_fix_gate_m:
-                # the opening fixes the coordinate along the wall (thesis: "the expected opening")
-                self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
-                                  self.waypoints.points[door.a])
-        else:
-            self._event("dooropen", f"the door between {door.a} and {door.b} looks open")
+        if verdict is DoorVerdict.OPEN and cfg.localization and \
+                abs(opening.offset) <= cfg.door_fix_gate_m:
+            # the opening fixes the coordinate along the wall (thesis: "the expected opening")
+            self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
+                              self.waypoints.points[door.a])
         self._set(NavState.FOLLOWING)
         return STOP
 
     def _enter_correcting(self) -> None:
-        self.approach.begin()
-        self.approach.start(self._time)
+        self.approach.begin(self._time)
         self.est.request(self._goal())
-        if self.est.pending is not None:
-            self._set(NavState.LOCALIZING, then=NavState.CORRECTING)
-        else:
-            self._set(NavState.CORRECTING)
+        self._after_fix(NavState.CORRECTING)
 
     def _correcting(self, frame: SensorFrame) -> VelocityCommand:
         """CORRECTING: drive to the exact station point."""
@@ -483,16 +436,12 @@ class Navigator:
 Handler = Callable[[Navigator, SensorFrame], VelocityCommand]
 
 HANDLERS: dict[NavState, Handler] = {
-    NavState.READY: Navigator._stand,
-    NavState.LOCALIZING: Navigator._localizing,
-    NavState.FOLLOWING: Navigator._following,
-    NavState.BACKING_OFF: Navigator._backing_off,
+    NavState.READY: Navigator._stand,          NavState.LOCALIZING: Navigator._localizing,
+    NavState.FOLLOWING: Navigator._following,  NavState.BACKING_OFF: Navigator._backing_off,
     NavState.FACING_DOOR: Navigator._facing_door,
     NavState.CHECKING_DOOR: Navigator._checking_door,
-    NavState.CORRECTING: Navigator._correcting,
-    NavState.TURNING: Navigator._turning,
-    NavState.VERIFYING: Navigator._verifying,
-    NavState.WAIT_RESUME: Navigator._stand,
+    NavState.CORRECTING: Navigator._correcting, NavState.TURNING: Navigator._turning,
+    NavState.VERIFYING: Navigator._verifying,  NavState.WAIT_RESUME: Navigator._stand,
     NavState.DONE: Navigator._stand,
 }
 """Fig. 10 as a table: the handler of each state a cycle can start in (every state but the

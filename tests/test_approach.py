@@ -62,7 +62,7 @@ def test_the_approach_gives_up_driving_after_its_time():
 
 def test_each_reached_heading_counts_one_pass():
     a = FinalApproach()
-    a.begin()
+    a.begin(0.0)
     assert a.turn_command(Pose(0.0, 0.0, 0.0), 0.5) is not None and a.passes == 0
     assert a.turn_command(Pose(0.0, 0.0, 0.5), 0.5) is None and a.passes == 1
 
