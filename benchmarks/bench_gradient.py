@@ -26,6 +26,7 @@ from core.geometry import Pose, wrap_angle
 from core.gradient import GradientConfig, GradientPlanner
 from core.interpoints import parse_interpoints
 from core.localgrid import GridConfig, LocalGrid
+from core.robot import REACH_RADIUS
 from core.steering import heading_command, pull_string
 from core.wavefront import cost_from_distance, descent_path, navigation_function, obstacle_distance
 from core.world import parse_world
@@ -104,7 +105,7 @@ def main() -> None:
         sonar = np.maximum(sonar + (0.02 + 0.01 * np.nan_to_num(sonar, posinf=0.0))
                            * rng.standard_normal(16), 0.15)
         gx, gy = route[target]
-        if math.hypot(gx - pose.x, gy - pose.y) < 0.6:
+        if math.hypot(gx - pose.x, gy - pose.y) < REACH_RADIUS:
             reached += 1
             target += 1
             if target == len(route):

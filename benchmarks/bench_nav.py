@@ -2,10 +2,15 @@
 
 Prints:
 - the navigator's time per 100 ms cycle over the whole tour 2..10 (median, 99th percentile, max),
+  as wall time and as CPU time of the thread (less disturbed by other processes),
 - the real-time factor of that tour headless, simulator included,
 - success rate, mean and worst final error over nominal GoTo runs (every station, several seeds).
 
-Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick]``
+- with ``--replay FILE``: the navigator's CPU time per cycle over a recording's inputs, open
+  loop (the same frames whatever the code does), best and mean of ``--passes`` passes: the
+  figure to compare two versions of the code with (run it with each on ``PYTHONPATH``).
+
+Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--replay FILE [--passes K]]``
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -28,11 +34,13 @@ def timed_tour(scenario: str) -> None:
     session = Session(None, SCENARIOS / f"{scenario}.toml")
     nav = session.navigator
     per_cycle: list[float] = []
+    cpu: list[float] = []
     step = nav.step
 
     def timed(frame):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         out = step(frame)
+        cpu.append(time.thread_time() - c0)
         per_cycle.append(time.perf_counter() - t0)
         return out
 
@@ -40,12 +48,14 @@ def timed_tour(scenario: str) -> None:
     t0 = time.perf_counter()
     results = [run_leg(session, s, max_time_s=600, on_error="resume") for s in TOUR]
     wall = time.perf_counter() - t0
-    ms = np.array(per_cycle) * 1e3
     print(f"tour 2..10 ({scenario}): {sum(r.ok for r in results)}/{len(results)} legs OK, "
           f"{session.time:.0f} s simulated in {wall:.1f} s wall: "
           f"{session.time / wall:.0f}x real time")
-    print(f"  navigator per cycle over {ms.size} cycles: median {np.median(ms):.2f} ms, "
-          f"p99 {np.percentile(ms, 99):.2f} ms, max {ms.max():.2f} ms")
+    for what, values in (("wall", per_cycle), ("CPU", cpu)):
+        ms = np.array(values) * 1e3
+        print(f"  navigator per cycle over {ms.size} cycles ({what}): median "
+              f"{np.median(ms):.2f} ms, mean {ms.mean():.2f} ms, p99 {np.percentile(ms, 99):.2f} "
+              f"ms, max {ms.max():.2f} ms")
 
 
 def nominal_quality(seeds: int) -> None:
@@ -66,11 +76,46 @@ def nominal_quality(seeds: int) -> None:
               f"worst {max(headings):.2f} deg")
 
 
+def replayed(path: Path, passes: int) -> None:
+    from robias_console.recording.check import build_navigator
+    from robias_console.recording.reader import read_recording
+    from robias_console.session import apply_command
+
+    rec = read_recording(path)
+    totals = []
+    for k in range(passes):
+        nav, _, _ = build_navigator(rec)
+        total = 0.0
+        for c in rec.cycles:
+            for cmd in c.commands:
+                apply_command(cmd, nav, None)
+            t0 = time.thread_time()
+            nav.step(c.frame)
+            total += time.thread_time() - t0
+        totals.append(total / len(rec.cycles) * 1e3)
+        print(f"  pass {k + 1}/{passes}: {totals[-1]:.3f} ms per cycle", flush=True)
+    print(f"{path.name}: navigator CPU per cycle over {len(rec.cycles)} recorded cycles: best "
+          f"{min(totals):.3f} ms, mean {statistics.mean(totals):.3f} ms ({passes} passes)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds for the nominal runs")
     ap.add_argument("--quick", action="store_true", help="only the nominal tour timing")
+    ap.add_argument("--replay", type=Path, metavar="FILE",
+                    help="only the navigator's CPU time over this recording's inputs")
+    ap.add_argument("--passes", type=int, default=3, help="passes over the recording")
     args = ap.parse_args()
+    if args.replay is not None:
+        if not args.replay.is_file():
+            ap.error(f"{args.replay}: no such recording")
+        from robias_console.recording.reader import RecordingError
+
+        try:
+            replayed(args.replay, max(args.passes, 1))
+        except RecordingError as exc:
+            ap.error(str(exc))
+        return
     timed_tour("nominal")
     if not args.quick:
         timed_tour("tour_mix")
