@@ -265,19 +265,23 @@ class Navigator:
         else:
             self._set(NavState.FOLLOWING)
 
-    def _fail(self, reason: Reason) -> None:
+    def _fail(self, reason: Reason) -> VelocityCommand:
+        """End with ERROR ``reason``: wait for resume, standing (the command returned)."""
         self._outcome = Outcome.of(reason, self.target if self.target is not None else 0)
         self._event("error", f"ERROR: {reason.value} -- \"{self._outcome.message}\"",
                     reason=reason.value)
         self._set(NavState.WAIT_RESUME)
+        return STOP
 
-    def _finish(self, reason: Reason) -> None:
+    def _finish(self, reason: Reason) -> VelocityCommand:
+        """End the navigation with ``reason`` (OK when reached): done or ready, standing."""
         self._outcome = Outcome.of(reason, self.target if self.target is not None else 0)
         if reason is Reason.REACHED:
             self._event("reached", f"OK: station {self.target} reached", station=self.target)
             self.follower.last_point = self.target
         self._set(NavState.DONE if reason is Reason.REACHED else NavState.READY)
         self.follower.clear()
+        return STOP
 
     # ------------------------------------------------------------------ handlers
     def _stand(self, frame: SensorFrame) -> VelocityCommand:
@@ -291,8 +295,7 @@ class Navigator:
         then, start = self._then, self._then is NavState.FOLLOWING  # FOLLOWING: at the start
         if start and not self.est.localized_once and self.config.start_fix_required:
             self._event("lost", "no localization at the start: the start pose is unknown")
-            self._fail(Reason.LOST)
-            return STOP
+            return self._fail(Reason.LOST)
         self._set(then)
         return STOP if start else HANDLERS[then](self, frame)
 
@@ -345,8 +348,7 @@ class Navigator:
         return result.command if result.path_exists else STOP
 
     def _enter_door_check(self) -> None:
-        f = self.follower
-        a, b = f.last_point, f.next_point
+        a, b = self.follower.last_point, self.follower.next_point
         self._door = DoorCheck(a, b, self.gaps.get((a, b)))
         self.est.request(self.waypoints.points[a])
         self._event("door", f"door ahead between {a} and {b}: checking it")
@@ -363,7 +365,7 @@ class Navigator:
         return command or STOP
 
     def _checking_door(self, frame: SensorFrame) -> VelocityCommand:
-        """CHECKING_DOOR: a scan taken after the turn decides: open, closed or looks open."""
+        """CHECKING_DOOR: a scan after the turn decides: open (a fix along the wall), closed."""
         cfg, door, scan = self.config, self._door, frame.laser
         verdict, opening, at_scan = door.look(scan, self._since, self._time, self.est.at,
                                               cfg.scan_wait_s, cfg.door_blocked_fraction)
@@ -375,7 +377,6 @@ class Navigator:
             return self._alternative(Situation.DOOR_CLOSED)
         if verdict is DoorVerdict.OPEN and cfg.localization and \
                 abs(opening.offset) <= cfg.door_fix_gate_m:
-            # the opening fixes the coordinate along the wall (thesis: "the expected opening")
             self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
                               self.waypoints.points[door.a])
         self._set(NavState.FOLLOWING)
@@ -394,8 +395,7 @@ class Navigator:
             return STOP
         if frame.bumped:
             self._event("bump", "bumper contact at the station")
-            self._fail(Reason.TARGET_BLOCKED)
-            return STOP
+            return self._fail(Reason.TARGET_BLOCKED)
         return self.approach.drive_command(est, (goal.x, goal.y))
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
@@ -409,8 +409,7 @@ class Navigator:
             self.est.request(goal)
             self._set(NavState.VERIFYING)
             return STOP
-        self._finish(Reason.REACHED)
-        return STOP
+        return self._finish(Reason.REACHED)
 
     def _verifying(self, frame: SensorFrame) -> VelocityCommand:
         """VERIFYING: localize at the station; a fix that moved the estimate means drive again."""
@@ -422,8 +421,7 @@ class Navigator:
             self.approach.start(self._time)
             self._set(NavState.CORRECTING)
             return STOP
-        self._finish(Reason.REACHED)
-        return STOP
+        return self._finish(Reason.REACHED)
 
     # ------------------------------------------------------------------ helpers
     def _goal(self) -> Point:
@@ -436,12 +434,16 @@ class Navigator:
 Handler = Callable[[Navigator, SensorFrame], VelocityCommand]
 
 HANDLERS: dict[NavState, Handler] = {
-    NavState.READY: Navigator._stand,          NavState.LOCALIZING: Navigator._localizing,
-    NavState.FOLLOWING: Navigator._following,  NavState.BACKING_OFF: Navigator._backing_off,
+    NavState.READY: Navigator._stand,
+    NavState.LOCALIZING: Navigator._localizing,
+    NavState.FOLLOWING: Navigator._following,
+    NavState.BACKING_OFF: Navigator._backing_off,
     NavState.FACING_DOOR: Navigator._facing_door,
     NavState.CHECKING_DOOR: Navigator._checking_door,
-    NavState.CORRECTING: Navigator._correcting, NavState.TURNING: Navigator._turning,
-    NavState.VERIFYING: Navigator._verifying,  NavState.WAIT_RESUME: Navigator._stand,
+    NavState.CORRECTING: Navigator._correcting,
+    NavState.TURNING: Navigator._turning,
+    NavState.VERIFYING: Navigator._verifying,
+    NavState.WAIT_RESUME: Navigator._stand,
     NavState.DONE: Navigator._stand,
 }
 """Fig. 10 as a table: the handler of each state a cycle can start in (every state but the
