@@ -6,9 +6,10 @@ Prints:
 - the real-time factor of that tour headless, simulator included,
 - success rate, mean and worst final error over nominal GoTo runs (every station, several seeds).
 
-- with ``--replay FILE``: the navigator's CPU time per cycle over a recording's inputs, open
-  loop (the same frames whatever the code does), best and mean of ``--passes`` passes: the
-  figure to compare two versions of the code with (run it with each on ``PYTHONPATH``).
+- with ``--replay FILE``: the navigator's CPU time per cycle over a recording's inputs (its
+  frames and the navigator's commands), open loop: the same frames whatever the code does,
+  so two versions of the code compare on equal terms (run it with each on ``PYTHONPATH``,
+  on a recording both can read); best and mean of ``--passes`` passes.
 
 Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--replay FILE [--passes K]]``
 """
@@ -76,23 +77,41 @@ def nominal_quality(seeds: int) -> None:
               f"worst {max(headings):.2f} deg")
 
 
+def _navigator_commands(nav, world, command) -> None:
+    """Hand a recorded command to the navigator (world changes do not matter open loop)."""
+    from core.interpoints import parse_interpoints
+
+    a = command.args
+    if command.kind == "goto":
+        nav.goto(int(a["station"]))
+    elif command.kind == "resume":
+        nav.resume(bool(a["proceed"]))
+    elif command.kind == "stop":
+        nav.stop()
+    elif command.kind == "waypoints":
+        nav.set_waypoints(parse_interpoints(a["text"], world))
+
+
 def replayed(path: Path, passes: int) -> None:
-    from robias_console.recording.check import build_navigator
+    from core.interpoints import parse_interpoints
+    from core.navigator import NavConfig, Navigator
+    from core.world import parse_world
     from robias_console.recording.reader import read_recording
-    from robias_console.session import apply_command
 
     rec = read_recording(path)
+    world = parse_world(rec.world_text)
+    waypoints = parse_interpoints(rec.interpoints_text, world)
     totals = []
     for k in range(passes):
-        nav, _, _ = build_navigator(rec)
-        total = 0.0
+        nav = Navigator(world, waypoints, NavConfig.from_dict(rec.nav_config))
+        spent = 0.0
         for c in rec.cycles:
-            for cmd in c.commands:
-                apply_command(cmd, nav, None)
-            t0 = time.thread_time()
+            for command in c.commands:
+                _navigator_commands(nav, world, command)
+            c0 = time.thread_time()
             nav.step(c.frame)
-            total += time.thread_time() - t0
-        totals.append(total / len(rec.cycles) * 1e3)
+            spent += time.thread_time() - c0
+        totals.append(spent / len(rec.cycles) * 1e3)
         print(f"  pass {k + 1}/{passes}: {totals[-1]:.3f} ms per cycle", flush=True)
     print(f"{path.name}: navigator CPU per cycle over {len(rec.cycles)} recorded cycles: best "
           f"{min(totals):.3f} ms, mean {statistics.mean(totals):.3f} ms ({passes} passes)")
