@@ -23,14 +23,10 @@ import numpy as np
 import pymunk
 
 from core.interpoints import Orientation, Waypoints
+from core.robot import ROBOT_RADIUS
 from core.world import World
 from sim.raycast import box_segments
-from sim.robot import (
-    COLLISION_OBSTACLE,
-    COLLISION_PERSON,
-    COLLISION_WALL,
-    ROBOT_RADIUS,
-)
+from sim.robot import COLLISION_OBSTACLE, COLLISION_PERSON, COLLISION_WALL
 from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec
 
 WALL_RADIUS = 0.005
