@@ -28,6 +28,7 @@ from google.protobuf.descriptor_pb2 import FileDescriptorSet
 from core.events import Outcome
 from core.interpoints import Waypoints, parse_interpoints
 from core.world import World
+from robias_console.record import CycleRecord, LoadWaypoints
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
 from robias_console.recording import foxglove as fg
@@ -92,7 +93,7 @@ class CycleMessages:
         return [(ch.TOPIC_MAP, 0, 0, fg.world_scene(self._world)),
                 (ch.TOPIC_WAYPOINTS, 0, 0, fg.waypoints_scene(self._waypoints))]
 
-    def cycle(self, rec: Any) -> Iterator[Message]:
+    def cycle(self, rec: CycleRecord) -> Iterator[Message]:
         """The messages of one cycle (a :class:`CycleRecord`), in the recording's order."""
         cycle, frame, out = int(rec.cycle), rec.frame, rec.output
         t = float(frame.time)
@@ -103,12 +104,10 @@ class CycleMessages:
         if frame.laser is not None:
             yield ch.TOPIC_LASER, t_ns, cycle, fg.laser_scan(frame.laser)
         for cmd in rec.commands:
-            yield (ch.TOPIC_COMMAND, t_ns, cycle,
-                   {"cycle": int(cmd.cycle), "kind": str(cmd.kind),
-                    "args": codec.plain(cmd.args)})
-            yield ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd.kind, cmd.args)
-            if cmd.kind == "waypoints" and isinstance(cmd.args.get("text"), str):
-                yield from self._new_waypoints(cmd.args["text"], t_ns, cycle, t)
+            yield ch.TOPIC_COMMAND, t_ns, cycle, codec.encode_command(cycle, cmd)
+            yield ch.TOPIC_LOG, t_ns, cycle, fg.command_log(t, cmd)
+            if isinstance(cmd, LoadWaypoints):
+                yield from self._new_waypoints(cmd.text, t_ns, cycle, t)
 
         outputs = codec.encode_outputs(cycle, out)
         yield ch.TOPIC_OUTPUT, t_ns, cycle, outputs[ch.TOPIC_OUTPUT]
@@ -122,14 +121,14 @@ class CycleMessages:
             self.outcomes.append(out.outcome)
             yield ch.TOPIC_LOG, t_ns, cycle, fg.outcome_log(t, out.outcome)
 
-        truth = getattr(rec, "truth", None)
+        truth = rec.truth
         true_pose = None
         if truth is not None:
             yield (ch.TOPIC_TRUTH, t_ns, cycle,
                    {"cycle": cycle, "truth": codec.encode_truth(truth)})
             true_pose = truth.pose
             yield ch.TOPIC_TRUTH_POSE, t_ns, cycle, fg.pose_in_frame(true_pose, t)
-            doors = dict(getattr(truth, "doors", {}) or {})
+            doors = dict(truth.doors)
             if doors != self._last_doors:
                 yield ch.TOPIC_DOORS, t_ns, cycle, fg.doors_scene(self._waypoints, doors, t)
                 self._last_doors = doors
