@@ -194,6 +194,18 @@ class Waypoints:
 _TOKEN = re.compile(r"\S+")
 _NUMBER = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
 _INTEGER = re.compile(r"^[+-]?\d+$")
+MAX_POINT_DIGITS = 9
+"""Point numbers have at most this many digits: a longer one is an error (E216), and is
+never handed to ``int()`` (whose string limit is 4,300 digits)."""
+
+
+def _shown(text: str, limit: int = 24) -> str:
+    """``text`` for a message: cut to ``limit`` characters with its length when longer."""
+    return text if len(text) <= limit else f"{text[:limit - 4]}... ({len(text)} characters)"
+
+
+def _too_long(text: str) -> bool:
+    return len(text.lstrip("+-").lstrip("0")) > MAX_POINT_DIGITS
 _ORIENT_WORDS = {"HORIZONTAL", "VERTICAL"}
 _LOC_WORDS = {"CORNER", "CORRIDOR", "WALL"}
 
@@ -265,11 +277,12 @@ class _Line:
             hint = f"write `{usage}`"
             if "," in tok.text:
                 hint += " (decimals with a point: 1.2, not 1,2)"
-            self.error(tok, "E202", f"{what} must be a number, got `{tok.text}`", hint)
+            self.error(tok, "E202", f"{what} must be a number, got `{_shown(tok.text)}`", hint)
             return None
         v = float(tok.text)
         if not math.isfinite(v):
-            self.error(tok, "E202", f"`{tok.text}` is not a finite number", f"write `{usage}`")
+            self.error(tok, "E202", f"`{_shown(tok.text)}` is not a finite number",
+                       f"write `{usage}`")
             return None
         if positive_coord and v < 0:
             self.error(tok, "E210", f"{what} {tok.text} is negative",
@@ -313,7 +326,12 @@ def _parse_point(ln: _Line) -> Point | None:
     assert head is not None
     ln.mark("number", head)
     if not _INTEGER.match(head.text):
-        ln.error(head, "E205", f"point number `{head.text}` is not a whole number",
+        ln.error(head, "E205", f"point number `{_shown(head.text)}` is not a whole number",
+                 "number points 1 (start), 2..31 (stations), 32 and above (intermediate)")
+        return None
+    if _too_long(head.text):
+        ln.error(head, "E216", f"point number `{_shown(head.text)}` has more than "
+                 f"{MAX_POINT_DIGITS} digits",
                  "number points 1 (start), 2..31 (stations), 32 and above (intermediate)")
         return None
     number = int(head.text)
@@ -371,8 +389,13 @@ def _parse_edge(ln: _Line) -> Edge | None:
             continue
         ln.mark(role, tok)
         if not _INTEGER.match(tok.text):
-            ln.error(tok, "E205", f"expected a point number, got `{tok.text}`",
+            ln.error(tok, "E205", f"expected a point number, got `{_shown(tok.text)}`",
                      f"write `{_EDGE_USAGE}` with whole point numbers")
+            ends.append(None)
+        elif _too_long(tok.text):
+            ln.error(tok, "E216", f"point number `{_shown(tok.text)}` has more than "
+                     f"{MAX_POINT_DIGITS} digits",
+                     f"write `{_EDGE_USAGE}` with the numbers of declared points")
             ends.append(None)
         else:
             ends.append(int(tok.text))

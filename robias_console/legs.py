@@ -81,12 +81,21 @@ class LegResult:
         return asdict(self)
 
 
+ABORT_CYCLES = 50
+"""Cycles allowed, beyond ``max_time_s``, for the Resume(false) that ends a failed leg."""
+
+
 def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
             on_error: str = "stop", resume_after_s: float = 30.0, max_resumes: int = 3,
             on_cycle: Callable[[CycleRecord], None] | None = None) -> LegResult:
     """GoTo(station) on ``session`` until it ends; with ``on_error="resume"`` an ERROR is
     answered, after ``resume_after_s`` simulated seconds, by Resume(true), at most
-    ``max_resumes`` times, and the last ERROR is answered by Resume(false)."""
+    ``max_resumes`` times, and the last ERROR is answered by Resume(false).
+
+    ``max_time_s`` (simulated seconds) bounds the whole leg: the GoTo, every wait before a
+    Resume and every resumed navigation together. When it runs out,
+    :class:`core.tourguide.NavigationTimeout` is raised.
+    """
     stats = LegStats()
 
     def listen(rec: CycleRecord) -> None:
@@ -97,18 +106,35 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
     session.add_listener(listen)
     t0_sim, t0_wall = session.time, time.perf_counter()
     resumes = 0
-    max_cycles = int(round(max_time_s / CYCLE_S))
+    deadline = session.cycle + max(1, int(round(max_time_s / CYCLE_S)))
+
+    def left() -> int:
+        n = deadline - session.cycle
+        if n <= 0:
+            raise tourguide.NavigationTimeout(
+                f"GoTo({station}) did not end within {max_time_s:g} s of simulated time "
+                f"(--max-time; {resumes} Resume(true) so far)")
+        return n
+
     try:
-        outcome = tourguide.goto(session, station, max_cycles)
-        while outcome.result is Result.ERROR and on_error == "resume" and \
-                resumes < max_resumes and outcome.reason is not Reason.INVALID_TARGET:
-            session.run_for(resume_after_s)  # the tour guide asks the visitors for help
-            resumes += 1
-            outcome = tourguide.resume(session, True, max_cycles)
+        try:
+            outcome = tourguide.goto(session, station, left())
+            while outcome.result is Result.ERROR and on_error == "resume" and \
+                    resumes < max_resumes and outcome.reason is not Reason.INVALID_TARGET:
+                # the tour guide asks the visitors for help
+                for _ in range(int(round(resume_after_s / CYCLE_S))):
+                    left()
+                    session.step()
+                resumes += 1
+                outcome = tourguide.resume(session, True, left())
+        except tourguide.NavigationTimeout as exc:
+            raise tourguide.NavigationTimeout(
+                f"GoTo({station}) did not end within {max_time_s:g} s of simulated time "
+                f"(--max-time; {resumes} Resume(true) so far)") from exc
         if outcome.result is Result.ERROR and on_error in ("resume", "skip") and \
                 outcome.reason is not Reason.INVALID_TARGET:
             # end this GoTo; the leg keeps the ERROR that ended it
-            tourguide.resume(session, False, max_cycles)
+            tourguide.resume(session, False, ABORT_CYCLES)
     finally:
         session.remove_listener(listen)
     truth = session.sim.truth().pose

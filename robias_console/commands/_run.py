@@ -18,15 +18,36 @@ MAP_OPTION = typer.Option(None, "--map", help="Map folder with *.wld and interpo
                           "\\[default: the embedded IAS floor].", file_okay=False)
 SCENARIO_OPTION = typer.Option(None, "--scenario", help="Scenario TOML file, or the name of "
                                "one in the map's scenarios/ folder (e.g. nominal).")
-SEED_OPTION = typer.Option(None, "--seed", min=0, help="Seed of the simulation (0 or more) "
+MAX_SEED = 2**63 - 1
+SEED_OPTION = typer.Option(None, "--seed", min=0, max=MAX_SEED,
+                           help="Seed of the simulation (0 .. 2**63-1) "
                            "\\[default: the scenario's].")
 JSON_OPTION = typer.Option(False, "--json", help="Print one JSON object instead of a summary.")
-RECORD_OPTION = typer.Option(None, "--record", help="Record the session to this MCAP file.",
-                             dir_okay=False)
+RECORD_OPTION = typer.Option(None, "--record", help="Record the session to this MCAP file "
+                             "(written as FILE.partial, renamed when closed; an existing FILE "
+                             "is kept unless --force).", dir_okay=False)
+FORCE_OPTION = typer.Option(False, "--force", help="Let --record replace an existing file "
+                            "(never a file of the map or the scenario).")
 NO_LOC_OPTION = typer.Option(False, "--no-localization",
                              help="Switch localization off (to see odometry drift).")
-MAX_TIME_OPTION = typer.Option(900.0, "--max-time", help="Give up a leg after this many "
-                               "simulated seconds.", min=1.0)
+MAX_LEG_S = 86_400.0
+"""The largest ``--max-time`` (simulated seconds: one day)."""
+
+
+def finite_between(lo: float, hi: float):
+    """A Typer/Click callback that accepts a finite number in ``[lo, hi]`` (not inf, nan)."""
+
+    def check(ctx: typer.Context, param: typer.CallbackParam, value: float | None):
+        if value is not None and not (math.isfinite(value) and lo <= value <= hi):
+            raise typer.BadParameter(f"{value!r} is not a finite number of seconds between "
+                                     f"{lo:g} and {hi:g}")
+        return value
+    return check
+
+
+MAX_TIME_OPTION = typer.Option(900.0, "--max-time", help="Give up a leg (resumes included) "
+                               "after this many simulated seconds (1 .. 86400).",
+                               callback=finite_between(1.0, MAX_LEG_S))
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -59,26 +80,59 @@ def open_session(map_dir: Path | None, scenario: str | None, seed: int | None,
         raise  # unreachable: fail() exits
 
 
-@contextmanager
-def headless_run(session: Session, record: Path | None) -> Iterator[None]:
-    """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens);
-    a navigation that does not end in time is an ERROR (exit 1) with its message."""
-    recorder = None
-    if record is not None:
-        from robias_console.recording.writer import Recorder
-
-        try:
-            recorder = Recorder(record, session.meta)
-        except OSError as exc:
-            fail(f"{record}: cannot write the recording: {exc.strerror or exc}")
-        session.add_listener(recorder.write)
+def say(message: str) -> None:
+    """``robias: MESSAGE`` on stderr; quietly nothing when stderr is gone (SIGHUP)."""
     try:
-        yield
-    except NavigationTimeout as exc:
-        fail(str(exc), 1)
-    finally:
-        if recorder is not None:
-            recorder.close(session.outcomes)
+        typer.echo(f"robias: {message}", err=True)
+    except OSError:
+        pass
+
+
+@contextmanager
+def headless_run(session: Session, record: Path | None, force: bool = False
+                 ) -> Iterator[None]:
+    """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens,
+    see :mod:`robias_console.recording.target` for which files it refuses); a navigation that
+    does not end in time is an ERROR (exit 1) with its message. Ctrl-C, SIGTERM and SIGHUP
+    stop the run, close the recording and exit 128 + the signal number (130, 143, 129)."""
+    from robias_console.signals import exit_code, interrupts_as_exceptions
+
+    with interrupts_as_exceptions():
+        recorder = None
+        interrupted: KeyboardInterrupt | None = None
+        try:
+            if record is not None:
+                from robias_console.recording.writer import Recorder
+
+                scenario = Path(session.scenario.source) if session.scenario.source else None
+                try:
+                    recorder = Recorder(record, session.meta, world=session.world,
+                                        waypoints=session.waypoints, force=force,
+                                        protect=[scenario] if scenario else [])
+                except OSError as exc:
+                    fail(f"{record}: cannot write the recording: {exc.strerror or exc}"
+                         if exc.strerror else str(exc))
+                session.add_listener(recorder.write)
+            yield
+        except NavigationTimeout as exc:
+            fail(str(exc), 1)
+        except KeyboardInterrupt as exc:
+            interrupted = exc
+        finally:
+            if recorder is not None:
+                try:
+                    recorder.close(session.outcomes)
+                except OSError as exc:
+                    say(f"error: {exc}")
+                    raise typer.Exit(2) from None
+        if interrupted is not None:
+            from robias_console.signals import Interrupted
+
+            name = interrupted.name if isinstance(interrupted, Interrupted) else "SIGINT"
+            kept = f"; the recording {record} is closed ({recorder.cycles} cycles)" \
+                if recorder is not None else ""
+            say(f"interrupted by {name} at {session.time:.1f} s simulated{kept}")
+            raise typer.Exit(exit_code(interrupted))
 
 
 def fmt(x: float | None, spec: str, unit: str = "") -> str:

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from robias_console.commands._run import (
+    FORCE_OPTION,
     JSON_OPTION,
     MAP_OPTION,
     MAX_TIME_OPTION,
@@ -48,13 +49,14 @@ def register(app: typer.Typer) -> None:
         record: Path = RECORD_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
+        force: bool = FORCE_OPTION,
     ) -> None:
         """Run GoTo(STATION) headless in the simulator and report how it went.
 
         Exit 0 for OK, 1 for ERROR, 2 for bad usage or bad files.
         """
         session = open_session(map_dir, scenario, seed, no_localization)
-        with headless_run(session, record):
+        with headless_run(session, record, force):
             result = run_leg(session, station, max_time_s=max_time)
         if as_json:
             typer.echo(json.dumps(result.to_dict(), indent=2))

@@ -12,6 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from robias_console.commands._run import (
+    FORCE_OPTION,
     JSON_OPTION,
     MAP_OPTION,
     MAX_TIME_OPTION,
@@ -20,6 +21,7 @@ from robias_console.commands._run import (
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
+    finite_between,
     fmt,
     headless_run,
     open_session,
@@ -27,6 +29,8 @@ from robias_console.commands._run import (
 from robias_console.legs import LegResult, run_leg
 
 ON_ERROR = ("stop", "resume", "skip")
+MAX_RESUME_AFTER_S = 3600.0
+MAX_RESUMES = 1000
 
 
 def table(results: list[LegResult]) -> Table:
@@ -58,10 +62,14 @@ def register(app: typer.Typer) -> None:
                                      help="After an ERROR: stop the tour, resume "
                                      "(Resume(true) after --resume-after), or skip to the "
                                      "next station."),
-        resume_after: float = typer.Option(30.0, "--resume-after", min=0.0,
-                                           help="Simulated seconds to wait before Resume."),
-        max_resumes: int = typer.Option(3, "--max-resumes", min=0,
-                                        help="Resume(true) at most this often per leg."),
+        resume_after: float = typer.Option(30.0, "--resume-after",
+                                           callback=finite_between(0.0, MAX_RESUME_AFTER_S),
+                                           help="Simulated seconds to wait before Resume "
+                                           "(0 .. 3600)."),
+        max_resumes: int = typer.Option(3, "--max-resumes", min=0, max=MAX_RESUMES,
+                                        help="Resume(true) at most this often per leg "
+                                        "(0 .. 1000)."),
+        force: bool = FORCE_OPTION,
     ) -> None:
         """Visit STATIONS in order, headless in the simulator, with a table at the end.
 
@@ -72,7 +80,7 @@ def register(app: typer.Typer) -> None:
         session = open_session(map_dir, scenario, seed, no_localization)
         results: list[LegResult] = []
         err = Console(stderr=True)
-        with headless_run(session, record), \
+        with headless_run(session, record, force), \
                 Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                          TextColumn("{task.completed}/{task.total} legs"),
                          TextColumn("sim {task.fields[sim]:.0f} s"), TimeElapsedColumn(),

@@ -66,7 +66,8 @@ def record_golden(g: Golden, folder: Path) -> tuple[Path, list[Outcome]]:
     session = Session(scenario_path=scenario)
     final = folder / f"{g.name}.mcap"
     tmp = folder / f".{g.name}.mcap.tmp"
-    recorder = Recorder(tmp, session.meta, world=session.world, waypoints=session.waypoints)
+    recorder = Recorder(tmp, session.meta, world=session.world, waypoints=session.waypoints,
+                        force=True)  # tmp is our own name: a stale one is replaced
     session.add_listener(recorder.write)
     try:
         for step in g.script:

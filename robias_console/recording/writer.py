@@ -23,6 +23,7 @@ Example
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,11 @@ from robias_console import __version__
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
 from robias_console.recording import foxglove as fg
+from robias_console.recording.target import (  # noqa: F401 - RecordTargetError re-exported
+    RecordingTarget,
+    RecordTargetError,
+    map_files,
+)
 
 FLUSH_CYCLES = 20
 FLUSH_BYTES = 256 * 1024
@@ -93,7 +99,9 @@ class Recorder:
     Parameters
     ----------
     path : Path
-        The file to write; replaced if it exists.
+        The file to write. It is written as ``path.partial`` and renamed when closed (see
+        :mod:`robias_console.recording.target`); an existing file is replaced only with
+        ``force``, a file of the session's map or scenario never.
     meta : SessionMeta
         ``world_text``, ``interpoints_text``, ``scenario_text``, ``scenario_name``, ``seed``,
         ``nav_config`` (dict), ``version``, ``map_dir``.
@@ -102,18 +110,32 @@ class Recorder:
         to draw the map, waypoints and plan for Foxglove.
     flush_cycles, flush_bytes : int
         Close a chunk and flush the file after this many cycles or pending message bytes.
+    force : bool
+        Replace ``path`` if it exists.
+    protect : iterable of Path
+        Files never to replace besides the map's (e.g. the scenario file the session runs).
+
+    Raises
+    ------
+    RecordTargetError
+        (an ``OSError``) When ``path`` must not or cannot be written.
     """
 
     def __init__(self, path: Path, meta: Any, *, world: World | None = None,
                  waypoints: Waypoints | None = None, flush_cycles: int = FLUSH_CYCLES,
-                 flush_bytes: int = FLUSH_BYTES) -> None:
+                 flush_bytes: int = FLUSH_BYTES, force: bool = False,
+                 protect: Iterable[Path] = ()) -> None:
         self.path = Path(path)
         self._world = world if world is not None else parse_world(meta.world_text)
         self._waypoints = waypoints if waypoints is not None else \
             parse_interpoints(meta.interpoints_text, self._world)
         self._flush_cycles = max(1, int(flush_cycles))
         self._flush_bytes = int(flush_bytes)
-        self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        self._target = RecordingTarget.open(
+            self.path, force=force,
+            protect=[*map_files(getattr(meta, "map_dir", None)), *protect])
+        self.partial_path = self._target.partial
+        self._file = self._target.file  # closed (and renamed) in close()
         self._mcap = Writer(self._file, chunk_size=_NEVER, compression=CompressionType.ZSTD,
                             index_types=IndexType.ALL, enable_crcs=True, enable_data_crcs=True)
         self._mcap.start(profile=ch.PROFILE, library=f"robias-console/{__version__}")
@@ -261,7 +283,7 @@ class Recorder:
             "outcomes": codec.dumps([codec.encode_outcome(o) for o in final]).decode(),
         })
         self._mcap.finish()
-        self._file.close()
+        self._target.commit()
 
     def __enter__(self) -> Recorder:
         return self

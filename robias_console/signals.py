@@ -1,0 +1,96 @@
+"""SIGTERM and SIGHUP end a command the way Ctrl-C does, so that a recording is closed.
+
+Python turns SIGINT (Ctrl-C) into :class:`KeyboardInterrupt`, which unwinds the stack and
+runs every ``finally`` -- among them the one closing the recording. SIGTERM (``kill``, a
+service manager stopping us) and SIGHUP (the SSH link drops) kill the process outright by
+default, leaving the recording without its summary. :func:`interrupts_as_exceptions`
+makes all three raise :class:`Interrupted` (a ``KeyboardInterrupt``) instead; after the first
+one, further signals are only remembered, so that the clean-up they start is not itself
+interrupted. :func:`exit_code` is the shell's convention, 128 + the signal number (130 for
+Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
+
+Example
+-------
+>>> import os, signal
+>>> with interrupts_as_exceptions():
+...     try:
+...         os.kill(os.getpid(), signal.SIGTERM)
+...     except Interrupted as exc:
+...         print(exc.name, exit_code(exc))
+SIGTERM 143
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+HANDLED = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n))
+
+
+class Interrupted(KeyboardInterrupt):
+    """The command was stopped by signal ``signum`` (SIGINT, SIGTERM or SIGHUP)."""
+
+    def __init__(self, signum: int = signal.SIGINT):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name
+
+
+def exit_code(exc: BaseException) -> int:
+    """128 + the signal number for an :class:`Interrupted` (130 for a plain Ctrl-C)."""
+    return 128 + (exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT))
+
+
+@contextmanager
+def interrupts_as_exceptions() -> Iterator[list[int]]:
+    """Within the block SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted`, once; later
+    signals are appended to the yielded list only. The previous handlers come back after.
+
+    Outside the main thread (where Python cannot set handlers) it does nothing.
+    """
+    seen: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield seen
+        return
+
+    def handler(signum, frame):
+        seen.append(signum)
+        if len(seen) == 1:
+            raise Interrupted(signum)
+
+    previous = {s: signal.signal(s, handler) for s in HANDLED}
+    try:
+        yield seen
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+@contextmanager
+def signals_call(callback: Callable[[int], None]) -> Iterator[list[int]]:
+    """Within the block SIGTERM and SIGHUP call ``callback(signum)`` (once) instead of killing
+    the process: for an event loop that must stop itself (the console app). Later signals
+    are appended to the yielded list only."""
+    seen: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield seen
+        return
+
+    def handler(signum, frame):
+        seen.append(signum)
+        if len(seen) == 1:
+            callback(signum)
+
+    wanted = [s for s in HANDLED if s != signal.SIGINT]
+    previous = {s: signal.signal(s, handler) for s in wanted}
+    try:
+        yield seen
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
