@@ -110,7 +110,7 @@ class Session:
                 raise SessionError(f"cannot read the scenario: {exc}") from None
             try:  # parse the text read above: the recorded text is the parsed one
                 self.scenario = parse_scenario(scenario_text, self.waypoints,
-                                               source=str(scenario_path))
+                                               source=str(scenario_path), world=self.world)
             except ScenarioError as exc:  # it names file, key and what was expected
                 raise SessionError(str(exc)) from None
         else:

@@ -56,10 +56,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from core.geometry import Pose
 from core.interpoints import Waypoints
+from core.world import World
 
 MM = 0.001
+MAX_MM = 1e7
+"""The largest coordinate magnitude in a scenario (mm; 10 km): beyond it, it is not a floor."""
+MAX_OFFSET_MM = 5000.0
+"""The largest start offset (mm, and degrees for the heading)."""
+MAX_DEG = 720.0
+MAX_TIME_S = 1e7
+"""The latest time of a scenario event (s, about four months of simulated time)."""
+MAX_SEED = 2**63 - 1
+_TIME = f"a time >= 0 s (at most {MAX_TIME_S:g} s)"
 SENSORS = ("laser", "sonar")
 SONAR_ROWS = ("low", "high")
 
@@ -200,9 +212,15 @@ class _Ctx:
             raise self.fail(key, what, value)
         return v
 
-    def numbers(self, value: Any, key: str, n: int, what: str) -> list[float]:
+    def numbers(self, value: Any, key: str, n: int, what: str,
+                limit: float | None = None) -> list[float]:
+        """``n`` finite numbers, each within ``-limit .. limit`` when given."""
         if not isinstance(value, list) or len(value) != n:
             raise self.fail(key, what, value)
+        if limit is not None:
+            what = f"{what} (each -{limit:g} .. {limit:g})"
+            return [self.number(v, f"{key}[{i}]", what, -limit, limit)
+                    for i, v in enumerate(value)]
         return [self.number(v, f"{key}[{i}]", what) for i, v in enumerate(value)]
 
     def boolean(self, value: Any, key: str) -> bool:
@@ -221,14 +239,15 @@ class _Ctx:
         return value
 
 
-def _show(v: Any) -> str:
+def _show(v: Any, limit: int = 60) -> str:
     if isinstance(v, dict):
         return "a table"
-    if isinstance(v, str):
-        return repr(v)
     if isinstance(v, bool):
         return "true" if v else "false"
-    return repr(v)
+    if isinstance(v, int) and v.bit_length() > 64:
+        return f"an integer of about {int(v.bit_length() * 0.30103) + 1} digits"
+    text = repr(v)
+    return text if len(text) <= limit else f"{text[:limit - 4]}... ({len(text)} characters)"
 
 
 def _join(prefix: str, key: str) -> str:
@@ -253,8 +272,10 @@ def _door_centres(waypoints: Waypoints) -> list[tuple[float, float]]:
     return out
 
 
-def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") -> Scenario:
-    """Parse scenario TOML ``text`` against ``waypoints`` (for door centres and start points).
+def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>",
+                   world: World | None = None) -> Scenario:
+    """Parse scenario TOML ``text`` against ``waypoints`` (for door centres and start points)
+    and, when given, ``world`` (see :func:`check_against_world`).
 
     Raises
     ------
@@ -262,34 +283,45 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         With ``source``, the offending key and what was expected.
     """
     ctx = _Ctx(source)
+    if text.startswith("\ufeff"):  # a byte order mark (Windows editors): not part of TOML
+        text = text[1:]
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{source}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not a scenario: arrays or tables nested too deeply "
+                            "for TOML this program reads") from None
+    except ValueError as e:  # an integer of more than 4,300 digits
+        raise ScenarioError(f"{source}: not a scenario: {e}") from None
     ctx.table(data, "", _TOP)
 
     name = ctx.string(data.get("name", Path(source).stem if source else "scenario"), "name")
     seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ctx.fail("seed", "a non-negative integer", seed)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ctx.fail("seed", "a non-negative integer (0 .. 2**63-1)", seed)
 
     start: int | Pose = 1
     if "start" in data:
         st = data["start"]
         if isinstance(st, int) and not isinstance(st, bool):
-            if st not in waypoints.points:
+            if st not in waypoints.points and not (st == 1 and world is not None
+                                                   and world.start is not None):
                 known = ", ".join(str(n) for n in sorted(waypoints.points)[:12])
                 raise ctx.fail("start", f"a point number of the waypoints ({known})", st)
             start = st
         elif isinstance(st, list):
-            x, y, th = ctx.numbers(st, "start", 3, "[x_mm, y_mm, theta_deg]")
+            x, y, th = ctx.numbers(st, "start", 3, "[x_mm, y_mm, theta_deg]", MAX_MM)
+            if abs(th) > MAX_DEG:
+                raise ctx.fail("start[2]", "a heading in degrees, -720 .. 720", th)
             start = Pose(x * MM, y * MM, math.radians(th))
         else:
             raise ctx.fail("start", "a point number or [x_mm, y_mm, theta_deg]", st)
     offset = (0.0, 0.0, 0.0)
     if "start_offset" in data:
         dx, dy, dth = ctx.numbers(data["start_offset"], "start_offset", 3,
-                                  "[dx_mm, dy_mm, dtheta_deg]")
+                                  "[dx_mm, dy_mm, dtheta_deg], each -5000 .. 5000",
+                                  MAX_OFFSET_MM)
         offset = (dx * MM, dy * MM, math.radians(dth))
 
     odo = OdometryParams()
@@ -310,18 +342,20 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
     if "sensors" in data:
         t = ctx.table(data["sensors"], "sensors", _SENS)
         period = ctx.number(t.get("laser_period", sens.laser_period), "sensors.laser_period",
-                            "a period in seconds, a multiple of 0.1 s", 0.1)
+                            "a period in seconds, a multiple of 0.1 s, 0.1 .. 60", 0.1, 60.0)
         if abs(period / 0.1 - round(period / 0.1)) > 1e-6:
             raise ctx.fail("sensors.laser_period", "a multiple of the 0.1 s cycle", period)
         sens = SensorParams(
             laser_period=round(period / 0.1) * 0.1,
             laser_range_sigma=ctx.number(t.get("laser_range_sigma", 5.0),
-                                         "sensors.laser_range_sigma", "mm >= 0", 0.0) * MM,
+                                         "sensors.laser_range_sigma", "mm, 0 .. 10000", 0.0,
+                                         1e4) * MM,
             laser_angle_sigma=math.radians(ctx.number(
-                t.get("laser_angle_sigma", 0.04), "sensors.laser_angle_sigma", "degrees >= 0",
-                0.0)),
+                t.get("laser_angle_sigma", 0.04), "sensors.laser_angle_sigma",
+                "degrees, 0 .. 90", 0.0, 90.0)),
             sonar_range_sigma=ctx.number(t.get("sonar_range_sigma", 20.0),
-                                         "sensors.sonar_range_sigma", "mm >= 0", 0.0) * MM,
+                                         "sensors.sonar_range_sigma", "mm, 0 .. 10000", 0.0,
+                                         1e4) * MM,
         )
 
     centres = _door_centres(waypoints)
@@ -331,7 +365,7 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         ctx.table(d, key, _DOOR)
         if "at" not in d:
             raise ctx.fail(f"{key}.at", "the door centre [x_mm, y_mm] of a DOOR edge")
-        x, y = ctx.numbers(d["at"], f"{key}.at", 2, "[x_mm, y_mm]")
+        x, y = ctx.numbers(d["at"], f"{key}.at", 2, "[x_mm, y_mm]", MAX_MM)
         match = [c for c in centres if same_door(c, (x * MM, y * MM))]
         if not match:
             known = ", ".join(f"[{c[0] / MM:.0f}, {c[1] / MM:.0f}]" for c in centres) or "none"
@@ -340,7 +374,7 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         state = ctx.string(d.get("state", "closed"), f"{key}.state", '"open" or "closed"')
         if state not in ("open", "closed"):
             raise ctx.fail(f"{key}.state", '"open" or "closed"', state)
-        at_time = ctx.number(d.get("at_time", 0.0), f"{key}.at_time", "a time >= 0 s", 0.0)
+        at_time = ctx.number(d.get("at_time", 0.0), f"{key}.at_time", _TIME, 0.0, MAX_TIME_S)
         doors.append(DoorEvent(match[0], state == "open", at_time))
 
     obstacles: list[ObstacleSpec] = []
@@ -351,13 +385,15 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         if ("box" in o) == ("circle" in o):
             raise ctx.fail(key, "exactly one of `box = [x1, y1, x2, y2]` or `circle = [x, y, r]`")
         if "box" in o:
-            x1, y1, x2, y2 = ctx.numbers(o["box"], f"{key}.box", 4, "[x1_mm, y1_mm, x2_mm, y2_mm]")
+            x1, y1, x2, y2 = ctx.numbers(o["box"], f"{key}.box", 4,
+                                         "[x1_mm, y1_mm, x2_mm, y2_mm]", MAX_MM)
             if x1 == x2 or y1 == y2:
                 raise ctx.fail(f"{key}.box", "a box with non-zero width and height", o["box"])
             kind, geom = "box", (min(x1, x2) * MM, min(y1, y2) * MM, max(x1, x2) * MM,
                                  max(y1, y2) * MM)
         else:
-            cx, cy, r = ctx.numbers(o["circle"], f"{key}.circle", 3, "[x_mm, y_mm, r_mm]")
+            cx, cy, r = ctx.numbers(o["circle"], f"{key}.circle", 3, "[x_mm, y_mm, r_mm]",
+                                    MAX_MM)
             if r <= 0:
                 raise ctx.fail(f"{key}.circle", "a positive radius", o["circle"])
             kind, geom = "circle", (cx * MM, cy * MM, r * MM)
@@ -384,7 +420,8 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         pts = ctx.list_of(p["path"], f"{key}.path", "a list of points [[x_mm, y_mm], ...]")
         if len(pts) < 2:
             raise ctx.fail(f"{key}.path", "at least two points", p["path"])
-        path = tuple(tuple(v * MM for v in ctx.numbers(q, f"{key}.path[{j}]", 2, "[x_mm, y_mm]"))
+        path = tuple(tuple(v * MM for v in ctx.numbers(q, f"{key}.path[{j}]", 2, "[x_mm, y_mm]",
+                                                       MAX_MM))
                      for j, q in enumerate(pts))
         if "speed" not in p:
             raise ctx.fail(f"{key}.speed", "a walking speed in m/s")
@@ -394,7 +431,7 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
                              0.0, 3.0, lo_open=True),
             loop=ctx.boolean(p.get("loop", False), f"{key}.loop"),
             start_time=ctx.number(p.get("start_time", 0.0), f"{key}.start_time",
-                                  "a time >= 0 s", 0.0),
+                                  _TIME, 0.0, MAX_TIME_S),
             radius=ctx.number(p.get("radius", 250.0), f"{key}.radius",
                               "a radius in mm, 50..1000", 50.0, 1000.0) * MM,
         ))
@@ -404,14 +441,99 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>") 
         t = ctx.table(data["faults"], "faults", _FAULTS)
         faults = Faults(
             laser_off_at=None if "laser_off_at" not in t else ctx.number(
-                t["laser_off_at"], "faults.laser_off_at", "a time >= 0 s", 0.0),
+                t["laser_off_at"], "faults.laser_off_at", _TIME, 0.0, MAX_TIME_S),
             sonar_off_at=None if "sonar_off_at" not in t else ctx.number(
-                t["sonar_off_at"], "faults.sonar_off_at", "a time >= 0 s", 0.0),
+                t["sonar_off_at"], "faults.sonar_off_at", _TIME, 0.0, MAX_TIME_S),
         )
 
-    return Scenario(name=name, seed=seed, start=start, start_offset=offset, odometry=odo,
-                    sensors=sens, doors=tuple(doors), obstacles=tuple(obstacles),
-                    people=tuple(people), faults=faults, source=source)
+    scenario = Scenario(name=name, seed=seed, start=start, start_offset=offset, odometry=odo,
+                        sensors=sens, doors=tuple(doors), obstacles=tuple(obstacles),
+                        people=tuple(people), faults=faults, source=source)
+    if world is not None:
+        check_against_world(scenario, world, waypoints)
+    return scenario
+
+
+def _segment_distance(segs: np.ndarray, x: float, y: float) -> np.ndarray:
+    """Distance (m) from ``(x, y)`` to each segment ``[x1, y1, x2, y2]`` of ``segs``."""
+    a, b = segs[:, 0:2], segs[:, 2:4]
+    d = b - a
+    n2 = np.einsum("ij,ij->i", d, d)
+    t = np.clip(np.einsum("ij,ij->i", np.array([x, y]) - a, d) / np.where(n2 > 0, n2, 1.0),
+                0.0, 1.0)
+    q = a + t[:, None] * d
+    return np.hypot(q[:, 0] - x, q[:, 1] - y)
+
+
+def _overlaps(ob: ObstacleSpec, x: float, y: float, r: float) -> bool:
+    """Whether obstacle ``ob`` overlaps the circle ``(x, y, r)`` (m)."""
+    g = ob.geometry
+    if ob.kind == "box":
+        qx, qy = min(max(x, g[0]), g[2]), min(max(y, g[1]), g[3])
+        return math.hypot(qx - x, qy - y) < r
+    return math.hypot(g[0] - x, g[1] - y) < g[2] + r
+
+
+def check_against_world(scenario: Scenario, world: World, waypoints: Waypoints) -> None:
+    """Raise :class:`ScenarioError` for a scenario that cannot happen on ``world``: a start
+    outside the world or with the robot (its contact circle) overlapping a wall, an obstacle
+    or person over the start, an obstacle or person's path outside the world.
+
+    Examples
+    --------
+    >>> from core.world import parse_world
+    >>> w = parse_world("width 4000\\nheight 3000\\n0 0 4000 0\\n4000 0 4000 3000"
+    ...                 "\\n4000 3000 0 3000\\n0 3000 0 0\\n2000 0 2000 3000")
+    >>> try:
+    ...     parse_scenario("start = [2000, 1500, 0]", Waypoints(), "s.toml", world=w)
+    ... except ScenarioError as exc:
+    ...     print(str(exc)[:61])
+    s.toml: `start`: the robot (radius 270 mm) at (2000, 1500) mm
+    """
+    from sim.robot import ROBOT_RADIUS
+    from sim.simulator import start_pose
+
+    src = scenario.source or scenario.name
+    nominal = start_pose(scenario, waypoints, world)
+    dx, dy, _ = scenario.start_offset
+    x, y = nominal.x + dx, nominal.y + dy
+    key = "start_offset" if any(scenario.start_offset[:2]) else "start"
+    where = f"({x / MM:.0f}, {y / MM:.0f}) mm"
+    if not world.contains(x, y):
+        raise ScenarioError(f"{src}: `{key}`: the start {where} is outside the world "
+                            f"(0 .. {world.width / MM:.0f} x 0 .. {world.height / MM:.0f} mm)")
+    segs = np.asarray(world.segments, dtype=float).reshape(-1, 4)
+    if len(segs):
+        dist = _segment_distance(segs, x, y)
+        i = int(np.argmin(dist))
+        if dist[i] < ROBOT_RADIUS - 1e-3:
+            line = int(world.lines[i]) if len(getattr(world, "lines", ())) > i else 0
+            at = f" of world line {line}" if line else ""
+            raise ScenarioError(
+                f"{src}: `{key}`: the robot (radius {ROBOT_RADIUS / MM:.0f} mm) at {where} "
+                f"overlaps a wall{at} ({dist[i] / MM:.0f} mm from its centre): "
+                f"expected a start at least {ROBOT_RADIUS / MM:.0f} mm from every wall")
+    for i, ob in enumerate(scenario.obstacles):
+        g = ob.geometry
+        lo = (g[0], g[1]) if ob.kind == "box" else (g[0] - g[2], g[1] - g[2])
+        hi = (g[2], g[3]) if ob.kind == "box" else (g[0] + g[2], g[1] + g[2])
+        if lo[0] < 0 or lo[1] < 0 or hi[0] > world.width or hi[1] > world.height:
+            raise ScenarioError(f"{src}: `obstacles[{i}].{ob.kind}`: expected an obstacle "
+                                f"inside the world (0 .. {world.width / MM:.0f} x "
+                                f"0 .. {world.height / MM:.0f} mm)")
+        if _overlaps(ob, x, y, ROBOT_RADIUS):
+            raise ScenarioError(f"{src}: `obstacles[{i}].{ob.kind}`: the obstacle covers the "
+                                f"robot at its start {where}: expected it clear of the start")
+    for i, p in enumerate(scenario.people):
+        for j, (px, py) in enumerate(p.path):
+            if not world.contains(px, py):
+                raise ScenarioError(f"{src}: `people[{i}].path[{j}]`: expected a point "
+                                    f"inside the world, got ({px / MM:.0f}, {py / MM:.0f}) mm")
+        px, py = p.path[0]
+        if math.hypot(px - x, py - y) < p.radius + ROBOT_RADIUS:
+            raise ScenarioError(f"{src}: `people[{i}].path[0]`: the person stands on the "
+                                f"robot at its start {where}: expected a first point clear "
+                                "of the start")
 
 
 def load_scenario(path: Path, waypoints: Waypoints) -> Scenario:
