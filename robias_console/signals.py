@@ -94,3 +94,25 @@ def signals_call(callback: Callable[[int], None]) -> Iterator[list[int]]:
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+
+
+def run_app(app) -> int | None:
+    """``app.run()`` (a Textual app) with SIGTERM and SIGHUP asking it to exit, so that it
+    unmounts normally (closing its recording); returns the signal that stopped it, if any.
+
+    The handler runs in the main thread, which is the thread of the app's event loop: it
+    schedules ``app.exit()`` on that loop. Before the loop runs, or after it ended, the
+    signal raises :class:`Interrupted` as in :func:`interrupts_as_exceptions`.
+    """
+    import asyncio
+
+    def stop(signum: int) -> None:
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:
+            raise Interrupted(signum) from None
+        loop.call_soon_threadsafe(app.exit)
+
+    with signals_call(stop) as seen:
+        app.run()
+    return seen[0] if seen else None

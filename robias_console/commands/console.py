@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import typer
 
 from robias_console.commands._run import (
+    FORCE_OPTION,
     MAP_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
     open_session,
+    say,
 )
 
 
@@ -27,13 +30,15 @@ def register(app: typer.Typer) -> None:
                                     "live session."),
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
+        force: bool = FORCE_OPTION,
     ) -> None:
         """Open the operator console on the map (the IAS floor by default), robot at the start.
 
         Keyboard only, 80x24 or larger, works over SSH; NO_COLOR is honoured. Keys are shown
         in the footer (g GoTo, r Resume, space run/pause, +/- speed, e editor, o replay,
         q quit). With --replay the console plays that recording and nothing is simulated.
-        Exit 0 on quit, 2 for bad files.
+        Exit 0 on quit, 2 for bad files; SIGTERM or SIGHUP (a dropped SSH link) quit like q,
+        closing the recording, with exit 143 or 129.
         """
         from robias_console.tui.app import ConsoleApp
 
@@ -44,11 +49,31 @@ def register(app: typer.Typer) -> None:
             from robias_console.recording.reader import RecordingError, read_recording
 
             try:
-                read_recording(replay)
+                if not read_recording(replay).cycles:
+                    fail(f"{replay}: no complete cycle recorded: nothing to replay")
             except RecordingError as exc:
                 fail(str(exc))
             except OSError as exc:
                 fail(f"{replay}: cannot read: {exc.strerror or exc}")
         if record is not None and session is None:
             fail("--record needs a live session (leave out --replay, or give --map)")
-        ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()
+        if record is not None:
+            from robias_console.recording.target import RecordTargetError, check_target, map_files
+
+            try:
+                check_target(record, force=force,
+                             protect=[*map_files(session.map_dir), *(
+                                 [Path(session.scenario.source)] if session.scenario.source
+                                 else [])])
+            except RecordTargetError as exc:
+                fail(str(exc))
+        from robias_console.signals import run_app
+
+        console = ConsoleApp(session, record_path=record, replay_path=replay,
+                             start_paused=paused)
+        console.record_force = force
+        signum = run_app(console)
+        if signum is not None:  # SIGTERM or SIGHUP: the app quit and closed its recording
+            say(f"stopped by {signal.Signals(signum).name}"
+                + (f"; the recording {record} is closed" if record is not None else ""))
+            raise typer.Exit(128 + signum)

@@ -63,8 +63,8 @@ def register(app: typer.Typer) -> None:
 
         The check exits 0 when every output of every cycle is identical, 1 at the first
         difference (cycle, channel, field, recorded vs now), 2 when the file is not a
-        recording this robias can read: not MCAP, truncated (unless --partial), or of an
-        unknown format version.
+        recording this robias can read: not MCAP, truncated (unless --partial), of an unknown
+        format version, or without a complete cycle.
         """
         from robias_console.recording.check import ReplayError
         from robias_console.recording.check import check as run_check
@@ -77,6 +77,13 @@ def register(app: typer.Typer) -> None:
             _fail(str(exc), as_json, file)
         except OSError as exc:
             _fail(f"{file}: cannot read: {exc.strerror or exc}", as_json, file)
+        if not rec.cycles:
+            _fail(f"{file}: no complete cycle recorded"
+                  + ("" if rec.complete else f" (the recording is incomplete: {rec.problem})")
+                  + ": nothing to replay", as_json, file)
+        if rec.damage:
+            typer.echo(f"robias: warning: {file}: damaged after its data section "
+                       f"({rec.damage}); replayed from the data section", err=True)
         if not (check or resimulate):
             if as_json:
                 typer.echo(json.dumps({"file": str(file), "complete": rec.complete,

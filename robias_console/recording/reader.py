@@ -25,7 +25,7 @@ import numpy as np
 from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan as FgLaserScan
 from google.protobuf.message import DecodeError
 from mcap.exceptions import McapError
-from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
+from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
 
 from core.events import NavOutput, Outcome
@@ -92,6 +92,9 @@ class Recording:
     file_size: int
     library: str = ""
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    damage: str | None = None
+    """Damage after an intact data section (summary, index, bytes appended): the recording
+    was read whole from its data section, but the file is not as written."""
 
     @property
     def duration_s(self) -> float:
@@ -109,8 +112,11 @@ class Recording:
                            map_dir=self.map_dir)
 
 
-def _records(path: Path, state: dict):
-    """The file's records in order; stops quietly (noting the problem) where the file breaks."""
+def _records(path: Path, state: dict, data_only: bool = False):
+    """The file's records in order; stops quietly (noting the problem) where the file breaks.
+
+    With ``data_only`` it stops after the data section (its ``DataEnd`` record), noting
+    ``state["data_only"]``: for a file whose summary is damaged."""
     with open(path, "rb") as f:
         head = f.read(len(_MAGIC))
         if head != _MAGIC:
@@ -119,7 +125,11 @@ def _records(path: Path, state: dict):
         f.seek(0)
         reader = StreamReader(f, validate_crcs=True, record_size_limit=1 << 30)
         try:
-            yield from reader.records
+            for record in reader.records:
+                yield record
+                if data_only and isinstance(record, DataEnd):
+                    state["data_only"] = True
+                    return
         except CRCValidationError as exc:
             state["problem"] = f"damaged after byte {f.tell()}: {exc}"
         except (McapError, struct.error, zlib.error, EOFError, ValueError, KeyError,
@@ -141,8 +151,7 @@ def read_recording(path: Path) -> Recording:
         version. A truncated file is *not* an error: see ``Recording.complete``.
     """
     path = Path(path)
-    if not path.is_file():
-        raise RecordingError(f"{path}: no such file")
+    integrity = _integrity(path)
     state: dict[str, Any] = {"problem": None}
     schemas: dict[int, Schema] = {}
     chans: dict[int, Channel] = {}
@@ -153,7 +162,7 @@ def read_recording(path: Path) -> Recording:
     header: Header | None = None
     footer_seen = False
     start_ns = end_ns = None
-    for record in _records(path, state):
+    for record in _records(path, state, data_only=integrity.only_after_data):
         if isinstance(record, Message):
             topic = chans[record.channel_id].topic if record.channel_id in chans else None
             if topic is None:
@@ -185,19 +194,17 @@ def read_recording(path: Path) -> Recording:
                                  "nothing to read")
         raise RecordingError(f"{path}: an MCAP file, but not a RobIAS recording (no "
                              f"`{ch.META_SESSION}` metadata)")
-    try:
-        version = int(session.get("format_version", ""))
-    except ValueError:
-        raise RecordingError(f"{path}: format version {session.get('format_version')!r} is "
-                             "not an integer") from None
+    version = _format_version(path, session.get("format_version", ""))
     if version != ch.FORMAT_VERSION:
         raise RecordingError(f"{path}: recording format version {version}; this robias "
                              f"reads version {ch.FORMAT_VERSION} only (re-record it, or use "
                              f"the robias release that wrote it: "
                              f"{session.get('software_version', '?')})")
     problem = state["problem"]
+    if integrity.data_intact is False:
+        problem = integrity.problems[0]
     end = metadata.get(ch.META_END)
-    if problem is None and not footer_seen:
+    if problem is None and not footer_seen and not state.get("data_only"):
         problem = "truncated: no footer"
     if problem is None and end is None:
         problem = "the recorder was not closed (no end record)"
@@ -210,11 +217,44 @@ def read_recording(path: Path) -> Recording:
     if missing and not problem:
         raise RecordingError(f"{path}: the attachment(s) {', '.join(missing)} are missing")
     try:
-        return _assemble(path, version, session, end, problem, attachments, metadata, by_topic,
-                         counts, chans, schemas, header, start_ns, end_ns)
+        rec = _assemble(path, version, session, end, problem, attachments, metadata, by_topic,
+                        counts, chans, schemas, header, start_ns, end_ns)
     except (KeyError, ValueError, TypeError, IndexError, AttributeError, UnicodeDecodeError,
             DecodeError) as exc:
         raise RecordingError(f"{path}: malformed recording: {type(exc).__name__}: {exc}") from None
+    rec.damage = integrity.damage if integrity.only_after_data else None
+    return rec
+
+
+def _integrity(path: Path):
+    """The file's :class:`~robias_console.recording.integrity.Integrity`, after checking it is
+    a regular file (a FIFO, device or folder is named for what it is)."""
+    from robias_console.recording.integrity import check_integrity
+    from robias_console.recording.target import partial_path
+    from robias_console.textfile import FileProblem, regular_file
+
+    try:
+        regular_file(path, max_bytes=None, what="a recording")
+    except FileProblem as exc:
+        text = str(exc)
+        if text.endswith("no such file") and partial_path(path).is_file():
+            text += (f" (an unfinished recording of it is {partial_path(path)}: its recorder "
+                     "was not closed; it reads as it is)")
+        raise RecordingError(text + ("" if "regular file" not in text else
+                                     ": expected an MCAP recording")) from None
+    return check_integrity(path)
+
+
+def _format_version(path: Path, text: str) -> int:
+    """The recording format version of the session record, or a RecordingError saying what
+    the text is."""
+    if not (text.isascii() and text.isdigit()):
+        raise RecordingError(f"{path}: format version {text[:24]!r} is not a whole number; "
+                             f"this robias reads version {ch.FORMAT_VERSION}")
+    if len(text) > 9:
+        raise RecordingError(f"{path}: format version is a number of {len(text)} digits; "
+                             f"this robias reads version {ch.FORMAT_VERSION}")
+    return int(text)
 
 
 def _assemble(path, version, session, end, problem, attachments, metadata, by_topic, counts,

@@ -21,7 +21,8 @@ def _lines(text: str) -> int:
 def summarize(rec: Recording) -> dict:
     """A JSON-ready summary of ``rec``.
 
-    Keys: file, bytes, complete, problem, format_version, software_version, library,
+    Keys: file, bytes, complete, problem, damage (found after an intact data section: the
+    recording was read from its data section), format_version, software_version, library,
     duration_s, cycles, first_cycle, last_cycle, bytes_per_minute, map, scenario, seed,
     commands, outcomes, channels (topic -> {schema, messages}).
     """
@@ -32,6 +33,7 @@ def summarize(rec: Recording) -> dict:
         "bytes": rec.file_size,
         "complete": rec.complete,
         "problem": rec.problem,
+        "damage": getattr(rec, "damage", None),
         "format_version": rec.format_version,
         "software_version": rec.software_version,
         "library": rec.library,
@@ -69,6 +71,8 @@ def _size(n: int) -> str:
 def format_summary(s: dict) -> str:
     """The summary as the text ``robias info`` prints."""
     status = "complete" if s["complete"] else f"INCOMPLETE ({s['problem']})"
+    if s.get("damage"):
+        status += f", DAMAGED after its data section ({s['damage']}; read from the data section)"
     lines = [
         f"recording   {s['file']}  {_size(s['bytes'])}, {status}",
         f"written by  robias {s['software_version']} (format {s['format_version']}, "

@@ -474,7 +474,8 @@ class ConsoleApp(App[None]):
 
         s = self.session
         try:
-            rec = Recorder(path, s.meta, world=s.world)
+            rec = Recorder(path, s.meta, world=s.world,
+                           force=getattr(self, "record_force", False))
         except OSError as exc:
             self.log_view.add(f"cannot record to {path}: {exc}", kind="error")
             return
