@@ -6,8 +6,10 @@ service manager stopping us) and SIGHUP (the SSH link drops) kill the process ou
 default, leaving the recording without its summary. :func:`interrupts_as_exceptions`
 makes all three raise :class:`Interrupted` (a ``KeyboardInterrupt``) instead; after the first
 one, further signals are only remembered, so that the clean-up they start is not itself
-interrupted. :func:`exit_code` is the shell's convention, 128 + the signal number (130 for
-Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
+interrupted, and within a critical section (writing a cycle, closing the file) the signal
+waits for the section's end, so that no cycle is recorded in part. :func:`exit_code` is the
+shell's convention, 128 + the signal number (130 for Ctrl-C, 143 for SIGTERM, 129 for
+SIGHUP).
 
 Example
 -------
@@ -47,26 +49,61 @@ def exit_code(exc: BaseException) -> int:
     return 128 + (exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT))
 
 
+class Guard:
+    """The state of :func:`interrupts_as_exceptions`: which signals came, and whether the code
+    is in a :meth:`critical` section, where a signal waits for the section's end."""
+
+    def __init__(self) -> None:
+        self.seen: list[int] = []
+        self.pending: int | None = None
+        self.raised = False
+        self._depth = 0
+
+    def handle(self, signum: int) -> None:
+        self.seen.append(signum)
+        if self.raised or self.pending is not None:
+            return
+        if self._depth:
+            self.pending = signum
+            return
+        self.raised = True
+        raise Interrupted(signum)
+
+    @contextmanager
+    def critical(self, raise_after: bool = True) -> Iterator[None]:
+        """A section no signal interrupts (writing one cycle, closing a file): a signal that
+        comes meanwhile is raised at its end (with ``raise_after``) or left ``pending``."""
+        self._depth += 1
+        try:
+            yield
+        finally:
+            self._depth -= 1
+        if raise_after and not self._depth and self.pending is not None and not self.raised:
+            self.raised = True
+            raise Interrupted(self.pending)
+
+    @property
+    def signal(self) -> int | None:
+        """The first signal that came, or None."""
+        return self.seen[0] if self.seen else None
+
+
 @contextmanager
-def interrupts_as_exceptions() -> Iterator[list[int]]:
-    """Within the block SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted`, once; later
-    signals are appended to the yielded list only. The previous handlers come back after.
+def interrupts_as_exceptions() -> Iterator[Guard]:
+    """Within the block SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted`, once (later
+    signals are only noted in the yielded :class:`Guard`), and never inside a
+    :meth:`Guard.critical` section. The previous handlers come back after.
 
-    Outside the main thread (where Python cannot set handlers) it does nothing.
+    Outside the main thread (where Python cannot set handlers) it only yields the guard.
     """
-    seen: list[int] = []
+    guard = Guard()
     if threading.current_thread() is not threading.main_thread():
-        yield seen
+        yield guard
         return
-
-    def handler(signum, frame):
-        seen.append(signum)
-        if len(seen) == 1:
-            raise Interrupted(signum)
-
-    previous = {s: signal.signal(s, handler) for s in HANDLED}
+    previous = {s: signal.signal(s, lambda signum, frame: guard.handle(signum))
+                for s in HANDLED}
     try:
-        yield seen
+        yield guard
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
@@ -96,8 +133,8 @@ def signals_call(callback: Callable[[int], None]) -> Iterator[list[int]]:
             signal.signal(s, h)
 
 
-def run_app(app) -> int | None:
-    """``app.run()`` (a Textual app) with SIGTERM and SIGHUP asking it to exit, so that it
+def run_app(app, **run_options) -> int | None:
+    """``app.run(**run_options)`` (a Textual app) with SIGTERM and SIGHUP asking it to exit, so that it
     unmounts normally (closing its recording); returns the signal that stopped it, if any.
 
     The handler runs in the main thread, which is the thread of the app's event loop: it
@@ -114,5 +151,5 @@ def run_app(app) -> int | None:
         loop.call_soon_threadsafe(app.exit)
 
     with signals_call(stop) as seen:
-        app.run()
+        app.run(**run_options)
     return seen[0] if seen else None

@@ -95,9 +95,9 @@ def headless_run(session: Session, record: Path | None, force: bool = False
     see :mod:`robias_console.recording.target` for which files it refuses); a navigation that
     does not end in time is an ERROR (exit 1) with its message. Ctrl-C, SIGTERM and SIGHUP
     stop the run, close the recording and exit 128 + the signal number (130, 143, 129)."""
-    from robias_console.signals import exit_code, interrupts_as_exceptions
+    from robias_console.signals import Interrupted, exit_code, interrupts_as_exceptions
 
-    with interrupts_as_exceptions():
+    with interrupts_as_exceptions() as guard:
         recorder = None
         interrupted: KeyboardInterrupt | None = None
         try:
@@ -112,7 +112,11 @@ def headless_run(session: Session, record: Path | None, force: bool = False
                 except OSError as exc:
                     fail(f"{record}: cannot write the recording: {exc.strerror or exc}"
                          if exc.strerror else str(exc))
-                session.add_listener(recorder.write)
+
+                def write(rec) -> None:  # a signal waits until the cycle is recorded whole
+                    with guard.critical():
+                        recorder.write(rec)
+                session.add_listener(write)
             yield
         except NavigationTimeout as exc:
             fail(str(exc), 1)
@@ -121,13 +125,14 @@ def headless_run(session: Session, record: Path | None, force: bool = False
         finally:
             if recorder is not None:
                 try:
-                    recorder.close(session.outcomes)
+                    with guard.critical(raise_after=False):
+                        recorder.close(session.outcomes)
                 except OSError as exc:
                     say(f"error: {exc}")
                     raise typer.Exit(2) from None
+        if interrupted is None and guard.signal is not None:  # came while closing
+            interrupted = Interrupted(guard.signal)
         if interrupted is not None:
-            from robias_console.signals import Interrupted
-
             name = interrupted.name if isinstance(interrupted, Interrupted) else "SIGINT"
             kept = f"; the recording {record} is closed ({recorder.cycles} cycles)" \
                 if recorder is not None else ""
