@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 from robias_console.cli import app
 from robias_console.recording.reader import RecordingError, read_recording
+from robias_console.recording.target import partial_path
 from robias_console.recording.writer import FLUSH_CYCLES, Recorder
 from robias_console.session import Session
 
@@ -38,7 +39,8 @@ CHILD = textwrap.dedent("""
 
 @pytest.fixture(scope="module")
 def killed(tmp_path_factory):
-    """A recording whose writer was SIGKILLed after at least 200 cycles."""
+    """A recording whose writer was SIGKILLed after at least 200 cycles: it stays under its
+    temporary name ``killed.mcap.partial`` (the rename happens when the recorder closes)."""
     path = tmp_path_factory.mktemp("kill") / "killed.mcap"
     proc = subprocess.Popen([sys.executable, "-c", CHILD, str(path)], stdout=subprocess.PIPE,
                             text=True)
@@ -49,7 +51,8 @@ def killed(tmp_path_factory):
     finally:
         proc.kill()
         proc.wait(timeout=30)
-    return path
+    assert not path.exists()
+    return partial_path(path)
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +103,7 @@ def test_a_kill_loses_at_most_the_flush_interval(tmp_path):
     for _ in range(3 * FLUSH_CYCLES + 7):
         s.step()
     # Not closed: read what the OS has right now, as after a kill.
-    rec = read_recording(path)
+    rec = read_recording(r.partial_path)
     assert not rec.complete
     assert len(rec.cycles) == 3 * FLUSH_CYCLES
     r.close()

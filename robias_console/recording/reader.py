@@ -185,6 +185,9 @@ def read_recording(path: Path) -> Recording:
             header = record
         elif isinstance(record, Footer):
             footer_seen = True
+    if integrity.data_intact is False:  # the CRC says which part: say it first
+        state["problem"] = integrity.problems[0] + (
+            f" (reading stopped at: {state['problem']})" if state["problem"] else "")
     if header is None:
         raise RecordingError(f"{path}: truncated before the MCAP header: nothing to read")
     session = metadata.get(ch.META_SESSION)
@@ -201,8 +204,6 @@ def read_recording(path: Path) -> Recording:
                              f"the robias release that wrote it: "
                              f"{session.get('software_version', '?')})")
     problem = state["problem"]
-    if integrity.data_intact is False:
-        problem = integrity.problems[0]
     end = metadata.get(ch.META_END)
     if problem is None and not footer_seen and not state.get("data_only"):
         problem = "truncated: no footer"
