@@ -33,6 +33,14 @@ def load_map(map_dir: Path | None) -> MapFiles:
     """
     md = map_dir if map_dir is not None else default_map_dir()
     if not md.is_dir():
+        if md.exists():
+            import os
+
+            from robias_console.textfile import kind_of
+
+            what = "a file" if md.is_file() else kind_of(os.stat(md).st_mode)
+            raise FileProblem(f"{md}: is {what}, not a map folder (expected a folder with "
+                              "a .wld file and interpoints.txt)")
         raise FileProblem(f"{md}: no such map folder")
     wpath, ipath = world_file(md), interpoints_file(md)
     wtext, itext = read_text(wpath), read_text(ipath)

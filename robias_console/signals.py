@@ -134,8 +134,9 @@ def signals_call(callback: Callable[[int], None]) -> Iterator[list[int]]:
 
 
 def run_app(app, **run_options) -> int | None:
-    """``app.run(**run_options)`` (a Textual app) with SIGTERM and SIGHUP asking it to exit, so that it
-    unmounts normally (closing its recording); returns the signal that stopped it, if any.
+    """``app.run(**run_options)`` (a Textual app) with SIGTERM and SIGHUP asking it to exit,
+    so that it unmounts normally (closing its recording); returns the signal that stopped it,
+    if any.
 
     The handler runs in the main thread, which is the thread of the app's event loop: it
     schedules ``app.exit()`` on that loop. Before the loop runs, or after it ended, the

@@ -51,6 +51,8 @@ Examples
 from __future__ import annotations
 
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -71,6 +73,7 @@ MAX_DEG = 720.0
 MAX_TIME_S = 1e7
 """The latest time of a scenario event (s, about four months of simulated time)."""
 MAX_SEED = 2**63 - 1
+MAX_SCENARIO_BYTES = 1_000_000
 _TIME = f"a time >= 0 s (at most {MAX_TIME_S:g} s)"
 SENSORS = ("laser", "sonar")
 SONAR_ROWS = ("low", "high")
@@ -546,6 +549,12 @@ def load_scenario(path: Path, waypoints: Waypoints) -> Scenario:
     """
     path = Path(path)
     try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):  # a FIFO would block, /dev/zero fill the memory
+            raise ScenarioError(f"{path}: cannot read the scenario: not a regular file")
+        if st.st_size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(f"{path}: cannot read the scenario: {st.st_size} bytes; a "
+                                f"scenario is at most {MAX_SCENARIO_BYTES} bytes")
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise ScenarioError(f"{path}: cannot read the scenario: {e}") from None
