@@ -367,3 +367,17 @@ def test_a_5000_digit_format_version_is_named_as_such(tmp_path):
 def test_a_scenario_with_a_byte_order_mark_reads_like_without():
     s = Session(scenario_path=DATA / "bom.toml")
     assert s.scenario.name == "saved by a Windows editor" and s.seed == 3
+
+
+def test_a_signal_waits_for_the_end_of_a_critical_section():
+    import signal
+
+    from robias_console.signals import Interrupted, interrupts_as_exceptions
+
+    done = []
+    with interrupts_as_exceptions() as guard, pytest.raises(Interrupted) as caught:
+        with guard.critical():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.01)  # the handler has run by now: it must not have raised
+            done.append("the cycle was written whole")
+    assert done and caught.value.signum == signal.SIGTERM
