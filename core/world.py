@@ -46,6 +46,14 @@ from core.geometry import Pose
 
 MM = 0.001
 _NUMBER = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+MAX_WORLD_MM = 200_000.0
+"""The largest ``width`` and ``height`` (mm; 200 m): a floor, not a city (E116)."""
+MAX_REACH_MM = 2 * MAX_WORLD_MM
+"""How far from the origin a segment end or pose may lie (mm, after push frames; E116)."""
+MAX_ANGLE_DEG = 3600.0
+"""The largest ``push``/``position`` angle magnitude (degrees; E117)."""
+MAX_WALLS_MM = 1e8
+"""The largest total length of the walls (mm; 100 km; E118): tools sample every wall."""
 _TOKEN = re.compile(r"\S+")
 _VISIBLE = re.compile(r"^;@visible\b(.*)$", re.IGNORECASE)
 
@@ -145,6 +153,28 @@ def _numbers(line: int, toks: list[tuple[str, int, int]], n: int, usage: str,
     return vals
 
 
+def _reasonable(line: int, toks: list[tuple[str, int, int]], vals: list[float],
+                out: list[Diagnostic], *points: tuple[float, float]) -> bool:
+    """Whether a directive's points (mm, in world coordinates) lie within
+    :data:`MAX_REACH_MM` of the origin and its angle (the third value of push/position)
+    within :data:`MAX_ANGLE_DEG`; reports E116/E117 when not."""
+    if len(vals) == 3 and abs(vals[2]) > MAX_ANGLE_DEG:
+        tok = toks[2] if len(toks) > 2 else toks[-1]
+        out.append(Diagnostic(Severity.ERROR, line, tok[1], tok[2], "E117",
+                              f"angle {vals[2]:g} degrees is beyond +-{MAX_ANGLE_DEG:g}",
+                              "write the angle in degrees, e.g. 90"))
+        return False
+    for x, y in points:
+        if not (abs(x) <= MAX_REACH_MM and abs(y) <= MAX_REACH_MM):
+            out.append(Diagnostic(Severity.ERROR, line, toks[0][1], toks[-1][2], "E116",
+                                  f"point ({x:.6g}, {y:.6g}) mm lies more than "
+                                  f"{MAX_REACH_MM / 1000:g} m from the origin",
+                                  "a world is a floor of at most "
+                                  f"{MAX_WORLD_MM / 1000:g} m: check the coordinates"))
+            return False
+    return True
+
+
 def parse_world(text: str) -> World:
     """Parse a world file.
 
@@ -215,10 +245,17 @@ def parse_world(text: str) -> World:
                 err(lineno, params[0][1], params[0][2], "E104", f"{key} must be positive",
                     f"write the world's {key} in mm")
                 continue
+            if vals[0] > MAX_WORLD_MM:
+                err(lineno, params[0][1], params[0][2], "E116",
+                    f"{key} {vals[0]:g} mm is larger than {MAX_WORLD_MM / 1000:g} m",
+                    f"write the world's {key} in mm (a floor of at most "
+                    f"{MAX_WORLD_MM:g} mm)")
+                continue
             size[key] = vals[0]
         elif key == "push":
             vals = _numbers(lineno, params, 3, "push X Y THETA", diags, (c0, c1))
-            if vals is None:
+            if vals is None or not _reasonable(lineno, params, vals, diags,
+                                               to_world(vals[0], vals[1])):
                 continue
             stack.append((fx, fy, fth, lineno, c0, c1))
             fx, fy = to_world(vals[0], vals[1])
@@ -234,7 +271,8 @@ def parse_world(text: str) -> World:
             fx, fy, fth = stack.pop()[:3]
         elif key == "position":
             vals = _numbers(lineno, params, 3, "position X Y THETA", diags, (c0, c1))
-            if vals is None:
+            if vals is None or not _reasonable(lineno, params, vals, diags,
+                                               to_world(vals[0], vals[1])):
                 continue
             px, py = to_world(vals[0], vals[1])
             th = fth + math.radians(vals[2])
@@ -246,6 +284,8 @@ def parse_world(text: str) -> World:
                 continue
             a = to_world(vals[0], vals[1])
             b = to_world(vals[2], vals[3])
+            if not _reasonable(lineno, toks, vals, diags, a, b):
+                continue
             if a == b:
                 err(lineno, c0, line_end, "W108", "segment of zero length",
                     "remove it, or give two different end points", Severity.WARNING)
@@ -261,6 +301,11 @@ def parse_world(text: str) -> World:
         err(pl, pc0, pc1, "E106", "`push` is never closed by a `pop`",
             "add a `pop` after its segments")
     arr = np.array(segs, dtype=float).reshape(-1, 4)
+    total = float(np.hypot(arr[:, 2] - arr[:, 0], arr[:, 3] - arr[:, 1]).sum()) / MM
+    if total > MAX_WALLS_MM:
+        err(1, 1, 2, "E118", f"the walls are {total / 1e6:.0f} km long in all, more than "
+            f"{MAX_WALLS_MM / 1e6:g} km", "a world file draws one floor: check the segments")
+        arr, segs, vis, seg_at = np.zeros((0, 4)), [], [], []
     for key in ("width", "height"):
         if key not in size:
             err(1, 1, 1, "E107", f"the world has no `{key}`", f"begin the file with `{key} MM`")
