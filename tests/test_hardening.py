@@ -381,3 +381,13 @@ def test_a_signal_waits_for_the_end_of_a_critical_section():
             time.sleep(0.01)  # the handler has run by now: it must not have raised
             done.append("the cycle was written whole")
     assert done and caught.value.signum == signal.SIGTERM
+
+
+@pytest.mark.parametrize(("command", "code"), [(["goto", "2"], 2), (["plan", "1", "2"], 1),
+                                               (["map"], 1)])
+def test_a_world_of_1e300_mm_is_an_error_not_a_traceback(command, code):
+    folder = DATA / "huge_world_map"
+    r = run(*command, "--map", folder)
+    assert r.exit_code == code
+    v = run("validate", folder / "Ias.wld")
+    assert v.exit_code == 1 and "E116" in v.output and "E117" in v.output
