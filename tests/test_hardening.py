@@ -391,3 +391,11 @@ def test_a_world_of_1e300_mm_is_an_error_not_a_traceback(command, code):
     assert r.exit_code == code
     v = run("validate", folder / "Ias.wld")
     assert v.exit_code == 1 and "E116" in v.output and "E117" in v.output
+
+
+def test_console_record_onto_an_existing_file_is_refused_before_the_ui_starts(tmp_path):
+    notes = tmp_path / "notes.txt"
+    shutil.copy(DATA / "user_notes.txt", notes)
+    r = run("console", "--record", notes)
+    assert r.exit_code == 2 and "--force" in r.output
+    assert notes.read_bytes() == (DATA / "user_notes.txt").read_bytes()
