@@ -267,6 +267,20 @@ _PERSON = ("path", "speed", "loop", "start_time", "radius")
 _FAULTS = ("laser_off_at", "sonar_off_at")
 
 
+def _deepest(text: str, limit: int = 50) -> tuple[int, str]:
+    """Line number and key (the text before ``=`` on that line) where brackets first nest
+    ``limit`` deep: where TOML too deep for the parser begins (strings not excluded)."""
+    depth = 0
+    for n, line in enumerate(text.splitlines(), start=1):
+        for ch in line:
+            depth += ch in "[{"
+            depth -= ch in "]}"
+            if depth >= limit:
+                key = line.split("=", 1)[0].strip() if "=" in line else "?"
+                return n, key[:40]
+    return 1, "?"
+
+
 def _door_centres(waypoints: Waypoints) -> list[tuple[float, float]]:
     out: list[tuple[float, float]] = []
     for e in waypoints.edges:
@@ -293,8 +307,10 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>",
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{source}: not valid TOML: {e}") from None
     except RecursionError:
-        raise ScenarioError(f"{source}: not a scenario: arrays or tables nested too deeply "
-                            "for TOML this program reads") from None
+        line, key = _deepest(text)
+        raise ScenarioError(f"{source}: line {line}: `{key}`: expected a value, got arrays or "
+                            "tables nested too deeply (a scenario nests a few levels)"
+                            ) from None
     except ValueError as e:  # an integer of more than 4,300 digits
         raise ScenarioError(f"{source}: not a scenario: {e}") from None
     ctx.table(data, "", _TOP)

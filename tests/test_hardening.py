@@ -199,7 +199,7 @@ def test_max_time_bounds_a_leg_that_resumes():
 # -- 5. scenarios that cannot be ------------------------------------------------------------
 
 @pytest.mark.parametrize(("name", "key"), [
-    ("laser_period_huge", "sensors.laser_period"), ("deep_nesting", "nested too deeply"),
+    ("laser_period_huge", "sensors.laser_period"), ("deep_nesting", "line 1: `x`"),
     ("start_in_wall", "overlaps a wall"), ("start_outside", "outside the world"),
     ("obstacle_over_start", "covers the robot"), ("obstacle_covers_world", "inside the world"),
     ("coords_1e308", "obstacles[0].circle[0]"),
