@@ -96,3 +96,4 @@ def test_a_damaged_recording_reads_or_is_a_recording_error(small_recording, tmp_
     if blob != small_recording and rec.complete and rec.damage is None:
         # undetected only when the damage did not change what a reader needs: every cycle
         assert len(rec.cycles) == 20
+
