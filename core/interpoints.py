@@ -28,6 +28,7 @@ E212  a relative cost is not positive
 E213  a corridor width is not positive
 E214  localization info without the final angle before it
 E215  DOOR without the relative cost before it
+E216  a point number of more than 9 digits
 ====  ===========================================================================
 """
 

@@ -30,6 +30,9 @@ W110  ``;@visible`` with something else than all, none, laser or sonar
 W111  ``width``, ``height`` or ``position`` written twice (the last one counts)
 W112  the start ``position`` lies outside the world
 W113  the world's border rectangle is not (wholly) drawn
+E116  ``width``/``height`` beyond 200 m, or a point more than 400 m from the origin
+E117  a ``push`` or ``position`` angle beyond +-3600 degrees
+E118  the walls are more than 100 km long in all
 ====  ===========================================================================
 """
 

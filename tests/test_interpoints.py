@@ -157,6 +157,8 @@ def test_diagnostic_has_line_column_span_code_message_and_hint():
     ("2 1000 1000 0 CORRIDOR 0 HORIZONTAL", "E213"),
     ("2 1000 1000 CORNER", "E214"),
     ("EDGE 1 1 DOOR 0 0 HORIZONTAL", "E215"),
+    ("9" * 5000 + " 1000 1000 0", "E216"),
+    ("EDGE 1 " + "7" * 4400, "E216"),
 ])
 def test_syntax_code(text, code):
     d = only(text)

@@ -109,6 +109,12 @@ def test_contains():
     (HEAD + "position 1 1 0\nposition 2 2 0\n", "W111"),
     (HEAD + "position 20000 1000 0\n", "W112"),
     (HEAD + "0 0 10000 0\n10000 0 10000 5000\n10000 5000 0 5000\n", "W113"),
+    ("width 1e300\nheight 5000\n", "E116"),
+    (HEAD + "0 0 1e300 0\n", "E116"),
+    (HEAD + "push 300000 0 0\n0 0 200000 0\npop\n", "E116"),
+    (HEAD + "push 0 0 1e308\npop\n", "E117"),
+    (HEAD + "position 1000 1000 99999\n", "E117"),
+    (HEAD + "0 0 200000 0\n" * 501, "E118"),
 ])
 def test_world_code(text, code):
     assert code in codes(text)
