@@ -54,6 +54,7 @@ def register(app: typer.Typer) -> None:
         """Run GoTo(STATION) headless in the simulator and report how it went.
 
         Exit 0 for OK, 1 for ERROR, 2 for bad usage or bad files.
+        Ctrl-C, SIGTERM and SIGHUP stop the run and close the recording: exit 130, 143, 129.
         """
         session = open_session(map_dir, scenario, seed, no_localization)
         with headless_run(session, record, force):

@@ -74,6 +74,7 @@ def register(app: typer.Typer) -> None:
         """Visit STATIONS in order, headless in the simulator, with a table at the end.
 
         Exit 0 when every leg ended OK, 1 when one ended in ERROR, 2 for bad usage or files.
+        Ctrl-C, SIGTERM and SIGHUP stop the run and close the recording: exit 130, 143, 129.
         """
         if on_error not in ON_ERROR:
             fail(f"--on-error must be one of {', '.join(ON_ERROR)}, not {on_error!r}")
