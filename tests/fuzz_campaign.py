@@ -15,7 +15,8 @@ Each input goes through the ``robias`` command line in this process (Typer's run
 * damaged recordings: ``robias info FILE`` and ``robias replay FILE --check``.
 
 An input is *accepted* (exit 0), a *clean error* (a documented exit code, 1 or 2, with a
-``robias: error:`` or diagnostic message and no traceback), a *traceback* (any other
+``robias: error:`` or diagnostic message and no traceback), *undetected* (a damaged
+recording both commands accepted without reporting damage), a *traceback* (any other
 exception, or an undocumented exit code), a *warning* (a Python warning, e.g. numpy's
 RuntimeWarning, was emitted) or a *hang* (it ran longer than ``--limit`` seconds; stopped by
 SIGALRM). Inputs that gave a traceback or hung are kept in ``--out`` with the command and
@@ -196,8 +197,22 @@ def campaign_recordings(n: int, rng: random.Random, work: Path, tally: Tally, li
             if worst is None or outcome == "clean error":
                 worst = outcome
         else:
+            if worst == "accepted":
+                worst = _accepted_how(path, data, bases)
             tally.record("recording", worst, ["info/replay", str(path)], None)
         progress("recording", i + 1, n)
+
+
+def _accepted_how(path: Path, data: bytes, bases: list[bytes]) -> str:
+    """For a damaged recording that ``info`` and ``replay --check`` accepted: ``accepted``
+    when its damage was reported (after the data section), ``unchanged`` when the damage
+    left the bytes as they were, ``undetected`` otherwise (a damage nobody noticed)."""
+    from robias_console.recording.reader import read_recording
+
+    if data in bases:
+        return "unchanged"
+    rec = read_recording(path)
+    return "accepted" if rec.damage or not rec.complete else "undetected"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -234,13 +249,14 @@ def main(argv: list[str] | None = None) -> int:
         fn(n, random.Random(f"{args.seed}-{kind}"), args.out / "work", tally, args.limit,
            progress)
         c = tally.counts.get(kind, Counter())
-        rows.append({"kind": kind, "tried": n, "accepted": c["accepted"],
+        rows.append({"kind": kind, "tried": n, "accepted": c["accepted"] + c["unchanged"],
+                     "undetected": c["undetected"],
                      "clean errors": c["clean error"], "tracebacks": c["traceback"],
                      "warnings": c["warning"], "hangs": c["hang"],
                      "seconds": round(time.perf_counter() - t0, 1)})
     total = time.perf_counter() - t_start
-    head = ["kind", "tried", "accepted", "clean errors", "tracebacks", "warnings", "hangs",
-            "seconds"]
+    head = ["kind", "tried", "accepted", "undetected", "clean errors", "tracebacks", "warnings",
+            "hangs", "seconds"]
     print(" | ".join(f"{h:>12}" for h in head))
     for r in rows:
         print(" | ".join(f"{r[h]!s:>12}" for h in head))
@@ -248,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{args.out / 'failures'}")
     (args.out / "counts.json").write_text(json.dumps({"rows": rows, "seconds": round(total, 1),
                                                       "seed": args.seed}, indent=2))
-    bad = sum(r["tracebacks"] + r["hangs"] + r["warnings"] for r in rows)
+    bad = sum(r["tracebacks"] + r["hangs"] + r["warnings"] + r["undetected"] for r in rows)
     return 1 if bad else 0
 
 
