@@ -399,3 +399,12 @@ def test_console_record_onto_an_existing_file_is_refused_before_the_ui_starts(tm
     r = run("console", "--record", notes)
     assert r.exit_code == 2 and "--force" in r.output
     assert notes.read_bytes() == (DATA / "user_notes.txt").read_bytes()
+
+
+def test_info_json_names_the_damage(tmp_path, golden_bytes):
+    import json
+
+    r = run("info", _damaged(tmp_path, golden_bytes + b"junk"), "--json")
+    s = json.loads(r.output)
+    assert r.exit_code == 0 and s["complete"] and "junk" in s["damage"]
+    assert json.loads(run("info", GOLDEN, "--json").output)["damage"] is None
