@@ -25,9 +25,13 @@ from textual.containers import Horizontal, Vertical
 from textual.reactive import reactive
 
 from core.events import NavState
+from core.frames import SONAR_RING
 from core.interpoints import Waypoints, parse_interpoints
+from core.localgrid import GridConfig
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World, parse_world
 from robias_console.paths import interpoints_file
+from robias_console.record import CycleRecord
 from robias_console.tui.command_line import CommandLine
 from robias_console.tui.command_parser import HELP, ConsoleCommand
 from robias_console.tui.dialogs import ConfirmPrompt, PathPrompt, ResumePrompt, StationPrompt
@@ -152,8 +156,8 @@ class ConsoleApp(App[None]):
         cfg = getattr(self.session, "config", None)
         # the main screen's widgets, kept so that they can be reached from any screen
         self._map = MapPanel(self.world, self.waypoints,
-                             reach_radius=getattr(cfg, "reach_radius", 0.6),
-                             clearance_radius=getattr(cfg, "clearance_radius", 0.35),
+                             reach_radius=getattr(cfg, "reach_radius", REACH_RADIUS),
+                             clearance_radius=getattr(cfg, "clearance_radius", CLEARANCE_RADIUS),
                              sonar_box=_sonar_box(), id="map")
         self._log = MessageLog(id="log")
         self._status = StatusPanel(id="status")
@@ -233,14 +237,16 @@ class ConsoleApp(App[None]):
             self.map.view = self.builder.view
         self._refresh_status()
 
-    def _log_record(self, rec) -> None:
+    def _log_record(self, rec: CycleRecord) -> None:
         log, t = self.log_view, rec.frame.time
         if rec.commands:
             from robias_console.recording.foxglove import args_text
 
             for c in rec.commands:
-                log.add(f"operator: {c.kind} {args_text(c.args)}", time_s=t, kind="console")
+                log.add(f"{c.source}: {c.kind} {args_text(c.args)}", time_s=t, kind="console")
         for e in rec.output.events:
+            if e.kind == "state":
+                continue  # the status panel shows the state; its changes are for recordings
             kind = "fix" if e.kind.startswith("fix") or e.kind == "localized" else "event"
             log.add(e.text, time_s=t, kind=kind)
         o = rec.output.outcome
@@ -418,7 +424,7 @@ class ConsoleApp(App[None]):
         x, y = at if at is not None else self.map.cursor
         hit = None
         for ob in self.map.view.obstacles:
-            if _obstacle_contains(ob, x, y):
+            if ob.contains(x, y):
                 hit = ob
                 break
         s = self.session
@@ -435,7 +441,7 @@ class ConsoleApp(App[None]):
             return
         # queued and recorded by the session, applied at the next cycle boundary
         if remove:
-            oid = getattr(hit, "id", None)
+            oid = hit.id
             s.remove_obstacle(oid)
             self.log_view.add(f"obstacle {oid} removed", time_s=s.time, kind="console")
             return
@@ -719,24 +725,10 @@ class ConsoleApp(App[None]):
             self.stop_recording()
 
 
-def _obstacle_contains(ob, x: float, y: float) -> bool:
-    kind = getattr(ob, "kind", "box")
-    g = getattr(ob, "geometry", ob)
-    if kind == "box":
-        return g[0] <= x <= g[2] and g[1] <= y <= g[3]
-    return math.hypot(x - g[0], y - g[1]) <= g[2]
-
-
 def _sonar_box() -> tuple[float, float, float]:
     """The sonar box drawn around the robot: readings shorter than the grid's ``sonar_box_m``
     from the sonar ring are used (front, back, half width in m)."""
-    try:
-        from core.localgrid import GridConfig
-        from sim.sensors import SONAR_RING
-
-        r = GridConfig().sonar_box_m + SONAR_RING
-    except Exception:  # an older core without the grid's setting
-        r = 1.7
+    r = GridConfig().sonar_box_m + SONAR_RING
     return (r, r, r)
 
 
