@@ -155,7 +155,7 @@ class Session:
         elif simulate:
             try:  # parse the text read: the recorded text is the parsed one
                 self.scenario = parse_scenario(scenario_text, self.waypoints,
-                                               source=scenario_source)
+                                               source=scenario_source, world=self.world)
             except ScenarioError as exc:  # it names file, key and what was expected
                 raise SessionError(str(exc)) from None
         else:  # only the simulator needs it
