@@ -1,0 +1,188 @@
+"""The campaign on Dask distributed: every run a task, results written as they come back.
+
+By default a :class:`distributed.LocalCluster` of worker processes (one thread each) on this
+machine; with ``scheduler="tcp://HOST:PORT"`` an existing cluster (``dask scheduler`` and
+``dask worker`` processes, on as many machines as you like). Each finished run is appended
+to ``results.jsonl`` at once (:class:`robias_console.campaign.store.ResultsFile`), so a killed
+campaign loses nothing finished, and runs already there are skipped the next time.
+
+A worker that dies while it runs a task (a crash, a killed process) makes that run
+"crashed": the local scheduler is told not to retry a task whose worker died
+(``allowed-failures = 0``; runs are deterministic, a retry would die the same way) and to
+hand each worker one task at a time (``worker-saturation = 1.0``), so that only the run
+that was executing is blamed. Start an external scheduler with the same settings
+(``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=0``,
+``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``) for the same behaviour there.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from robias_console.campaign.execute import run_task
+from robias_console.campaign.outcome import first_miss, met
+from robias_console.campaign.plan import Run
+from robias_console.campaign.store import ResultsFile, read_results
+
+SCHEDULER_CONFIG = {
+    "distributed.scheduler.allowed-failures": 0,
+    "distributed.scheduler.worker-saturation": 1.0,
+}
+"""Dask settings of the local cluster (see the module docstring)."""
+
+
+class CampaignError(Exception):
+    """The campaign cannot run (no scheduler, a results file of another spec)."""
+
+
+@dataclass
+class Progress:
+    """What the terminal shows while the campaign runs."""
+
+    total: int
+    skipped: int
+    done: int = 0
+    failed: int = 0
+    workers: int = 0
+
+
+def quiet_dask() -> None:
+    """Keep Dask's own logging off the terminal (errors of runs are in the results)."""
+    for name in ("distributed", "dask", "tornado", "bokeh"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+@contextlib.contextmanager
+def dask_client(workers: int, scheduler: str | None) -> Iterator[object]:
+    """A Dask client: on a new local cluster of ``workers`` processes, or on ``scheduler``.
+
+    Raises
+    ------
+    CampaignError
+        When the scheduler cannot be reached.
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    quiet_dask()
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="15s", set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise CampaignError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") \
+                from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    with dask.config.set(SCHEDULER_CONFIG):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.CRITICAL)
+        client = Client(cluster, set_as_default=False)
+        try:
+            yield client
+        finally:
+            client.close()
+            cluster.close()
+
+
+def result_line(campaign: str, run: Run, answer: dict, out_dir: Path) -> dict:
+    """The ``results.jsonl`` object of one finished run (writes its recording, if any)."""
+    legs = answer.get("legs", [])
+    line = {
+        "campaign": campaign, "family": run.family.name, "seed": run.seed,
+        "fingerprint": run.fingerprint, "scenario": run.scenario.as_posix(),
+        "command": run.command, "stations": list(run.family.stations),
+        "status": answer["status"], "error": answer.get("error"),
+        "legs": legs, "wall_time_s": answer.get("wall_time_s"),
+        "recording": None, "recording_matches": answer.get("recording_matches"),
+    }
+    ok = answer["status"] == "done" and met(legs, run.task)
+    line["met"] = ok
+    line["miss"] = None if ok else (first_miss(legs, run.task) if answer["status"] == "done"
+                                    else answer["status"])
+    data = answer.get("recording")
+    if data:
+        rel = Path("recordings") / run.family.name / f"seed-{run.seed}.mcap"
+        (out_dir / rel).parent.mkdir(parents=True, exist_ok=True)
+        (out_dir / rel).write_bytes(data)
+        line["recording"] = rel.as_posix()
+    return line
+
+
+def pending_runs(runs: list[Run], results: list[dict], results_path: Path) -> list[Run]:
+    """The runs not yet in ``results`` (finished by an earlier invocation).
+
+    Raises
+    ------
+    CampaignError
+        When a run there was made from a different spec (another scenario or settings).
+    """
+    done = {(r.get("family"), r.get("seed")): r.get("fingerprint") for r in results}
+    out = []
+    for run in runs:
+        fp = done.get(run.key)
+        if fp is None:
+            out.append(run)
+        elif fp != run.fingerprint:
+            raise CampaignError(
+                f"{results_path}: run {run.family.name} seed {run.seed} was made from a "
+                "different spec (another scenario or other legs); use a new --out folder")
+    return out
+
+
+def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
+                 scheduler: str | None = None,
+                 on_start: Callable[[Progress], None] | None = None,
+                 on_result: Callable[[dict, Progress], None] | None = None) -> list[dict]:
+    """Run what ``results.jsonl`` in ``out_dir`` does not hold yet; return every result
+    of ``runs`` (old and new), in the order of ``runs``.
+
+    ``on_start`` is called once the cluster is up, ``on_result`` after each line is written.
+    """
+    from distributed import as_completed
+    from distributed.client import FutureCancelledError
+    from distributed.scheduler import KilledWorker
+
+    results_path = out_dir / "results.jsonl"
+    by_key = {(r.get("family"), r.get("seed")): r for r in read_results(results_path)}
+    todo = pending_runs(runs, list(by_key.values()), results_path)
+    progress = Progress(total=len(runs), skipped=len(runs) - len(todo))
+    if todo:
+        with ResultsFile(results_path) as store, dask_client(workers, scheduler) as client:
+            progress.workers = sum(client.nthreads().values())
+            if on_start is not None:
+                on_start(progress)
+            stamp = f"{time.time_ns():x}"
+            futures = {}
+            for run in todo:
+                fut = client.submit(run_task, run.task, pure=False,
+                                    key=f"robias-{run.family.name}-{run.seed}-{stamp}")
+                futures[fut.key] = (fut, run)
+            for fut in as_completed([f for f, _ in futures.values()], loop=client.loop):
+                run = futures.pop(fut.key)[1]
+                try:
+                    answer = fut.result()
+                except KilledWorker as exc:
+                    answer = {"status": "crashed", "legs": [],
+                              "error": f"the worker running it died ({exc})"}
+                except (FutureCancelledError, Exception) as exc:
+                    answer = {"status": "error", "legs": [],
+                              "error": f"{type(exc).__name__}: {exc}"}
+                line = result_line(campaign, run, answer, out_dir)
+                store.append(line)
+                fut.release()
+                by_key[run.key] = line
+                progress.done += 1
+                progress.failed += not line["met"]
+                if on_result is not None:
+                    on_result(line, progress)
+    elif on_start is not None:
+        on_start(progress)
+    return [by_key[r.key] for r in runs if r.key in by_key]
