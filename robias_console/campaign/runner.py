@@ -137,6 +137,22 @@ def pending_runs(runs: list[Run], results: list[dict], results_path: Path) -> li
     return out
 
 
+def interleaved(runs: list[Run]) -> list[Run]:
+    """``runs`` in the order they are submitted: the first seed of every family, then the
+    second, ...; a campaign cut short has then run every family about equally often.
+
+    >>> from types import SimpleNamespace as S
+    >>> a, b = S(name="a", seeds=(1, 2)), S(name="b", seeds=(5, 6))
+    >>> runs = [S(family=f, seed=s) for f in (a, b) for s in f.seeds]
+    >>> [(r.family.name, r.seed) for r in interleaved(runs)]
+    [('a', 1), ('b', 5), ('a', 2), ('b', 6)]
+    """
+    order: dict[str, int] = {}
+    for r in runs:
+        order.setdefault(r.family.name, len(order))
+    return sorted(runs, key=lambda r: (r.family.seeds.index(r.seed), order[r.family.name]))
+
+
 def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
                  scheduler: str | None = None,
                  on_start: Callable[[Progress], None] | None = None,
@@ -152,7 +168,7 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
 
     results_path = out_dir / "results.jsonl"
     by_key = {(r.get("family"), r.get("seed")): r for r in read_results(results_path)}
-    todo = pending_runs(runs, list(by_key.values()), results_path)
+    todo = interleaved(pending_runs(runs, list(by_key.values()), results_path))
     progress = Progress(total=len(runs), skipped=len(runs) - len(todo))
     if todo:
         with ResultsFile(results_path) as store, dask_client(workers, scheduler) as client:

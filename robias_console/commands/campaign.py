@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import time
 from pathlib import Path
 
@@ -111,6 +112,10 @@ def register(app: typer.Typer) -> None:
                           f"{line['seed']}: {ok}/{len(line['stations'])} legs OK, {what} "
                           f"({line['wall_time_s'] or 0:.1f} s)", highlight=False)
 
+        def terminated(signum, frame) -> None:
+            raise KeyboardInterrupt  # SIGTERM ends the campaign as Ctrl-C does
+
+        previous = signal.signal(signal.SIGTERM, terminated)
         try:
             with bar:
                 results = run_campaign(campaign.name, runs, out_dir, workers=workers,
@@ -122,6 +127,8 @@ def register(app: typer.Typer) -> None:
             err.print(f"interrupted: the finished runs are in {out_dir}/results.jsonl; "
                       "run the same command again to go on")
             raise typer.Exit(130) from None
+        finally:
+            signal.signal(signal.SIGTERM, previous)
         wall = time.perf_counter() - t0
         p = state.get("progress")
         summary = summarise(campaign.name, [f.name for f in campaign.families], results,
