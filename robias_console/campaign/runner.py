@@ -8,9 +8,10 @@ campaign loses nothing finished, and runs already there are skipped the next tim
 
 A worker that dies while it runs a task (a crash, a killed process) makes that run
 "crashed": the local scheduler is told not to retry a task whose worker died
-(``allowed-failures = 0``; runs are deterministic, a retry would die the same way) and to
-hand each worker one task at a time (``worker-saturation = 1.0``), so that only the run
-that was executing is blamed. Start an external scheduler with the same settings
+(``allowed-failures = 0``; runs are deterministic, a retry would die the same way); the
+client keeps at most one run per worker thread in flight (and the scheduler hands each
+worker one task at a time, ``worker-saturation = 1.0``), so that only the run that was
+executing is blamed. Start an external scheduler with the same settings
 (``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=0``,
 ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``) for the same behaviour there.
 """
@@ -19,10 +20,12 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import socket
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from robias_console.campaign.execute import run_task
 from robias_console.campaign.outcome import first_miss, met
@@ -57,6 +60,19 @@ def quiet_dask() -> None:
         logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
+def _reachable(address: str) -> None:
+    """Fail at once when nothing listens at a ``tcp://HOST:PORT`` address (instead of
+    waiting for the client's timeout); other protocols are left to Dask."""
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    if parts.scheme != "tcp" or not parts.hostname or parts.port is None:
+        return
+    try:
+        socket.create_connection((parts.hostname, parts.port), timeout=10).close()
+    except OSError as exc:
+        raise CampaignError(f"cannot reach the Dask scheduler at {address}: "
+                            f"{exc.strerror or exc}") from None
+
+
 @contextlib.contextmanager
 def dask_client(workers: int, scheduler: str | None) -> Iterator[object]:
     """A Dask client: on a new local cluster of ``workers`` processes, or on ``scheduler``.
@@ -71,6 +87,7 @@ def dask_client(workers: int, scheduler: str | None) -> Iterator[object]:
 
     quiet_dask()
     if scheduler is not None:
+        _reachable(scheduler)
         try:
             client = Client(scheduler, timeout="15s", set_as_default=False)
         except (OSError, TimeoutError, ValueError) as exc:
@@ -83,7 +100,10 @@ def dask_client(workers: int, scheduler: str | None) -> Iterator[object]:
         return
     with dask.config.set(SCHEDULER_CONFIG):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.CRITICAL)
+                               dashboard_address=None, silence_logs=logging.CRITICAL,
+                               # no dashboard; its HTTP server on a free port, not 8787
+                               scheduler_kwargs={"dashboard": False,
+                                                 "dashboard_address": "127.0.0.1:0"})
         client = Client(cluster, set_as_default=False)
         try:
             yield client
@@ -176,13 +196,23 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
             if on_start is not None:
                 on_start(progress)
             stamp = f"{time.time_ns():x}"
-            futures = {}
-            for run in todo:
+            queue = list(reversed(todo))
+            futures: dict = {}
+
+            def submit() -> object:
+                run = queue.pop()
                 fut = client.submit(run_task, run.task, pure=False,
-                                    key=f"robias-{run.family.name}-{run.seed}-{stamp}")
-                futures[fut.key] = (fut, run)
-            for fut in as_completed([f for f, _ in futures.values()], loop=client.loop):
-                run = futures.pop(fut.key)[1]
+                                    key=f"robias-run-{stamp}-{run.family.name}-{run.seed}")
+                futures[fut.key] = run
+                return fut
+
+            # at most one run per worker thread in flight: a worker that dies holds only the
+            # run it was executing, and only that run becomes "crashed"
+            window = max(progress.workers, 1)
+            pending = as_completed([submit() for _ in range(min(window, len(queue)))],
+                                   loop=client.loop)
+            for fut in pending:
+                run = futures.pop(fut.key)
                 try:
                     answer = fut.result()
                 except KilledWorker as exc:
@@ -199,6 +229,9 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
                 progress.failed += not line["met"]
                 if on_result is not None:
                     on_result(line, progress)
+                window = max(sum(client.nthreads().values()), 1)
+                while queue and len(futures) < window:
+                    pending.add(submit())
     elif on_start is not None:
         on_start(progress)
     return [by_key[r.key] for r in runs if r.key in by_key]
