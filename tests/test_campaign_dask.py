@@ -35,6 +35,11 @@ scenario = "from8.toml"
 goto = 7
 [family.odometry]
 scale_error = [-0.02, 0.02]
+[[family]]
+name = "shut"
+scenario = "pclabor_door_closed"
+goto = 2
+seeds = [1]
 '''
 
 
@@ -62,7 +67,7 @@ def local(tmp_path_factory):
     d = tmp_path_factory.mktemp("local")
     spec = tiny_spec(d)
     result = runner.invoke(app, ["campaign", str(spec), "--workers", "2", "--out",
-                                 str(d / "out")])
+                                 str(d / "out"), "--record-failures"])
     return d / "out", result
 
 
@@ -106,15 +111,29 @@ def cluster(tmp_path_factory):
 
 def test_a_local_cluster_campaign_writes_a_result_per_run_and_a_summary(local):
     out, result = local
-    assert result.exit_code == 0, result.output
+    assert result.exit_code == 1, result.output  # the door of "shut" is closed
     lines = read_results(out / "results.jsonl")
-    assert sorted((r["family"], r["seed"]) for r in lines) == [("near", 1), ("near", 2),
-                                                               ("odo", 1), ("odo", 2)]
-    assert all(r["status"] == "done" and r["met"] for r in lines)
+    assert sorted((r["family"], r["seed"]) for r in lines) == [
+        ("near", 1), ("near", 2), ("odo", 1), ("odo", 2), ("shut", 1)]
+    assert all(r["status"] == "done" for r in lines)
+    assert [r["met"] for r in lines if r["family"] == "shut"] == [False]
     summary = json.loads((out / "summary.json").read_text())
-    assert [f["family"] for f in summary["families"]] == ["near", "odo"]
+    assert [f["family"] for f in summary["families"]] == ["near", "odo", "shut"]
     assert summary["families"][0]["legs_ok"] == 2 and summary["runs_met"] == 4
+    assert summary["failures"][0]["miss"] == "GoTo(2) ERROR (door closed)"
     assert "near" in result.output and "success" in result.output
+    assert "robias goto 2 --scenario" in result.output  # the failure's reproducer
+
+
+def test_a_failed_run_is_recorded_again_and_the_recording_passes_the_replay_check(local):
+    out, _ = local
+    shut = next(r for r in read_results(out / "results.jsonl") if r["family"] == "shut")
+    assert shut["recording"] == "recordings/shut/seed-1.mcap"
+    assert shut["recording_matches"] is True
+    assert all(r["recording"] is None for r in read_results(out / "results.jsonl")
+               if r["met"])
+    check = runner.invoke(app, ["replay", str(out / shut["recording"]), "--check"])
+    assert check.exit_code == 0, check.output
 
 
 def test_the_printed_command_reproduces_the_run(local):
@@ -133,7 +152,7 @@ def test_real_scheduler_and_worker_processes_give_identical_results(local, clust
     spec = tiny_spec(tmp_path)
     result = runner.invoke(app, ["campaign", str(spec), "--scheduler", cluster, "--out",
                                  str(tmp_path / "out")])
-    assert result.exit_code == 0, result.output
+    assert result.exit_code == 1, result.output
     there = same_part(read_results(tmp_path / "out" / "results.jsonl"))
     assert there == same_part(read_results(out / "results.jsonl"))
 
@@ -166,17 +185,17 @@ def test_a_killed_campaign_keeps_what_finished_and_resumes_without_repeating(tmp
         proc.send_signal(signal.SIGKILL)
         proc.wait()
     before = read_results(results)
-    assert 1 <= len(before) < 6
+    assert 1 <= len(before) < 7
     with open(results, "ab") as f:  # as if the kill had come in the middle of a write
         f.write(b'{"family": "near", "seed": 3, "sta')
     result = runner.invoke(app, ["campaign", str(spec), "--workers", "1", "--out", str(out)])
-    assert result.exit_code == 0, result.output
+    assert result.exit_code == 1, result.output  # "shut" fails, as it should
     assert f"{len(before)} run(s) were already in" in result.output
     after = read_results(results)
     keys = [(r["family"], r["seed"]) for r in after]
-    assert len(keys) == 6 and len(set(keys)) == 6
+    assert len(keys) == 7 and len(set(keys)) == 7
     assert after[:len(before)] == before  # nothing finished was lost or redone
-    assert results.read_bytes().count(b"\n") == 6  # the cut line is gone
+    assert results.read_bytes().count(b"\n") == 7  # the cut line is gone
 
 
 def test_a_worker_that_dies_makes_its_run_crashed_and_the_campaign_goes_on(cluster, tmp_path):
@@ -199,9 +218,9 @@ def test_a_worker_that_dies_makes_its_run_crashed_and_the_campaign_goes_on(clust
     assert proc.returncode == 1
     lines = read_results(out / "results.jsonl")
     crashed = [r for r in lines if r["status"] == "crashed"]
-    assert len(lines) == 4 and len(crashed) == 1
+    assert len(lines) == 5 and len(crashed) == 1
     assert crashed[0]["met"] is False and "--scenario" in crashed[0]["command"]
     assert all(r["status"] == "done" for r in lines if r is not crashed[0])
     summary = json.loads(stdout)
     assert sum(f["crashed"] for f in summary["families"]) == 1
-    assert summary["failures"][0]["command"] == crashed[0]["command"]
+    assert crashed[0]["command"] in [f["command"] for f in summary["failures"]]

@@ -183,7 +183,6 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
     ``on_start`` is called once the cluster is up, ``on_result`` after each line is written.
     """
     from distributed import as_completed
-    from distributed.client import FutureCancelledError
     from distributed.scheduler import KilledWorker
 
     results_path = out_dir / "results.jsonl"
@@ -218,7 +217,7 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
                 except KilledWorker as exc:
                     answer = {"status": "crashed", "legs": [],
                               "error": f"the worker running it died ({exc})"}
-                except (FutureCancelledError, Exception) as exc:
+                except Exception as exc:  # cancelled, or failed outside run_task
                     answer = {"status": "error", "legs": [],
                               "error": f"{type(exc).__name__}: {exc}"}
                 line = result_line(campaign, run, answer, out_dir)
