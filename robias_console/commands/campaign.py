@@ -28,8 +28,8 @@ def register(app: typer.Typer) -> None:
         spec: Path = typer.Argument(..., help="Campaign spec (TOML), e.g. "
                                     "maps/ias/campaigns/nightly.toml.", dir_okay=False),
         workers: int = typer.Option(os.cpu_count() or 1, "--workers", min=1,
-                                    help="Worker processes of the local Dask cluster "
-                                    "\\[default: the number of cores]."),
+                                    show_default="the number of cores",
+                                    help="Worker processes of the local Dask cluster."),
         scheduler: str = typer.Option(None, "--scheduler", help="Run on an existing Dask "
                                       "cluster instead, e.g. tcp://10.0.0.5:8786."),
         out: Path = typer.Option(None, "--out", file_okay=False,
