@@ -39,10 +39,6 @@ SCHEDULER_CONFIG = {
 """Dask settings of the local cluster (see the module docstring)."""
 
 
-class CampaignError(Exception):
-    """The campaign cannot run (no scheduler, a results file of another spec)."""
-
-
 @dataclass
 class Progress:
     """What the terminal shows while the campaign runs."""
@@ -52,6 +48,19 @@ class Progress:
     done: int = 0
     failed: int = 0
     workers: int = 0
+
+
+class CampaignError(Exception):
+    """The campaign cannot run (no scheduler, a results file of another spec)."""
+
+
+class Interrupted(Exception):
+    """Ctrl-C (or SIGTERM) during a campaign; ``results`` holds every run finished so far."""
+
+    def __init__(self, results: list[dict], progress: Progress):
+        super().__init__("interrupted")
+        self.results = results
+        self.progress = progress
 
 
 def quiet_dask() -> None:
@@ -182,13 +191,24 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
 
     ``on_start`` is called once the cluster is up, ``on_result`` after each line is written.
     """
-    from distributed import as_completed
-    from distributed.scheduler import KilledWorker
-
     results_path = out_dir / "results.jsonl"
     by_key = {(r.get("family"), r.get("seed")): r for r in read_results(results_path)}
     todo = interleaved(pending_runs(runs, list(by_key.values()), results_path))
     progress = Progress(total=len(runs), skipped=len(runs) - len(todo))
+    try:
+        _run_todo(campaign, todo, out_dir, results_path, by_key, progress, workers, scheduler,
+                  on_start, on_result)
+    except KeyboardInterrupt:
+        raise Interrupted([by_key[r.key] for r in runs if r.key in by_key], progress) \
+            from None
+    return [by_key[r.key] for r in runs if r.key in by_key]
+
+
+def _run_todo(campaign, todo, out_dir, results_path, by_key, progress, workers, scheduler,
+              on_start, on_result) -> None:
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
     if todo:
         with ResultsFile(results_path) as store, dask_client(workers, scheduler) as client:
             progress.workers = sum(client.nthreads().values())
@@ -233,4 +253,3 @@ def run_campaign(campaign: str, runs: list[Run], out_dir: Path, *, workers: int,
                     pending.add(submit())
     elif on_start is not None:
         on_start(progress)
-    return [by_key[r.key] for r in runs if r.key in by_key]

@@ -55,7 +55,7 @@ def register(app: typer.Typer) -> None:
         from robias_console.campaign.plan import plan_runs
         from robias_console.campaign.randomize import RandomizeError
         from robias_console.campaign.report import report
-        from robias_console.campaign.runner import CampaignError, run_campaign
+        from robias_console.campaign.runner import CampaignError, Interrupted, run_campaign
         from robias_console.campaign.spec import SpecError, load_spec, parse_seeds
         from robias_console.campaign.store import write_json_atomic
         from robias_console.campaign.summary import summarise
@@ -116,6 +116,7 @@ def register(app: typer.Typer) -> None:
             raise KeyboardInterrupt  # SIGTERM ends the campaign as Ctrl-C does
 
         previous = signal.signal(signal.SIGTERM, terminated)
+        interrupted = False
         try:
             with bar:
                 results = run_campaign(campaign.name, runs, out_dir, workers=workers,
@@ -123,10 +124,9 @@ def register(app: typer.Typer) -> None:
                                        on_result=finished)
         except CampaignError as exc:
             fail(str(exc))
-        except KeyboardInterrupt:
-            err.print(f"interrupted: the finished runs are in {out_dir}/results.jsonl; "
-                      "run the same command again to go on")
-            raise typer.Exit(130) from None
+        except Interrupted as exc:
+            results, interrupted = exc.results, True
+            state.setdefault("progress", exc.progress)
         finally:
             signal.signal(signal.SIGTERM, previous)
         wall = time.perf_counter() - t0
@@ -134,6 +134,7 @@ def register(app: typer.Typer) -> None:
         summary = summarise(campaign.name, [f.name for f in campaign.families], results,
                             wall_time_s=wall, new_runs=p.done if p else 0,
                             workers=p.workers if p else 0)
+        summary["complete"] = len(results) == len(runs)
         write_json_atomic(out_dir / "summary.json", summary)
         if as_json:
             typer.echo(json.dumps(summary, indent=2))
@@ -142,4 +143,9 @@ def register(app: typer.Typer) -> None:
             if not con.is_terminal:
                 con = Console(width=120)
             con.print(report(summary, str(out_dir)))
+        if interrupted:
+            err.print(f"interrupted after {len(results)} of {len(runs)} runs (the table is of "
+                      f"those); the finished runs are in {out_dir}/results.jsonl: run the "
+                      "same command again to go on", highlight=False)
+            raise typer.Exit(130)
         raise typer.Exit(0 if summary["runs_met"] == len(runs) else 1)
