@@ -9,12 +9,12 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from core.robot import ROBOT_RADIUS
 from robias_console.campaign import geometry as geo
 from robias_console.campaign.randomize import scenario_text
 from robias_console.campaign.spec import load_spec, parse_spec
 from robias_console.mapfiles import load_map
 from robias_console.paths import default_map_dir
-from sim.robot import ROBOT_RADIUS
 from sim.scenario import parse_scenario
 from sim.simulator import start_pose
 

@@ -33,11 +33,11 @@ import numpy as np
 
 from core.geometry import Pose, wrap_angle
 from core.planner import PlanError, plan_waypoints
+from core.robot import ROBOT_RADIUS
 from robias_console.campaign import geometry as geo
 from robias_console.campaign.spec import Family
 from robias_console.campaign.tomlout import to_toml
 from robias_console.mapfiles import MapFiles
-from sim.robot import ROBOT_RADIUS
 from sim.scenario import parse_scenario
 from sim.simulator import start_pose
 
