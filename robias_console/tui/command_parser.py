@@ -23,6 +23,12 @@ ConsoleCommand(name='goto', args={'station': 5})
 ConsoleCommand(name='resume', args={'proceed': False})
 >>> parse_command("door close 12600 8350")
 ConsoleCommand(name='door', args={'open': False, 'at': (12.6, 8.35)})
+
+:func:`command_action` names the screen action a command runs: the same action a key runs,
+with the arguments typed.
+
+>>> command_action(parse_command("door close 12600 8350"))
+'door(False, (12.6, 8.35))'
 """
 
 from __future__ import annotations
@@ -160,3 +166,41 @@ def parse_command(text: str) -> ConsoleCommand:
         name = {"q": "quit", "h": "help", "?": "help"}.get(head, head)
         return ConsoleCommand(name)
     raise CommandError(f"unknown command `{words[0]}`; try `help`")
+
+
+def command_action(cmd: ConsoleCommand) -> str:
+    """The Textual action (on the active screen) that carries out ``cmd``.
+
+    >>> command_action(parse_command("goto 5")), command_action(parse_command("speed max"))
+    ('goto(5)', "speed('max')")
+    >>> command_action(parse_command("obstacle")), command_action(parse_command("remove 1 2"))
+    ('obstacle(None, False)', 'obstacle((0.001, 0.002), True)')
+    """
+    a, n = cmd.args, cmd.name
+    if n == "goto":
+        return f"goto({a['station']!r})"
+    if n == "resume":
+        return f"resume({a['proceed']!r})"
+    if n in ("pause", "run", "toggle"):
+        return f"pause({ {'pause': True, 'run': False}.get(n)!r})"
+    if n == "speed":
+        if "step" in a:
+            return "faster" if a["step"] > 0 else "slower"
+        return "speed('max')" if math.isinf(a["factor"]) else f"speed({a['factor']!r})"
+    if n == "door":
+        return f"door({a['open']!r}, {a.get('at')!r})"
+    if n in ("obstacle", "remove"):
+        return f"obstacle({a.get('at')!r}, {n == 'remove'!r})"
+    if n == "record":
+        return f"record({a['on']!r})"
+    if n == "open":
+        return f"open({a['path']!r})"
+    if n == "seek":
+        return f"seek_to({a['time']!r})"
+    if n == "step":
+        return f"step({a['cycles']!r})"
+    if n == "zoom":
+        return f"zoom_{a['how']}"
+    if n == "quit":
+        return "quit_console"
+    return n  # follow, braille, edit, help: no arguments

@@ -36,9 +36,6 @@ from robias_console.tui.editor_area import InterpointsArea
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.minimap import MiniMap
 
-EDITOR_KEYS = (("ctrl+s", "Save"), ("ctrl+l", "Load"), ("f8", "Next problem"),
-               ("tab", "Problems"), ("ctrl+r", "Revert"), ("esc", "Leave"))
-
 
 def diagnostic_label(d: Diagnostic) -> Text:
     """One line of the problem list: ``12:5 E203 message``."""
@@ -52,11 +49,12 @@ class EditorScreen(Screen):
     """Edits one ``interpoints.txt``; stays installed so that unsaved text survives leaving it."""
 
     BINDINGS = [
-        Binding("ctrl+s", "save", "Save", priority=True),
-        Binding("ctrl+l", "load", "Load into navigator", priority=True),
+        Binding("ctrl+s", "save", "Save", key_display="ctrl+s", priority=True),
+        Binding("ctrl+l", "load", "Load", key_display="ctrl+l", priority=True),
         Binding("f8", "next_problem", "Next problem", priority=True),
-        Binding("ctrl+r", "revert", "Revert to disk", priority=True),
-        Binding("escape", "leave", "Leave"),
+        Binding("tab", "app.focus_next", "Problems"),
+        Binding("ctrl+r", "revert", "Revert", key_display="ctrl+r", priority=True),
+        Binding("escape", "leave", "Leave", key_display="esc"),
     ]
 
     modified: reactive[bool] = reactive(False)
@@ -103,7 +101,6 @@ class EditorScreen(Screen):
         yield KeyFooter(id="editor-footer")
 
     def on_mount(self) -> None:
-        self.query_one(KeyFooter).keys = EDITOR_KEYS
         self._show(self.waypoints)
         self.query_one(InterpointsArea).focus()
 

@@ -30,11 +30,12 @@ class MapPanel(Widget, can_focus=True):
     """The floor map: pans with the arrows; the console's ``z``/``x`` zoom it (by
     :data:`ZOOM_STEP`), ``f`` makes it follow the robot, ``m`` draws it in Braille."""
 
+    PAN = Binding.Group("Pan")
     BINDINGS = [
-        Binding("up", "pan(0, 1)", "Pan", show=False),
-        Binding("down", "pan(0, -1)", "Pan", show=False),
-        Binding("left", "pan(-1, 0)", "Pan", show=False),
-        Binding("right", "pan(1, 0)", "Pan", show=False),
+        Binding("up", "pan(0, 1)", "Pan", key_display="arrows", group=PAN),
+        Binding("down", "pan(0, -1)", "Pan", key_display="arrows", group=PAN),
+        Binding("left", "pan(-1, 0)", "Pan", key_display="arrows", group=PAN),
+        Binding("right", "pan(1, 0)", "Pan", key_display="arrows", group=PAN),
     ]
 
     view: reactive[RobotView] = reactive(RobotView, always_update=True)

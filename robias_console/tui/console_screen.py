@@ -1,0 +1,156 @@
+"""What the live and the replay screen share: the panels and the keys that only move the view.
+
+Layout: the map panel and the message log on the left, the status panel on the right, the
+command line (``:``) and the key footer at the bottom. Each mode (live, replay) is a subclass
+with its own bindings; the widgets are made in ``__init__`` so that the app can hand them a
+view before the screen is mounted. The bindings are built from the pieces below so that a key
+means the same in both modes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+
+from core.interpoints import Waypoints
+from core.world import World
+from robias_console.tui.command_line import CommandLine
+from robias_console.tui.dialogs import PathPrompt
+from robias_console.tui.key_footer import KeyFooter
+from robias_console.tui.map_panel import ZOOM_STEP, MapPanel
+from robias_console.tui.message_log import MessageLog
+from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
+
+SPEED = Binding.Group("Speed", compact=True)
+ZOOM = Binding.Group("Zoom", compact=True)
+
+SPEED_BINDINGS = [
+    Binding("plus,equals_sign", "faster", "Faster", key_display="+", group=SPEED),
+    Binding("minus", "slower", "Slower", group=SPEED),
+]
+VIEW_BINDINGS = [
+    Binding("z", "zoom_in", "Zoom in", group=ZOOM),
+    Binding("x", "zoom_out", "Zoom out", group=ZOOM),
+    Binding("f", "follow", "Follow"),
+    Binding("m", "braille", "Braille"),
+]
+QUIT_BINDINGS = [
+    Binding("colon", "command_line", "Command"),
+    Binding("q", "quit_console", "Quit"),
+]
+
+
+class ConsoleScreen(Screen):
+    """The panels, and the actions that change only what is seen (zoom, follow, Braille,
+    command line, quit). Subclasses add the mode's bindings and actions."""
+
+    mode_name = ""
+
+    def __init__(self, world: World, waypoints: Waypoints, *, reach_radius: float = 0.6,
+                 clearance_radius: float = 0.35,
+                 sonar_box: tuple[float, float, float] = (1.7, 1.7, 1.7)):
+        super().__init__()
+        self.map = MapPanel(world, waypoints, reach_radius=reach_radius,
+                            clearance_radius=clearance_radius, sonar_box=sonar_box, id="map")
+        self.log_view = MessageLog(id="log")
+        self.status = StatusPanel(id="status")
+        self.cmdline = CommandLine(id="cmdline")
+        self.footer = KeyFooter(id="footer")
+
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="main"):
+            with Vertical(id="left"):
+                yield self.map
+                yield self.log_view
+            with Vertical(id="right"):
+                yield self.status
+        yield self.cmdline
+        yield self.footer
+
+    def on_mount(self) -> None:
+        self.log_view.border_title = "messages"
+        self.status.border_title = "status"
+        self.map.focus()
+        self.show_status()
+
+    def on_resize(self, event=None) -> None:
+        self.set_class(self.app.size.width < 100, "-narrow")
+
+    # -- what the panels show ------------------------------------------------------------
+    def info(self) -> ConsoleInfo:
+        """The console's own state for the status panel (speed, pause, recording)."""
+        raise NotImplementedError
+
+    def source_name(self) -> str:
+        """What the map's border names as the source: ``live`` or the recording's name."""
+        return self.mode_name
+
+    def show_status(self) -> None:
+        self.status.view = self.map.view
+        self.status.info = self.info()
+        self.map.border_title = f"map ({self.source_name()}, {self.map.scale_label()}" + (
+            ", follow)" if self.map.follow else ")")
+
+    def set_map(self, world: World, waypoints: Waypoints) -> None:
+        m = self.map
+        m.world = world
+        m.set_waypoints(waypoints)
+
+    # -- view actions ----------------------------------------------------------------------
+    def action_follow(self) -> None:
+        self.map.follow = not self.map.follow
+        self.show_status()
+
+    def action_zoom_in(self) -> None:
+        self.map.zoom(1 / ZOOM_STEP)
+        self.show_status()
+
+    def action_zoom_out(self) -> None:
+        self.map.zoom(ZOOM_STEP)
+        self.show_status()
+
+    def action_zoom_fit(self) -> None:
+        self.map.fit()
+        self.show_status()
+
+    def action_braille(self) -> None:
+        self.map.braille = not self.map.braille
+
+    def action_help(self) -> None:
+        from robias_console.tui.command_parser import HELP
+
+        self.log_view.add(HELP, kind="console")
+
+    # -- the command line ------------------------------------------------------------------
+    def action_command_line(self) -> None:
+        self.cmdline.add_class("-open")
+        self.cmdline.focus()
+
+    def on_command_line_closed(self, message: CommandLine.Closed) -> None:
+        self.cmdline.remove_class("-open")
+        self.map.focus()
+
+    def on_command_line_command(self, message: CommandLine.Command) -> None:
+        self.on_command_line_closed(CommandLine.Closed())
+        if message.error is not None:
+            self.log_view.add(f":{message.text}: {message.error}", kind="error")
+            return
+        self.app.execute(message.command)
+
+    def action_open(self, path: str | None = None) -> None:
+        """Replay a recording; with no path a dialog asks for one."""
+        if path is not None:
+            self.app.open_replay(Path(path))
+            return
+
+        def chosen(path: str | None) -> None:
+            if path:
+                self.app.open_replay(Path(path))
+        self.app.push_screen(PathPrompt("Open a recording (.mcap) to replay"), chosen)
+
+    def action_quit_console(self) -> None:
+        self.app.quit_console()
