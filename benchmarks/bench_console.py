@@ -10,14 +10,26 @@
    simulator on its way to station 5, with a laser scan, sonar, the plan and its circles.
 2. CPU at 1x: the whole app headless (Textual's ``run_test``) for N wall seconds, GoTo 5 at real
    time; process CPU time / wall time.
+3. Bandwidth (``--pty``): ``robias console`` in a pseudo-terminal of 80x24 and 200x60, as over
+   SSH; the bytes it writes per second, after a warm-up, while idle (running, robot at rest),
+   paused (``--paused``), and driving to station 5 at 1x. ``--python`` runs another checkout's
+   console (``PYTHONPATH`` of the caller is kept), to measure before and after a change.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import fcntl
 import gc
+import os
+import pty
+import select
+import signal
 import statistics
+import struct
+import sys
+import termios
 import time
 
 from robias_console.session import Session
@@ -78,11 +90,64 @@ async def _cpu(seconds: float) -> tuple[float, float, int, int]:
         return (c1 - c0) / (w1 - w0), w1 - w0, app.cycles_run - n0, app.map.frames_drawn - f0
 
 
+def _drain(fd: int, seconds: float) -> int:
+    """Read everything the child writes for ``seconds``; returns the byte count."""
+    end, n = time.monotonic() + seconds, 0
+    while (left := end - time.monotonic()) > 0:
+        ready, _, _ = select.select([fd], [], [], left)
+        if ready:
+            try:
+                n += len(os.read(fd, 65536))
+            except OSError:  # the child has gone
+                break
+    return n
+
+
+def pty_bytes(cols: int, rows: int, case: str, seconds: float, python: str,
+              warmup_s: float = 6.0) -> float:
+    """Bytes per second ``robias console`` writes to a ``cols`` x ``rows`` pty in ``case``
+    (``idle``, ``paused`` or ``driving``), measured over ``seconds`` after ``warmup_s``."""
+    argv = [python, "-c", "from robias_console.cli import main; main()", "console"]
+    if case == "paused":
+        argv.append("--paused")
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: a terminal of that size, as an SSH client would set it
+        fcntl.ioctl(0, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
+        os.environ.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows))
+        os.execvp(argv[0], argv)
+    try:
+        fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
+        _drain(fd, warmup_s)
+        if case == "driving":
+            os.write(fd, b"g")
+            _drain(fd, 1.0)
+            os.write(fd, b"5\r")
+            _drain(fd, 2.0)
+        return _drain(fd, seconds) / seconds
+    finally:
+        os.kill(pid, signal.SIGTERM)
+        _drain(fd, 0.5)
+        os.waitpid(pid, 0)
+        os.close(fd)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--cpu-seconds", type=float, default=10.0)
+    ap.add_argument("--pty", action="store_true", help="measure only the bytes per second "
+                    "written to a pseudo-terminal")
+    ap.add_argument("--pty-seconds", type=float, default=10.0)
+    ap.add_argument("--python", default=sys.executable,
+                    help="the Python that runs the console (default: this one)")
     args = ap.parse_args()
+    if args.pty:
+        print(f"bytes per second written to the terminal, over {args.pty_seconds:g} s")
+        for cols, rows in ((80, 24), (200, 60)):
+            for case in ("idle", "paused", "driving"):
+                bps = pty_bytes(cols, rows, case, args.pty_seconds, args.python)
+                print(f"  {cols}x{rows:<3} {case:8} {bps / 1024:8.2f} KiB/s", flush=True)
+        return
     print("map frame (render_map: all layers + strips), ms over", args.frames, "frames")
     print(f"  {'panel':8} {'mode':8} {'zoom':12} {'median':>7} {'p95':>7} {'max':>7}")
     for size, mode, zoom, med, p95, mx in bench_frames(args.frames):

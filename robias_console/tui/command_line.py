@@ -7,12 +7,16 @@ from textual.message import Message
 from textual.widgets import Input
 
 from robias_console.tui.command_parser import CommandError, ConsoleCommand, parse_command
+from robias_console.tui.dialogs import TypeaheadInput
+from robias_console.tui.typeahead import Typeahead
 
 
-class CommandLine(Input):
+class CommandLine(TypeaheadInput):
     """An :class:`~textual.widgets.Input` that posts :class:`CommandLine.Command` on Enter.
 
-    Escape (or Enter on an empty line) posts :class:`CommandLine.Closed`; the app hides it.
+    Escape (or Enter on an empty line) posts :class:`CommandLine.Closed`; the screen hides it.
+    When it gets the focus it first types what ``typeahead`` held (the keys typed after ``:``
+    before the line was open).
     """
 
     BINDINGS = [Binding("escape", "close", "Close", show=False)]
@@ -29,8 +33,9 @@ class CommandLine(Input):
     class Closed(Message):
         """The command line wants to be hidden."""
 
-    def __init__(self, id: str | None = None):
-        super().__init__(placeholder=":command (help for the list)", id=id)
+    def __init__(self, typeahead: Typeahead | None = None, id: str | None = None):
+        super().__init__(placeholder=":command (help for the list)", id=id,
+                         sources=(typeahead,))
         self.history: list[str] = []
 
     def on_input_submitted(self, event: Input.Submitted) -> None:

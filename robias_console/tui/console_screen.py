@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from textual import events
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
@@ -24,6 +25,7 @@ from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.map_panel import ZOOM_STEP, MapPanel
 from robias_console.tui.message_log import MessageLog
 from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
+from robias_console.tui.typeahead import Typeahead
 
 SPEED = Binding.Group("Speed", compact=True)
 ZOOM = Binding.Group("Zoom", compact=True)
@@ -43,6 +45,9 @@ QUIT_BINDINGS = [
     Binding("q", "quit_console", "Quit"),
 ]
 
+TEXT_ACTIONS = {"goto", "open", "command_line"}
+"""Actions whose key opens a text field (the GoTo and file dialogs, the command line)."""
+
 
 class ConsoleScreen(Screen):
     """The panels, and the actions that change only what is seen (zoom, follow, Braille,
@@ -58,7 +63,8 @@ class ConsoleScreen(Screen):
                             clearance_radius=clearance_radius, sonar_box=sonar_box, id="map")
         self.log_view = MessageLog(id="log")
         self.status = StatusPanel(id="status")
-        self.cmdline = CommandLine(id="cmdline")
+        self.typeahead = Typeahead()  # keys typed before a dialog or the command line opened
+        self.cmdline = CommandLine(self.typeahead, id="cmdline")
         self.footer = KeyFooter(id="footer")
 
     def compose(self) -> ComposeResult:
@@ -76,6 +82,18 @@ class ConsoleScreen(Screen):
         self.status.border_title = "status"
         self.map.focus()
         self.show_status()
+
+    def on_key(self, event: events.Key) -> None:
+        """A key that opens a text field starts holding the keys behind it, here, as it
+        passes on its way to its binding: they are the field's, however fast they came."""
+        if self.typeahead.hold(event):
+            return
+        bindings = self._bindings.key_to_bindings.get(event.key, ())
+        if any(b.action in TEXT_ACTIONS for b in bindings):
+            self.typeahead.start()
+
+    def on_screen_resume(self) -> None:
+        self.typeahead.take()  # a dialog closed without taking them: they were for it
 
     def on_resize(self, event=None) -> None:
         self.set_class(self.app.size.width < 100, "-narrow")
@@ -127,6 +145,7 @@ class ConsoleScreen(Screen):
 
     # -- the command line ------------------------------------------------------------------
     def action_command_line(self) -> None:
+        self.typeahead.start()
         self.cmdline.add_class("-open")
         self.cmdline.focus()
 
@@ -150,7 +169,9 @@ class ConsoleScreen(Screen):
         def chosen(path: str | None) -> None:
             if path:
                 self.app.open_replay(Path(path))
-        self.app.push_screen(PathPrompt("Open a recording (.mcap) to replay"), chosen)
+        self.typeahead.start()
+        self.app.push_screen(PathPrompt("Open a recording (.mcap) to replay",
+                                        typeahead=self.typeahead), chosen)
 
     def action_quit_console(self) -> None:
         self.app.quit_console()

@@ -1,21 +1,61 @@
-"""Small modal questions: which station, continue or abort, yes or no, which file."""
+"""Small modal questions: which station, continue or abort, yes or no, which file.
+
+The questions that take text (station, file) take the keys typed before they were open too:
+the key that opens one hands it the opener's :class:`~robias_console.tui.typeahead.Typeahead`,
+and the dialog holds what reaches it before its field has the focus; the field then plays both,
+in order (:class:`TypeaheadInput`).
+"""
 
 from __future__ import annotations
 
+from textual import events
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Input, Label
 
+from robias_console.tui.typeahead import Typeahead, play_keys
 
-class StationPrompt(ModalScreen[int | None]):
+
+class TypeaheadInput(Input):
+    """An :class:`~textual.widgets.Input` that, when it gets the focus, first types the keys
+    held by its ``sources`` (oldest source first)."""
+
+    def __init__(self, *args, sources: tuple[Typeahead | None, ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.sources = sources
+
+    async def on_focus(self, event: events.Focus) -> None:
+        keys = [k for src in self.sources if src is not None for k in src.take()]
+        if keys:
+            await play_keys(self, keys)
+
+
+class TextPrompt(ModalScreen):
+    """A dialog with one text field: holds the keys that reach it before the field is
+    focused (they are the typeahead of a fast typist)."""
+
+    def __init__(self, typeahead: Typeahead | None = None):
+        super().__init__()
+        self.opener_keys = typeahead
+        self.early_keys = Typeahead()
+        self.early_keys.start()
+
+    def field(self, *args, **kwargs) -> TypeaheadInput:
+        return TypeaheadInput(*args, sources=(self.opener_keys, self.early_keys), **kwargs)
+
+    def on_key(self, event: events.Key) -> None:
+        self.early_keys.hold(event)
+
+
+class StationPrompt(TextPrompt):
     """Asks for a station number (GoTo); dismisses with the number or ``None``."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, stations: list[int]):
-        super().__init__()
+    def __init__(self, stations: list[int], typeahead: Typeahead | None = None):
+        super().__init__(typeahead)
         self.stations = stations
 
     def compose(self) -> ComposeResult:
@@ -23,7 +63,7 @@ class StationPrompt(ModalScreen[int | None]):
         with Vertical(classes="dialog"):
             yield Label("GoTo station (Enter to go, Escape to cancel)")
             yield Label(f"stations: {listed}", classes="dialog-hint")
-            yield Input(placeholder="station number", type="integer", id="station")
+            yield self.field(placeholder="station number", type="integer", id="station")
             yield Label("", id="station-error", classes="dialog-error")
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
@@ -83,20 +123,20 @@ class ConfirmPrompt(ModalScreen[bool]):
         self.dismiss(yes)
 
 
-class PathPrompt(ModalScreen[str | None]):
+class PathPrompt(TextPrompt):
     """Asks for a file path; dismisses with the text or ``None``."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, title: str, value: str = ""):
-        super().__init__()
+    def __init__(self, title: str, value: str = "", typeahead: Typeahead | None = None):
+        super().__init__(typeahead)
         self.title_text = title
         self.value = value
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
             yield Label(self.title_text)
-            yield Input(value=self.value, placeholder="path/to/recording.mcap", id="path")
+            yield self.field(value=self.value, placeholder="path/to/recording.mcap", id="path")
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()

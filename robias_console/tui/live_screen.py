@@ -102,7 +102,9 @@ class LiveScreen(ConsoleScreen):
     def action_goto(self, station: int | None = None) -> None:
         """GoTo(station); with no station a dialog asks for one."""
         if station is None:
-            self.app.push_screen(StationPrompt(self.session.waypoints.stations), self.goto)
+            self.typeahead.start()
+            self.app.push_screen(StationPrompt(self.session.waypoints.stations,
+                                               typeahead=self.typeahead), self.goto)
         else:
             self.goto(station)
 

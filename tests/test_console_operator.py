@@ -1,0 +1,100 @@
+"""The console as an operator over SSH uses it (issue 12): keys in bursts, a broken waypoint
+file, operator stop, readable maps and messages. Driven by Textual's Pilot on the simulator."""
+
+from __future__ import annotations
+
+import asyncio
+import functools
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+from textual import events
+
+from robias_console.paths import default_map_dir
+from robias_console.session import Session
+from robias_console.tui.app import ConsoleApp
+from robias_console.tui.dialogs import StationPrompt
+
+
+def sync(fn):
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        asyncio.run(fn(*args, **kwargs))
+    return wrapper
+
+
+async def wait_until(pilot, predicate, timeout_s: float = 20.0) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end and not predicate():
+        await pilot.pause(0.05)
+    return predicate()
+
+
+KEY_NAMES = {" ": "space", ":": "colon", ".": "full_stop", "-": "minus", "+": "plus",
+             ",": "comma"}
+
+
+def burst(app, *keys: str) -> None:
+    """Post ``keys`` to the app all at once, as SSH delivers a fast typist's keys (Pilot's
+    ``press`` waits for the app to be idle after each key; this does not)."""
+    for key in keys:
+        if len(key) == 1:  # a character: its key name as Textual gives it
+            name = KEY_NAMES.get(key, key)
+            char = key
+        else:
+            name, char = key, {"enter": "\r", "escape": "\x1b"}.get(key)
+        ev = events.Key(name, char)
+        ev.set_sender(app)
+        app.post_message(ev)
+
+
+@pytest.fixture
+def map_copy(tmp_path) -> Path:
+    dst = tmp_path / "ias"
+    shutil.copytree(default_map_dir(), dst)
+    return dst
+
+
+# -- 1: keys typed fast -------------------------------------------------------------------
+@sync
+async def test_goto_typed_in_one_burst_sends_the_robot_to_the_station():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        burst(app, "g", "5", "enter")
+        assert await wait_until(pilot, lambda: app.session._queue or app.session.cycle, 5)
+        assert not isinstance(app.screen, StationPrompt)
+        assert app.session._queue == [("goto", {"station": 5})]
+        app.run_cycles(20)
+        assert app.map.view.target == 5 and app.map.view.velocity[0] > 0
+
+
+@sync
+async def test_a_command_typed_in_one_burst_runs_and_no_hotkey_fires():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        scale, follow = app.map.scale, app.map.follow
+        burst(app, ":", *"zoom in", "enter")
+        await pilot.pause(0.3)
+        assert app.map.scale < scale  # zoomed once, by the command
+        assert app.map.follow == follow  # `f` was not taken as a key... (no f in the line)
+        assert not app.screen.cmdline.has_class("-open") and app.screen.cmdline.value == ""
+        assert app.map.scale == pytest.approx(scale / 1.4)
+
+
+@sync
+async def test_door_and_obstacle_commands_typed_fast_do_not_fire_d_or_b():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.run_cycles(1)
+        await pilot.pause()
+        burst(app, ":", *"door close 16200 8350", "enter")
+        await pilot.pause(0.3)
+        burst(app, ":", *"obstacle 9000 9600", "enter")
+        await pilot.pause(0.3)
+        assert app.session._queue == [("door", {"x": 16.2, "y": 8.35, "open": False})]
+        assert [k for k, _ in app.session._applied] == ["obstacle"]
+        assert app.session._applied[0][1]["box"] == pytest.approx([8.75, 9.35, 9.25, 9.85])
