@@ -98,3 +98,66 @@ async def test_door_and_obstacle_commands_typed_fast_do_not_fire_d_or_b():
         assert app.session._queue == [("door", {"x": 16.2, "y": 8.35, "open": False})]
         assert [k for k, _ in app.session._applied] == ["obstacle"]
         assert app.session._applied[0][1]["box"] == pytest.approx([8.75, 9.35, 9.25, 9.85])
+
+
+# -- 3: a broken waypoint file ---------------------------------------------------------------
+@sync
+async def test_a_broken_save_writes_the_draft_and_leaves_the_live_file_byte_identical(map_copy):
+    from robias_console.tui.dialogs import ConfirmPrompt
+
+    path = map_copy / "interpoints.txt"
+    before = path.read_bytes()
+    app = ConsoleApp(Session(map_copy), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("e")
+        area = app.screen.query_one("#editor-text")
+        area.move_cursor((area.document.line_count - 1, 0))
+        await pilot.press("enter", *"EDGE 1 99", "ctrl+s")
+        await pilot.pause()
+        assert isinstance(app.screen, ConfirmPrompt)
+        await pilot.press("y")
+        await pilot.pause()
+        assert path.read_bytes() == before
+        assert (map_copy / "interpoints.txt.draft").read_text(encoding="utf-8") == area.text
+        assert [p.name for p in map_copy.iterdir() if p.suffix == ".tmp"] == []
+
+
+def _break(map_dir: Path) -> None:
+    p = map_dir / "interpoints.txt"
+    p.write_text(p.read_text(encoding="utf-8") + "EDGE 1 99\n", encoding="utf-8")
+
+
+@sync
+async def test_the_console_starts_on_a_broken_map_in_the_editor_and_refuses_to_navigate(map_copy):
+    from robias_console.commands.console import console_app
+    from robias_console.tui.editor import EditorScreen
+
+    _break(map_copy)
+    app = console_app(map_copy, paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        assert isinstance(app.screen, EditorScreen) and app.screen.required
+        assert app.session is None
+        await pilot.press("escape", "g")  # the editor stays; g is just a letter in the text
+        assert isinstance(app.screen, EditorScreen) and app.session is None
+
+
+@sync
+async def test_fixing_the_broken_file_and_saving_starts_the_navigator(map_copy):
+    from robias_console.commands.console import console_app
+    from robias_console.tui.live_screen import LiveScreen
+
+    good = (map_copy / "interpoints.txt").read_text(encoding="utf-8")
+    _break(map_copy)
+    app = console_app(map_copy, paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        app.screen.query_one("#editor-text").load_text(good)
+        await pilot.pause()
+        await pilot.press("ctrl+s")
+        await pilot.pause()
+        assert app.session is not None and isinstance(app.screen, LiveScreen)
+        assert (map_copy / "interpoints.txt").read_text(encoding="utf-8") == good
+        app.goto(5)
+        app.run_cycles(3)
+        assert app.map.view.target == 5

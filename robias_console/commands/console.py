@@ -12,7 +12,62 @@ from robias_console.commands._run import (
     SEED_OPTION,
     fail,
     open_session,
+    resolve_scenario,
 )
+
+
+def broken_waypoints(map_dir: Path | None, scenario: str | None, seed: int | None):
+    """A :class:`~robias_console.tui.app.MapRepair` when ``map_dir``'s world is good but its
+    ``interpoints.txt`` has errors (the console then opens the editor on it); ``None`` when
+    the map is good, or broken in a way the editor cannot fix (reported as before)."""
+    import functools
+
+    from robias_console import mapfiles
+    from robias_console.paths import default_map_dir
+    from robias_console.session import Session
+    from robias_console.textfile import FileProblem
+    from robias_console.tui.app import MapRepair
+
+    md = map_dir if map_dir is not None else default_map_dir()
+    try:
+        files = mapfiles.load_map(md)
+    except FileProblem:
+        return None
+    errors = files.waypoints.errors
+    if any(d.is_error for d in files.world.diagnostics) or not errors:
+        return None
+    problem = errors[0].format(str(files.interpoints_path))
+    if len(errors) > 1:
+        problem += f"\n({len(errors)} errors in all)"
+    start = functools.partial(Session, md, resolve_scenario(md, scenario), seed)
+    return MapRepair(files.interpoints_path, files.world, problem, start)
+
+
+def console_app(map_dir: Path | None = None, scenario: str | None = None,
+                record: Path | None = None, replay: Path | None = None,
+                seed: int | None = None, paused: bool = False):
+    """The :class:`~robias_console.tui.app.ConsoleApp` that ``robias console`` runs with these
+    options (exits with a message for bad files)."""
+    from robias_console.tui.app import ConsoleApp
+
+    session = repair = None
+    if replay is None or map_dir is not None or scenario is not None:
+        repair = broken_waypoints(map_dir, scenario, seed)
+        if repair is None:
+            session = open_session(map_dir, scenario, seed, False)
+    if replay is not None:
+        from robias_console.recording.reader import RecordingError, read_recording
+
+        try:
+            read_recording(replay)
+        except RecordingError as exc:
+            fail(str(exc))
+        except OSError as exc:
+            fail(f"{replay}: cannot read: {exc.strerror or exc}")
+    if record is not None and session is None and repair is None:
+        fail("--record needs a live session (leave out --replay, or give --map)")
+    return ConsoleApp(session, record_path=record, replay_path=replay if repair is None else None,
+                      start_paused=paused, repair=repair)
 
 
 def register(app: typer.Typer) -> None:
@@ -33,22 +88,7 @@ def register(app: typer.Typer) -> None:
         Keyboard only, 80x24 or larger, works over SSH; NO_COLOR is honoured. Keys are shown
         in the footer (g GoTo, r Resume, space run/pause, +/- speed, e editor, o replay,
         q quit). With --replay the console plays that recording and nothing is simulated.
-        Exit 0 on quit, 2 for bad files.
+        A map whose interpoints.txt has errors opens in the editor, with navigation refused
+        until the file is valid. Exit 0 on quit, 2 for bad files.
         """
-        from robias_console.tui.app import ConsoleApp
-
-        session = None
-        if replay is None or map_dir is not None or scenario is not None:
-            session = open_session(map_dir, scenario, seed, False)
-        if replay is not None:
-            from robias_console.recording.reader import RecordingError, read_recording
-
-            try:
-                read_recording(replay)
-            except RecordingError as exc:
-                fail(str(exc))
-            except OSError as exc:
-                fail(f"{replay}: cannot read: {exc.strerror or exc}")
-        if record is not None and session is None:
-            fail("--record needs a live session (leave out --replay, or give --map)")
-        ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()
+        console_app(map_dir, scenario, record, replay, seed, paused).run()

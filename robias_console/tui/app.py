@@ -11,6 +11,10 @@ view to the active mode's panels, so the map is redrawn at most ten times a seco
 
 The command line (``:``) runs the same screen actions as the keys, with the arguments typed
 (:func:`~robias_console.tui.command_parser.command_action`).
+
+A map whose waypoint file has errors starts in a third mode, ``repair``: the editor on that
+file and no navigator (navigation is refused) until a valid save starts the session
+(:class:`MapRepair`).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 import gc
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 
@@ -26,7 +31,7 @@ from textual.app import App
 
 from core.events import NavState
 from core.interpoints import Waypoints, parse_interpoints
-from core.world import parse_world
+from core.world import World, parse_world
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_parser import ConsoleCommand, command_action
 from robias_console.tui.console_screen import ConsoleScreen
@@ -50,6 +55,18 @@ def default_recording_path(now: datetime | None = None) -> Path:
     return Path(f"robias-{now:%Y%m%d-%H%M%S}.mcap")
 
 
+@dataclass(frozen=True)
+class MapRepair:
+    """A map whose waypoint file has errors: where it is, its world, what is wrong, and how to
+    start the session once the file is valid (``start`` raises ``SessionError`` when it still
+    cannot)."""
+
+    interpoints_path: Path
+    world: World
+    problem: str
+    start: Callable[[], object]
+
+
 class ConsoleApp(App[None]):
     """The operator console.
 
@@ -65,6 +82,8 @@ class ConsoleApp(App[None]):
         Wall clock for pacing (tests may pass their own).
     start_paused : bool
         Do not run the simulation until ``space``.
+    repair : MapRepair, optional
+        No session yet: its waypoint file has errors; the console opens the editor on it.
     """
 
     CSS_PATH = "console.tcss"
@@ -73,21 +92,26 @@ class ConsoleApp(App[None]):
 
     def __init__(self, session=None, *, record_path: Path | None = None,
                  replay_path: Path | None = None, clock: Callable[[], float] = time.perf_counter,
-                 start_paused: bool = False, tick_s: float = TICK_S):
-        if session is None and replay_path is None:
-            raise ValueError("ConsoleApp needs a session or a recording to replay")
-        self.DEFAULT_MODE = "live" if session is not None else "replay"  # read by App()
+                 start_paused: bool = False, tick_s: float = TICK_S,
+                 repair: MapRepair | None = None):
+        if session is None and replay_path is None and repair is None:
+            raise ValueError("ConsoleApp needs a session, a recording or a map to repair")
+        self.DEFAULT_MODE = ("live" if session is not None else  # read by App()
+                             "repair" if repair is not None else "replay")
         super().__init__()
-        self.session = session
+        self.session = None
+        self.driver: SimDriver | None = None
         self.clock = clock
         self.tick_s = tick_s
-        self.driver = SimDriver(session, clock=clock) if session is not None else None
-        if self.driver is not None:
-            self.driver.paused = start_paused
+        self._start_paused = start_paused
         self.live: LiveScreen | None = None
         self.replay: ReplayScreen | None = None
+        self._repair = repair
         if session is not None:
-            self.add_mode("live", self._make_live)
+            self._use_session(session)
+        elif repair is not None:
+            self.add_mode("repair", lambda: EditorScreen(repair.interpoints_path, repair.world,
+                                                         required=True))
         self.add_mode("replay", self._make_replay)
         self.recorder = None
         self.record_path: Path | None = None
@@ -95,6 +119,12 @@ class ConsoleApp(App[None]):
         self._initial_replay = replay_path
         self._live_paused = False
         self.cycles_run = 0
+
+    def _use_session(self, session) -> None:
+        self.session = session
+        self.driver = SimDriver(session, clock=self.clock)
+        self.driver.paused = self._start_paused
+        self.add_mode("live", self._make_live)
 
     def _sizes(self) -> dict:
         cfg = getattr(self.session, "config", None)
@@ -118,9 +148,9 @@ class ConsoleApp(App[None]):
         return self.current_mode
 
     @property
-    def base(self) -> ConsoleScreen:
-        """The active mode's main screen (under any dialog or editor)."""
-        return self.live if self.mode == "live" else self.replay
+    def base(self) -> ConsoleScreen | None:
+        """The active mode's main screen (under any dialog or editor); ``None`` in repair."""
+        return {"live": self.live, "replay": self.replay}.get(self.mode)
 
     @property
     def map(self) -> MapPanel:
@@ -144,7 +174,11 @@ class ConsoleApp(App[None]):
 
     def on_mount(self) -> None:
         self.theme = "ansi-dark"
-        if self._initial_record is not None:
+        if self._repair is not None:
+            self.notify(f"{self._repair.problem}\nNavigation is refused until the file is "
+                        "valid.", title="The waypoint file has errors", severity="error",
+                        timeout=15, markup=False)
+        if self._initial_record is not None and self.session is not None:
             self.start_recording(Path(self._initial_record))
         if self._initial_replay is not None:
             self.open_replay(Path(self._initial_replay))
@@ -161,7 +195,7 @@ class ConsoleApp(App[None]):
         """One timer tick: run the cycles due (live) or move the replay on, then show."""
         if self.mode == "replay":
             self.replay.advance()
-        elif self.driver is not None:
+        elif self.mode == "live":
             self._absorb(self.driver.advance(budget_s=0.06))
 
     def run_cycles(self, n: int) -> list:
@@ -302,12 +336,36 @@ class ConsoleApp(App[None]):
         self.push_screen("editor")
 
     def on_editor_screen_load_request(self, message: EditorScreen.LoadRequest) -> None:
+        if self._repair is not None:
+            self._warn("save the file first (ctrl+s): the navigator starts from the file")
+            return
         ok, why = self.load_waypoints(message.text, message.waypoints)
         (self.notify if ok else self._warn)(why)
 
     def on_editor_screen_saved(self, message: EditorScreen.Saved) -> None:
+        if self._repair is not None:
+            if not message.draft:
+                self._start_repaired()
+            return
         what = "draft with errors, not loadable" if message.draft else "ctrl+l loads it"
         self.live.note(f"saved {message.path.name} ({what})")
+
+    def _start_repaired(self) -> None:
+        """The waypoint file is valid now: start the session and go live."""
+        from robias_console.session import SessionError
+
+        try:
+            session = self._repair.start()
+        except SessionError as exc:
+            self._warn(f"still cannot start: {exc}")
+            return
+        self._repair = None
+        self._use_session(session)
+        self.switch_mode("live")
+        self.remove_mode("repair")
+        self.live.note("the waypoint file is valid: the navigator has started")
+        if self._initial_record is not None:
+            self.start_recording(Path(self._initial_record))
 
     def _warn(self, text: str) -> None:
         self.notify(text, severity="warning")

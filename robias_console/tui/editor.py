@@ -3,9 +3,14 @@
 Every change is parsed at once with :func:`core.interpoints.parse_interpoints` against the
 world (a few milliseconds for the IAS file): the text area marks the lines, the list below it
 names each problem (Enter jumps to it), the hint line explains the selected one, and the
-mini-map shows the points and edges as they are now. ``ctrl+s`` saves atomically (a file with
-errors is saved as a draft, after a question, and is not loaded); ``ctrl+l`` asks the app to load
-the text into the navigator, which it does only when the navigator is idle.
+mini-map shows the points and edges as they are now. ``ctrl+s`` saves atomically; a text
+with errors is never written over the file the robot uses: after a question it goes to a draft
+beside it (``interpoints.txt.draft``, :func:`draft_path`), which the editor reopens next time
+while it is newer than the file. ``ctrl+l`` asks the app to load the text into the navigator,
+which it does only when the navigator is idle.
+
+When the console started on a waypoint file with errors there is no navigator yet: the editor
+is then ``required`` (it cannot be left) until a valid save lets the app start the session.
 """
 
 from __future__ import annotations
@@ -35,6 +40,28 @@ from robias_console.tui.dialogs import ConfirmPrompt
 from robias_console.tui.editor_area import InterpointsArea
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.minimap import MiniMap
+
+
+def draft_path(path: Path) -> Path:
+    """Where a text with errors is saved instead of ``path``.
+
+    >>> draft_path(Path("maps/ias/interpoints.txt")).as_posix()
+    'maps/ias/interpoints.txt.draft'
+    """
+    return path.with_name(path.name + ".draft")
+
+
+def _newer_draft(path: Path) -> Path | None:
+    """The draft beside ``path`` if there is one at least as new as ``path`` itself."""
+    draft = draft_path(path)
+    try:
+        d = draft.stat().st_mtime_ns
+    except OSError:
+        return None
+    try:
+        return draft if d >= path.stat().st_mtime_ns else None
+    except OSError:
+        return draft
 
 
 def diagnostic_label(d: Diagnostic) -> Text:
@@ -76,16 +103,25 @@ class EditorScreen(Screen):
             self.path = path
             self.draft = draft
 
-    def __init__(self, path: Path, world: World, *, name: str | None = None):
+    def __init__(self, path: Path, world: World, *, name: str | None = None,
+                 required: bool = False):
         super().__init__(name=name)
         self.path = Path(path)
         self.world = world
+        self.required = required
         try:
             text, self.stamp = read_text_stamped(self.path)
         except FileNotFoundError:
             text, self.stamp = "", None
         self._saved_text = text
+        self.draft: Path | None = _newer_draft(self.path)
+        if self.draft is not None:  # go on where the last (broken) save left off
+            try:
+                text, _ = read_text_stamped(self.draft)
+            except (OSError, ValueError):
+                self.draft = None
         self._initial = text
+        self.set_reactive(EditorScreen.modified, text != self._saved_text)
         self.set_reactive(EditorScreen.waypoints, parse_interpoints(text, world))
 
     def compose(self) -> ComposeResult:
@@ -103,6 +139,9 @@ class EditorScreen(Screen):
     def on_mount(self) -> None:
         self._show(self.waypoints)
         self.query_one(InterpointsArea).focus()
+        if self.draft is not None:
+            self.notify(f"Editing the draft {self.draft.name} (newer than {self.path.name}); "
+                        "ctrl+r goes back to the file.", timeout=8)
 
     def on_screen_resume(self) -> None:
         """Coming back to the editor: pick up a change made on disk meanwhile, or warn."""
@@ -136,7 +175,11 @@ class EditorScreen(Screen):
     def _show_title(self) -> None:
         mark = " [modified]" if self.modified else ""
         shown = f"{self.path.parent.name}/{self.path.name}"  # the map folder and the file
-        self.query_one("#editor-title", Static).update(Text(f"{shown}{mark}", style="bold"))
+        title = Text(f"{shown}{mark}", style="bold")
+        if self.required:
+            title.append("  navigation refused until this file is valid: fix it, ctrl+s",
+                         style="bold reverse")
+        self.query_one("#editor-title", Static).update(title)
 
     def _show(self, waypoints: Waypoints) -> None:
         diags = waypoints.diagnostics
@@ -209,12 +252,24 @@ class EditorScreen(Screen):
                 if yes:
                     self._save(text, draft=True)
             self.app.push_screen(ConfirmPrompt(
-                f"The file has {n_err} error(s). Save it as a draft? It will not be loaded."),
-                answer)
+                f"The text has {n_err} error(s). Save it as a draft "
+                f"({draft_path(self.path).name})? {self.path.name} stays as it is and "
+                "nothing is loaded."), answer)
         else:
             self._save(text, draft=False)
 
     def _save(self, text: str, draft: bool, force: bool = False) -> None:
+        if draft:  # never over the file the robot uses
+            target = draft_path(self.path)
+            try:
+                atomic_write_text(target, text, None, force=True)
+            except OSError as exc:
+                self.notify(f"Draft not saved: {exc}", severity="error")
+                return
+            self.draft = target
+            self.notify(f"Saved the draft {target.name}; {self.path.name} is unchanged")
+            self.post_message(self.Saved(target, True))
+            return
         try:
             self.stamp = atomic_write_text(self.path, text, self.stamp, force=force)
         except ExternalChangeError as exc:
@@ -228,8 +283,19 @@ class EditorScreen(Screen):
             return
         self._saved_text = text
         self.modified = self.text != text
-        self.notify(f"Saved {self.path.name}" + (" as a draft (not loadable)" if draft else ""))
-        self.post_message(self.Saved(self.path, draft))
+        self._drop_draft()
+        self.notify(f"Saved {self.path.name}")
+        self.post_message(self.Saved(self.path, False))
+
+    def _drop_draft(self) -> None:
+        """The file is good now: an older draft beside it would only mislead."""
+        draft, self.draft = draft_path(self.path), None
+        try:
+            draft.unlink()
+        except FileNotFoundError:
+            pass
+        except OSError as exc:
+            self.notify(f"Cannot remove the old draft {draft.name}: {exc}", severity="warning")
 
     def action_load(self) -> None:
         if not self.waypoints.ok:
@@ -259,6 +325,10 @@ class EditorScreen(Screen):
         self.waypoints = parse_interpoints(text, self.world)
 
     def action_leave(self) -> None:
+        if self.required:
+            self.notify(f"There is no navigator until {self.path.name} is valid: fix the "
+                        "errors and save (ctrl+s), or quit (ctrl+q).", severity="warning")
+            return
         if not self.modified:
             self.dismiss()
             return
