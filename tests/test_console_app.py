@@ -187,7 +187,7 @@ async def test_a_file_with_errors_is_saved_as_a_draft_but_not_loaded(map_copy):
         assert isinstance(app.screen, ConfirmPrompt) and "draft" in app.screen.question
         await pilot.press("y")
         await pilot.pause()
-        assert (map_copy / "interpoints.txt.draft").read_text(encoding="utf-8").startswith(
+        assert path.with_name("interpoints.txt.draft").read_text(encoding="utf-8").startswith(
             "EDGE 1 x\n")  # the draft goes beside the file, never over it (issue 12)
         await pilot.press("ctrl+l")
         await pilot.pause()
