@@ -139,6 +139,10 @@ class Session:
     def resume(self, proceed: bool) -> None:
         self._queue.append(("resume", {"proceed": bool(proceed)}))
 
+    def stop(self) -> None:
+        """Operator stop: the running navigation ends (ERROR, stopped by operator)."""
+        self._queue.append(("stop", {}))
+
     def set_door(self, at: tuple[float, float], open: bool) -> None:
         self._queue.append(("door", {"x": float(at[0]), "y": float(at[1]), "open": bool(open)}))
 
@@ -248,6 +252,8 @@ def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator
         navigator.goto(int(a["station"]))
     elif command.kind == "resume":
         navigator.resume(bool(a["proceed"]))
+    elif command.kind == "stop":
+        navigator.stop()
     elif command.kind == "waypoints":
         navigator.set_waypoints(parse_interpoints(a["text"], navigator.world))
     elif sim is None:

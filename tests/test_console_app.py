@@ -348,14 +348,17 @@ async def test_reloaded_waypoints_change_the_next_plan(map_copy):
 
 @sync
 async def test_console_keys_do_nothing_under_a_dialog():
+    # (r opened the Resume dialog here; with nothing to resume it now says so: issue 12)
     app = ConsoleApp(Session(), start_paused=True)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("r")
-        assert isinstance(app.screen, ResumePrompt)
-        await pilot.press("g", "space", "q")
-        assert isinstance(app.screen, ResumePrompt) and app.driver.paused and app.is_running
+        app.goto(5)
+        app.run_cycles(3)
+        await pilot.press("q")
+        assert isinstance(app.screen, ConfirmPrompt)
+        await pilot.press("g", "space", "r")
+        assert isinstance(app.screen, ConfirmPrompt) and app.driver.paused and app.is_running
         await pilot.press("escape")
-        assert not isinstance(app.screen, ResumePrompt)
+        assert not isinstance(app.screen, ConfirmPrompt) and app.is_running
 
 
 @sync

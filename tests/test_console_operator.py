@@ -161,3 +161,61 @@ async def test_fixing_the_broken_file_and_saving_starts_the_navigator(map_copy):
         app.goto(5)
         app.run_cycles(3)
         assert app.map.view.target == 5
+
+
+# -- 8: a real stop ----------------------------------------------------------------------------
+@sync
+async def test_operator_stop_ends_the_goto_with_stopped_by_operator_and_halts_the_robot():
+    from core.events import Reason, Result
+
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.goto(5)
+        app.run_cycles(40)
+        assert app.map.view.velocity[0] > 0.1
+        await pilot.press("s")
+        app.run_cycles(15)
+        (outcome,) = app.session.outcomes
+        assert (outcome.result, outcome.reason, outcome.station) == (Result.ERROR,
+                                                                     Reason.STOPPED, 5)
+        assert app.map.view.velocity == (0.0, 0.0) and not app.tour_running
+        assert any("stopped by operator" in line for line in app.log_view.lines_written)
+
+
+@sync
+async def test_stop_from_the_command_line_is_the_same_stop():
+    from core.events import Reason
+
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.goto(5)
+        app.run_cycles(20)
+        await pilot.press("colon", *"stop", "enter")
+        app.run_cycles(2)
+        assert [o.reason for o in app.session.outcomes] == [Reason.STOPPED]
+
+
+@sync
+async def test_stop_and_resume_with_nothing_to_act_on_say_so_and_send_nothing():
+    from robias_console.tui.dialogs import ResumePrompt
+
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("r")
+        assert not isinstance(app.screen, ResumePrompt)
+        assert "nothing to resume" in app.log_view.lines_written[-1]
+        await pilot.press("s")
+        assert "nothing to stop" in app.log_view.lines_written[-1]
+        assert app.session._queue == []
+
+
+@sync
+async def test_the_goto_dialog_accepts_only_stations_of_the_loaded_graph():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("g", "9", "9", "enter")
+        assert isinstance(app.screen, StationPrompt)
+        assert "not a station" in str(app.screen.query_one("#station-error").render())
+        assert app.session._queue == []
+        await pilot.press("backspace", "backspace", "5", "enter")
+        assert app.session._queue == [("goto", {"station": 5})]

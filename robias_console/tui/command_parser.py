@@ -4,6 +4,7 @@ Grammar (case-insensitive, words may be abbreviated to their first letter where 
 
     goto N | g N                    GoTo station N
     resume continue|abort | r c|a   Resume (also yes/no, 1/0, true/false)
+    stop | s                        stop the robot: the running GoTo ends with an ERROR
     pause | run | toggle            pause or run the simulation
     speed N | speed max | speed +|- simulation speed factor
     door open|close|toggle [X Y]    a door (X Y in mm; default: the door nearest the cursor)
@@ -56,7 +57,7 @@ _YES = {"c", "continue", "y", "yes", "1", "true", "on", "proceed"}
 _NO = {"a", "abort", "n", "no", "0", "false", "off", "stop"}
 
 HELP = (
-    "goto N | resume continue|abort | pause | run | speed N|max|+|- | "
+    "goto N | resume continue|abort | stop | pause | run | speed N|max|+|- | "
     "door open|close|toggle [X Y] | obstacle [X Y] | remove [X Y] | record [on|off] | "
     "open FILE | seek S | step [N] | "
     "zoom in|out|fit | follow | braille | edit | quit"
@@ -160,10 +161,10 @@ def parse_command(text: str) -> ConsoleCommand:
         if len(rest) != 1 or rest[0].lower() not in ("in", "out", "fit"):
             raise CommandError("`zoom` takes `in`, `out` or `fit`")
         return ConsoleCommand("zoom", {"how": rest[0].lower()})
-    if head in ("follow", "braille", "edit", "quit", "q", "help", "h", "?"):
+    if head in ("follow", "braille", "edit", "quit", "q", "help", "h", "?", "stop", "s"):
         if rest:
             raise CommandError(f"`{head}` takes no arguments")
-        name = {"q": "quit", "h": "help", "?": "help"}.get(head, head)
+        name = {"q": "quit", "h": "help", "?": "help", "s": "stop"}.get(head, head)
         return ConsoleCommand(name)
     raise CommandError(f"unknown command `{words[0]}`; try `help`")
 
@@ -203,4 +204,4 @@ def command_action(cmd: ConsoleCommand) -> str:
         return f"zoom_{a['how']}"
     if n == "quit":
         return "quit_console"
-    return n  # follow, braille, edit, help: no arguments
+    return n  # follow, braille, edit, help, stop: no arguments

@@ -68,10 +68,14 @@ class StationPrompt(TextPrompt):
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()
+        error = self.query_one("#station-error", Label)
         try:
             station = int(event.value)
         except ValueError:
-            self.query_one("#station-error", Label).update("write a whole number")
+            error.update("write a whole number")
+            return
+        if station not in self.stations:
+            error.update(f"{station} is not a station of the waypoint file")
             return
         self.dismiss(station)
 

@@ -38,6 +38,7 @@ class LiveScreen(ConsoleScreen):
     BINDINGS = [
         Binding("g", "goto", "GoTo"),
         Binding("r", "resume", "Resume"),
+        Binding("s", "stop", "Stop"),
         Binding("space", "pause", "Run/Pause"),
         *SPEED_BINDINGS,
         *VIEW_BINDINGS,
@@ -109,13 +110,33 @@ class LiveScreen(ConsoleScreen):
             self.goto(station)
 
     def goto(self, station: int | None) -> None:
+        """GoTo(station) at the next cycle boundary, if ``station`` is one of the graph's."""
         if station is None:
+            return
+        stations = self.session.waypoints.stations
+        if int(station) not in stations:
+            self.note(f"GoTo {station}: not a station of the waypoint file (stations: "
+                      f"{' '.join(map(str, stations)) or 'none'})", kind="error")
             return
         self.session.goto(int(station))
         self.note(f"GoTo {station}")
 
+    def action_stop(self) -> None:
+        """Operator stop: the robot halts and the running GoTo ends with ERROR "stopped by
+        operator" (unlike space, which only pauses the simulation)."""
+        if not self.app.tour_running:
+            self.note("nothing to stop: no navigation is running")
+            return
+        self.session.stop()
+        self.note("Stop: the robot halts, the navigation ends")
+
     def action_resume(self, proceed: bool | None = None) -> None:
-        """Resume(continue) or Resume(abort); with neither a dialog asks."""
+        """Resume(continue) or Resume(abort); with neither a dialog asks. Only while the
+        navigator waits for it (after an ERROR)."""
+        if self.app.nav_state() != NavState.WAIT_RESUME.value:
+            self.note(f"nothing to resume: Resume answers a navigation that stopped on an "
+                      f"error (the navigator is {self.app.nav_state().replace('_', ' ')})")
+            return
         if proceed is not None:
             self.resume(proceed)
             return
