@@ -219,3 +219,36 @@ async def test_the_goto_dialog_accepts_only_stations_of_the_loaded_graph():
         assert app.session._queue == []
         await pilot.press("backspace", "backspace", "5", "enter")
         assert app.session._queue == [("goto", {"station": 5})]
+
+
+# -- 2: NO_COLOR ------------------------------------------------------------------------------
+def _invisible(svg: str) -> list[str]:
+    from tests.screencells import cells, contrast
+
+    return [f"{cell.char!r} at {pos}" for pos, cell in sorted(cells(svg).items())
+            if contrast(cell) < 0.3]
+
+
+@sync
+async def test_without_colour_every_character_on_every_screen_stands_out(monkeypatch, map_copy):
+    monkeypatch.setenv("NO_COLOR", "1")
+    app = ConsoleApp(Session(map_copy), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.goto(5)
+        app.run_cycles(60)
+        app.live.note("a test error", kind="error")
+        await pilot.pause()
+        main = app.export_screenshot()
+        await pilot.press("g")
+        await pilot.pause()
+        dialog = app.export_screenshot()
+        await pilot.press("escape", "e")
+        await pilot.pause()
+        editor = app.export_screenshot()
+    for name, svg in (("main", main), ("dialog", dialog), ("editor", editor)):
+        assert _invisible(svg) == [], name
+    from tests.screencells import text_rows
+
+    screen = "\n".join(text_rows(main))
+    for text in ("map (live", "status", "messages", "g GoTo", "State", "a test error"):
+        assert text in screen  # titles, panels, footer, log: drawn, and visible (above)

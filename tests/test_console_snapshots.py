@@ -50,3 +50,9 @@ def test_editor_with_a_broken_line(snap_compare, size, tmp_path):
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=size, run_before=broken)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_main_screen_without_colour(snap_compare, size, monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    assert snap_compare(_main_app(), terminal_size=size, run_before=_on_the_way_to_5)

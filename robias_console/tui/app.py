@@ -12,6 +12,10 @@ view to the active mode's panels, so the map is redrawn at most ten times a seco
 The command line (``:``) runs the same screen actions as the keys, with the arguments typed
 (:func:`~robias_console.tui.command_parser.command_action`).
 
+With ``NO_COLOR`` every colour is the terminal's default foreground or background (Textual's
+``NoColor`` filter instead of its greys, some of which were black on black); the styles in
+``console.tcss`` under ``:nocolor`` tell things apart by border characters, bold and reverse.
+
 A map whose waypoint file has errors starts in a third mode, ``repair``: the editor on that
 file and no navigator (navigation is refused) until a valid save starts the session
 (:class:`MapRepair`).
@@ -28,6 +32,7 @@ from pathlib import Path
 
 from textual.actions import parse as parse_action
 from textual.app import App
+from textual.filter import Monochrome, NoColor
 
 from core.events import NavState
 from core.interpoints import Waypoints, parse_interpoints
@@ -99,6 +104,9 @@ class ConsoleApp(App[None]):
         self.DEFAULT_MODE = ("live" if session is not None else  # read by App()
                              "repair" if repair is not None else "replay")
         super().__init__()
+        if self.no_color:  # the terminal's own two colours, not greys that may vanish
+            self._filters = [NoColor() if isinstance(f, Monochrome) else f
+                             for f in self._filters]
         self.session = None
         self.driver: SimDriver | None = None
         self.clock = clock

@@ -5,18 +5,15 @@ from __future__ import annotations
 from rich.text import Text
 from textual.widgets import RichLog
 
-KIND_STYLES = {
-    "visitor": "bold",
-    "outcome": "bold",
-    "error": "bold red",
-    "warning": "yellow",
-    "fix": "green",
-    "console": "dim",
-}
+KINDS = ("visitor", "error", "warning", "fix", "console", "event")
+"""What a message can be; each has its style in ``console.tcss`` (``message-log--KIND``)."""
 
 
 class MessageLog(RichLog):
-    """A :class:`~textual.widgets.RichLog` that prefixes each line with the simulated time."""
+    """A :class:`~textual.widgets.RichLog` that prefixes each line with the simulated time;
+    the style of each kind of message is the component class ``message-log--KIND``."""
+
+    COMPONENT_CLASSES = {f"message-log--{k}" for k in KINDS} | {"message-log--time"}
 
     def __init__(self, *, max_lines: int = 1000, id: str | None = None,
                  classes: str | None = None):
@@ -27,8 +24,12 @@ class MessageLog(RichLog):
     def add(self, text: str, *, time_s: float | None = None, kind: str = "event") -> None:
         """Append one message; ``kind`` picks its style (visitor, outcome, error, fix, ...)."""
         stamp = f"{time_s:7.1f} " if time_s is not None else "        "
-        line = Text(stamp, style="dim")
-        line.append(text, style=KIND_STYLES.get(kind, ""))
+        kind = "visitor" if kind == "outcome" else kind
+        line = Text(stamp, style=self.get_component_rich_style("message-log--time"))
+        if kind in KINDS and kind != "event":
+            line.append(text, style=self.get_component_rich_style(f"message-log--{kind}"))
+        else:
+            line.append(text)
         self.lines_written.append(stamp + text)
         if self.max_lines and len(self.lines_written) > self.max_lines:
             del self.lines_written[: len(self.lines_written) - self.max_lines]
