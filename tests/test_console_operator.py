@@ -252,3 +252,35 @@ async def test_without_colour_every_character_on_every_screen_stands_out(monkeyp
     screen = "\n".join(text_rows(main))
     for text in ("map (live", "status", "messages", "g GoTo", "State", "a test error"):
         assert text in screen  # titles, panels, footer, log: drawn, and visible (above)
+
+
+# -- 5: the replay log follows the playhead ------------------------------------------------
+GOLDEN = Path(__file__).resolve().parent.parent / "recordings" / "nominal_leg.mcap"
+
+
+def _stamps(lines: list[str]) -> list[float]:
+    out = []
+    for line in lines:
+        head = line[:8].strip()
+        if head:
+            out.append(float(head))
+    return out
+
+
+@sync
+async def test_after_a_seek_back_the_replay_log_shows_what_had_happened_by_then():
+    app = ConsoleApp(Session(), start_paused=True, replay_path=GOLDEN)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("end")
+        end_lines = list(app.log_view.lines_written)
+        assert any('"Here we are."' in line for line in end_lines)
+        await pilot.press("colon", *"seek 10", "enter")
+        lines = app.log_view.lines_written
+        assert lines[0].strip().startswith("replay ")
+        assert _stamps(lines) and max(_stamps(lines)) <= 10.0
+        assert not any('"Here we are."' in line for line in lines)
+        await pilot.press("end")
+        assert app.log_view.lines_written == end_lines  # forward again: the same log
+        await pilot.press("escape")
+        assert not any('"Here we are."' in line for line in app.log_view.lines_written)

@@ -311,13 +311,13 @@ class ConsoleApp(App[None]):
         if self.driver is not None and self.mode == "live":
             self._live_paused = self.driver.paused
             self.driver.paused = True
-        self.switch_mode("replay")
-        self.replay.load(player, world, waypoints,
-                         f"replay {path}: {len(player)} cycles, {player.duration:.1f} s, "
-                         f"scenario {recording.scenario_name or '-'}, seed {recording.seed}")
+        notes = [(f"replay {path}: {len(player)} cycles, {player.duration:.1f} s, "
+                  f"scenario {recording.scenario_name or '-'}, seed {recording.seed}", "console")]
         if not recording.complete:
-            self.replay.log_view.add(f"{path}: incomplete recording ({recording.problem}); "
-                                     "playing what it holds", kind="warning")
+            notes.append((f"{path}: incomplete recording ({recording.problem}); "
+                          "playing what it holds", "warning"))
+        self.switch_mode("replay")
+        self.replay.load(player, world, waypoints, notes)
         return True
 
     def leave_replay(self) -> None:

@@ -20,17 +20,33 @@ class MessageLog(RichLog):
         super().__init__(max_lines=max_lines, min_width=20, wrap=True, markup=False,
                          highlight=False, auto_scroll=True, id=id, classes=classes)
         self.lines_written: list[str] = []
+        self._unstyled: list[tuple[str, str, str]] = []  # added before the styles were known
 
     def add(self, text: str, *, time_s: float | None = None, kind: str = "event") -> None:
         """Append one message; ``kind`` picks its style (visitor, outcome, error, fix, ...)."""
         stamp = f"{time_s:7.1f} " if time_s is not None else "        "
         kind = "visitor" if kind == "outcome" else kind
+        self.lines_written.append(stamp + text)
+        if self.max_lines and len(self.lines_written) > self.max_lines:
+            del self.lines_written[: len(self.lines_written) - self.max_lines]
+        if self.is_mounted:
+            self.write(self._styled(stamp, text, kind))
+        else:
+            self._unstyled.append((stamp, text, kind))
+
+    def on_mount(self) -> None:
+        for stamp, text, kind in self._unstyled:
+            self.write(self._styled(stamp, text, kind))
+        self._unstyled.clear()
+
+    def clear(self) -> MessageLog:
+        self._unstyled.clear()
+        return super().clear()
+
+    def _styled(self, stamp: str, text: str, kind: str) -> Text:
         line = Text(stamp, style=self.get_component_rich_style("message-log--time"))
         if kind in KINDS and kind != "event":
             line.append(text, style=self.get_component_rich_style(f"message-log--{kind}"))
         else:
             line.append(text)
-        self.lines_written.append(stamp + text)
-        if self.max_lines and len(self.lines_written) > self.max_lines:
-            del self.lines_written[: len(self.lines_written) - self.max_lines]
-        self.write(line)
+        return line

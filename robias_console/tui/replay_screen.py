@@ -1,10 +1,14 @@
 """The replay mode: a recording in the same panels, with the player's keys; nothing is sent.
 
 The screen has its own map, status and message log, so what a replay says never mixes with
-the live session's log; ``escape`` goes back to the live mode (when there is one).
+the live session's log; ``escape`` goes back to the live mode (when there is one). The log
+shows what had happened by the playhead's time: playing on adds the messages passed, a seek
+or a step back writes it again up to the new position.
 """
 
 from __future__ import annotations
+
+import bisect
 
 from textual.binding import Binding
 
@@ -47,15 +51,44 @@ class ReplayScreen(ConsoleScreen):
     def __init__(self, world, waypoints, **sizes):
         super().__init__(world, waypoints, **sizes)
         self.player: ReplayPlayer | None = None
+        self._notes: list[tuple[str, str]] = []
+        self._messages: list[tuple[int, float, str, str]] = []  # (cycle index, t, text, kind)
+        self._message_cycles: list[int] = []
+        self._logged = -1  # the last cycle index whose messages are in the log
 
-    def load(self, player: ReplayPlayer, world, waypoints, note: str) -> None:
-        """Show ``player``'s recording from its start (the log starts afresh)."""
+    def load(self, player: ReplayPlayer, world, waypoints, notes: list[tuple[str, str]]) -> None:
+        """Show ``player``'s recording from its start; ``notes`` (text, kind) head the log."""
         self.player = player
         self.set_map(world, waypoints)
-        self.log_view.clear()
-        self.log_view.lines_written.clear()
-        self.log_view.add(note, kind="console")
+        self._notes = list(notes)
+        self._messages = [(i, rec.frame.time, text, kind)
+                          for i, rec in enumerate(player.cycles)
+                          for text, kind in record_messages(rec)]
+        self._message_cycles = [m[0] for m in self._messages]
+        self._rewrite_log()
         self.show()
+
+    def _rewrite_log(self) -> None:
+        """The log from the start of the recording up to the playhead."""
+        log = self.log_view
+        log.clear()
+        log.lines_written.clear()
+        for text, kind in self._notes:
+            log.add(text, kind=kind)
+        self._logged = -1
+        self._sync_log()
+
+    def _sync_log(self) -> None:
+        """Add the messages up to the playhead (or rewrite the log if it went back)."""
+        pos = self.player.position if self.player is not None else -1
+        if pos < self._logged:
+            self._rewrite_log()
+            return
+        keys = self._message_cycles
+        lo, hi = bisect.bisect_right(keys, self._logged), bisect.bisect_right(keys, pos)
+        for _i, t, text, kind in self._messages[lo:hi]:
+            self.log_view.add(text, time_s=t, kind=kind)
+        self._logged = pos
 
     def info(self) -> ConsoleInfo:
         p, path = self.player, self.app.record_path
@@ -72,17 +105,16 @@ class ReplayScreen(ConsoleScreen):
         """One timer tick: move on at the player's speed and show where it is."""
         if self.player is None:
             return
-        self._log(self.player.advance())
-        self.show()
-
-    def _log(self, records: list) -> None:
-        for rec in records:
-            for text, kind in record_messages(rec):
-                self.log_view.add(text, time_s=rec.frame.time, kind=kind)
+        if self.player.advance():
+            self.show()
+        else:
+            self.show_status()
 
     def show(self) -> None:
+        """Show the playhead's cycle: map, status and the log up to it."""
         if self.player is not None:
             self.map.view = self.player.view()
+            self._sync_log()
         self.show_status()
 
     # -- the player's keys -----------------------------------------------------------------
@@ -106,7 +138,7 @@ class ReplayScreen(ConsoleScreen):
 
     def action_step(self, cycles: int = 1) -> None:
         self.player.paused = True
-        self._log(self.player.step(int(cycles)))
+        self.player.step(int(cycles))
         self.show()
 
     def action_seek_by(self, seconds: float) -> None:
