@@ -298,6 +298,37 @@ class Canvas:
                 self._text[row, cc] = True
                 self._dots[row, cc] = 0
 
+    def text_held(self, col: int, row: int) -> bool:
+        """Whether cell ``(col, row)`` holds text (outside the grid: yes, nothing goes there)."""
+        if not (0 <= row < self.rows and 0 <= col < self.cols):
+            return True
+        return bool(self._text[row, col])
+
+    def label(self, col: int, row: int, s: str, style: int = 0) -> bool:
+        """Write ``s`` at ``(col, row)`` only if all of it fits and neither it nor the cell on
+        either side holds text already (so a number never runs into another, nor is cut
+        into a shorter one); returns whether it was written.
+
+        >>> c = Canvas(6, 1)
+        >>> c.label(0, 0, "42"), c.label(2, 0, "7"), c.label(3, 0, "7"), c.label(5, 0, "42")
+        (True, False, True, False)
+        >>> c.render()
+        '42 7'
+        """
+        if not (0 <= row < self.rows and 0 <= col and col + len(s) <= self.cols):
+            return False
+        if self._text[row, max(col - 1, 0):col + len(s) + 1].any():
+            return False
+        self.text(col, row, s, style)
+        return True
+
+    def label_at(self, x: float, y: float, s: str, viewport: Viewport, style: int = 0) -> bool:
+        """:meth:`label` centred on the cell of world point ``(x, y)``."""
+        c, r = viewport.to_cell(x, y)
+        if not (math.isfinite(c) and math.isfinite(r)):
+            return False
+        return self.label(int(math.floor(c)) - (len(s) - 1) // 2, int(math.floor(r)), s, style)
+
     def text_at(self, x: float, y: float, s: str, viewport: Viewport, style: int = 0,
                 centred: bool = False) -> None:
         """Write ``s`` at the cell of world point ``(x, y)`` (centred on it if asked)."""

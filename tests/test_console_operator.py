@@ -284,3 +284,137 @@ async def test_after_a_seek_back_the_replay_log_shows_what_had_happened_by_then(
         assert app.log_view.lines_written == end_lines  # forward again: the same log
         await pilot.press("escape")
         assert not any('"Here we are."' in line for line in app.log_view.lines_written)
+
+
+# -- 4: a readable map -------------------------------------------------------------------------
+def _everything_view(est_theta: float = 0.3):
+    import numpy as np
+
+    from core.geometry import Pose
+    from robias_console.tui.view import RobotView
+
+    return RobotView(
+        estimate=Pose(17.0, 9.6, est_theta), truth=Pose(17.6, 9.9, est_theta),
+        sequence=(33, 34, 35), waypoint=33, target=5,
+        laser_xy=np.array([[16.0, 10.7], [15.0, 8.5], [18.0, 10.7]]),
+        sonar_xy=np.array([[17.5, 10.7], [16.5, 8.45]]), sonar_ok=True,
+        doors={(16.2, 8.35): False, (12.6, 8.35): True, (1.8, 8.35): True},
+        obstacles=((15.0, 9.0, 15.5, 9.5), (14.0, 10.0, 0.3)),
+        people=((16.5, 10.0, 0.25),))
+
+
+def test_the_legend_lists_every_character_the_map_panel_can_draw():
+    import math
+
+    from robias_console.tui.overlays import BRAILLE_DOTS, LEGEND, draw_map
+
+    s = Session()
+    listed = {ch for glyph, _ in LEGEND for ch in glyph if ch != " "}
+    numbers = any(ch.isdigit() for ch in listed)
+    drawn: set[str] = set()
+    for k in range(8):  # every heading
+        view = _everything_view(k * math.pi / 4)
+        for scale in (0.04, 0.08, 0.25, 1.0):
+            for braille in (False, True):
+                cv = draw_map(s.world, s.waypoints, view, 120, 40, center=(16.4, 9.2),
+                              scale=scale, braille=braille, cursor=True)
+                drawn |= set("".join(cv.lines()))
+    unlisted = {ch for ch in drawn - listed - {" "}
+                if not (numbers and ch.isdigit())
+                and not (BRAILLE_DOTS in listed and 0x2800 <= ord(ch) <= 0x28FF)}
+    assert unlisted == set()
+    assert {"@", "T", "*", "&", "p", "P", "%", "#", "=", ";", "~", ",", "`", ".", "o",
+            "[", "]"} <= drawn  # the view above really draws every layer
+
+
+def _map_text(view, center, scale=0.25, w=60, h=16, **kw):
+    from robias_console.tui.overlays import draw_map
+
+    s = Session()
+    return draw_map(s.world, s.waypoints, view, w, h, center=center, scale=scale,
+                    **kw).lines()
+
+
+def test_a_number_at_the_edge_is_drawn_whole_or_not_at_all():
+    from robias_console.tui.view import RobotView
+
+    s = Session()
+    p42 = s.waypoints.points[42]
+    for e in (0.05, 0.1, 0.15, 0.2):  # 42's first digit just beyond the left edge
+        rows = _map_text(RobotView(sonar_ok=False), (p42.x + 30 * 0.25 + e, p42.y))
+        assert not any(r[0] == "2" and not r[1].isdigit() for r in rows)
+        assert not any("42" in r for r in rows)
+
+
+def test_labels_never_touch_the_robot_or_each_other():
+    import re
+
+    from robias_console.tui.view import RobotView
+
+    s = Session()
+    p = s.waypoints.points[33]
+    from core.geometry import Pose
+
+    rows = _map_text(RobotView(estimate=Pose(p.x + 0.25, p.y, 0.0), sonar_ok=False),
+                     (p.x, p.y), scale=0.5)
+    text = "\n".join(rows)
+    assert "@" in text and "[" in text
+    assert not re.search(r"\d@|@\d|\d>|\d\]\d|\]\[|\d\[|\]\d", text)
+
+
+def test_the_true_pose_is_placed_by_its_offset_and_hidden_under_half_a_cell():
+    from core.geometry import Pose
+    from robias_console.tui.view import RobotView
+
+    est = Pose(17.0, 9.6, 0.0)
+    near = _map_text(RobotView(estimate=est, truth=Pose(17.02, 9.6, 0.0), sonar_ok=False),
+                     (17.0, 9.6))
+    assert "T" not in "".join(near)
+    far = _map_text(RobotView(estimate=est, truth=Pose(16.0, 9.6, 0.0), sonar_ok=False),
+                    (17.0, 9.6))
+    row = next(r for r in far if "@" in r)
+    assert row.index("@") - row.index("T") == 4  # 1 m at 0.25 m a cell
+
+
+@sync
+async def test_the_cursor_position_is_shown_in_metres_after_a_pan():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.run_cycles(1)
+        await pilot.press("left")
+        x, y = app.map.cursor
+        assert app.map.border_subtitle == f"cursor {x:.2f}, {y:.2f} m"
+        assert "*" in "".join(s.text for s in app.map.frame())
+
+
+@sync
+async def test_the_legend_opens_on_question_mark_and_f1_and_lists_keys_and_glyphs():
+    from robias_console.tui.legend import LegendScreen
+
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        for key in ("question_mark", "f1"):
+            await pilot.press(key)
+            assert isinstance(app.screen, LegendScreen)
+            keys = dict(app.screen.keys)
+            assert keys["g"] == "GoTo" and keys["s"] == "Stop" and keys["1"] == "laser on/off"
+            await pilot.press("escape")
+            assert not isinstance(app.screen, LegendScreen)
+
+
+@sync
+async def test_layers_are_switched_by_keys_and_by_the_command_line():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.goto(5)
+        app.run_cycles(60)
+        await pilot.pause()
+
+        def drawn() -> str:
+            return "".join(s.text for s in app.map.frame())
+        assert "." in drawn() and "~" in drawn()
+        await pilot.press("1", "3")  # laser, path
+        assert "." not in drawn() and "~" not in drawn()
+        assert "hidden: laser, path" in app.map.border_subtitle
+        await pilot.press("colon", *"layer laser on", "enter")
+        assert "." in drawn() and "~" not in drawn()

@@ -14,6 +14,8 @@ Grammar (case-insensitive, words may be abbreviated to their first letter where 
     open FILE                       replay a recording
     seek SECONDS | step [N]         replay only
     zoom in|out|fit | follow | braille   the map
+    layer NAME [on|off]             show or hide a map layer (laser sonar path circles labels truth)
+    legend                          what the map's characters and the keys mean
     edit | quit | help
 
 Examples
@@ -60,7 +62,7 @@ HELP = (
     "goto N | resume continue|abort | stop | pause | run | speed N|max|+|- | "
     "door open|close|toggle [X Y] | obstacle [X Y] | remove [X Y] | record [on|off] | "
     "open FILE | seek S | step [N] | "
-    "zoom in|out|fit | follow | braille | edit | quit"
+    "zoom in|out|fit | follow | braille | layer NAME [on|off] | legend | edit | quit"
 )
 
 
@@ -161,7 +163,14 @@ def parse_command(text: str) -> ConsoleCommand:
         if len(rest) != 1 or rest[0].lower() not in ("in", "out", "fit"):
             raise CommandError("`zoom` takes `in`, `out` or `fit`")
         return ConsoleCommand("zoom", {"how": rest[0].lower()})
-    if head in ("follow", "braille", "edit", "quit", "q", "help", "h", "?", "stop", "s"):
+    if head == "layer":
+        if not 1 <= len(rest) <= 2 or (len(rest) == 2 and rest[1].lower() not in ("on", "off")):
+            raise CommandError("`layer` takes a layer name and optionally `on` or `off`: "
+                               "`layer laser off`")
+        on = None if len(rest) == 1 else rest[1].lower() == "on"
+        return ConsoleCommand("layer", {"name": rest[0].lower(), "on": on})
+    if head in ("follow", "braille", "edit", "quit", "q", "help", "h", "?", "stop", "s",
+                "legend"):
         if rest:
             raise CommandError(f"`{head}` takes no arguments")
         name = {"q": "quit", "h": "help", "?": "help", "s": "stop"}.get(head, head)
@@ -202,6 +211,8 @@ def command_action(cmd: ConsoleCommand) -> str:
         return f"step({a['cycles']!r})"
     if n == "zoom":
         return f"zoom_{a['how']}"
+    if n == "layer":
+        return f"layer({a['name']!r}, {a['on']!r})"
     if n == "quit":
         return "quit_console"
-    return n  # follow, braille, edit, help, stop: no arguments
+    return n  # follow, braille, edit, help, stop, legend: no arguments

@@ -24,6 +24,7 @@ from robias_console.tui.dialogs import PathPrompt
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.map_panel import ZOOM_STEP, MapPanel
 from robias_console.tui.message_log import MessageLog
+from robias_console.tui.overlays import LAYERS
 from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
 from robias_console.tui.typeahead import Typeahead
 
@@ -40,8 +41,13 @@ VIEW_BINDINGS = [
     Binding("f", "follow", "Follow"),
     Binding("m", "braille", "Braille"),
 ]
+LAYER = Binding.Group("Layers")
+LAYER_BINDINGS = [Binding(str(i), f"layer({name!r})", f"{name} on/off", key_display="1-6",
+                          group=LAYER, show=False) for i, name in enumerate(LAYERS, 1)]
 QUIT_BINDINGS = [
+    *LAYER_BINDINGS,
     Binding("colon", "command_line", "Command"),
+    Binding("question_mark,f1", "legend", "Legend", key_display="?"),
     Binding("q", "quit_console", "Quit"),
 ]
 
@@ -137,6 +143,23 @@ class ConsoleScreen(Screen):
 
     def action_braille(self) -> None:
         self.map.braille = not self.map.braille
+
+    def action_layer(self, name: str, on: bool | None = None) -> None:
+        """Show, hide or (``on=None``) switch one map layer (see ``overlays.LAYERS``)."""
+        if name not in LAYERS:
+            self.log_view.add(f"no map layer `{name}`; layers: {', '.join(LAYERS)}",
+                              kind="error")
+            return
+        self.map.toggle_layer(name, on)
+        self.show_status()
+
+    def action_legend(self) -> None:
+        """What every character of the map means, and every key of this screen."""
+        from robias_console.tui.legend import LegendScreen, legend_keys
+
+        keys = legend_keys((a.binding for a in self.active_bindings.values()),
+                           self.app.get_key_display)
+        self.app.push_screen(LegendScreen(keys))
 
     def action_help(self) -> None:
         from robias_console.tui.command_parser import HELP

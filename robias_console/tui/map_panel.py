@@ -4,7 +4,8 @@ The panel holds the viewing state (centre, scale, follow, Braille) and the last
 :class:`~robias_console.tui.view.RobotView`; :func:`robias_console.tui.overlays.render_map`
 turns them into styled lines. The frame is recomputed only when something it shows changed
 (a new view, a pan or zoom, a resize), so Textual's many ``render_line`` calls cost nothing.
-The cursor is the centre of the panel (a ``+``): doors and obstacles are placed there.
+The cursor is the centre of the panel (a ``*``): doors and obstacles are placed there; its
+position in metres is in the panel's bottom border. ``hidden`` names the layers left out.
 """
 
 from __future__ import annotations
@@ -32,10 +33,11 @@ class MapPanel(Widget, can_focus=True):
 
     PAN = Binding.Group("Pan")
     BINDINGS = [
-        Binding("up", "pan(0, 1)", "Pan", key_display="arrows", group=PAN),
-        Binding("down", "pan(0, -1)", "Pan", key_display="arrows", group=PAN),
-        Binding("left", "pan(-1, 0)", "Pan", key_display="arrows", group=PAN),
-        Binding("right", "pan(1, 0)", "Pan", key_display="arrows", group=PAN),
+        Binding("up", "pan(0, 1)", "Pan up", key_display="arrows", group=PAN, show=False),
+        Binding("down", "pan(0, -1)", "Pan down", key_display="arrows", group=PAN, show=False),
+        Binding("left", "pan(-1, 0)", "Pan left", key_display="arrows", group=PAN, show=False),
+        Binding("right", "pan(1, 0)", "Pan right", key_display="arrows", group=PAN,
+                show=False),
     ]
 
     view: reactive[RobotView] = reactive(RobotView, always_update=True)
@@ -43,6 +45,7 @@ class MapPanel(Widget, can_focus=True):
     scale: reactive[float] = reactive(0.25)
     follow: reactive[bool] = reactive(True)
     braille: reactive[bool] = reactive(False)
+    hidden: reactive[frozenset[str]] = reactive(frozenset())
 
     def __init__(self, world: World, waypoints: Waypoints, *, reach_radius: float = 0.6,
                  clearance_radius: float = 0.35, sonar_box: tuple[float, float, float] = (
@@ -71,9 +74,11 @@ class MapPanel(Widget, can_focus=True):
     def watch_follow(self, follow: bool) -> None:
         if follow and self.view.estimate is not None:
             self.center = (self.view.estimate.x, self.view.estimate.y)
+        self._show_subtitle()
         self.refresh()
 
     def _watch_center(self) -> None:
+        self._show_subtitle()
         self.refresh()
 
     def _watch_scale(self) -> None:
@@ -81,6 +86,23 @@ class MapPanel(Widget, can_focus=True):
 
     def _watch_braille(self) -> None:
         self.refresh()
+
+    def _watch_hidden(self) -> None:
+        self._show_subtitle()
+        self.refresh()
+
+    def _show_subtitle(self) -> None:
+        """The bottom border: the cursor's position, and the layers hidden."""
+        hidden = ", ".join(sorted(self.hidden))
+        self.border_subtitle = "  ".join(t for t in (
+            self.cursor_label(), f"hidden: {hidden}" if hidden else "") if t)
+
+    def toggle_layer(self, name: str, on: bool | None = None) -> bool:
+        """Show (``on``), hide (``not on``) or switch (``None``) layer ``name``; returns
+        whether it is shown now."""
+        shown = name in self.hidden if on is None else bool(on)
+        self.hidden = self.hidden - {name} if shown else self.hidden | {name}
+        return shown
 
     @property
     def cursor(self) -> tuple[float, float]:
@@ -110,12 +132,12 @@ class MapPanel(Widget, can_focus=True):
         """The current frame (recomputed when anything drawn changed)."""
         w, h = self.size.width, self.size.height
         key = (id(self.view), w, h, self.center, self.scale, self.braille, id(self.waypoints),
-               id(self.world), self.follow)
+               id(self.world), self.follow, self.hidden)
         if key != self._frame_key:
             self._frame = render_map(self.world, self.waypoints, self.view, w, h,
                                      center=self.center, scale=self.scale,
                                      braille=self.braille, style=self.style,
-                                     cursor=not self.follow)
+                                     cursor=not self.follow, hidden=self.hidden)
             self._frame_key = key
             self.frames_drawn += 1
         return self._frame
@@ -125,6 +147,13 @@ class MapPanel(Widget, can_focus=True):
         if 0 <= y < len(frame):
             return frame[y]
         return Strip.blank(self.size.width)
+
+    def cursor_label(self) -> str:
+        """``"cursor 16.20, 8.60 m"`` (the point under ``*``), or ``""`` while following."""
+        if self.follow:
+            return ""
+        x, y = self.cursor
+        return f"cursor {x:.2f}, {y:.2f} m"
 
     def scale_label(self) -> str:
         """``"1 cell = 0.25 m"``."""

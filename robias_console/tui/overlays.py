@@ -1,13 +1,19 @@
 """What the map shows, layer by layer, on a :class:`robias_console.mapview.Canvas`.
 
-Bottom to top: walls; the sonar box (``;``); the planned trajectory from the robot through the
-remaining waypoints (``~``); the reach circle (cyan ``,``) and clearance circle (magenta `````)
-of the next waypoint; laser returns (``.``); sonar echoes (``o``); door boxes (``=`` open,
-``#`` closed, above the readings that hit a shut leaf); obstacles (``%``) and people (``P``);
-the station and waypoint numbers; the true pose (``T``, in simulation); the estimated pose
-(``@`` with its heading ``> ^ < v / \\``); the cursor (``+``) when the view does not follow
-the robot. Each layer also has a colour (ANSI
-names, so they follow the terminal's palette), but no layer relies on colour alone.
+Bottom to top: walls (line characters); the sonar box (``;``); the planned trajectory from
+the robot through the remaining waypoints (``~``); the reach circle (``,``) and clearance circle
+(`````) of the next waypoint; laser returns (``.``); sonar echoes (``o``); door boxes (``=``
+open, ``#`` closed, above the readings that hit a shut leaf); obstacles (``%``) and people
+(``P``); then the texts, which lines never overwrite: the estimated pose (``@`` with its heading
+``> ^ < v / \\``, ``&`` its body when zoomed in), the true pose (``T``, in simulation, placed
+by its real offset from the estimate and only when that is at least half a cell), the cursor
+(``*``) when the view does not follow the robot, and the station (``[5]``) and waypoint
+(``33``) numbers, each drawn whole or not at all and never touching another text.
+
+Every layer has its own character, so the map reads the same without colour; the colours
+(ANSI names, following the terminal's palette) only help. :data:`LEGEND` lists every character
+the map can draw (a test holds it to that); :data:`LAYERS` are the layers the operator can
+hide.
 
 Examples
 --------
@@ -21,7 +27,7 @@ Examples
 --------------------
 <BLANKLINE>
 <BLANKLINE>
-     2    @>   32
+    [2]   @>   32
 <BLANKLINE>
 --------------------
 """
@@ -67,6 +73,35 @@ PALETTE[CURSOR] = Style(bold=True)
 PALETTE[EDGE] = Style(dim=True)
 
 ROBOT_RADIUS = 0.25  # m: drawn body of the PeopleBot when zoomed in
+
+LAYERS = ("laser", "sonar", "path", "circles", "labels", "truth")
+"""The layers the operator can hide (keys 1..6, ``:layer NAME on|off``)."""
+
+WALL_CHARS = "-|+/\\X"
+BRAILLE_DOTS = "⣿"
+LEGEND: tuple[tuple[str, str], ...] = (
+    (WALL_CHARS, "wall (line characters by direction)"),
+    ("=", "door, open (its box)"),
+    ("#", "door, closed (its box and the leaf across the gap)"),
+    (";", "sonar box (sonar readings inside it are used)"),
+    ("~", "planned path through the remaining waypoints"),
+    (",", "reach circle of the next waypoint"),
+    ("`", "clearance circle of the next waypoint"),
+    (".", "laser return"),
+    ("o", "sonar echo"),
+    ("%", "obstacle (box or circle)"),
+    ("P", "person (p: outline when zoomed in)"),
+    ("p", "person's outline (zoomed in)"),
+    ("[5]", "station 5 (start and tour targets)"),
+    ("33", "waypoint 33 (reverse: the current one)"),
+    ("@", "robot, where it believes it is"),
+    (">^<v/\\", "the robot's heading, beside @"),
+    ("&", "the robot's body (zoomed in)"),
+    ("T", "robot's true pose (simulation; shown when off by half a cell or more)"),
+    ("*", "cursor: doors and boxes are placed here; its position is under the map"),
+    (BRAILLE_DOTS, "Braille mode: walls, readings and paths as dots"),
+)
+"""Every character the map panel can draw, with what it means."""
 
 
 @dataclass
@@ -165,7 +200,7 @@ def _people(cv: Canvas, vp: Viewport, view: RobotView) -> None:
 
 
 def _plan(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView,
-          style: MapStyle) -> None:
+          style: MapStyle, hidden: frozenset[str] = frozenset()) -> None:
     seq = list(view.sequence)
     if not seq:
         return
@@ -177,61 +212,100 @@ def _plan(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView,
     xy = [(p.x, p.y) for p in pts]
     if view.estimate is not None:
         xy.insert(0, (view.estimate.x, view.estimate.y))
-    cv.polyline(np.array(xy), vp, PLAN, char="~")
-    nxt = pts[0]
-    cv.circle(nxt.x, nxt.y, style.reach_radius, vp, REACH, ",")
-    cv.circle(nxt.x, nxt.y, style.clearance_radius, vp, CLEAR, "`")
+    if "path" not in hidden:
+        cv.polyline(np.array(xy), vp, PLAN, char="~")
+    if "circles" not in hidden:
+        nxt = pts[0]
+        cv.circle(nxt.x, nxt.y, style.reach_radius, vp, REACH, ",")
+        cv.circle(nxt.x, nxt.y, style.clearance_radius, vp, CLEAR, "`")
+
+
+def point_label(n: int, station: bool) -> str:
+    """``[5]`` for a station (or the start), ``33`` for a waypoint.
+
+    >>> point_label(5, True), point_label(33, False)
+    ('[5]', '33')
+    """
+    return f"[{n}]" if station else str(n)
 
 
 def _labels(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView) -> None:
     current = view.waypoint
     for n, p in waypoints.points.items():
-        st = CURRENT if n == current else (STATION if p.is_station or p.is_start else WAYPOINT)
-        cv.text_at(p.x, p.y, str(n), vp, st)
+        station = p.is_station or p.is_start
+        st = CURRENT if n == current else (STATION if station else WAYPOINT)
+        cv.label_at(p.x, p.y, point_label(n, station), vp, st)
 
 
-def _robot(cv: Canvas, vp: Viewport, pose: Pose, body: str, style: int) -> None:
+def _robot(cv: Canvas, vp: Viewport, pose: Pose) -> tuple[int, int]:
+    """The estimate: ``@`` and its heading beside it (``&`` outline when zoomed in)."""
     if vp.scale < 0.1:
-        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, style, "o")
+        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, ROBOT, "&")
     c, r = vp.cell_of(pose.x, pose.y)
-    cv.text(c, r, body, style)
+    cv.text(c, r, "@", ROBOT)
     dc = math.cos(pose.theta)
     dr = -math.sin(pose.theta)
     step_c = int(round(dc * 1.0))
     step_r = int(round(dr * 0.8))
     if step_c == 0 and step_r == 0:
         step_c = 1 if dc >= 0 else -1
-    cv.text(c + step_c, r + step_r, _heading_char(pose.theta), style)
+    cv.text(c + step_c, r + step_r, _heading_char(pose.theta), ROBOT)
+    return c, r
+
+
+def truth_cell(est: Pose | None, truth: Pose, vp: Viewport) -> tuple[int, int] | None:
+    """Where ``T`` goes: the estimate's cell moved by the true offset in cells (rounded), or
+    ``None`` when the offset is under half a cell both ways (nothing to see at this zoom).
+
+    >>> vp = Viewport(20, 10, 5.0, 5.0, 0.25)
+    >>> truth_cell(Pose(5.0, 5.0, 0), Pose(5.02, 5.0, 0), vp) is None
+    True
+    >>> truth_cell(Pose(5.0, 5.0, 0), Pose(5.5, 5.0, 0), vp)
+    (12, 5)
+    """
+    if est is None:
+        return vp.cell_of(truth.x, truth.y)
+    dc = (truth.x - est.x) / vp.scale
+    dr = -(truth.y - est.y) / vp.row_scale
+    if abs(dc) < 0.5 and abs(dr) < 0.5:
+        return None
+    c, r = vp.cell_of(est.x, est.y)
+    return c + int(round(dc)), r + int(round(dr))
 
 
 def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, height: int, *,
              center: tuple[float, float], scale: float, braille: bool = False,
-             style: MapStyle | None = None, cursor: bool = False) -> Canvas:
-    """Draw every layer of the map for ``view`` into a new canvas of ``width`` x ``height``."""
+             style: MapStyle | None = None, cursor: bool = False,
+             hidden: frozenset[str] = frozenset()) -> Canvas:
+    """Draw every layer of the map for ``view`` into a new canvas of ``width`` x ``height``;
+    the layers named in ``hidden`` (of :data:`LAYERS`) are left out."""
     style = style or MapStyle()
     w, h = max(width, 1), max(height, 1)
     vp = Viewport(w, h, float(center[0]), float(center[1]), float(scale))
     cv = Canvas(w, h, braille=braille)
-    # Text first: mapview's lines and dots never overwrite text. Among texts the last wins:
-    # labels, people, the cursor, the true pose, the estimate on top.
+    # Text first: mapview's lines and dots never overwrite text. The robot, the truth and the
+    # cursor first; labels then go only where they fit whole beside them.
     est = view.estimate
-    _labels(cv, vp, waypoints, view)
-    _people(cv, vp, view)
-    if cursor:
-        cv.text_at(center[0], center[1], "+", vp, CURSOR)
-    if view.truth is not None:
-        _robot(cv, vp, view.truth, "T", TRUTH)
     if est is not None:
-        _robot(cv, vp, est, "@", ROBOT)
+        _robot(cv, vp, est)
+    if view.truth is not None and "truth" not in hidden:
+        cell = truth_cell(est, view.truth, vp)
+        if cell is not None and not cv.text_held(*cell):
+            cv.text(cell[0], cell[1], "T", TRUTH)
+    if cursor and not cv.text_held(*vp.cell_of(center[0], center[1])):
+        cv.text_at(center[0], center[1], "*", vp, CURSOR)  # under the robot: the robot shows
+    _people(cv, vp, view)
+    if "labels" not in hidden:
+        _labels(cv, vp, waypoints, view)
     # then lines and points bottom to top: each paints over what is under it
     cv.segments(world.segments, vp, WALL)
-    if est is not None and view.sonar_ok:
+    if est is not None and view.sonar_ok and "sonar" not in hidden:
         front, back, half = style.sonar_box
         cv.polyline(box_corners(est, front, back, half), vp, SONAR_BOX, closed=True, char=";")
-    _plan(cv, vp, waypoints, view, style)
-    if len(view.laser_xy):
+    _plan(cv, vp, waypoints, view, style, hidden)
+    if len(view.laser_xy) and "laser" not in hidden:
         cv.points(view.laser_xy, vp, LASER, ".")
-    if len(view.sonar_xy):
+    if len(view.sonar_xy) and "sonar" not in hidden:
         cv.points(view.sonar_xy, vp, SONAR, "o")
     _doors(cv, vp, world, waypoints, view, style)  # above the readings: a shut leaf shows
     _obstacles(cv, vp, view)
@@ -240,12 +314,13 @@ def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, he
 
 def render_map(world: World, waypoints: Waypoints, view: RobotView, width: int, height: int, *,
                center: tuple[float, float], scale: float, braille: bool = False,
-               style: MapStyle | None = None, cursor: bool = False) -> list[Strip]:
+               style: MapStyle | None = None, cursor: bool = False,
+               hidden: frozenset[str] = frozenset()) -> list[Strip]:
     """:func:`draw_map` as Textual strips (the map panel's frame)."""
     if width <= 0 or height <= 0:
         return []
     cv = draw_map(world, waypoints, view, width, height, center=center, scale=scale,
-                  braille=braille, style=style, cursor=cursor)
+                  braille=braille, style=style, cursor=cursor, hidden=hidden)
     return canvas_strips(cv, PALETTE)
 
 
