@@ -418,3 +418,12 @@ async def test_layers_are_switched_by_keys_and_by_the_command_line():
         assert "hidden: laser, path" in app.map.border_subtitle
         await pilot.press("colon", *"layer laser on", "enter")
         assert "." in drawn() and "~" not in drawn()
+
+
+def test_the_readme_lists_every_character_of_the_legend():
+    from robias_console.tui.overlays import LEGEND
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("## The console"):]
+    for glyph, meaning in LEGEND:
+        assert meaning in section, glyph

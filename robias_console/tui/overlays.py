@@ -90,7 +90,7 @@ LEGEND: tuple[tuple[str, str], ...] = (
     (".", "laser return"),
     ("o", "sonar echo"),
     ("%", "obstacle (box or circle)"),
-    ("P", "person (p: outline when zoomed in)"),
+    ("P", "person"),
     ("p", "person's outline (zoomed in)"),
     ("[5]", "station 5 (start and tour targets)"),
     ("33", "waypoint 33 (reverse: the current one)"),
