@@ -427,3 +427,89 @@ def test_the_readme_lists_every_character_of_the_legend():
     section = readme[readme.index("## The console"):]
     for glyph, meaning in LEGEND:
         assert meaning in section, glyph
+
+
+# -- 6: the log ------------------------------------------------------------------------------
+@sync
+async def test_the_log_grows_with_the_terminal():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        small = app.log_view.size.height
+        await pilot.resize_terminal(160, 48)
+        await pilot.pause()
+        assert app.log_view.size.height >= 2 * small
+
+
+def _log_text(log) -> str:
+    return "\n".join(strip.text for strip in log.lines)
+
+
+@sync
+async def test_routine_fixes_are_left_out_of_the_log_until_l_shows_them():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.goto(5)
+        app.run_cycles(120)
+        await pilot.pause()
+        log = app.log_view
+        fixes = sum(e.kind == "fix" for e in log.entries)
+        assert fixes >= 2 and "localized" not in _log_text(log)
+        assert log.border_subtitle.startswith(f"{fixes} routine fixes left out")
+        await pilot.press("l")
+        assert _log_text(log).count("localized") == fixes and not log.border_subtitle
+
+
+@sync
+async def test_an_error_stays_in_sight_until_acknowledged():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        assert not app.live.pinned.display
+        app.live.note('"Door closed, please open it" (error, door closed, station 2)',
+                      kind="error")
+        for i in range(40):
+            app.live.note(f"routine line {i}")
+        await pilot.pause()
+        pinned = app.live.pinned
+        assert pinned.display and "Door closed" in str(pinned.render())
+        assert "a" in {k for k, _ in app.live.footer.keys}
+        await pilot.press("a")
+        await pilot.pause()
+        assert not pinned.display and pinned.entries == ()
+        assert "a" not in {k for k, _ in app.live.footer.keys}
+
+
+# -- 7: messages for operators ---------------------------------------------------------------
+RECORDINGS = Path(__file__).resolve().parent.parent / "recordings"
+
+
+@pytest.mark.parametrize("name", ["door_closed_alternative", "way_blocked_resume", "nominal_leg"])
+def test_the_log_of_a_recording_speaks_in_metres_and_words_without_doubles(name):
+    import re
+
+    from robias_console.recording.reader import read_recording
+    from robias_console.tui.messages import Narrator
+
+    narrator = Narrator()
+    lines = [text for rec in read_recording(RECORDINGS / f"{name}.mcap").cycles
+             for text, _kind in narrator.lines(rec)]
+    assert lines
+    for text in lines:
+        assert not re.search(r"\d\.\d{3,}", text), text  # no float reprs
+        assert not re.search(r"\brule\b|\bmm\b|\bdeg\b|GoTo\(|Resume\(", text), text
+    assert all(a != b for a, b in zip(lines, lines[1:], strict=False))
+    if name == "door_closed_alternative":
+        assert any(t.startswith("door at 12.60, 8.35 m is closed") for t in lines)
+        assert any(t.startswith("detour: new route") for t in lines)
+
+
+@sync
+async def test_operator_notes_give_positions_in_metres():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.run_cycles(1)
+        await pilot.press("colon", *"obstacle 9000 9600", "enter")
+        await pilot.press("colon", *"door close 16200 8350", "enter")
+        assert app.log_view.lines_written[-2].endswith("box dropped at 9.00, 9.60 m")
+        assert app.log_view.lines_written[-1].endswith("door at 16.20, 8.35 m closed")

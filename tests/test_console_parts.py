@@ -228,7 +228,8 @@ def test_status_names_the_last_fix_and_the_closed_doors():
     fix = LocalizationFix(7, 34, "corridor", Pose(1, 1, 0), Pose(1, 1.1, 0))
     view = RobotView(fix=fix, doors={(16.2, 8.35): False, (1.8, 8.35): True})
     rows = {label: value for label, value, _ in status_rows(view, ConsoleInfo())}
-    assert rows["Fix"].startswith("corridor @34 0.10") and "16200,8350" in rows["Doors"]
+    # in metres, the console's one unit (issue 12; was "16200,8350")
+    assert rows["Fix"].startswith("corridor @34 0.10") and "16.20,8.35" in rows["Doors"]
 
 
 def test_status_shows_speed_factor_pause_and_recording():

@@ -25,6 +25,7 @@ from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.map_panel import ZOOM_STEP, MapPanel
 from robias_console.tui.message_log import MessageLog
 from robias_console.tui.overlays import LAYERS
+from robias_console.tui.pinned import PinnedMessages
 from robias_console.tui.status_panel import ConsoleInfo, StatusPanel
 from robias_console.tui.typeahead import Typeahead
 
@@ -46,6 +47,8 @@ LAYER_BINDINGS = [Binding(str(i), f"layer({name!r})", f"{name} on/off", key_disp
                           group=LAYER, show=False) for i, name in enumerate(LAYERS, 1)]
 QUIT_BINDINGS = [
     *LAYER_BINDINGS,
+    Binding("a", "acknowledge", "Acknowledge"),
+    Binding("l", "routine", "All messages on/off", show=False),
     Binding("colon", "command_line", "Command"),
     Binding("question_mark,f1", "legend", "Legend", key_display="?"),
     Binding("q", "quit_console", "Quit"),
@@ -67,6 +70,7 @@ class ConsoleScreen(Screen):
         super().__init__()
         self.map = MapPanel(world, waypoints, reach_radius=reach_radius,
                             clearance_radius=clearance_radius, sonar_box=sonar_box, id="map")
+        self.pinned = PinnedMessages(id="pinned")
         self.log_view = MessageLog(id="log")
         self.status = StatusPanel(id="status")
         self.typeahead = Typeahead()  # keys typed before a dialog or the command line opened
@@ -77,6 +81,7 @@ class ConsoleScreen(Screen):
         with Horizontal(id="main"):
             with Vertical(id="left"):
                 yield self.map
+                yield self.pinned
                 yield self.log_view
             with Vertical(id="right"):
                 yield self.status
@@ -85,6 +90,7 @@ class ConsoleScreen(Screen):
 
     def on_mount(self) -> None:
         self.log_view.border_title = "messages"
+        self.pinned.border_title = "to acknowledge (a)"
         self.status.border_title = "status"
         self.map.focus()
         self.show_status()
@@ -152,6 +158,26 @@ class ConsoleScreen(Screen):
             return
         self.map.toggle_layer(name, on)
         self.show_status()
+
+    # -- messages ------------------------------------------------------------------------
+    def on_message_log_important(self, message: MessageLog.Important) -> None:
+        self.pinned.pin(message.entry)
+        self.refresh_bindings()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """``a`` is offered only while there is something to acknowledge."""
+        if action == "acknowledge":
+            return bool(self.pinned.entries)
+        return True
+
+    def action_acknowledge(self) -> None:
+        """The errors and visitor messages kept above the log have been read."""
+        self.pinned.acknowledge()
+        self.refresh_bindings()
+
+    def action_routine(self) -> None:
+        """Show or leave out the routine messages (localization fixes) in the log."""
+        self.log_view.show_routine = not self.log_view.show_routine
 
     def action_legend(self) -> None:
         """What every character of the map means, and every key of this screen."""

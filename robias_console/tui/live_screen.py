@@ -22,7 +22,7 @@ from robias_console.tui.console_screen import (
 )
 from robias_console.tui.dialogs import ResumePrompt, StationPrompt
 from robias_console.tui.driver import speed_label
-from robias_console.tui.messages import record_messages
+from robias_console.tui.messages import Narrator, command_text
 from robias_console.tui.status_panel import ConsoleInfo
 from robias_console.tui.view import ViewBuilder
 
@@ -54,6 +54,7 @@ class LiveScreen(ConsoleScreen):
         super().__init__(session.world, session.waypoints, **sizes)
         self.session = session
         self.builder = ViewBuilder(_start_pose(session))
+        self.narrator = Narrator(echo_commands=False)  # the screen notes commands as given
         self.map.view = self.builder.view
 
     def on_mount(self) -> None:
@@ -80,7 +81,7 @@ class LiveScreen(ConsoleScreen):
         """Fold the records of the cycles just run into the view and the log."""
         for rec in records:
             self.builder.update(rec)
-            for text, kind in record_messages(rec):
+            for text, kind in self.narrator.lines(rec):
                 self.log_view.add(text, time_s=rec.frame.time, kind=kind)
             o = rec.output.outcome
             if o is not None and not o.ok and self.app.nav_state() == NavState.WAIT_RESUME.value:
@@ -150,7 +151,7 @@ class LiveScreen(ConsoleScreen):
         if proceed is None:
             return
         self.session.resume(bool(proceed))
-        self.note(f"Resume {'continue' if proceed else 'abort'}")
+        self.note(command_text("resume", {"proceed": bool(proceed)}))
 
     # -- pace ------------------------------------------------------------------------------
     def action_pause(self, paused: bool | None = None) -> None:
@@ -200,8 +201,7 @@ class LiveScreen(ConsoleScreen):
             state = _door_state(self.map.view.doors, centre)
             open_ = not (state if state is not None else True)
         self.session.set_door(centre, bool(open_))
-        self.note(f"door at {centre[0] * 1000:.0f} {centre[1] * 1000:.0f} "
-                  f"{'opened' if open_ else 'closed'}")
+        self.note(command_text("door", {"x": centre[0], "y": centre[1], "open": bool(open_)}))
 
     def action_obstacle(self, at: tuple[float, float] | None = None,
                         remove: bool | None = None) -> None:
@@ -225,9 +225,9 @@ class LiveScreen(ConsoleScreen):
             s.remove_obstacle(oid)
             self.note(f"obstacle {oid} removed")
             return
-        s.add_obstacle(box=(x - OBSTACLE_HALF, y - OBSTACLE_HALF, x + OBSTACLE_HALF,
-                            y + OBSTACLE_HALF), name="operator")
-        self.note(f"box dropped at {x * 1000:.0f} {y * 1000:.0f}")
+        box = (x - OBSTACLE_HALF, y - OBSTACLE_HALF, x + OBSTACLE_HALF, y + OBSTACLE_HALF)
+        s.add_obstacle(box=box, name="operator")
+        self.note(command_text("obstacle", {"box": box}))
         self.show_truth_now()
 
     # -- recording, replay, editor -------------------------------------------------------

@@ -1,34 +1,148 @@
-"""The log lines one cycle record brings: operator commands, navigator events, the outcome.
+"""The log lines cycle records bring, in words for an operator.
 
-Pure: a record in, ``(text, kind)`` pairs out; the live and the replay screen write them into
-their own message log. ``kind`` picks the style (and, in the log, whether a line is routine).
+The navigator's events are written for developers ("rule b: remove the door edge 38-37",
+"corrected 0.005 m, 0.3 deg") and some say what another line says too (the ``error`` event and
+the outcome). :class:`Narrator` turns each record into the operator's lines: metres with two
+decimals, degrees with one, no float reprs, one line per happening, the alternative rules
+said in words, a detour announced with its new route. Events it does not know keep their text.
+It remembers what it needs between records (the last route, a pending alternative), so one
+narrator reads one stream (the live session, or a recording from its start).
 """
 
 from __future__ import annotations
 
+import math
+import re
 
-def record_messages(rec) -> list[tuple[str, str]]:
-    """The messages of one cycle record, in the order they happened.
+_RULE = re.compile(r"(?P<letter>[a-d]): remove (?:all edges of the occupied door point "
+                   r"(?P<point>\d+)|the door edge (?P<da>\d+)-(?P<db>\d+)|"
+                   r"the edge (?P<ea>\d+)-(?P<eb>\d+))")
+
+
+def metres(x: float) -> str:
+    """``"12.36"``: metres with two decimals (no ``-0.00``).
+
+    >>> metres(12.35974896665092), metres(-0.001)
+    ('12.36', '0.00')
+    """
+    text = f"{x:.2f}"
+    return "0.00" if text == "-0.00" else text
+
+
+def point_text(x: float, y: float) -> str:
+    """``"16.20, 8.35 m"``."""
+    return f"{metres(x)}, {metres(y)} m"
+
+
+def command_text(kind: str, args: dict) -> str:
+    """An operator command in words, from its recorded ``kind`` and ``args`` (SI units).
+
+    >>> command_text("obstacle", {"box": [12.35974896665092, 9.1, 12.85974896665092, 9.6]})
+    'box dropped at 12.61, 9.35 m'
+    >>> command_text("door", {"x": 16.2, "y": 8.35, "open": False})
+    'door at 16.20, 8.35 m closed'
+    """
+    a = args
+    if kind == "goto":
+        return f"GoTo {a.get('station')}"
+    if kind == "resume":
+        return "Resume: continue" if a.get("proceed") else "Resume: abort"
+    if kind == "stop":
+        return "Stop"
+    if kind == "door":
+        return f"door at {point_text(a['x'], a['y'])} {'opened' if a.get('open') else 'closed'}"
+    if kind == "obstacle":
+        if "box" in a:
+            x1, y1, x2, y2 = a["box"]
+            return f"box dropped at {point_text((x1 + x2) / 2, (y1 + y2) / 2)}"
+        x, y, r = a["circle"]
+        return f"round obstacle ({metres(r)} m) dropped at {point_text(x, y)}"
+    if kind == "remove_obstacle":
+        return f"obstacle {a.get('id')} removed"
+    if kind == "waypoints":
+        return "new waypoint file loaded"
+    return kind
+
+
+def _alternative_text(text: str) -> str:
+    """The alternative rule of ``text`` in words (``text`` itself when it is not one)."""
+    m = _RULE.search(text)
+    if m is None:
+        return text
+    if m["da"]:
+        return f"trying another way than through the door between {m['da']} and {m['db']}"
+    if m["point"]:
+        return f"point {m['point']} at a door is occupied: looking for another way"
+    return f"the way from {m['ea']} to {m['eb']} is blocked: looking for another way"
+
+
+class Narrator:
+    """Reads cycle records one by one and says what happened, as ``(text, kind)`` lines.
+
+    Parameters
+    ----------
+    echo_commands : bool
+        Also say the operator commands of the records (a replay does; the live console has
+        said them itself when they were given).
 
     Examples
     --------
     >>> from types import SimpleNamespace as NS
-    >>> rec = NS(commands=(), output=NS(events=(NS(kind="localized", text="fix"),),
-    ...          outcome=None))
-    >>> record_messages(rec)
-    [('fix', 'fix')]
+    >>> ev = NS(kind="plan", text="sequence 1 32 5", data={"sequence": [1, 32, 5]})
+    >>> rec = NS(commands=(), output=NS(events=(ev,), outcome=None, fix=None))
+    >>> Narrator().lines(rec)
+    [('route 1 32 5', 'event')]
     """
-    out: list[tuple[str, str]] = []
-    if rec.commands:
-        from robias_console.recording.foxglove import args_text
 
-        for c in rec.commands:
-            out.append((f"operator: {c.kind} {args_text(c.args)}", "console"))
-    for e in rec.output.events:
-        kind = "fix" if e.kind.startswith("fix") or e.kind == "localized" else "event"
-        out.append((e.text, kind))
-    o = rec.output.outcome
-    if o is not None:
-        out.append((f'"{o.message}" ({o.result.value}, {o.reason.value}, station {o.station})',
-                    "visitor" if o.ok else "error"))
-    return out
+    def __init__(self, echo_commands: bool = True):
+        self.echo_commands = echo_commands
+        self._detour = False
+
+    def lines(self, rec) -> list[tuple[str, str]]:
+        """The messages of one cycle record, in the order they happened."""
+        out: list[tuple[str, str]] = []
+        if self.echo_commands:
+            for c in rec.commands:
+                out.append((f"operator: {command_text(c.kind, c.args)}", "console"))
+        for e in rec.output.events:
+            line = self._event(e, rec)
+            if line is not None:
+                out.append(line)
+        o = rec.output.outcome
+        if o is not None:
+            self._detour = False
+            if o.ok:
+                out.append((f'station {o.station} reached: "{o.message}"', "visitor"))
+            else:
+                out.append((f'ERROR, {o.reason.value} (station {o.station}): "{o.message}"',
+                            "error"))
+        return out
+
+    def _event(self, e, rec) -> tuple[str, str] | None:
+        kind, data = e.kind, getattr(e, "data", None) or {}
+        if kind in ("goto", "resume", "stop", "error", "reached"):
+            return None  # said by the operator's command and by the outcome line
+        if kind == "fix" or kind == "localized":
+            fix = rec.output.fix
+            if fix is None:
+                return e.text, "fix"
+            moved = math.hypot(fix.after.x - fix.before.x, fix.after.y - fix.before.y)
+            turned = abs(math.degrees(math.remainder(fix.after.theta - fix.before.theta,
+                                                     2 * math.pi)))
+            return (f"localized at {fix.point} ({fix.method}): corrected by {metres(moved)} m, "
+                    f"{turned:.1f}°", "fix")
+        if kind == "alternative":
+            self._detour = True
+            return _alternative_text(e.text), "warning"
+        if kind == "plan" and "sequence" in data:
+            route = " ".join(map(str, data["sequence"]))
+            if self._detour:
+                self._detour = False
+                return f"detour: new route {route}", "warning"
+            return f"route {route}", "event"
+        if kind == "doorclosed" and "door" in data:
+            x, y = data["door"]
+            return f"door at {point_text(x, y)} is closed", "warning"
+        return e.text, "event"
+
+

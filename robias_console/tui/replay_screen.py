@@ -19,7 +19,7 @@ from robias_console.tui.console_screen import (
     ConsoleScreen,
 )
 from robias_console.tui.driver import speed_label
-from robias_console.tui.messages import record_messages
+from robias_console.tui.messages import Narrator
 from robias_console.tui.replay import ReplayPlayer
 from robias_console.tui.status_panel import ConsoleInfo
 
@@ -61,9 +61,10 @@ class ReplayScreen(ConsoleScreen):
         self.player = player
         self.set_map(world, waypoints)
         self._notes = list(notes)
+        narrator = Narrator()
         self._messages = [(i, rec.frame.time, text, kind)
                           for i, rec in enumerate(player.cycles)
-                          for text, kind in record_messages(rec)]
+                          for text, kind in narrator.lines(rec)]
         self._message_cycles = [m[0] for m in self._messages]
         self._rewrite_log()
         self.show()
@@ -72,7 +73,7 @@ class ReplayScreen(ConsoleScreen):
         """The log from the start of the recording up to the playhead."""
         log = self.log_view
         log.clear()
-        log.lines_written.clear()
+        self.pinned.acknowledge()  # what is still to acknowledge comes back with the log
         for text, kind in self._notes:
             log.add(text, kind=kind)
         self._logged = -1

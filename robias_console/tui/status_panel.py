@@ -77,7 +77,7 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
         closed = sorted((x, y) for (x, y), is_open in view.doors.items() if not is_open)
         text = f"{len(view.doors) - len(closed)} open"
         if closed:
-            text += ", shut: " + " ".join(f"{x * 1000:.0f},{y * 1000:.0f}" for x, y in closed)
+            text += ", shut: " + " ".join(f"{x:.2f},{y:.2f}" for x, y in closed)
         rows.append(("Doors", text, "yellow" if closed else ""))
     else:
         rows.append(("Doors", "-", "dim"))
