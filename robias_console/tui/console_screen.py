@@ -122,8 +122,10 @@ class ConsoleScreen(Screen):
     def show_status(self) -> None:
         self.status.view = self.map.view
         self.status.info = self.info()
-        self.map.border_title = f"map ({self.source_name()}, {self.map.scale_label()}" + (
+        title = f"map ({self.source_name()}, {self.map.scale_label()}" + (
             ", follow)" if self.map.follow else ")")
+        if self.map.border_title != title:  # setting it repaints the whole map
+            self.map.border_title = title
 
     def set_map(self, world: World, waypoints: Waypoints) -> None:
         m = self.map

@@ -3,7 +3,9 @@
 The panel holds the viewing state (centre, scale, follow, Braille) and the last
 :class:`~robias_console.tui.view.RobotView`; :func:`robias_console.tui.overlays.render_map`
 turns them into styled lines. The frame is recomputed only when something it shows changed
-(a new view, a pan or zoom, a resize), so Textual's many ``render_line`` calls cost nothing.
+(a new view, a pan or zoom, a resize), so Textual's many ``render_line`` calls cost nothing,
+and only the lines that differ from what the terminal shows are refreshed: a robot at rest, a
+paused simulation or a small change send next to nothing over a slow SSH link.
 The cursor is the centre of the panel (a ``*``): doors and obstacles are placed there; its
 position in metres is in the panel's bottom border. ``hidden`` names the layers left out.
 """
@@ -13,6 +15,7 @@ from __future__ import annotations
 import math
 
 from textual.binding import Binding
+from textual.geometry import Region
 from textual.reactive import reactive
 from textual.strip import Strip
 from textual.widget import Widget
@@ -29,7 +32,8 @@ MAX_SCALE = 2.0
 
 class MapPanel(Widget, can_focus=True):
     """The floor map: pans with the arrows; the console's ``z``/``x`` zoom it (by
-    :data:`ZOOM_STEP`), ``f`` makes it follow the robot, ``m`` draws it in Braille."""
+    :data:`ZOOM_STEP`), ``f`` makes it follow the robot (centred on it, then moved again
+    when it leaves the middle half of the panel), ``m`` draws it in Braille."""
 
     PAN = Binding.Group("Pan")
     BINDINGS = [
@@ -40,12 +44,12 @@ class MapPanel(Widget, can_focus=True):
                 show=False),
     ]
 
-    view: reactive[RobotView] = reactive(RobotView, always_update=True)
-    center: reactive[tuple[float, float]] = reactive((0.0, 0.0))
-    scale: reactive[float] = reactive(0.25)
-    follow: reactive[bool] = reactive(True)
-    braille: reactive[bool] = reactive(False)
-    hidden: reactive[frozenset[str]] = reactive(frozenset())
+    view: reactive[RobotView] = reactive(RobotView, always_update=True, repaint=False)
+    center: reactive[tuple[float, float]] = reactive((0.0, 0.0), repaint=False)
+    scale: reactive[float] = reactive(0.25, repaint=False)
+    follow: reactive[bool] = reactive(True, repaint=False)
+    braille: reactive[bool] = reactive(False, repaint=False)
+    hidden: reactive[frozenset[str]] = reactive(frozenset(), repaint=False)
 
     def __init__(self, world: World, waypoints: Waypoints, *, reach_radius: float = 0.6,
                  clearance_radius: float = 0.35, sonar_box: tuple[float, float, float] = (
@@ -57,45 +61,58 @@ class MapPanel(Widget, can_focus=True):
                               sonar_box=sonar_box)
         self._frame: list[Strip] = []
         self._frame_key: tuple | None = None
+        self._shown: list[Strip] = []  # the frame as the terminal has it
+        self._redraw_due = False
         self.frames_drawn = 0
+        self.lines_sent = 0  # lines handed to the terminal (a measure of bandwidth)
         self.set_reactive(MapPanel.center, (world.width / 2, world.height / 2))
 
     # -- state ---------------------------------------------------------------------------
     def set_waypoints(self, waypoints: Waypoints) -> None:
         self.waypoints = waypoints
         self._frame_key = None
-        self.refresh()
+        self._redraw_soon()
 
     def watch_view(self, view: RobotView) -> None:
-        if self.follow and view.estimate is not None:
-            self.center = (view.estimate.x, view.estimate.y)
-        self.refresh()
+        est = view.estimate
+        if self.follow and est is not None and not self._in_middle(est.x, est.y):
+            self.center = (est.x, est.y)
+        self._redraw_soon()
+
+    def _in_middle(self, x: float, y: float) -> bool:
+        """Whether ``(x, y)`` is in the middle half of the panel: following moves the map in
+        steps, when the robot leaves it, not every cycle (which would redraw every line)."""
+        w, h = max(self.size.width, 1), max(self.size.height, 1)
+        cx, cy = self.center
+        return abs(x - cx) <= w * self.scale / 4 and abs(y - cy) <= h * 2 * self.scale / 4
 
     def watch_follow(self, follow: bool) -> None:
         if follow and self.view.estimate is not None:
             self.center = (self.view.estimate.x, self.view.estimate.y)
         self._show_subtitle()
-        self.refresh()
+        self._redraw_soon()
 
     def _watch_center(self) -> None:
         self._show_subtitle()
-        self.refresh()
+        self._redraw_soon()
 
     def _watch_scale(self) -> None:
-        self.refresh()
+        self._redraw_soon()
 
     def _watch_braille(self) -> None:
-        self.refresh()
+        self._redraw_soon()
 
     def _watch_hidden(self) -> None:
         self._show_subtitle()
-        self.refresh()
+        self._redraw_soon()
 
     def _show_subtitle(self) -> None:
         """The bottom border: the cursor's position, and the layers hidden."""
         hidden = ", ".join(sorted(self.hidden))
-        self.border_subtitle = "  ".join(t for t in (
+        subtitle = "  ".join(t for t in (
             self.cursor_label(), f"hidden: {hidden}" if hidden else "") if t)
+        if self.border_subtitle != subtitle:  # setting it repaints the whole map
+            self.border_subtitle = subtitle
 
     def toggle_layer(self, name: str, on: bool | None = None) -> bool:
         """Show (``on``), hide (``not on``) or switch (``None``) layer ``name``; returns
@@ -141,6 +158,31 @@ class MapPanel(Widget, can_focus=True):
             self._frame_key = key
             self.frames_drawn += 1
         return self._frame
+
+    def _redraw_soon(self) -> None:
+        """Redraw once after the changes of this message (a view, a pan, a zoom...)."""
+        if not self._redraw_due:
+            self._redraw_due = True
+            self.call_next(self._redraw)
+
+    def _redraw(self) -> None:
+        """Refresh the lines of the new frame that differ from the ones shown."""
+        self._redraw_due = False
+        new = self.frame()
+        old = self._shown
+        if len(old) != len(new) or any(a.cell_length != b.cell_length
+                                       for a, b in zip(old, new, strict=True)):
+            changed = list(range(len(new)))
+            self.refresh()
+        else:
+            changed = [y for y, (a, b) in enumerate(zip(old, new, strict=True)) if a != b]
+            for y in changed:
+                self.refresh(Region(0, y, self.size.width, 1))
+        self.lines_sent += len(changed)
+        self._shown = new
+
+    def on_resize(self) -> None:
+        self._redraw_soon()
 
     def render_line(self, y: int) -> Strip:
         frame = self.frame()

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from rich.text import Text
+from textual.geometry import Region
 from textual.reactive import reactive
 from textual.widget import Widget
 
@@ -109,10 +110,37 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
 
 
 class StatusPanel(Widget):
-    """Renders :func:`status_rows` of the reactive ``view`` and ``info``."""
+    """Renders :func:`status_rows` of the reactive ``view`` and ``info``; a change refreshes
+    only the rows that differ (the whole panel when their number changes)."""
 
-    view: reactive[RobotView] = reactive(RobotView, layout=True)
-    info: reactive[ConsoleInfo] = reactive(ConsoleInfo, layout=True)
+    view: reactive[RobotView] = reactive(RobotView, repaint=False)
+    info: reactive[ConsoleInfo] = reactive(ConsoleInfo, repaint=False)
+
+    def __init__(self, *, id: str | None = None, classes: str | None = None):
+        super().__init__(id=id, classes=classes)
+        self._shown: list[tuple[str, str, str]] = []
+
+    def watch_view(self) -> None:
+        self._update()
+
+    def watch_info(self) -> None:
+        self._update()
+
+    def on_resize(self) -> None:
+        self._shown = []
+        self._update()
+
+    def _update(self) -> None:
+        if not self.is_mounted:
+            return
+        new = self._lines(max(self.size.width, 20))
+        old, self._shown = self._shown, new
+        if len(new) != len(old):
+            self.refresh(layout=True)
+            return
+        for y, (a, b) in enumerate(zip(old, new, strict=True)):
+            if a != b:
+                self.refresh(Region(0, y, self.size.width, 1))
 
     def _lines(self, width: int) -> list[tuple[str, str, str]]:
         """Rows wrapped to ``width``: a long value goes on under its label."""
