@@ -513,3 +513,46 @@ async def test_operator_notes_give_positions_in_metres():
         await pilot.press("colon", *"door close 16200 8350", "enter")
         assert app.log_view.lines_written[-2].endswith("box dropped at 9.00, 9.60 m")
         assert app.log_view.lines_written[-1].endswith("door at 16.20, 8.35 m closed")
+
+
+# -- 10: editor basics ---------------------------------------------------------------------
+@sync
+async def test_the_editor_finds_text_goes_to_a_line_and_to_the_end(map_copy):
+    app = ConsoleApp(Session(map_copy), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("e")
+        editor = app.screen
+        area = editor.query_one("#editor-text")
+        await pilot.press("ctrl+f", *"corner", "enter")
+        await pilot.pause()
+        sel = area.selection
+        row = sel.start[0]
+        assert area.document.get_line(row)[sel.start[1]:sel.end[1]].lower() == "corner"
+        await pilot.press("f3")
+        assert area.selection.start > sel.start  # the next one
+        await pilot.press("ctrl+g", *"12", "enter")
+        await pilot.pause()
+        assert area.cursor_location == (11, 0)
+        await pilot.press("ctrl+end")
+        assert area.cursor_location[0] == area.document.line_count - 1
+        await pilot.press("ctrl+home")
+        assert area.cursor_location == (0, 0)
+
+
+@sync
+async def test_the_editor_footer_shows_undo_and_redo_and_long_lines_scroll_sideways(map_copy):
+    app = ConsoleApp(Session(map_copy), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("e")
+        await pilot.pause()
+        editor = app.screen
+        keys = dict(editor.query_one("#editor-footer").keys)
+        assert keys["ctrl+z"] == "Undo" and keys["ctrl+y"] == "Redo"
+        area = editor.query_one("#editor-text")
+        area.move_cursor((0, 0))
+        await pilot.press(*("x" * 120))
+        await pilot.pause()
+        assert area.scroll_offset.x > 0
+        await pilot.press("ctrl+z")
+        await pilot.pause()
+        assert "x" * 120 not in area.text

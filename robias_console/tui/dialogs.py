@@ -128,19 +128,21 @@ class ConfirmPrompt(ModalScreen[bool]):
 
 
 class PathPrompt(TextPrompt):
-    """Asks for a file path; dismisses with the text or ``None``."""
+    """Asks for one line of text (a file path, by default); dismisses with it or ``None``."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, title: str, value: str = "", typeahead: Typeahead | None = None):
+    def __init__(self, title: str, value: str = "", typeahead: Typeahead | None = None,
+                 placeholder: str = "path/to/recording.mcap"):
         super().__init__(typeahead)
         self.title_text = title
         self.value = value
+        self.placeholder = placeholder
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
             yield Label(self.title_text)
-            yield self.field(value=self.value, placeholder="path/to/recording.mcap", id="path")
+            yield self.field(value=self.value, placeholder=self.placeholder, id="path")
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()

@@ -36,7 +36,7 @@ from robias_console.tui.atomic import (
     changed_on_disk,
     read_text_stamped,
 )
-from robias_console.tui.dialogs import ConfirmPrompt
+from robias_console.tui.dialogs import ConfirmPrompt, PathPrompt
 from robias_console.tui.editor_area import InterpointsArea
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.minimap import MiniMap
@@ -81,6 +81,9 @@ class EditorScreen(Screen):
         Binding("f8", "next_problem", "Next problem", priority=True),
         Binding("tab", "app.focus_next", "Problems"),
         Binding("ctrl+r", "revert", "Revert", key_display="ctrl+r", priority=True),
+        Binding("ctrl+f", "find", "Find", key_display="ctrl+f", priority=True),
+        Binding("f3", "find_again", "Find next", show=False),
+        Binding("ctrl+g", "goto_line", "Go to line", key_display="ctrl+g", priority=True),
         Binding("escape", "leave", "Leave", key_display="esc"),
     ]
 
@@ -109,6 +112,7 @@ class EditorScreen(Screen):
         self.path = Path(path)
         self.world = world
         self.required = required
+        self._needle = ""  # the text ctrl+f looks for
         try:
             text, self.stamp = read_text_stamped(self.path)
         except FileNotFoundError:
@@ -242,6 +246,45 @@ class EditorScreen(Screen):
         row = self.query_one(InterpointsArea).cursor_location[0] + 1
         after = [i for i, d in enumerate(diags) if d.line > row]
         self.jump_to(after[0] if after else 0)
+
+    # -- finding -----------------------------------------------------------------------------
+    def action_find(self) -> None:
+        """Ask for a text and select its next occurrence (F3 finds it again)."""
+        def found(text: str | None) -> None:
+            if text:
+                self._needle = text
+                self.action_find_again()
+        self.app.push_screen(PathPrompt("Find (Enter: next occurrence, F3: again)",
+                                        value=self._needle,
+                                        placeholder="text to find"), found)
+
+    def action_find_again(self) -> None:
+        area = self.query_one(InterpointsArea)
+        needle = self._needle
+        if not needle:
+            self.action_find()
+        elif area.find_next(needle):
+            area.focus()
+        else:
+            self.notify(f"`{needle}` is not in the text.", markup=False)
+
+    def action_goto_line(self) -> None:
+        """Ask for a line number and put the cursor at its start."""
+        area = self.query_one(InterpointsArea)
+
+        def chosen(text: str | None) -> None:
+            if not text:
+                return
+            try:
+                line = int(text)
+            except ValueError:
+                self.notify(f"`{text}` is not a line number", severity="warning", markup=False)
+                return
+            line = min(max(line, 1), area.document.line_count)
+            area.move_cursor((line - 1, 0), center=True)
+            area.focus()
+        self.app.push_screen(PathPrompt(f"Go to line (1..{area.document.line_count})",
+                                        placeholder="line number"), chosen)
 
     # -- saving and loading ------------------------------------------------------------------
     def action_save(self) -> None:

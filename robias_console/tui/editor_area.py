@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from rich.segment import Segment
 from rich.style import Style
+from textual.binding import Binding
 from textual.strip import Strip
 from textual.widgets import TextArea
 
@@ -33,7 +34,47 @@ def line_markers(diagnostics: tuple[Diagnostic, ...]) -> dict[int, Diagnostic]:
 
 class InterpointsArea(TextArea):
     """Plain-text editing of ``interpoints.txt``, with ``E``/``W`` markers beside the line numbers
-    and the offending columns underlined. Set :attr:`diagnostics` after each parse."""
+    and the offending columns underlined. Set :attr:`diagnostics` after each parse.
+
+    Long lines are not wrapped: the text scrolls sideways. Undo and redo are TextArea's own,
+    shown in the footer; ``ctrl+home``/``ctrl+end`` go to the start and end of the file."""
+
+    BINDINGS = [
+        Binding("ctrl+z", "undo", "Undo", key_display="ctrl+z"),
+        Binding("ctrl+y", "redo", "Redo", key_display="ctrl+y"),
+        Binding("ctrl+home", "document_start", "Start of file", show=False),
+        Binding("ctrl+end", "document_end", "End of file", show=False),
+    ]
+
+    def action_document_start(self) -> None:
+        self.move_cursor((0, 0), center=True)
+
+    def action_document_end(self) -> None:
+        last = self.document.line_count - 1
+        self.move_cursor((last, len(self.document.get_line(last))), center=True)
+
+    def find_next(self, needle: str) -> bool:
+        """Select the next occurrence of ``needle`` after the cursor (wrapping round to the
+        start, case-insensitive); returns whether there was one."""
+        if not needle:
+            return False
+        lines = self.text.split("\n")
+        row, col = self.cursor_location
+        want = needle.lower()
+        order = [(row, col + 1)] + [(r, 0) for r in range(row + 1, len(lines))] + \
+            [(r, 0) for r in range(0, row + 1)]
+        for r, start in order:
+            at = lines[r].lower().find(want, start)
+            if at >= 0:
+                self.select_range(r, at, len(needle))
+                return True
+        return False
+
+    def select_range(self, row: int, col: int, length: int) -> None:
+        from textual.widgets.text_area import Selection
+
+        self.selection = Selection((row, col), (row, col + length))
+        self.scroll_cursor_visible(center=True)
 
     def __init__(self, text: str = "", *, id: str | None = None):
         super().__init__(text, soft_wrap=False, show_line_numbers=True, tab_behavior="focus",
