@@ -556,3 +556,22 @@ async def test_the_editor_footer_shows_undo_and_redo_and_long_lines_scroll_sidew
         await pilot.press("ctrl+z")
         await pilot.pause()
         assert "x" * 120 not in area.text
+
+
+# -- 9: redraw only what changed -------------------------------------------------------------
+@sync
+async def test_a_paused_console_redraws_nothing_and_a_cycle_at_rest_only_the_lines_it_changed():
+    app = ConsoleApp(Session(), start_paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.run_cycles(3)
+        await pilot.pause(0.3)
+        sent = app.map.lines_sent
+        await pilot.pause(1.0)  # ten ticks, paused
+        assert app.map.lines_sent == sent
+        app.run_cycles(1)  # the robot stands still: the readings move a little at most
+        await pilot.pause(0.2)
+        assert app.map.lines_sent - sent < app.map.size.height // 2
+        app.goto(5)
+        app.run_cycles(30)  # driving: the map follows in steps, and changes more
+        await pilot.pause(0.2)
+        assert app.map.lines_sent - sent > 0
