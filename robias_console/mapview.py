@@ -352,11 +352,12 @@ class Canvas:
         self.styles[rr, cc] = style
 
     def _set_dots(self, ix: np.ndarray, iy: np.ndarray, style: int) -> None:
-        grid = np.zeros((self.rows * 4, self.cols * 2), dtype=bool)
-        grid[iy, ix] = True
-        blocks = grid.reshape(self.rows, 4, self.cols, 2)
-        bits = np.einsum("rycx,yx->rc", blocks.astype(np.uint8), _BRAILLE_BITS,
-                         dtype=np.uint32).astype(np.uint8)
+        bit = _BRAILLE_BITS[iy & 3, ix & 1]
+        flat = (iy >> 2) * self.cols + (ix >> 1)
+        bits = np.zeros(self.rows * self.cols, dtype=np.uint8)
+        for b in np.unique(bit):  # at most 8 values: OR each into its cells
+            bits[flat[bit == b]] |= b
+        bits = bits.reshape(self.rows, self.cols)
         touched = (bits != 0) & ~self._text
         self._dots |= np.where(touched, bits, 0).astype(np.uint8)
         self.codes[touched] = BRAILLE_BASE + self._dots[touched].astype(np.uint32)
@@ -365,9 +366,13 @@ class Canvas:
     # ----------------------------------------------------------------- output
     def lines(self) -> list[str]:
         """The grid as strings, one per row (trailing spaces kept)."""
-        return ["".join(map(chr, row)) for row in self.codes.tolist()]
+        return self._row_strings().tolist()
 
-    def runs(self, row: int) -> list[tuple[str, int]]:
+    def _row_strings(self) -> np.ndarray:
+        """Each row's code points read as one UCS-4 string (no Python loop over cells)."""
+        return np.ascontiguousarray(self.codes, dtype="<u4").view(f"<U{self.cols}").ravel()
+
+    def runs(self, row: int, text: str | None = None) -> list[tuple[str, int]]:
         """Row ``row`` as runs of equal style: ``[(text, style), ...]``, for colouring.
 
         >>> c = Canvas(4, 1)
@@ -376,11 +381,16 @@ class Canvas:
         [(' ', 0), ('ab', 2), (' ', 0)]
         """
         st = self.styles[row]
-        cut = np.flatnonzero(np.diff(st.astype(np.int16))) + 1
+        cut = np.flatnonzero(st[1:] != st[:-1]) + 1
         bounds = [0, *cut.tolist(), self.cols]
-        codes = self.codes[row].tolist()
-        return [("".join(map(chr, codes[a:b])), int(st[a]))
-                for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+        line = text if text is not None else str(self._row_strings()[row])
+        styles = st[bounds[:-1]].tolist()
+        return [(line[a:b], s) for a, b, s in zip(bounds[:-1], bounds[1:], styles, strict=True)]
+
+    def all_runs(self) -> list[list[tuple[str, int]]]:
+        """:meth:`runs` of every row."""
+        rows = self._row_strings().tolist()
+        return [self.runs(r, rows[r]) for r in range(self.rows)]
 
     def render(self) -> str:
         """The grid as one string, without the trailing spaces of each row."""

@@ -326,5 +326,5 @@ def render_map(world: World, waypoints: Waypoints, view: RobotView, width: int, 
 
 def canvas_strips(cv: Canvas, palette: list[Style]) -> list[Strip]:
     """A canvas as Textual strips, one segment per run of one style."""
-    return [Strip([Segment(text, palette[st]) for text, st in cv.runs(r)], cv.cols)
-            for r in range(cv.rows)]
+    return [Strip([Segment(text, palette[st]) for text, st in runs], cv.cols)
+            for runs in cv.all_runs()]
