@@ -64,6 +64,26 @@ def _newer_draft(path: Path) -> Path | None:
         return draft
 
 
+def hint_text(d: Diagnostic) -> Text:
+    """The selected problem in words: where, what, and how to fix it.
+
+    >>> from core.diagnostics import Severity
+    >>> d = Diagnostic(Severity.ERROR, 35, 8, 10, "E205", "expected a point number, got `3x`",
+    ...                "write `EDGE A B` with whole point numbers")
+    >>> print(hint_text(d).plain)
+    Error on line 35, column 8: expected a point number, got `3x`.
+    To fix it: write `EDGE A B` with whole point numbers (E205)
+    """
+    t = Text(f"{'Error' if d.is_error else 'Warning'} on line {d.line}, column {d.col}: ",
+             style="bold red" if d.is_error else "yellow")
+    t.append(d.message.rstrip(".") + ".")
+    if d.hint:
+        t.append("\nTo fix it: ", style="bold")
+        t.append(d.hint, style="italic")
+    t.append(f" ({d.code})", style="dim")
+    return t
+
+
 def diagnostic_label(d: Diagnostic) -> Text:
     """One line of the problem list: ``12:5 E203 message``."""
     t = Text(f"{d.line}:{d.col} ", style="dim")
@@ -217,9 +237,7 @@ class EditorScreen(Screen):
         if d is None:
             hint.update(Text("no problems", style="green"))
         else:
-            t = Text(f"{d.code} {d.line}:{d.col} ", style="bold red" if d.is_error else "yellow")
-            t.append(f"hint: {d.hint}" if d.hint else d.message, style="italic" if d.hint else "")
-            hint.update(t)
+            hint.update(hint_text(d))
 
     def on_option_list_option_highlighted(self, event: OptionList.OptionHighlighted) -> None:
         self._show_hint()
