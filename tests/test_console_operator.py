@@ -504,6 +504,24 @@ def test_the_log_of_a_recording_speaks_in_metres_and_words_without_doubles(name)
         assert any(t.startswith("detour: new route") for t in lines)
 
 
+def test_doors_are_called_by_their_names_from_the_waypoint_file():
+    from robias_console.recording.reader import read_recording
+    from robias_console.tui.door_names import door_names
+    from robias_console.tui.messages import Narrator
+    from robias_console.tui.status_panel import ConsoleInfo, status_rows
+    from robias_console.tui.view import RobotView
+
+    recording = read_recording(RECORDINGS / "door_closed_alternative.mcap")
+    names = door_names(recording.interpoints_text)
+    narrator = Narrator(door_names=names)
+    lines = [t for rec in recording.cycles for t, _k in narrator.lines(rec)]
+    assert "door at 12.60, 8.35 m (Prozesslabor 2, east door) is closed" in lines
+    rows = dict((label, value) for label, value, _s in status_rows(
+        RobotView(doors={(12.6, 8.35): False, (16.2, 8.35): True}),
+        ConsoleInfo(door_names=names), width=80))
+    assert rows["Doors"] == "1 open, shut: Prozesslabor 2, east door"
+
+
 @sync
 async def test_operator_notes_give_positions_in_metres():
     app = ConsoleApp(Session(), start_paused=True)
@@ -512,7 +530,8 @@ async def test_operator_notes_give_positions_in_metres():
         await pilot.press("colon", *"obstacle 9000 9600", "enter")
         await pilot.press("colon", *"door close 16200 8350", "enter")
         assert app.log_view.lines_written[-2].endswith("box dropped at 9.00, 9.60 m")
-        assert app.log_view.lines_written[-1].endswith("door at 16.20, 8.35 m closed")
+        assert app.log_view.lines_written[-1].endswith(
+            "door at 16.20, 8.35 m (PC-Labor 2, through its only door) closed")
 
 
 # -- 10: editor basics ---------------------------------------------------------------------

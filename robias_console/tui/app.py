@@ -392,6 +392,7 @@ class ConsoleApp(App[None]):
         except ValueError as exc:
             return False, f"not loaded: {exc}"
         self.live.set_map(s.world, waypoints)
+        self.live.name_doors(text)
         self.live.note(f"waypoints loaded: {len(waypoints.points)} points, "
                        f"{len(waypoints.edges)} edges")
         return True, "waypoints loaded into the navigator"

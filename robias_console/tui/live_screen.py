@@ -21,6 +21,7 @@ from robias_console.tui.console_screen import (
     ConsoleScreen,
 )
 from robias_console.tui.dialogs import ResumePrompt, StationPrompt
+from robias_console.tui.door_names import door_names
 from robias_console.tui.driver import speed_label
 from robias_console.tui.messages import Narrator, command_text
 from robias_console.tui.status_panel import ConsoleInfo
@@ -54,7 +55,9 @@ class LiveScreen(ConsoleScreen):
         super().__init__(session.world, session.waypoints, **sizes)
         self.session = session
         self.builder = ViewBuilder(_start_pose(session))
-        self.narrator = Narrator(echo_commands=False)  # the screen notes commands as given
+        self.door_names = door_names(session.meta.interpoints_text)
+        self.narrator = Narrator(echo_commands=False,  # the screen notes commands as given
+                                 door_names=self.door_names)
         self.map.view = self.builder.view
 
     def on_mount(self) -> None:
@@ -63,6 +66,11 @@ class LiveScreen(ConsoleScreen):
             "Waiting for the target station to be specified. Press g (GoTo) or q (quit).",
             time_s=0.0, kind="console")
 
+    def name_doors(self, interpoints_text: str) -> None:
+        """Take the doors' names from (new) waypoint file text."""
+        self.door_names = door_names(interpoints_text)
+        self.narrator.door_names = self.door_names
+
     @property
     def driver(self):
         return self.app.driver
@@ -70,7 +78,7 @@ class LiveScreen(ConsoleScreen):
     def info(self) -> ConsoleInfo:
         d, path = self.driver, self.app.record_path
         return ConsoleInfo(mode="live", speed=d.speed, paused=d.paused,
-                           recording=str(path) if path else None)
+                           recording=str(path) if path else None, door_names=self.door_names)
 
     def note(self, text: str, kind: str = "console") -> None:
         """A console line in the log, stamped with the session's time."""
@@ -201,7 +209,8 @@ class LiveScreen(ConsoleScreen):
             state = _door_state(self.map.view.doors, centre)
             open_ = not (state if state is not None else True)
         self.session.set_door(centre, bool(open_))
-        self.note(command_text("door", {"x": centre[0], "y": centre[1], "open": bool(open_)}))
+        self.note(command_text("door", {"x": centre[0], "y": centre[1], "open": bool(open_)},
+                               self.door_names))
 
     def action_obstacle(self, at: tuple[float, float] | None = None,
                         remove: bool | None = None) -> None:

@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 import re
 
+from robias_console.tui.door_names import door_name
+
 _RULE = re.compile(r"(?P<letter>[a-d]): remove (?:all edges of the occupied door point "
                    r"(?P<point>\d+)|the door edge (?P<da>\d+)-(?P<db>\d+)|"
                    r"the edge (?P<ea>\d+)-(?P<eb>\d+))")
@@ -34,8 +36,15 @@ def point_text(x: float, y: float) -> str:
     return f"{metres(x)}, {metres(y)} m"
 
 
-def command_text(kind: str, args: dict) -> str:
-    """An operator command in words, from its recorded ``kind`` and ``args`` (SI units).
+def door_text(x: float, y: float, names: dict | None = None) -> str:
+    """``"door at 16.20, 8.35 m"``, with the door's name from the map when it has one."""
+    name = door_name(names, (x, y)) if names else None
+    return f"door at {point_text(x, y)}" + (f" ({name})" if name else "")
+
+
+def command_text(kind: str, args: dict, names: dict | None = None) -> str:
+    """An operator command in words, from its recorded ``kind`` and ``args`` (SI units);
+    ``names`` are the doors' names (:func:`~robias_console.tui.door_names.door_names`).
 
     >>> command_text("obstacle", {"box": [12.35974896665092, 9.1, 12.85974896665092, 9.6]})
     'box dropped at 12.61, 9.35 m'
@@ -50,7 +59,7 @@ def command_text(kind: str, args: dict) -> str:
     if kind == "stop":
         return "Stop"
     if kind == "door":
-        return f"door at {point_text(a['x'], a['y'])} {'opened' if a.get('open') else 'closed'}"
+        return f"{door_text(a['x'], a['y'], names)} {'opened' if a.get('open') else 'closed'}"
     if kind == "obstacle":
         if "box" in a:
             x1, y1, x2, y2 = a["box"]
@@ -84,6 +93,8 @@ class Narrator:
     echo_commands : bool
         Also say the operator commands of the records (a replay does; the live console has
         said them itself when they were given).
+    door_names : dict, optional
+        The doors' names from the waypoint file (``{(x, y): name}``).
 
     Examples
     --------
@@ -94,8 +105,9 @@ class Narrator:
     [('route 1 32 5', 'event')]
     """
 
-    def __init__(self, echo_commands: bool = True):
+    def __init__(self, echo_commands: bool = True, door_names: dict | None = None):
         self.echo_commands = echo_commands
+        self.door_names = door_names or {}
         self._detour = False
 
     def lines(self, rec) -> list[tuple[str, str]]:
@@ -103,7 +115,8 @@ class Narrator:
         out: list[tuple[str, str]] = []
         if self.echo_commands:
             for c in rec.commands:
-                out.append((f"operator: {command_text(c.kind, c.args)}", "console"))
+                out.append((f"operator: {command_text(c.kind, c.args, self.door_names)}",
+                            "console"))
         for e in rec.output.events:
             line = self._event(e, rec)
             if line is not None:
@@ -142,7 +155,7 @@ class Narrator:
             return f"route {route}", "event"
         if kind == "doorclosed" and "door" in data:
             x, y = data["door"]
-            return f"door at {point_text(x, y)} is closed", "warning"
+            return f"{door_text(x, y, self.door_names)} is closed", "warning"
         return e.text, "event"
 
 

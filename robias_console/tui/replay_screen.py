@@ -18,6 +18,7 @@ from robias_console.tui.console_screen import (
     VIEW_BINDINGS,
     ConsoleScreen,
 )
+from robias_console.tui.door_names import door_names
 from robias_console.tui.driver import speed_label
 from robias_console.tui.messages import Narrator
 from robias_console.tui.replay import ReplayPlayer
@@ -55,13 +56,15 @@ class ReplayScreen(ConsoleScreen):
         self._messages: list[tuple[int, float, str, str]] = []  # (cycle index, t, text, kind)
         self._message_cycles: list[int] = []
         self._logged = -1  # the last cycle index whose messages are in the log
+        self.door_names: dict = {}
 
     def load(self, player: ReplayPlayer, world, waypoints, notes: list[tuple[str, str]]) -> None:
         """Show ``player``'s recording from its start; ``notes`` (text, kind) head the log."""
         self.player = player
         self.set_map(world, waypoints)
         self._notes = list(notes)
-        narrator = Narrator()
+        self.door_names = door_names(player.recording.interpoints_text)
+        narrator = Narrator(door_names=self.door_names)
         self._messages = [(i, rec.frame.time, text, kind)
                           for i, rec in enumerate(player.cycles)
                           for text, kind in narrator.lines(rec)]
@@ -96,7 +99,7 @@ class ReplayScreen(ConsoleScreen):
         return ConsoleInfo(mode="replay", speed=p.speed if p else 1.0,
                            paused=p.paused if p else True,
                            recording=str(path) if path else None,
-                           replay_end=p.duration if p else None)
+                           replay_end=p.duration if p else None, door_names=self.door_names)
 
     def source_name(self) -> str:
         return "replay " + (self.player.recording.path.name if self.player else "")

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from rich.text import Text
 from textual.geometry import Region
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from robias_console.tui.door_names import door_name
 from robias_console.tui.driver import speed_label
 from robias_console.tui.view import RobotView
 
@@ -23,6 +24,7 @@ class ConsoleInfo:
     paused: bool = False
     recording: str | None = None        # path of the recording being written
     replay_end: float | None = None     # length of the recording (s), in replay mode
+    door_names: dict = field(default_factory=dict, compare=False)  # {(x, y): name} of the map
 
 
 LABEL_W = 7
@@ -78,7 +80,8 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
         closed = sorted((x, y) for (x, y), is_open in view.doors.items() if not is_open)
         text = f"{len(view.doors) - len(closed)} open"
         if closed:
-            text += ", shut: " + " ".join(f"{x:.2f},{y:.2f}" for x, y in closed)
+            text += ", shut: " + "; ".join(
+                door_name(info.door_names, (x, y)) or f"{x:.2f},{y:.2f}" for x, y in closed)
         rows.append(("Doors", text, "yellow" if closed else ""))
     else:
         rows.append(("Doors", "-", "dim"))
