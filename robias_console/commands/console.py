@@ -64,10 +64,13 @@ def console_app(map_dir: Path | None = None, scenario: str | None = None,
             fail(str(exc))
         except OSError as exc:
             fail(f"{replay}: cannot read: {exc.strerror or exc}")
+    if repair is not None and replay is not None:
+        fail(f"{repair.interpoints_path} has errors: open the console without --replay to fix "
+             "it first")
     if record is not None and session is None and repair is None:
         fail("--record needs a live session (leave out --replay, or give --map)")
-    return ConsoleApp(session, record_path=record, replay_path=replay if repair is None else None,
-                      start_paused=paused, repair=repair)
+    return ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused,
+                      repair=repair)
 
 
 def register(app: typer.Typer) -> None:
