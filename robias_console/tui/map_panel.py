@@ -1,11 +1,12 @@
 """The map panel: the floor, the robot, its readings and its plan, drawn from a cached frame.
 
 The panel holds the viewing state (centre, scale, follow, Braille) and the last
-:class:`~robias_console.tui.view.RobotView`; :func:`robias_console.tui.overlays.render_map`
+:class:`~robias_console.tui.view.RobotView`; :func:`robias_console.tui.overlays.draw_map`
 turns them into styled lines. The frame is recomputed only when something it shows changed
 (a new view, a pan or zoom, a resize), so Textual's many ``render_line`` calls cost nothing,
-and only the lines that differ from what the terminal shows are refreshed: a robot at rest, a
-paused simulation or a small change send next to nothing over a slow SSH link.
+and on each line only the span of cells that differs from what the terminal shows is
+refreshed: a robot at rest, a paused simulation or a small change send next to nothing over a
+slow SSH link.
 The cursor is the centre of the panel (a ``*``): doors and obstacles are placed there; its
 position in metres is in the panel's bottom border. ``hidden`` names the layers left out.
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from textual.binding import Binding
 from textual.geometry import Region
 from textual.reactive import reactive
@@ -22,7 +24,7 @@ from textual.widget import Widget
 
 from core.interpoints import Waypoints
 from core.world import World
-from robias_console.tui.overlays import MapStyle, render_map
+from robias_console.tui.overlays import PALETTE, MapStyle, canvas_strips, draw_map
 from robias_console.tui.view import RobotView
 
 ZOOM_STEP = 1.4  # factor of one zoom key press
@@ -61,7 +63,8 @@ class MapPanel(Widget, can_focus=True):
                               sonar_box=sonar_box)
         self._frame: list[Strip] = []
         self._frame_key: tuple | None = None
-        self._shown: list[Strip] = []  # the frame as the terminal has it
+        self._cells: np.ndarray | None = None  # the frame's (codes, styles) grids
+        self._shown: np.ndarray | None = None  # the same, as the terminal has it
         self._redraw_due = False
         self.frames_drawn = 0
         self.lines_sent = 0  # lines handed to the terminal (a measure of bandwidth)
@@ -151,10 +154,14 @@ class MapPanel(Widget, can_focus=True):
         key = (id(self.view), w, h, self.center, self.scale, self.braille, id(self.waypoints),
                id(self.world), self.follow, self.hidden)
         if key != self._frame_key:
-            self._frame = render_map(self.world, self.waypoints, self.view, w, h,
-                                     center=self.center, scale=self.scale,
-                                     braille=self.braille, style=self.style,
-                                     cursor=not self.follow, hidden=self.hidden)
+            if w <= 0 or h <= 0:
+                self._frame, self._cells = [], None
+            else:
+                cv = draw_map(self.world, self.waypoints, self.view, w, h, center=self.center,
+                              scale=self.scale, braille=self.braille, style=self.style,
+                              cursor=not self.follow, hidden=self.hidden)
+                self._frame = canvas_strips(cv, PALETTE)
+                self._cells = np.stack([cv.codes, cv.styles.astype(np.uint32)])
             self._frame_key = key
             self.frames_drawn += 1
         return self._frame
@@ -166,19 +173,22 @@ class MapPanel(Widget, can_focus=True):
             self.call_next(self._redraw)
 
     def _redraw(self) -> None:
-        """Refresh the lines of the new frame that differ from the ones shown."""
+        """Refresh, on each line, the span of cells that differs from what is shown."""
         self._redraw_due = False
-        new = self.frame()
-        old = self._shown
-        if len(old) != len(new) or any(a.cell_length != b.cell_length
-                                       for a, b in zip(old, new, strict=True)):
-            changed = list(range(len(new)))
+        self.frame()
+        new, old = self._cells, self._shown
+        if new is None:
+            return
+        if old is None or old.shape != new.shape:
             self.refresh()
+            self.lines_sent += new.shape[1]
         else:
-            changed = [y for y, (a, b) in enumerate(zip(old, new, strict=True)) if a != b]
-            for y in changed:
-                self.refresh(Region(0, y, self.size.width, 1))
-        self.lines_sent += len(changed)
+            diff = (new != old).any(axis=0)
+            for row in np.flatnonzero(diff.any(axis=1)).tolist():
+                cols = np.flatnonzero(diff[row])
+                a, b = int(cols[0]), int(cols[-1]) + 1
+                self.refresh(Region(a, row, b - a, 1))
+                self.lines_sent += 1
         self._shown = new
 
     def on_resize(self) -> None:
