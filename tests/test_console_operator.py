@@ -594,3 +594,26 @@ async def test_a_paused_console_redraws_nothing_and_a_cycle_at_rest_only_the_lin
         app.run_cycles(30)  # driving: the map follows in steps, and changes more
         await pilot.pause(0.2)
         assert app.map.lines_sent - sent > 0
+
+
+def test_a_recorded_operator_stop_replays_identically(tmp_path):
+    from core.events import Reason
+    from robias_console.recording.check import check
+    from robias_console.recording.reader import read_recording
+    from robias_console.recording.writer import Recorder
+
+    path = tmp_path / "stop.mcap"
+    s = Session()
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(5)
+    for _ in range(40):
+        s.step()
+    s.stop()
+    for _ in range(10):
+        s.step()
+    r.close(s.outcomes)
+    rec = read_recording(path)
+    assert [c.kind for cyc in rec.cycles for c in cyc.commands] == ["goto", "stop"]
+    assert [o.reason for o in rec.outcomes] == [Reason.STOPPED]
+    assert check(rec).ok
