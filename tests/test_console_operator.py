@@ -8,6 +8,7 @@ import functools
 import shutil
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import pytest
 from textual import events
@@ -30,6 +31,20 @@ async def wait_until(pilot, predicate, timeout_s: float = 20.0) -> bool:
     while time.monotonic() < end and not predicate():
         await pilot.pause(0.05)
     return predicate()
+
+
+def _kind_args(item) -> tuple[str, dict]:
+    return item if isinstance(item, tuple) else (item.kind, item.args)
+
+
+def queued(session) -> list[tuple[str, dict]]:
+    """The commands the session will apply at the next cycle boundary, as (kind, args)."""
+    return [_kind_args(c) for c in session._queue]
+
+
+def applied(session) -> list[tuple[str, dict]]:
+    """The world changes applied between two cycles, to be recorded with the next one."""
+    return [_kind_args(c) for c in session._applied]
 
 
 KEY_NAMES = {" ": "space", ":": "colon", ".": "full_stop", "-": "minus", "+": "plus",
@@ -64,9 +79,9 @@ async def test_goto_typed_in_one_burst_sends_the_robot_to_the_station():
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
         burst(app, "g", "5", "enter")
-        assert await wait_until(pilot, lambda: app.session._queue or app.session.cycle, 5)
+        assert await wait_until(pilot, lambda: queued(app.session) or app.session.cycle, 5)
         assert not isinstance(app.screen, StationPrompt)
-        assert app.session._queue == [("goto", {"station": 5})]
+        assert queued(app.session) == [("goto", {"station": 5})]
         app.run_cycles(20)
         assert app.map.view.target == 5 and app.map.view.velocity[0] > 0
 
@@ -95,9 +110,9 @@ async def test_door_and_obstacle_commands_typed_fast_do_not_fire_d_or_b():
         await pilot.pause(0.3)
         burst(app, ":", *"obstacle 9000 9600", "enter")
         await pilot.pause(0.3)
-        assert app.session._queue == [("door", {"x": 16.2, "y": 8.35, "open": False})]
-        assert [k for k, _ in app.session._applied] == ["obstacle"]
-        assert app.session._applied[0][1]["box"] == pytest.approx([8.75, 9.35, 9.25, 9.85])
+        assert queued(app.session) == [("door", {"x": 16.2, "y": 8.35, "open": False})]
+        assert [k for k, _ in applied(app.session)] == ["obstacle"]
+        assert applied(app.session)[0][1]["box"] == pytest.approx([8.75, 9.35, 9.25, 9.85])
 
 
 # -- 3: a broken waypoint file ---------------------------------------------------------------
@@ -206,7 +221,7 @@ async def test_stop_and_resume_with_nothing_to_act_on_say_so_and_send_nothing():
         assert "nothing to resume" in app.log_view.lines_written[-1]
         await pilot.press("s")
         assert "nothing to stop" in app.log_view.lines_written[-1]
-        assert app.session._queue == []
+        assert queued(app.session) == []
 
 
 @sync
@@ -216,9 +231,9 @@ async def test_the_goto_dialog_accepts_only_stations_of_the_loaded_graph():
         await pilot.press("g", "9", "9", "enter")
         assert isinstance(app.screen, StationPrompt)
         assert "not a station" in str(app.screen.query_one("#station-error").render())
-        assert app.session._queue == []
+        assert queued(app.session) == []
         await pilot.press("backspace", "backspace", "5", "enter")
-        assert app.session._queue == [("goto", {"station": 5})]
+        assert queued(app.session) == [("goto", {"station": 5})]
 
 
 # -- 2: NO_COLOR ------------------------------------------------------------------------------
@@ -287,6 +302,11 @@ async def test_after_a_seek_back_the_replay_log_shows_what_had_happened_by_then(
 
 
 # -- 4: a readable map -------------------------------------------------------------------------
+class _Obstacle(NamedTuple):
+    kind: str
+    geometry: tuple[float, ...]
+
+
 def _everything_view(est_theta: float = 0.3):
     import numpy as np
 
@@ -299,7 +319,8 @@ def _everything_view(est_theta: float = 0.3):
         laser_xy=np.array([[16.0, 10.7], [15.0, 8.5], [18.0, 10.7]]),
         sonar_xy=np.array([[17.5, 10.7], [16.5, 8.45]]), sonar_ok=True,
         doors={(16.2, 8.35): False, (12.6, 8.35): True, (1.8, 8.35): True},
-        obstacles=((15.0, 9.0, 15.5, 9.5), (14.0, 10.0, 0.3)),
+        obstacles=(_Obstacle("box", (15.0, 9.0, 15.5, 9.5)),
+                   _Obstacle("circle", (14.0, 10.0, 0.3))),
         people=((16.5, 10.0, 0.25),))
 
 
