@@ -35,7 +35,10 @@ from textual.app import App
 from textual.filter import Monochrome, NoColor
 
 from core.events import NavState
+from core.frames import SONAR_RING
 from core.interpoints import Waypoints, parse_interpoints
+from core.localgrid import GridConfig
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World, parse_world
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_parser import ConsoleCommand, command_action
@@ -136,8 +139,8 @@ class ConsoleApp(App[None]):
 
     def _sizes(self) -> dict:
         cfg = getattr(self.session, "config", None)
-        return dict(reach_radius=getattr(cfg, "reach_radius", 0.6),
-                    clearance_radius=getattr(cfg, "clearance_radius", 0.35),
+        return dict(reach_radius=getattr(cfg, "reach_radius", REACH_RADIUS),
+                    clearance_radius=getattr(cfg, "clearance_radius", CLEARANCE_RADIUS),
                     sonar_box=_sonar_box())
 
     def _make_live(self) -> LiveScreen:
@@ -424,13 +427,7 @@ class ConsoleApp(App[None]):
 def _sonar_box() -> tuple[float, float, float]:
     """The sonar box drawn around the robot: readings shorter than the grid's ``sonar_box_m``
     from the sonar ring are used (front, back, half width in m)."""
-    try:
-        from core.localgrid import GridConfig
-        from sim.sensors import SONAR_RING
-
-        r = GridConfig().sonar_box_m + SONAR_RING
-    except Exception:  # an older core without the grid's setting
-        r = 1.7
+    r = GridConfig().sonar_box_m + SONAR_RING
     return (r, r, r)
 
 

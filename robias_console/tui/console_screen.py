@@ -18,6 +18,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 
 from core.interpoints import Waypoints
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World
 from robias_console.tui.command_line import CommandLine
 from robias_console.tui.dialogs import PathPrompt
@@ -64,8 +65,8 @@ class ConsoleScreen(Screen):
 
     mode_name = ""
 
-    def __init__(self, world: World, waypoints: Waypoints, *, reach_radius: float = 0.6,
-                 clearance_radius: float = 0.35,
+    def __init__(self, world: World, waypoints: Waypoints, *,
+                 reach_radius: float = REACH_RADIUS, clearance_radius: float = CLEARANCE_RADIUS,
                  sonar_box: tuple[float, float, float] = (1.7, 1.7, 1.7)):
         super().__init__()
         self.map = MapPanel(world, waypoints, reach_radius=reach_radius,

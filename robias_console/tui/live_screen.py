@@ -104,7 +104,7 @@ class LiveScreen(ConsoleScreen):
         s = self.session
         if s.last is None:
             return
-        self.builder.update(dataclasses.replace(s.last, truth=s.sim.truth()))
+        self.builder.update(dataclasses.replace(s.last, truth=s.truth()))
         self.map.view = self.builder.view
         self.show_status()
 
@@ -217,7 +217,7 @@ class LiveScreen(ConsoleScreen):
         """Drop a 0.5 m box at ``at`` (default: the cursor), or remove the obstacle there.
         ``remove=None`` removes when there is one under the point, else drops one."""
         x, y = at if at is not None else self.map.cursor
-        hit = next((ob for ob in self.map.view.obstacles if _obstacle_contains(ob, x, y)), None)
+        hit = next((ob for ob in self.map.view.obstacles if ob.contains(x, y)), None)
         if remove is None:
             remove = hit is not None
         if remove and hit is None:
@@ -230,7 +230,7 @@ class LiveScreen(ConsoleScreen):
             return
         s = self.session  # queued and recorded, applied at the next cycle boundary
         if remove:
-            oid = getattr(hit, "id", None)
+            oid = hit.id
             s.remove_obstacle(oid)
             self.note(f"obstacle {oid} removed")
             return
@@ -248,16 +248,7 @@ class LiveScreen(ConsoleScreen):
         self.app.open_editor()
 
 
-def _obstacle_contains(ob, x: float, y: float) -> bool:
-    kind = getattr(ob, "kind", "box")
-    g = getattr(ob, "geometry", ob)
-    if kind == "box":
-        return g[0] <= x <= g[2] and g[1] <= y <= g[3]
-    return math.hypot(x - g[0], y - g[1]) <= g[2]
-
-
 def _start_pose(session):
-    try:
-        return session.sim.truth().pose
-    except Exception:  # a simulator without truth: the estimate comes with the first cycle
-        return None
+    """The true start pose (without a simulator the estimate comes with the first cycle)."""
+    truth = session.truth()
+    return truth.pose if truth is not None else None

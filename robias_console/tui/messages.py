@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import re
 
+from robias_console.record import OPERATOR
 from robias_console.tui.door_names import door_name
 
 _RULE = re.compile(r"(?P<letter>[a-d]): remove (?:all edges of the occupied door point "
@@ -91,8 +92,9 @@ class Narrator:
     Parameters
     ----------
     echo_commands : bool
-        Also say the operator commands of the records (a replay does; the live console has
-        said them itself when they were given).
+        Also say the operator's own commands of the records (a replay does; the live console
+        has said them itself when they were given). Commands from another source (the tour
+        guide) are always said.
     door_names : dict, optional
         The doors' names from the waypoint file (``{(x, y): name}``).
 
@@ -113,9 +115,9 @@ class Narrator:
     def lines(self, rec) -> list[tuple[str, str]]:
         """The messages of one cycle record, in the order they happened."""
         out: list[tuple[str, str]] = []
-        if self.echo_commands:
-            for c in rec.commands:
-                out.append((f"operator: {command_text(c.kind, c.args, self.door_names)}",
+        for c in rec.commands:  # the live console said its own already; not the guide's
+            if self.echo_commands or c.source != OPERATOR:
+                out.append((f"{c.source}: {command_text(c.kind, c.args, self.door_names)}",
                             "console"))
         for e in rec.output.events:
             line = self._event(e, rec)
@@ -135,6 +137,8 @@ class Narrator:
         kind, data = e.kind, getattr(e, "data", None) or {}
         if kind in ("goto", "resume", "stop", "error", "reached"):
             return None  # said by the operator's command and by the outcome line
+        if kind == "state":
+            return None  # the status panel shows the state; its changes are for recordings
         if kind == "fix" or kind == "localized":
             fix = rec.output.fix
             if fix is None:
