@@ -298,6 +298,37 @@ class Canvas:
                 self._text[row, cc] = True
                 self._dots[row, cc] = 0
 
+    def text_held(self, col: int, row: int) -> bool:
+        """Whether cell ``(col, row)`` holds text (outside the grid: yes, nothing goes there)."""
+        if not (0 <= row < self.rows and 0 <= col < self.cols):
+            return True
+        return bool(self._text[row, col])
+
+    def label(self, col: int, row: int, s: str, style: int = 0) -> bool:
+        """Write ``s`` at ``(col, row)`` only if all of it fits and neither it nor the cell on
+        either side holds text already (so a number never runs into another, nor is cut
+        into a shorter one); returns whether it was written.
+
+        >>> c = Canvas(6, 1)
+        >>> c.label(0, 0, "42"), c.label(2, 0, "7"), c.label(3, 0, "7"), c.label(5, 0, "42")
+        (True, False, True, False)
+        >>> c.render()
+        '42 7'
+        """
+        if not (0 <= row < self.rows and 0 <= col and col + len(s) <= self.cols):
+            return False
+        if self._text[row, max(col - 1, 0):col + len(s) + 1].any():
+            return False
+        self.text(col, row, s, style)
+        return True
+
+    def label_at(self, x: float, y: float, s: str, viewport: Viewport, style: int = 0) -> bool:
+        """:meth:`label` centred on the cell of world point ``(x, y)``."""
+        c, r = viewport.to_cell(x, y)
+        if not (math.isfinite(c) and math.isfinite(r)):
+            return False
+        return self.label(int(math.floor(c)) - (len(s) - 1) // 2, int(math.floor(r)), s, style)
+
     def text_at(self, x: float, y: float, s: str, viewport: Viewport, style: int = 0,
                 centred: bool = False) -> None:
         """Write ``s`` at the cell of world point ``(x, y)`` (centred on it if asked)."""
@@ -321,11 +352,12 @@ class Canvas:
         self.styles[rr, cc] = style
 
     def _set_dots(self, ix: np.ndarray, iy: np.ndarray, style: int) -> None:
-        grid = np.zeros((self.rows * 4, self.cols * 2), dtype=bool)
-        grid[iy, ix] = True
-        blocks = grid.reshape(self.rows, 4, self.cols, 2)
-        bits = np.einsum("rycx,yx->rc", blocks.astype(np.uint8), _BRAILLE_BITS,
-                         dtype=np.uint32).astype(np.uint8)
+        bit = _BRAILLE_BITS[iy & 3, ix & 1]
+        flat = (iy >> 2) * self.cols + (ix >> 1)
+        bits = np.zeros(self.rows * self.cols, dtype=np.uint8)
+        for b in np.unique(bit):  # at most 8 values: OR each into its cells
+            bits[flat[bit == b]] |= b
+        bits = bits.reshape(self.rows, self.cols)
         touched = (bits != 0) & ~self._text
         self._dots |= np.where(touched, bits, 0).astype(np.uint8)
         self.codes[touched] = BRAILLE_BASE + self._dots[touched].astype(np.uint32)
@@ -334,9 +366,13 @@ class Canvas:
     # ----------------------------------------------------------------- output
     def lines(self) -> list[str]:
         """The grid as strings, one per row (trailing spaces kept)."""
-        return ["".join(map(chr, row)) for row in self.codes.tolist()]
+        return self._row_strings().tolist()
 
-    def runs(self, row: int) -> list[tuple[str, int]]:
+    def _row_strings(self) -> np.ndarray:
+        """Each row's code points read as one UCS-4 string (no Python loop over cells)."""
+        return np.ascontiguousarray(self.codes, dtype="<u4").view(f"<U{self.cols}").ravel()
+
+    def runs(self, row: int, text: str | None = None) -> list[tuple[str, int]]:
         """Row ``row`` as runs of equal style: ``[(text, style), ...]``, for colouring.
 
         >>> c = Canvas(4, 1)
@@ -345,11 +381,16 @@ class Canvas:
         [(' ', 0), ('ab', 2), (' ', 0)]
         """
         st = self.styles[row]
-        cut = np.flatnonzero(np.diff(st.astype(np.int16))) + 1
+        cut = np.flatnonzero(st[1:] != st[:-1]) + 1
         bounds = [0, *cut.tolist(), self.cols]
-        codes = self.codes[row].tolist()
-        return [("".join(map(chr, codes[a:b])), int(st[a]))
-                for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+        line = text if text is not None else str(self._row_strings()[row])
+        styles = st[bounds[:-1]].tolist()
+        return [(line[a:b], s) for a, b, s in zip(bounds[:-1], bounds[1:], styles, strict=True)]
+
+    def all_runs(self) -> list[list[tuple[str, int]]]:
+        """:meth:`runs` of every row."""
+        rows = self._row_strings().tolist()
+        return [self.runs(r, rows[r]) for r in range(self.rows)]
 
     def render(self) -> str:
         """The grid as one string, without the trailing spaces of each row."""
