@@ -9,11 +9,11 @@ each one is applied.
 Commands
 --------
 One small frozen dataclass per kind; ``kind`` is the name the recording stores, ``args`` the
-recorded arguments (SI units) and ``source`` who sent it: ``"operator"`` (the console, a
-script) by default, ``"guide"`` for the tour-guide program. They are applied at a cycle
-boundary by :meth:`~Command.apply`: GoTo and Resume go to the navigator, waypoint files are
-loaded into it, doors and obstacles change the simulated world (and are skipped when there is
-none: a replay check of the navigator alone, or a real robot).
+recorded arguments (SI units; ``from_args`` reads them back) and ``source`` who sent it:
+``"operator"`` (the console, a script) by default, ``"guide"`` for the tour-guide program.
+They are applied at a cycle boundary by :meth:`~Command.apply`: GoTo and Resume go to the
+navigator, waypoint files are loaded into it, doors and obstacles change the simulated world
+(and are skipped when there is none: a replay check of the navigator alone, or a real robot).
 
 =========================  ===================  ==========================================
 class                      ``kind``             ``args``
@@ -81,6 +81,37 @@ class SimulatedWorld(Protocol):
     def remove_obstacle(self, oid: int) -> None: ...
 
 
+def _int(v: object, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError(f"{what}: expected an integer, got {v!r}")
+    return v
+
+
+def _bool(v: object, what: str) -> bool:
+    if not isinstance(v, bool):
+        raise ValueError(f"{what}: expected true or false, got {v!r}")
+    return v
+
+
+def _float(v: object, what: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"{what}: expected a number, got {v!r}")
+    return float(v)
+
+
+def _floats(v: object, what: str) -> tuple[float, ...]:
+    if not isinstance(v, list | tuple) or not all(
+            isinstance(x, int | float) and not isinstance(x, bool) for x in v):
+        raise ValueError(f"{what}: expected a list of numbers, got {v!r}")
+    return tuple(float(x) for x in v)
+
+
+def _text(v: object, what: str) -> str:
+    if not isinstance(v, str):
+        raise ValueError(f"{what}: expected a string, got {v!r}")
+    return v
+
+
 @dataclass(frozen=True, slots=True)
 class Command(ABC):
     """Base of the typed commands: ``source`` says who sent it (``"operator"``, ``"guide"``)."""
@@ -92,6 +123,12 @@ class Command(ABC):
     @abstractmethod
     def args(self) -> dict:
         """The arguments as recorded (plain JSON data, SI units)."""
+
+    @classmethod
+    @abstractmethod
+    def from_args(cls, args: dict, source: str) -> Command:
+        """The command of recorded ``args``; ``ValueError`` naming the argument otherwise
+        (``KeyError`` for a missing one)."""
 
     @abstractmethod
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
@@ -109,6 +146,10 @@ class GoTo(Command):
     def args(self) -> dict:
         return {"station": int(self.station)}
 
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> GoTo:
+        return cls(_int(args["station"], "goto station"), source=source)
+
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         navigator.goto(int(self.station))
 
@@ -123,6 +164,10 @@ class Resume(Command):
     @property
     def args(self) -> dict:
         return {"proceed": bool(self.proceed)}
+
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> Resume:
+        return cls(_bool(args["proceed"], "resume proceed"), source=source)
 
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         navigator.resume(bool(self.proceed))
@@ -140,6 +185,11 @@ class SetDoor(Command):
     @property
     def args(self) -> dict:
         return {"x": float(self.x), "y": float(self.y), "open": bool(self.open)}
+
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> SetDoor:
+        return cls(_float(args["x"], "door x"), _float(args["y"], "door y"),
+                   _bool(args["open"], "door open"), source=source)
 
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         if world is not None:
@@ -183,6 +233,17 @@ class AddObstacle(Command):
             args["circle"] = [float(v) for v in self.circle]
         return args
 
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> AddObstacle:
+        box = _floats(args["box"], "obstacle box") if "box" in args else None
+        circle = _floats(args["circle"], "obstacle circle") if "circle" in args else None
+        visible = args.get("visible_to", list(SENSORS))
+        if not isinstance(visible, list | tuple) or not all(isinstance(v, str) for v in visible):
+            raise ValueError(f"obstacle visible_to: expected a list of sensor names, got "
+                             f"{visible!r}")
+        return cls(box=box, circle=circle, visible_to=tuple(visible),  # type: ignore[arg-type]
+                   name=_text(args.get("name", ""), "obstacle name"), source=source)
+
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         if world is not None:
             world.add_obstacle(box=self.box, circle=self.circle,
@@ -200,6 +261,10 @@ class RemoveObstacle(Command):
     def args(self) -> dict:
         return {"id": int(self.id)}
 
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> RemoveObstacle:
+        return cls(_int(args["id"], "remove_obstacle id"), source=source)
+
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         if world is not None:
             world.remove_obstacle(int(self.id))
@@ -216,38 +281,17 @@ class LoadWaypoints(Command):
     def args(self) -> dict:
         return {"text": self.text}
 
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> LoadWaypoints:
+        return cls(_text(args["text"], "waypoints text"), source=source)
+
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         navigator.set_waypoints(parse_interpoints(self.text, navigator.world))
 
 
 COMMAND_KINDS: dict[str, type[Command]] = {c.kind: c for c in (
     GoTo, Resume, SetDoor, AddObstacle, RemoveObstacle, LoadWaypoints)}
-"""Recorded ``kind`` -> its command class."""
-
-
-def _int(v: object, what: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise ValueError(f"{what}: expected an integer, got {v!r}")
-    return v
-
-
-def _bool(v: object, what: str) -> bool:
-    if not isinstance(v, bool):
-        raise ValueError(f"{what}: expected true or false, got {v!r}")
-    return v
-
-
-def _float(v: object, what: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ValueError(f"{what}: expected a number, got {v!r}")
-    return float(v)
-
-
-def _floats(v: object, what: str) -> tuple[float, ...]:
-    if not isinstance(v, list | tuple) or not all(
-            isinstance(x, int | float) and not isinstance(x, bool) for x in v):
-        raise ValueError(f"{what}: expected a list of numbers, got {v!r}")
-    return tuple(float(x) for x in v)
+"""Recorded ``kind`` -> its command class (a new kind: one class here, listed here)."""
 
 
 def command_from_message(kind: str, args: dict, source: str = OPERATOR) -> Command:
@@ -264,37 +308,14 @@ def command_from_message(kind: str, args: dict, source: str = OPERATOR) -> Comma
     if not isinstance(source, str) or not source:
         raise ValueError(f"command {kind!r}: source must be a name such as 'operator', got "
                          f"{source!r}")
+    cls = COMMAND_KINDS.get(kind)
+    if cls is None:
+        raise ValueError(f"unknown command kind {kind!r}; expected one of "
+                         f"{', '.join(COMMAND_KINDS)}")
     try:
-        if kind == "goto":
-            return GoTo(_int(args["station"], "goto station"), source=source)
-        if kind == "resume":
-            return Resume(_bool(args["proceed"], "resume proceed"), source=source)
-        if kind == "door":
-            return SetDoor(_float(args["x"], "door x"), _float(args["y"], "door y"),
-                           _bool(args["open"], "door open"), source=source)
-        if kind == "obstacle":
-            box = _floats(args["box"], "obstacle box") if "box" in args else None
-            circle = _floats(args["circle"], "obstacle circle") if "circle" in args else None
-            visible = args.get("visible_to", list(SENSORS))
-            if not isinstance(visible, list | tuple) or not all(isinstance(v, str)
-                                                                for v in visible):
-                raise ValueError(f"obstacle visible_to: expected a list of sensor names, got "
-                                 f"{visible!r}")
-            name = args.get("name", "")
-            if not isinstance(name, str):
-                raise ValueError(f"obstacle name: expected a string, got {name!r}")
-            return AddObstacle(box=box, circle=circle,  # type: ignore[arg-type]
-                               visible_to=tuple(visible), name=name, source=source)
-        if kind == "remove_obstacle":
-            return RemoveObstacle(_int(args["id"], "remove_obstacle id"), source=source)
-        if kind == "waypoints":
-            if not isinstance(args["text"], str):
-                raise ValueError(f"waypoints: text must be a string, got {args['text']!r}")
-            return LoadWaypoints(args["text"], source=source)
+        return cls.from_args(args, source)
     except KeyError as exc:
         raise ValueError(f"command {kind!r}: missing argument {exc.args[0]!r}") from None
-    raise ValueError(f"unknown command kind {kind!r}; expected one of "
-                     f"{', '.join(COMMAND_KINDS)}")
 
 
 @dataclass(frozen=True, slots=True)
