@@ -11,8 +11,8 @@ Commands
 One small frozen dataclass per kind; ``kind`` is the name the recording stores, ``args`` the
 recorded arguments (SI units; ``from_args`` reads them back) and ``source`` who sent it:
 ``"operator"`` (the console, a script) by default, ``"guide"`` for the tour-guide program.
-They are applied at a cycle boundary by :meth:`~Command.apply`: GoTo and Resume go to the
-navigator, waypoint files are loaded into it, doors and obstacles change the simulated world
+They are applied at a cycle boundary by :meth:`~Command.apply`: GoTo, Resume and Stop go to
+the navigator, waypoint files are loaded into it, doors and obstacles change the simulated world
 (and are skipped when there is none: a replay check of the navigator alone, or a real robot).
 
 =========================  ===================  ==========================================
@@ -20,6 +20,7 @@ class                      ``kind``             ``args``
 =========================  ===================  ==========================================
 :class:`GoTo`              ``goto``             ``{station}``
 :class:`Resume`            ``resume``           ``{proceed}``
+:class:`Stop`              ``stop``             ``{}``
 :class:`SetDoor`           ``door``             ``{x, y, open}`` (m)
 :class:`AddObstacle`       ``obstacle``         ``{visible_to, name, box | circle}`` (m)
 :class:`RemoveObstacle`    ``remove_obstacle``  ``{id}``
@@ -65,6 +66,8 @@ class Navigation(Protocol):
     def goto(self, station: int) -> None: ...
 
     def resume(self, proceed: bool) -> None: ...
+
+    def stop(self) -> None: ...
 
     def set_waypoints(self, waypoints: Waypoints) -> None: ...
 
@@ -171,6 +174,24 @@ class Resume(Command):
 
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         navigator.resume(bool(self.proceed))
+
+
+@dataclass(frozen=True, slots=True)
+class Stop(Command):
+    """Stop: end the running navigation now (ERROR, stopped by operator), robot halted."""
+
+    kind: ClassVar[str] = "stop"
+
+    @property
+    def args(self) -> dict:
+        return {}
+
+    @classmethod
+    def from_args(cls, args: dict, source: str) -> Stop:
+        return cls(source=source)
+
+    def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
+        navigator.stop()
 
 
 @dataclass(frozen=True, slots=True)
@@ -290,7 +311,7 @@ class LoadWaypoints(Command):
 
 
 COMMAND_KINDS: dict[str, type[Command]] = {c.kind: c for c in (
-    GoTo, Resume, SetDoor, AddObstacle, RemoveObstacle, LoadWaypoints)}
+    GoTo, Resume, Stop, SetDoor, AddObstacle, RemoveObstacle, LoadWaypoints)}
 """Recorded ``kind`` -> its command class (a new kind: one class here, listed here)."""
 
 

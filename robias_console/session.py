@@ -49,6 +49,7 @@ from robias_console.record import (
     Resume,
     SessionMeta,
     SetDoor,
+    Stop,
 )
 from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, ScenarioError, parse_scenario
@@ -197,6 +198,10 @@ class Session:
     def resume(self, proceed: bool, *, source: str = OPERATOR) -> None:
         """Queue Resume(continue) (``proceed=True``) or Resume(abort)."""
         self.submit(Resume(bool(proceed), source=source))
+
+    def stop(self, *, source: str = OPERATOR) -> None:
+        """Queue Stop: the running navigation ends (ERROR, stopped by operator)."""
+        self.submit(Stop(source=source))
 
     def set_door(self, at: tuple[float, float], open: bool, *, source: str = OPERATOR) -> None:
         """Queue opening or closing the door whose DOOR centre is ``at`` (m)."""

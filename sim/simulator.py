@@ -32,8 +32,8 @@ from core.doors import find_door_gap
 from core.frames import CYCLE_S, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.interpoints import Waypoints
-from core.truth import TrueObstacle, Truth
 from core.robot import ROBOT_RADIUS
+from core.truth import TrueObstacle, Truth
 from core.world import World
 from sim.contents import (
     DoorState,

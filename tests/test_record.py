@@ -18,6 +18,7 @@ from robias_console.record import (
     RemoveObstacle,
     Resume,
     SetDoor,
+    Stop,
     command_from_message,
 )
 from robias_console.recording import codec
@@ -32,6 +33,7 @@ sources = st.sampled_from(["operator", "guide"]) | st.text(min_size=1, max_size=
 commands = st.one_of(
     st.builds(GoTo, st.integers(-5, 99), source=sources),
     st.builds(Resume, st.booleans(), source=sources),
+    st.builds(Stop, source=sources),
     st.builds(SetDoor, finite, finite, st.booleans(), source=sources),
     st.builds(AddObstacle, box=st.tuples(finite, finite, finite, finite),
               visible_to=st.sampled_from([(), ("laser",), ("sonar",), ("laser", "sonar")]),
@@ -53,7 +55,8 @@ def test_a_recorded_command_reads_back_as_the_same_typed_command(cmd):
     assert codec.decode_command(codec.loads_message(data)) == cmd
 
 
-@given(st.sampled_from(["goto", "resume", "door", "obstacle", "remove_obstacle", "waypoints"]),
+@given(st.sampled_from(["goto", "resume", "stop", "door", "obstacle", "remove_obstacle",
+                        "waypoints"]),
        st.dictionaries(st.sampled_from(["station", "proceed", "x", "y", "open", "box", "circle",
                                         "visible_to", "name", "id", "text"]), json_values,
                        max_size=5))
@@ -83,6 +86,25 @@ def test_commands_of_recordings_made_before_sources_read_as_operator_commands():
     cmds = [c for cy in rec.cycles for c in cy.commands]
     assert [type(c) for c in cmds] == [GoTo, RemoveObstacle, Resume]
     assert {c.source for c in cmds} == {"operator"}
+
+
+def test_a_stop_from_the_guide_is_recorded_and_replays_identically(tmp_path):
+    from robias_console.recording.check import check
+
+    s = Session(MAP)
+    path = tmp_path / "stop.mcap"
+    r = Recorder(path, s.meta, world=s.world, waypoints=s.waypoints)
+    s.add_listener(r.write)
+    s.goto(5)
+    s.run_for(3.0)
+    s.stop(source="guide")
+    stopped = s.step()
+    s.run_for(0.5)
+    r.close(s.outcomes)
+    assert stopped.output.outcome.reason.value == "stopped by operator"
+    rec = read_recording(path)
+    assert [c for c in rec.cycles[stopped.cycle].commands] == [Stop(source="guide")]
+    assert check(rec).ok
 
 
 def test_the_timeline_names_who_sent_each_command(tmp_path):
