@@ -2,17 +2,91 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import typer
 
 from robias_console.commands._run import (
+    FORCE_OPTION,
     MAP_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
     open_session,
+    resolve_scenario,
+    say,
 )
+
+
+def broken_waypoints(map_dir: Path | None, scenario: str | None, seed: int | None):
+    """A :class:`~robias_console.tui.app.MapRepair` when ``map_dir``'s world is good but its
+    ``interpoints.txt`` has errors (the console then opens the editor on it); ``None`` when
+    the map is good, or broken in a way the editor cannot fix (reported as before)."""
+    import functools
+
+    from robias_console import mapfiles
+    from robias_console.paths import default_map_dir
+    from robias_console.session import Session
+    from robias_console.textfile import FileProblem
+    from robias_console.tui.app import MapRepair
+
+    md = map_dir if map_dir is not None else default_map_dir()
+    try:
+        files = mapfiles.load_map(md)
+    except FileProblem:
+        return None
+    errors = files.waypoints.errors
+    if any(d.is_error for d in files.world.diagnostics) or not errors:
+        return None
+    problem = errors[0].format(str(files.interpoints_path))
+    if len(errors) > 1:
+        problem += f"\n({len(errors)} errors in all)"
+    start = functools.partial(Session, md, resolve_scenario(md, scenario), seed)
+    return MapRepair(files.interpoints_path, files.world, problem, start)
+
+
+def console_app(map_dir: Path | None = None, scenario: str | None = None,
+                record: Path | None = None, replay: Path | None = None,
+                seed: int | None = None, paused: bool = False, force: bool = False):
+    """The :class:`~robias_console.tui.app.ConsoleApp` that ``robias console`` runs with these
+    options (exits with a message for bad files)."""
+    from robias_console.tui.app import ConsoleApp
+
+    session = repair = None
+    if replay is None or map_dir is not None or scenario is not None:
+        repair = broken_waypoints(map_dir, scenario, seed)
+        if repair is None:
+            session = open_session(map_dir, scenario, seed, False)
+    if replay is not None:
+        from robias_console.recording.reader import RecordingError, read_recording
+
+        try:
+            if not read_recording(replay).cycles:
+                fail(f"{replay}: no complete cycle recorded: nothing to replay")
+        except RecordingError as exc:
+            fail(str(exc))
+        except OSError as exc:
+            fail(f"{replay}: cannot read: {exc.strerror or exc}")
+    if repair is not None and replay is not None:
+        fail(f"{repair.interpoints_path} has errors: open the console without --replay to fix "
+             "it first")
+    if record is not None and session is None and repair is None:
+        fail("--record needs a live session (leave out --replay, or give --map)")
+    if record is not None and session is not None:
+        from robias_console.recording.target import RecordTargetError, check_target, map_files
+
+        try:
+            check_target(record, force=force,
+                         protect=[*map_files(session.map_dir), *(
+                             [Path(session.scenario.source)] if session.scenario.source
+                             else [])])
+        except RecordTargetError as exc:
+            fail(str(exc))
+    console = ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused,
+                         repair=repair)
+    console.record_force = force
+    return console
 
 
 def register(app: typer.Typer) -> None:
@@ -27,28 +101,21 @@ def register(app: typer.Typer) -> None:
                                     "live session."),
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
+        force: bool = FORCE_OPTION,
     ) -> None:
         """Open the operator console on the map (the IAS floor by default), robot at the start.
 
         Keyboard only, 80x24 or larger, works over SSH; NO_COLOR is honoured. Keys are shown
         in the footer (g GoTo, r Resume, space run/pause, +/- speed, e editor, o replay,
         q quit). With --replay the console plays that recording and nothing is simulated.
-        Exit 0 on quit, 2 for bad files.
+        A map whose interpoints.txt has errors opens in the editor, with navigation refused
+        until the file is valid. Exit 0 on quit, 2 for bad files; SIGTERM or SIGHUP (a dropped
+        SSH link) quit like q, closing the recording, with exit 143 or 129.
         """
-        from robias_console.tui.app import ConsoleApp
+        from robias_console.signals import run_app
 
-        session = None
-        if replay is None or map_dir is not None or scenario is not None:
-            session = open_session(map_dir, scenario, seed, False)
-        if replay is not None:
-            from robias_console.recording.reader import RecordingError, read_recording
-
-            try:
-                read_recording(replay)
-            except RecordingError as exc:
-                fail(str(exc))
-            except OSError as exc:
-                fail(f"{replay}: cannot read: {exc.strerror or exc}")
-        if record is not None and session is None:
-            fail("--record needs a live session (leave out --replay, or give --map)")
-        ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()
+        signum = run_app(console_app(map_dir, scenario, record, replay, seed, paused, force))
+        if signum is not None:  # SIGTERM or SIGHUP: the app quit and closed its recording
+            say(f"stopped by {signal.Signals(signum).name}"
+                + (f"; the recording {record} is closed" if record is not None else ""))
+            raise typer.Exit(128 + signum)
