@@ -20,8 +20,9 @@ section makes it incomplete. A file that simply stops (a killed writer) is not "
 
 Example
 -------
->>> i = check_integrity(Path("recordings/nominal_leg.mcap"))  # doctest: +SKIP
->>> i.ended, i.data_intact, i.damage                          # doctest: +SKIP
+>>> from robias_console.recording.golden import RECORDINGS
+>>> i = check_integrity(RECORDINGS / "nominal_leg.mcap")
+>>> i.ended, i.data_intact, i.damage
 (True, True, None)
 """
 

@@ -35,7 +35,7 @@ def summarize(rec: Recording) -> dict:
         "bytes": rec.file_size,
         "complete": rec.complete,
         "problem": rec.problem,
-        "damage": getattr(rec, "damage", None),
+        "damage": rec.damage,
         "format_version": rec.format_version,
         "software_version": rec.software_version,
         "library": rec.library,

@@ -141,7 +141,7 @@ class Recorder:
         self._flush_bytes = int(flush_bytes)
         self._target = RecordingTarget.open(
             self.path, force=force,
-            protect=[*map_files(getattr(meta, "map_dir", None)), *protect])
+            protect=[*map_files(meta.map_dir), *protect])
         self.partial_path = self._target.partial
         self._file = self._target.file  # closed (and renamed) in close()
         self._mcap = Writer(self._file, chunk_size=_NEVER, compression=CompressionType.ZSTD,
