@@ -509,7 +509,7 @@ def check_against_world(scenario: Scenario, world: World, waypoints: Waypoints) 
     ...     print(str(exc)[:61])
     s.toml: `start`: the robot (radius 270 mm) at (2000, 1500) mm
     """
-    from sim.robot import ROBOT_RADIUS
+    from core.robot import ROBOT_RADIUS
     from sim.simulator import start_pose
 
     src = scenario.source or scenario.name
