@@ -20,6 +20,7 @@ class                      ``kind``             ``args``
 =========================  ===================  ==========================================
 :class:`GoTo`              ``goto``             ``{station}``
 :class:`Resume`            ``resume``           ``{proceed}``
+:class:`Stop`              ``stop``             ``{}``
 :class:`SetDoor`           ``door``             ``{x, y, open}`` (m)
 :class:`AddObstacle`       ``obstacle``         ``{visible_to, name, box | circle}`` (m)
 :class:`RemoveObstacle`    ``remove_obstacle``  ``{id}``
@@ -65,6 +66,8 @@ class Navigation(Protocol):
     def goto(self, station: int) -> None: ...
 
     def resume(self, proceed: bool) -> None: ...
+
+    def stop(self) -> None: ...
 
     def set_waypoints(self, waypoints: Waypoints) -> None: ...
 
@@ -126,6 +129,20 @@ class Resume(Command):
 
     def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
         navigator.resume(bool(self.proceed))
+
+
+@dataclass(frozen=True, slots=True)
+class Stop(Command):
+    """Operator stop: the running navigation ends, ERROR ``stopped by operator``."""
+
+    kind: ClassVar[str] = "stop"
+
+    @property
+    def args(self) -> dict:
+        return {}
+
+    def apply(self, navigator: Navigation, world: SimulatedWorld | None) -> None:
+        navigator.stop()
 
 
 @dataclass(frozen=True, slots=True)
@@ -221,7 +238,7 @@ class LoadWaypoints(Command):
 
 
 COMMAND_KINDS: dict[str, type[Command]] = {c.kind: c for c in (
-    GoTo, Resume, SetDoor, AddObstacle, RemoveObstacle, LoadWaypoints)}
+    GoTo, Resume, Stop, SetDoor, AddObstacle, RemoveObstacle, LoadWaypoints)}
 """Recorded ``kind`` -> its command class."""
 
 
@@ -269,6 +286,8 @@ def command_from_message(kind: str, args: dict, source: str = OPERATOR) -> Comma
             return GoTo(_int(args["station"], "goto station"), source=source)
         if kind == "resume":
             return Resume(_bool(args["proceed"], "resume proceed"), source=source)
+        if kind == "stop":
+            return Stop(source=source)
         if kind == "door":
             return SetDoor(_float(args["x"], "door x"), _float(args["y"], "door y"),
                            _bool(args["open"], "door open"), source=source)

@@ -3,9 +3,14 @@
 Every change is parsed at once with :func:`core.interpoints.parse_interpoints` against the
 world (a few milliseconds for the IAS file): the text area marks the lines, the list below it
 names each problem (Enter jumps to it), the hint line explains the selected one, and the
-mini-map shows the points and edges as they are now. ``ctrl+s`` saves atomically (a file with
-errors is saved as a draft, after a question, and is not loaded); ``ctrl+l`` asks the app to load
-the text into the navigator, which it does only when the navigator is idle.
+mini-map shows the points and edges as they are now. ``ctrl+s`` saves atomically; a text
+with errors is never written over the file the robot uses: after a question it goes to a draft
+beside it (``interpoints.txt.draft``, :func:`draft_path`), which the editor reopens next time
+while it is newer than the file. ``ctrl+l`` asks the app to load the text into the navigator,
+which it does only when the navigator is idle.
+
+When the console started on a waypoint file with errors there is no navigator yet: the editor
+is then ``required`` (it cannot be left) until a valid save lets the app start the session.
 """
 
 from __future__ import annotations
@@ -31,13 +36,52 @@ from robias_console.tui.atomic import (
     changed_on_disk,
     read_text_stamped,
 )
-from robias_console.tui.dialogs import ConfirmPrompt
+from robias_console.tui.dialogs import ConfirmPrompt, PathPrompt
 from robias_console.tui.editor_area import InterpointsArea
 from robias_console.tui.key_footer import KeyFooter
 from robias_console.tui.minimap import MiniMap
 
-EDITOR_KEYS = (("ctrl+s", "Save"), ("ctrl+l", "Load"), ("f8", "Next problem"),
-               ("tab", "Problems"), ("ctrl+r", "Revert"), ("esc", "Leave"))
+
+def draft_path(path: Path) -> Path:
+    """Where a text with errors is saved instead of ``path``.
+
+    >>> draft_path(Path("maps/ias/interpoints.txt")).as_posix()
+    'maps/ias/interpoints.txt.draft'
+    """
+    return path.with_name(path.name + ".draft")
+
+
+def _newer_draft(path: Path) -> Path | None:
+    """The draft beside ``path`` if there is one at least as new as ``path`` itself."""
+    draft = draft_path(path)
+    try:
+        d = draft.stat().st_mtime_ns
+    except OSError:
+        return None
+    try:
+        return draft if d >= path.stat().st_mtime_ns else None
+    except OSError:
+        return draft
+
+
+def hint_text(d: Diagnostic) -> Text:
+    """The selected problem in words: where, what, and how to fix it.
+
+    >>> from core.diagnostics import Severity
+    >>> d = Diagnostic(Severity.ERROR, 35, 8, 10, "E205", "expected a point number, got `3x`",
+    ...                "write `EDGE A B` with whole point numbers")
+    >>> print(hint_text(d).plain)
+    Error on line 35, column 8: expected a point number, got `3x`.
+    To fix it: write `EDGE A B` with whole point numbers (E205)
+    """
+    t = Text(f"{'Error' if d.is_error else 'Warning'} on line {d.line}, column {d.col}: ",
+             style="bold red" if d.is_error else "yellow")
+    t.append(d.message.rstrip(".") + ".")
+    if d.hint:
+        t.append("\nTo fix it: ", style="bold")
+        t.append(d.hint, style="italic")
+    t.append(f" ({d.code})", style="dim")
+    return t
 
 
 def diagnostic_label(d: Diagnostic) -> Text:
@@ -52,11 +96,15 @@ class EditorScreen(Screen):
     """Edits one ``interpoints.txt``; stays installed so that unsaved text survives leaving it."""
 
     BINDINGS = [
-        Binding("ctrl+s", "save", "Save", priority=True),
-        Binding("ctrl+l", "load", "Load into navigator", priority=True),
+        Binding("ctrl+s", "save", "Save", key_display="ctrl+s", priority=True),
+        Binding("ctrl+l", "load", "Load", key_display="ctrl+l", priority=True),
         Binding("f8", "next_problem", "Next problem", priority=True),
-        Binding("ctrl+r", "revert", "Revert to disk", priority=True),
-        Binding("escape", "leave", "Leave"),
+        Binding("tab", "app.focus_next", "Problems"),
+        Binding("ctrl+r", "revert", "Revert", key_display="ctrl+r", priority=True),
+        Binding("ctrl+f", "find", "Find", key_display="ctrl+f", priority=True),
+        Binding("f3", "find_again", "Find next", show=False),
+        Binding("ctrl+g", "goto_line", "Go to line", key_display="ctrl+g", priority=True),
+        Binding("escape", "leave", "Leave", key_display="esc"),
     ]
 
     modified: reactive[bool] = reactive(False)
@@ -78,16 +126,26 @@ class EditorScreen(Screen):
             self.path = path
             self.draft = draft
 
-    def __init__(self, path: Path, world: World, *, name: str | None = None):
+    def __init__(self, path: Path, world: World, *, name: str | None = None,
+                 required: bool = False):
         super().__init__(name=name)
         self.path = Path(path)
         self.world = world
+        self.required = required
+        self._needle = ""  # the text ctrl+f looks for
         try:
             text, self.stamp = read_text_stamped(self.path)
         except FileNotFoundError:
             text, self.stamp = "", None
         self._saved_text = text
+        self.draft: Path | None = _newer_draft(self.path)
+        if self.draft is not None:  # go on where the last (broken) save left off
+            try:
+                text, _ = read_text_stamped(self.draft)
+            except (OSError, ValueError):
+                self.draft = None
         self._initial = text
+        self.set_reactive(EditorScreen.modified, text != self._saved_text)
         self.set_reactive(EditorScreen.waypoints, parse_interpoints(text, world))
 
     def compose(self) -> ComposeResult:
@@ -103,9 +161,11 @@ class EditorScreen(Screen):
         yield KeyFooter(id="editor-footer")
 
     def on_mount(self) -> None:
-        self.query_one(KeyFooter).keys = EDITOR_KEYS
         self._show(self.waypoints)
         self.query_one(InterpointsArea).focus()
+        if self.draft is not None:
+            self.notify(f"Editing the draft {self.draft.name} (newer than {self.path.name}); "
+                        "ctrl+r goes back to the file.", timeout=8)
 
     def on_screen_resume(self) -> None:
         """Coming back to the editor: pick up a change made on disk meanwhile, or warn."""
@@ -139,7 +199,11 @@ class EditorScreen(Screen):
     def _show_title(self) -> None:
         mark = " [modified]" if self.modified else ""
         shown = f"{self.path.parent.name}/{self.path.name}"  # the map folder and the file
-        self.query_one("#editor-title", Static).update(Text(f"{shown}{mark}", style="bold"))
+        title = Text(f"{shown}{mark}", style="bold")
+        if self.required:
+            title.append("  navigation refused until this file is valid: fix it, ctrl+s",
+                         style="bold reverse")
+        self.query_one("#editor-title", Static).update(title)
 
     def _show(self, waypoints: Waypoints) -> None:
         diags = waypoints.diagnostics
@@ -173,9 +237,7 @@ class EditorScreen(Screen):
         if d is None:
             hint.update(Text("no problems", style="green"))
         else:
-            t = Text(f"{d.code} {d.line}:{d.col} ", style="bold red" if d.is_error else "yellow")
-            t.append(f"hint: {d.hint}" if d.hint else d.message, style="italic" if d.hint else "")
-            hint.update(t)
+            hint.update(hint_text(d))
 
     def on_option_list_option_highlighted(self, event: OptionList.OptionHighlighted) -> None:
         self._show_hint()
@@ -203,6 +265,45 @@ class EditorScreen(Screen):
         after = [i for i, d in enumerate(diags) if d.line > row]
         self.jump_to(after[0] if after else 0)
 
+    # -- finding -----------------------------------------------------------------------------
+    def action_find(self) -> None:
+        """Ask for a text and select its next occurrence (F3 finds it again)."""
+        def found(text: str | None) -> None:
+            if text:
+                self._needle = text
+                self.action_find_again()
+        self.app.push_screen(PathPrompt("Find (Enter: next occurrence, F3: again)",
+                                        value=self._needle,
+                                        placeholder="text to find"), found)
+
+    def action_find_again(self) -> None:
+        area = self.query_one(InterpointsArea)
+        needle = self._needle
+        if not needle:
+            self.action_find()
+        elif area.find_next(needle):
+            area.focus()
+        else:
+            self.notify(f"`{needle}` is not in the text.", markup=False)
+
+    def action_goto_line(self) -> None:
+        """Ask for a line number and put the cursor at its start."""
+        area = self.query_one(InterpointsArea)
+
+        def chosen(text: str | None) -> None:
+            if not text:
+                return
+            try:
+                line = int(text)
+            except ValueError:
+                self.notify(f"`{text}` is not a line number", severity="warning", markup=False)
+                return
+            line = min(max(line, 1), area.document.line_count)
+            area.move_cursor((line - 1, 0), center=True)
+            area.focus()
+        self.app.push_screen(PathPrompt(f"Go to line (1..{area.document.line_count})",
+                                        placeholder="line number"), chosen)
+
     # -- saving and loading ------------------------------------------------------------------
     def action_save(self) -> None:
         text = self.text
@@ -212,12 +313,24 @@ class EditorScreen(Screen):
                 if yes:
                     self._save(text, draft=True)
             self.app.push_screen(ConfirmPrompt(
-                f"The file has {n_err} error(s). Save it as a draft? It will not be loaded."),
-                answer)
+                f"The text has {n_err} error(s). Save it as a draft "
+                f"({draft_path(self.path).name})? {self.path.name} stays as it is and "
+                "nothing is loaded."), answer)
         else:
             self._save(text, draft=False)
 
     def _save(self, text: str, draft: bool, force: bool = False) -> None:
+        if draft:  # never over the file the robot uses
+            target = draft_path(self.path)
+            try:
+                atomic_write_text(target, text, None, force=True)
+            except OSError as exc:
+                self.notify(f"Draft not saved: {exc}", severity="error")
+                return
+            self.draft = target
+            self.notify(f"Saved the draft {target.name}; {self.path.name} is unchanged")
+            self.post_message(self.Saved(target, True))
+            return
         try:
             self.stamp = atomic_write_text(self.path, text, self.stamp, force=force)
         except ExternalChangeError as exc:
@@ -231,8 +344,19 @@ class EditorScreen(Screen):
             return
         self._saved_text = text
         self.modified = self.text != text
-        self.notify(f"Saved {self.path.name}" + (" as a draft (not loadable)" if draft else ""))
-        self.post_message(self.Saved(self.path, draft))
+        self._drop_draft()
+        self.notify(f"Saved {self.path.name}")
+        self.post_message(self.Saved(self.path, False))
+
+    def _drop_draft(self) -> None:
+        """The file is good now: an older draft beside it would only mislead."""
+        draft, self.draft = draft_path(self.path), None
+        try:
+            draft.unlink()
+        except FileNotFoundError:
+            pass
+        except OSError as exc:
+            self.notify(f"Cannot remove the old draft {draft.name}: {exc}", severity="warning")
 
     def action_load(self) -> None:
         if not self.waypoints.ok:
@@ -262,6 +386,10 @@ class EditorScreen(Screen):
         self.waypoints = parse_interpoints(text, self.world)
 
     def action_leave(self) -> None:
+        if self.required:
+            self.notify(f"There is no navigator until {self.path.name} is valid: fix the "
+                        "errors and save (ctrl+s), or quit (ctrl+q).", severity="warning")
+            return
         if not self.modified:
             self.dismiss()
             return
