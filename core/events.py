@@ -36,6 +36,7 @@ class Reason(StrEnum):
     SENSOR_MISSING = "sensor missing"
     INVALID_TARGET = "invalid target"
     ABORTED = "aborted"
+    STOPPED = "stopped by operator"
 
 
 VISITOR_MESSAGES: dict[Reason, str] = {
@@ -47,6 +48,7 @@ VISITOR_MESSAGES: dict[Reason, str] = {
     Reason.SENSOR_MISSING: "One of my sensors is not working, please call the operator",
     Reason.INVALID_TARGET: "I don't know that station",
     Reason.ABORTED: "Tour stopped",
+    Reason.STOPPED: "The operator has stopped me, please wait",
 }
 
 

@@ -204,6 +204,13 @@ class Navigator:
         """Resume(action) after an ERROR: continue to the same target, or end without it."""
         self._pending.append(("resume", bool(proceed)))
 
+    def stop(self) -> None:
+        """Stop: applied at the next :meth:`step`, which ends the running navigation in
+        whatever state it is (also while waiting for Resume) with the robot halted and the
+        outcome ERROR, reason ``stopped by operator``. With nothing running it is refused (an
+        event, no outcome)."""
+        self._pending.append(("stop", None))
+
     # ------------------------------------------------------------------ estimate
     @property
     def estimate(self) -> Pose:
@@ -307,6 +314,13 @@ class Navigator:
             else:
                 self._event("resume", "Resume(false): the tour ends here")
                 self._finish(Reason.ABORTED)
+        elif kind == "stop":
+            if self.state in (NavState.READY, NavState.DONE):
+                self._event("refused", "Stop refused: no navigation is running")
+                return
+            self._event("stop", f"Stop: the operator stopped the navigation in {self.state.value}")
+            self._fix_point = None  # a localization asked for is not taken any more
+            self._finish(Reason.STOPPED)
 
     def _plan(self) -> None:
         self.state = NavState.PLANNING
