@@ -32,7 +32,7 @@ class SessionError(Exception):
 class OperatorCommand:
     """An operator's command, applied at the start of cycle ``cycle``.
 
-    Kinds: ``goto`` {station}, ``resume`` {proceed}, ``door`` {x, y, open} (m),
+    Kinds: ``goto`` {station}, ``resume`` {proceed}, ``stop`` {}, ``door`` {x, y, open} (m),
     ``obstacle`` {box: [x1, y1, x2, y2]} or {circle: [x, y, r]} (m, optional ``visible_to``,
     ``name``), ``remove_obstacle`` {id}, ``waypoints`` {text} (an ``interpoints.txt`` loaded
     into the idle navigator).
@@ -138,6 +138,9 @@ class Session:
 
     def resume(self, proceed: bool) -> None:
         self._queue.append(("resume", {"proceed": bool(proceed)}))
+
+    def stop(self) -> None:
+        self._queue.append(("stop", {}))
 
     def set_door(self, at: tuple[float, float], open: bool) -> None:
         self._queue.append(("door", {"x": float(at[0]), "y": float(at[1]), "open": bool(open)}))
@@ -248,6 +251,8 @@ def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator
         navigator.goto(int(a["station"]))
     elif command.kind == "resume":
         navigator.resume(bool(a["proceed"]))
+    elif command.kind == "stop":
+        navigator.stop()
     elif command.kind == "waypoints":
         navigator.set_waypoints(parse_interpoints(a["text"], navigator.world))
     elif sim is None:

@@ -13,6 +13,7 @@ from robias_console.commands._run import (
     fail,
     open_session,
 )
+from robias_console.commands.serve import SOCKET_OPTION
 
 
 def register(app: typer.Typer) -> None:
@@ -27,6 +28,9 @@ def register(app: typer.Typer) -> None:
                                     "live session."),
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
+        listen: bool = typer.Option(False, "--listen", help="Serve GoTo/Resume to a tour-guide "
+                                    "program on a local socket (docs/guide-protocol.md)."),
+        socket_path: Path = SOCKET_OPTION,
     ) -> None:
         """Open the operator console on the map (the IAS floor by default), robot at the start.
 
@@ -51,4 +55,9 @@ def register(app: typer.Typer) -> None:
                 fail(f"{replay}: cannot read: {exc.strerror or exc}")
         if record is not None and session is None:
             fail("--record needs a live session (leave out --replay, or give --map)")
-        ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused).run()
+        app_class = ConsoleApp
+        if listen or socket_path is not None:  # the tour guide's socket (robias_console.guide)
+            from robias_console.guide.console import listening_app
+
+            app_class = listening_app(session, socket_path, fail)
+        app_class(session, record_path=record, replay_path=replay, start_paused=paused).run()
