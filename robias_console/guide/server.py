@@ -2,10 +2,11 @@
 
 One asyncio task per connection reads bytes, splits them into lines
 (:class:`~robias_console.guide.protocol.LineFramer`) and answers each request. ``status``,
-``stop`` and ``subscribe`` are answered in order, at once; ``goto`` and ``resume`` run as
-tasks of their own, so that a client may ask ``status`` (or ``stop``) while its ``goto``
-blocks; responses carry the request's ``id``. A request without ``id`` (a notification) is
-carried out and not answered, as JSON-RPC says.
+``stop`` and ``subscribe`` are answered in order, at once; ``goto`` and ``resume`` are
+answered by tasks of their own when the navigation ends, so that a client may ask ``status``
+(or ``stop``) while its ``goto`` blocks; responses carry the request's ``id``. Requests take
+effect in the order they arrive: a ``status`` sent right after a ``goto`` already sees it.
+A request without ``id`` (a notification) is carried out and not answered, as JSON-RPC says.
 
 Nothing a client sends or does ends the server: bad lines get their error response, an
 exception inside a method is an Internal error (-32603), a client that disconnects is
@@ -152,25 +153,36 @@ class GuideServer:
         if isinstance(req, dict):  # the error response it deserves
             conn.send(req)
             return
-        if req.method in p.BLOCKING:
-            call = asyncio.create_task(self._answer(req, conn))
+        try:
+            value = self.service.call(req.method, req.params, conn, conn.notify)
+        except RpcError as exc:
+            self._reply(conn, req, p.error(req.id, exc.code, exc.message, exc.data))
+            return
+        except Exception as exc:  # a bug must not end the server: say so and go on
+            log.exception("guide: %s failed", req.method)
+            self._reply(conn, req, p.error(req.id, p.INTERNAL_ERROR,
+                                           f"Internal error: {type(exc).__name__}: {exc}"))
+            return
+        if isinstance(value, asyncio.Future):  # goto/resume: answered when it ends
+            call = asyncio.create_task(self._answer_later(req, conn, value))
             calls.add(call)
             call.add_done_callback(calls.discard)
         else:
-            await self._answer(req, conn)
+            self._reply(conn, req, p.result(req.id, value))
 
-    async def _answer(self, req: p.Request, conn: _Connection) -> None:
+    def _reply(self, conn: _Connection, req: p.Request, response: dict) -> None:
+        if not req.notify:
+            conn.send(response)
+
+    async def _answer_later(self, req: p.Request, conn: _Connection,
+                            future: asyncio.Future) -> None:
         try:
-            value = await self.service.call(req.method, req.params, conn, conn.notify)
-            response = p.result(req.id, value)
+            response = p.result(req.id, await future)
         except RpcError as exc:
             response = p.error(req.id, exc.code, exc.message, exc.data)
         except asyncio.CancelledError:
+            response = p.error(req.id, p.INTERNAL_ERROR, "the server is shutting down")
+            self._reply(conn, req, response)
             raise
-        except Exception as exc:  # a bug must not end the server: say so and go on
-            log.exception("guide: %s failed", req.method)
-            response = p.error(req.id, p.INTERNAL_ERROR,
-                               f"Internal error: {type(exc).__name__}: {exc}")
-        if not req.notify:
-            conn.send(response)
-            await self._drain(conn)
+        self._reply(conn, req, response)
+        await self._drain(conn)

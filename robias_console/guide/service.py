@@ -22,7 +22,7 @@ Examples
 >>> from robias_console.session import Session
 >>> import asyncio
 >>> service = GuideService(Session())
->>> asyncio.run(service.call("status", {}))["state"]
+>>> service.call("status", {})["state"]
 'ready'
 """
 
@@ -107,9 +107,8 @@ class GuideService:
     def close(self) -> None:
         """Stop listening; a waiting call is answered with an internal error."""
         self.session.remove_listener(self._on_cycle)
-        if self._call is not None and not self._call.future.done():
-            self._call.future.set_exception(RpcError(p.INTERNAL_ERROR,
-                                                     "the server is shutting down"))
+        if self._call is not None:
+            self._call.future.cancel()
         self._call = None
         self._subscribers.clear()
 
@@ -149,9 +148,14 @@ class GuideService:
         }
 
     # -- methods ------------------------------------------------------------------------
-    async def call(self, method: str, params: dict | list, conn: object = None,
-                   send: Callable[[dict], None] | None = None) -> object:
-        """Run ``method`` with ``params`` (checked here); raises :class:`RpcError`."""
+    def call(self, method: str, params: dict | list, conn: object = None,
+             send: Callable[[dict], None] | None = None) -> object:
+        """Carry out ``method`` with ``params`` (checked here), now.
+
+        Returns the result, or for ``goto``/``resume`` an :class:`asyncio.Future` of it that
+        is set when the navigation ends (the command itself is queued now, so requests take
+        effect in the order they arrive). Raises :class:`RpcError`.
+        """
         try:
             args = p.check_params(method, params)
         except p.ParamsError as exc:
@@ -166,11 +170,12 @@ class GuideService:
         if method == "stop":
             return self._stop()
         if method == "goto":
-            return await self._goto(args["station"])
-        return await self._resume(args["proceed"])
+            return self._goto(args["station"])
+        return self._resume(args["proceed"])
 
     def forget(self, conn: object) -> None:
         """A connection left: no more notifications for it (its navigation goes on)."""
+
         self._subscribers.pop(conn, None)
 
     def _refuse_busy(self) -> None:
@@ -181,14 +186,14 @@ class GuideService:
                        {"target": target, "state": state,
                         "waiting": self._call.method if self._call else None})
 
-    async def _goto(self, station: int) -> dict:
+    def _goto(self, station: int) -> asyncio.Future:
         if self.busy:
             self._refuse_busy()
         self._note(f"tour guide: GoTo {station}", self.session.time)
         self.session.goto(station)
-        return await self._wait("goto", station)
+        return self._wait("goto", station)
 
-    async def _resume(self, proceed: bool) -> dict:
+    def _resume(self, proceed: bool) -> asyncio.Future:
         if self._call is not None or self._queued:
             self._refuse_busy()
         if self._current_state() != NavState.WAIT_RESUME.value:
@@ -197,19 +202,14 @@ class GuideService:
         self._note(f"tour guide: Resume {'continue' if proceed else 'abort'}",
                    self.session.time)
         self.session.resume(proceed)
-        return await self._wait("resume", self._target())
+        return self._wait("resume", self._target())
 
-    async def _wait(self, method: str, station: int | None) -> dict:
+    def _wait(self, method: str, station: int | None) -> asyncio.Future:
         future = asyncio.get_running_loop().create_future()
         self._call = _Call(method, station, future)
         self._queued = True
         self._wake()
-        try:
-            return await future
-        finally:
-            if self._call is not None and self._call.future is future:
-                self._call = None
-                self._queued = False
+        return future
 
     def _stop(self) -> dict:
         state = self._current_state()
