@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import asyncio
 import functools
+import inspect
 from collections.abc import Callable
 from pathlib import Path
 
@@ -68,12 +69,22 @@ class ConsoleGuide:
             endpoint.release(self.path, endpoint.identity(self.path))
 
 
+def _css_of(cls: type) -> list[Path]:
+    """``cls.CSS_PATH`` as absolute paths (Textual reads a relative one from the module
+    of the class that names it, which would be this one for a subclass)."""
+    paths = cls.CSS_PATH if isinstance(cls.CSS_PATH, (list, tuple)) else [cls.CSS_PATH]
+    here = Path(inspect.getfile(cls)).parent
+    return [here / p for p in paths if p]
+
+
 class ListeningConsoleApp(ConsoleApp):
     """The operator console serving the tour-guide socket ``guide`` while it runs.
 
     Textual calls the mount and unmount handlers of every class of the app, so the console's
     own start and end are unchanged; this class only adds the server's.
     """
+
+    CSS_PATH = _css_of(ConsoleApp)
 
     def __init__(self, session, *, guide: ConsoleGuide, **kwargs):
         if session is None:
