@@ -105,7 +105,8 @@ class GuideService:
         session.add_listener(self._on_cycle)
 
     def close(self) -> None:
-        """Stop listening; a waiting call is answered with an internal error."""
+        """Stop listening; a waiting call is cancelled (the server answers it with an
+        Internal error, "the server is shutting down")."""
         self.session.remove_listener(self._on_cycle)
         if self._call is not None:
             self._call.future.cancel()
@@ -175,7 +176,6 @@ class GuideService:
 
     def forget(self, conn: object) -> None:
         """A connection left: no more notifications for it (its navigation goes on)."""
-
         self._subscribers.pop(conn, None)
 
     def _refuse_busy(self) -> None:
