@@ -84,6 +84,14 @@ def test_door_closed_gives_error_then_resume_false_gives_aborted(door_closed):
     assert c.call("status")["result"]["state"] == "ready"
 
 
+def test_resume_true_answers_when_that_navigation_ends_here_at_the_shut_door_again(door_closed):
+    c = RawClient(door_closed)
+    assert c.call("goto", {"station": 3})["result"]["reason"] == "door closed"
+    again = c.call("resume", {"proceed": True})["result"]
+    assert (again["outcome"], again["reason"], again["station"]) == ("ERROR", "door closed", 3)
+    assert c.call("resume", [False])["result"]["reason"] == "aborted"
+
+
 def test_resume_with_nothing_to_resume_is_the_not_waiting_error(nominal):
     reply = RawClient(nominal).call("resume", {"proceed": True})
     assert reply["error"]["code"] == -32001
