@@ -237,13 +237,18 @@ class GuideService:
         for c in rec.commands:
             self._publish(rec.cycle, t, {"kind": "command", "command": c.kind,
                                          "args": c.args, "source": _source(c)})
-        state = out.state.value
-        if state != self._state:
-            self._publish(rec.cycle, t, {"kind": "state", "state": state,
-                                         "previous": self._state})
-            self._state = state
+        state, told = out.state.value, False
         for e in out.events:
-            self._publish(rec.cycle, t, {"kind": e.kind, "text": e.text, "data": e.data})
+            body = {"kind": e.kind, "text": e.text, "data": e.data}
+            if e.kind == "state":  # a navigator that reports its own transitions
+                told = True
+                body.update(state=e.data.get("to"), previous=e.data.get("from"))
+            self._publish(rec.cycle, t, body)
+        if state != self._state and not told:
+            self._publish(rec.cycle, t, {"kind": "state", "text": f"{self._state} -> {state}",
+                                         "data": {"from": self._state, "to": state},
+                                         "state": state, "previous": self._state})
+        self._state = state
         if out.outcome is not None:
             answer = outcome_dict(out.outcome, t)
             self.last_outcome = answer
