@@ -14,9 +14,11 @@ import threading
 from pathlib import Path
 
 import pytest
+import typer
 from typer.testing import CliRunner
 
 from robias_console.cli import app
+from robias_console.commands.serve import bind_socket
 from tests.guidehelpers import RawClient, Served
 
 HALL = Path(__file__).parent / "data" / "guide_hall"  # stations 2, 3, 4 in a row, 2 m apart
@@ -235,14 +237,15 @@ def test_the_default_socket_is_0600_in_a_directory_only_its_owner_can_enter(tmp_
     assert code == 0 and not path.exists()  # SIGTERM ends it cleanly and removes the socket
 
 
-def test_a_socket_directory_others_may_enter_is_refused(tmp_path):
+def test_a_socket_directory_others_may_enter_is_refused_as_bad_usage(tmp_path, capsys):
     shared = tmp_path / "shared"
     shared.mkdir()
     shared.chmod(0o755)
-    server = Served(shared / "guide.sock")
-    server.proc.wait(timeout=60)
-    code, err = server.close()
-    assert code == 2 and "group or others may enter it" in err and "Traceback" not in err
+    with pytest.raises(typer.Exit) as exc:
+        bind_socket(shared / "guide.sock")  # what serve and console --listen do first
+    assert exc.value.exit_code == 2
+    assert "group or others may enter it" in capsys.readouterr().err
+    assert not (shared / "guide.sock").exists()
 
 
 def test_a_stale_socket_is_replaced(tmp_path):
