@@ -37,6 +37,42 @@ def _client(socket_path: Path | None):
              (f" ({json.dumps(exc.data)})" if exc.data is not None else ""))
 
 
+@contextmanager
+def _progress(socket_path: Path | None, what: str):
+    """On a terminal, a status line (state, waypoint, simulated time) while a call blocks:
+    a second connection asks ``status`` twice a second."""
+    from rich.console import Console
+
+    err = Console(stderr=True)
+    if not err.is_terminal:
+        yield lambda text: None
+        return
+    import threading
+
+    from robias_console.guide.client import GuideClient, GuideError, GuideUnavailable
+
+    done, label = threading.Event(), [what]
+
+    def poll(status) -> None:
+        try:
+            with GuideClient(socket_path, timeout_s=5) as c:
+                while not done.wait(0.5):
+                    s = c.status()
+                    wp = f", to point {s['waypoint']}" if s.get("waypoint") else ""
+                    status.update(f"{label[0]}: {s['state']}{wp}, {s['time']:.0f} s simulated")
+        except (GuideUnavailable, GuideError):
+            pass
+
+    with err.status(what) as status:
+        t = threading.Thread(target=poll, args=(status,), daemon=True)
+        t.start()
+        try:
+            yield lambda text: label.__setitem__(0, text)
+        finally:
+            done.set()
+            t.join(2)
+
+
 def _line(what: str, answer: dict) -> str:
     return f"{what}: {answer['outcome']} ({answer['reason']}) -- \"{answer['message']}\""
 
@@ -53,7 +89,7 @@ def goto_cmd(station: int = typer.Argument(..., help="Station number (2..31)."),
 
     Exit 0 OK, 1 ERROR, 2 no server or busy.
     """
-    with _client(socket_path) as c:
+    with _client(socket_path) as c, _progress(socket_path, f"GoTo({station})"):
         answer = c.goto(station)
     _answer(f"GoTo({station})", answer, as_json)
 
@@ -68,7 +104,7 @@ def resume_cmd(action: str = typer.Argument(..., help="continue or abort."),
     proceed = PROCEED.get(action.lower())
     if proceed is None:
         fail(f"resume takes `continue` or `abort`, not {action!r}")
-    with _client(socket_path) as c:
+    with _client(socket_path) as c, _progress(socket_path, f"Resume({action})"):
         answer = c.resume(bool(proceed))
     _answer(f"Resume({'continue' if proceed else 'abort'})", answer, as_json)
 
@@ -142,12 +178,17 @@ def tour_cmd(
     say: Callable[[str], None] = (lambda text: None) if as_json else \
         (lambda text: typer.echo(f"  guide to the visitors: \"{text}\""))
 
-    def leg_done(leg) -> None:
-        if not as_json:
-            typer.echo(_line(f"GoTo({leg.station})", leg.to_dict()) +
-                       (f" after {leg.resumes} resume(s)" if leg.resumes else ""))
+    with _client(socket_path) as c, \
+            _progress(socket_path, f"tour: leg 1 of {len(stations)}") as show:
+        done: list = []
 
-    with _client(socket_path) as c:
+        def leg_done(leg) -> None:
+            done.append(leg)
+            if not as_json:
+                typer.echo(_line(f"GoTo({leg.station})", leg.to_dict()) +
+                           (f" after {leg.resumes} resume(s)" if leg.resumes else ""))
+            show(f"tour: leg {len(done) + 1} of {len(stations)}")
+
         legs = run_tour(c, stations, on_error=on_error, resume_after_s=resume_after,
                         max_resumes=max_resumes, say=say, on_leg=leg_done)
     reached = sum(leg.ok for leg in legs)
