@@ -30,7 +30,7 @@ from core.frames import CYCLE_S
 from robias_console.guide.server import GuideServer
 from robias_console.guide.service import GuideService
 
-BURST_S = 0.005
+BURST_S = 0.002
 """At ``max``, wall seconds of cycles run between two looks at the sockets."""
 MAX_CATCH_UP_S = 0.5
 """A stalled loop is not made up for beyond this much wall time."""
