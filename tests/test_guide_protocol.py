@@ -210,3 +210,40 @@ def test_tour_says_the_visitor_message_after_an_error():
     said = []
     run_tour(Scripted(_a("door closed", 2), _a("aborted", 2)), [2], say=said.append)
     assert said == ["door closed"]
+
+
+# -- a subscriber that does not read ----------------------------------------------------------
+class _Transport:
+    def __init__(self):
+        self.buffered = 0
+
+    def get_write_buffer_size(self) -> int:
+        return self.buffered
+
+
+class _Writer:
+    """What the server's connection needs of an asyncio StreamWriter."""
+
+    def __init__(self):
+        self.transport, self.lines = _Transport(), []
+
+    def is_closing(self) -> bool:
+        return False
+
+    def write(self, data: bytes) -> None:
+        self.lines.append(json.loads(data))
+
+
+def test_events_for_a_subscriber_too_far_behind_are_dropped_and_counted():
+    from robias_console.guide.server import MAX_BUFFERED, _Connection
+
+    writer = _Writer()
+    conn = _Connection(writer)
+    writer.transport.buffered = MAX_BUFFERED + 1
+    for i in range(3):
+        conn.notify(p.notification("event", {"cycle": i, "kind": "plan"}))
+    writer.transport.buffered = 0
+    conn.notify(p.notification("event", {"cycle": 3, "kind": "plan"}))
+    conn.notify(p.notification("event", {"cycle": 4, "kind": "plan"}))
+    assert [m["params"].get("dropped") for m in writer.lines] == [3, None]
+    assert [m["params"]["cycle"] for m in writer.lines] == [3, 4]

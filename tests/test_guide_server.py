@@ -161,6 +161,18 @@ def test_subscribe_streams_state_changes_and_the_outcome_until_the_client_leaves
     assert RawClient(nominal).call("status")["result"]["state"] == "ready"
 
 
+def test_the_project_client_yields_the_events_of_a_goto_from_another_client(nominal):
+    from robias_console.guide.client import GuideClient
+
+    with GuideClient(nominal, timeout_s=60) as watcher, GuideClient(nominal) as driver:
+        events = watcher.events()  # subscribed when this returns
+        answer = driver.goto(far_station(RawClient(nominal)))
+        kinds = [next(events)["kind"]]
+        while kinds[-1] != "outcome":
+            kinds.append(next(events)["kind"])
+    assert answer["outcome"] == "OK" and "command" in kinds and "plan" in kinds
+
+
 def test_a_client_that_leaves_during_its_goto_leaves_the_server_and_the_navigation_on(nominal):
     a = RawClient(nominal)
     target = far_station(a)

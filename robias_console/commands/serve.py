@@ -20,8 +20,9 @@ from robias_console.commands._run import (
 
 SOCKET_OPTION = typer.Option(
     None, "--socket", dir_okay=False,
-    help="The socket path \\[default: $ROBIAS_GUIDE_SOCKET, else $XDG_RUNTIME_DIR/robias/"
-    "guide.sock, else a private folder under the temp dir]. Its folder must be yours alone.")
+    help="The tour guide's socket \\[default: $ROBIAS_GUIDE_SOCKET, else $XDG_RUNTIME_DIR/"
+    "robias/guide.sock, else a private folder under the temp dir]. Its folder must be yours "
+    "alone. For the console it implies --listen.")
 
 
 def bind_socket(socket_path: Path | None):

@@ -142,8 +142,12 @@ class GuideClient:
         return self.call("stop")  # type: ignore[return-value]
 
     def events(self) -> Iterator[dict]:
-        """Subscribe and yield every event (``params`` of each notification) until closed."""
+        """Subscribe now; the iterator yields every event (``params`` of each notification)
+        from then on, until the connection closes."""
         self.call("subscribe")
+        return self._stream()
+
+    def _stream(self) -> Iterator[dict]:
         while True:
             while self._events:
                 yield self._events.popleft()
