@@ -29,8 +29,8 @@ from robias_console.guide.server import GuideServer
 from robias_console.guide.service import GuideService
 from robias_console.tui.app import ConsoleApp
 
-LOG_KIND = "guide"
-"""The message log kind of the lines about the tour guide."""
+LOG_KIND = "console"
+"""The message log kind of the lines about the tour guide (they start `tour guide:`)."""
 
 
 class ConsoleGuide:
