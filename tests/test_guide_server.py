@@ -114,11 +114,12 @@ def test_a_second_goto_while_one_runs_is_busy_with_the_running_target(nominal):
 
 def test_status_right_after_goto_on_the_same_line_already_sees_it(nominal):
     c = RawClient(nominal)
-    c.send_bytes(b'{"jsonrpc":"2.0","id":1,"method":"goto","params":{"station":2}}\n'
-                 b'{"jsonrpc":"2.0","id":2,"method":"status"}\n')
+    target = far_station(c)
+    c.send_bytes(b'{"jsonrpc":"2.0","id":1,"method":"goto","params":{"station":%d}}\n'
+                 b'{"jsonrpc":"2.0","id":2,"method":"status"}\n' % target)
     status = c.recv_response()  # status answers at once, before the goto
     assert status["id"] == 2 and status["result"]["busy"] is True
-    assert status["result"]["target"] == 2
+    assert status["result"]["target"] == target
     assert c.recv_response()["id"] == 1
 
 
