@@ -13,6 +13,7 @@ from core.events import LocalizationFix
 from core.frames import LASER_ANGLES, LaserScan
 from core.geometry import Pose
 from core.interpoints import parse_interpoints
+from core.truth import TrueObstacle
 from core.world import parse_world
 from robias_console.mapview import Canvas
 from robias_console.tui.command_parser import CommandError, parse_command
@@ -171,8 +172,8 @@ def test_map_labels_stations_with_their_numbers():
 
 
 def test_map_draws_people_and_obstacles():
-    view = RobotView(people=((1.0, 0.5, 0.25),), obstacles=((4.0, 0.5, 4.5, 1.0),),
-                     sonar_ok=False)
+    box = TrueObstacle(1, "box", (4.0, 0.5, 4.5, 1.0), laser=True, sonar=True)
+    view = RobotView(people=((1.0, 0.5, 0.25),), obstacles=(box,), sonar_ok=False)
     text = "".join(_rows(view))
     assert "P" in text and "%" in text
 
@@ -228,7 +229,8 @@ def test_status_names_the_last_fix_and_the_closed_doors():
     fix = LocalizationFix(7, 34, "corridor", Pose(1, 1, 0), Pose(1, 1.1, 0))
     view = RobotView(fix=fix, doors={(16.2, 8.35): False, (1.8, 8.35): True})
     rows = {label: value for label, value, _ in status_rows(view, ConsoleInfo())}
-    assert rows["Fix"].startswith("corridor @34 0.10") and "16200,8350" in rows["Doors"]
+    # in metres, the console's one unit (issue 12; was "16200,8350")
+    assert rows["Fix"].startswith("corridor @34 0.10") and "16.20,8.35" in rows["Doors"]
 
 
 def test_status_shows_speed_factor_pause_and_recording():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import functools
 import os
+import re
 import stat
 from pathlib import Path
 
@@ -51,10 +52,11 @@ async def test_a_goto_from_the_client_runs_in_the_console_and_is_logged_as_the_t
         await pilot.pause(0.1)
         assert answer["outcome"] == "OK" and answer["station"] == 3
         lines = app.log_view.lines_written
-        asked = [i for i, line in enumerate(lines) if line.endswith("tour guide: GoTo 3")]
+        asked = [i for i, line in enumerate(lines)
+                 if re.fullmatch(r"\s*[\d.]+ guide: GoTo 3", line)]  # said once, as applied
         told = [i for i, line in enumerate(lines)
                 if "tour guide: answered OK (reached) to goto" in line]
-        assert asked and told and asked[0] < told[0]
+        assert len(asked) == 1 and told and asked[0] < told[0]
         assert app.map.view.estimate.x == pytest.approx(5.0, abs=0.3)  # the robot moved
 
 

@@ -140,7 +140,7 @@ def test_stop_ends_the_running_goto_with_stopped_by_operator(nominal):
     assert stopped["stopped"] is True and stopped["target"] == target
     answer = a.recv_response()["result"]
     assert (answer["outcome"], answer["reason"]) == ("ERROR", "stopped by operator")
-    assert b.call("status")["result"]["state"] == "ready"
+    assert b.call("status")["result"]["busy"] is False
     assert b.call("stop")["result"]["stopped"] is False  # nothing left to stop
 
 
@@ -155,11 +155,12 @@ def test_subscribe_streams_state_changes_and_the_outcome_until_the_client_leaves
         events.append(msg["params"])
     kinds = [e["kind"] for e in events]
     assert kinds[0] == "command" and events[0]["command"] == "goto"
+    assert events[0]["source"] == "guide"
     assert "state" in kinds and "plan" in kinds
     assert events[-1]["reason"] == "reached" and events[-1]["message"] == "Here we are."
     assert all(e["cycle"] >= events[0]["cycle"] for e in events)
     watcher.close()  # a subscriber that leaves is forgotten; the server goes on
-    assert RawClient(nominal).call("status")["result"]["state"] == "ready"
+    assert RawClient(nominal).call("status")["result"]["busy"] is False
 
 
 def test_the_project_client_yields_the_events_of_a_goto_from_another_client(nominal):
@@ -214,7 +215,7 @@ def test_malformed_input_gets_its_error_and_the_server_goes_on(nominal, line, co
     reply = c.recv()
     assert reply["jsonrpc"] == "2.0" and reply["error"]["code"] == code
     assert reply["error"]["message"]
-    assert c.call("status")["result"]["state"] == "ready"  # same connection, still served
+    assert c.call("status")["result"]["busy"] is False  # same connection, still served
 
 
 def test_a_notification_is_carried_out_and_not_answered(nominal):
@@ -229,7 +230,7 @@ def test_a_client_that_hangs_up_mid_line_does_not_end_the_server(nominal):
     c.send_bytes(b'{"jsonrpc":"2.0","id":1,"meth')
     c.sock.shutdown(socket.SHUT_RDWR)
     c.close()
-    assert RawClient(nominal).call("status")["result"]["state"] == "ready"
+    assert RawClient(nominal).call("status")["result"]["busy"] is False
 
 
 # -- the socket ---------------------------------------------------------------------------
@@ -336,28 +337,33 @@ def test_a_recorded_guided_tour_replays_with_check(tmp_path):
     path, rec = tmp_path / "run" / "guide.sock", tmp_path / "guided.mcap"
     server = Served(path, "--record", str(rec), "--map", str(HALL)).wait_ready()
     try:
-        c = RawClient(path)
+        c, other = RawClient(path), RawClient(path)
         assert c.call("goto", {"station": 2})["result"]["outcome"] == "OK"
         assert c.call("goto", {"station": 99})["result"]["reason"] == "invalid target"
+        c.send("goto", {"station": 4})
+        other.wait_busy()
+        assert other.call("stop")["result"]["stopped"] is True
+        assert c.recv_response()["result"]["reason"] == "stopped by operator"
     finally:
         code, err = server.close()
     assert code == 0, err
     check = runner.invoke(app, ["replay", str(rec), "--check"])
     assert check.exit_code == 0, check.output
     commands = json.loads(runner.invoke(app, ["info", str(rec), "--json"]).stdout)["commands"]
-    assert [(c["kind"], c["args"]) for c in commands] == [("goto", {"station": 2}),
-                                                         ("goto", {"station": 99})]
+    assert [(c["kind"], c["args"], c["source"]) for c in commands] == [
+        ("goto", {"station": 2}, "guide"), ("goto", {"station": 99}, "guide"),
+        ("goto", {"station": 4}, "guide"), ("stop", {}, "guide")]
 
 
 def test_two_clients_at_once_are_each_answered(nominal):
     answers = []
 
     def ask():
-        answers.append(RawClient(nominal).call("status")["result"]["state"])
+        answers.append(RawClient(nominal).call("status")["result"]["busy"])
 
     threads = [threading.Thread(target=ask) for _ in range(8)]
     for t in threads:
         t.start()
     for t in threads:
         t.join(30)
-    assert answers == ["ready"] * 8
+    assert answers == [False] * 8

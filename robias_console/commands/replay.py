@@ -5,10 +5,14 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from core.frames import CYCLE_S
+
+if TYPE_CHECKING:  # the reader is imported when a recording is read
+    from robias_console.recording.reader import Recording
 
 
 def _fail(message: str, as_json: bool, file: Path) -> None:
@@ -18,15 +22,16 @@ def _fail(message: str, as_json: bool, file: Path) -> None:
     raise typer.Exit(2)
 
 
-def _timeline(rec) -> list[str]:
-    """Commands, state changes, events, fixes and outcomes, one line each."""
+def _timeline(rec: Recording) -> list[str]:
+    """Commands (named for who sent them), state changes, events, fixes and outcomes, one
+    line each."""
     from robias_console.recording.foxglove import args_text
 
     lines, state = [], None
     for c in rec.cycles:
         t = f"[{c.cycle * CYCLE_S:7.1f} s]"
         for cmd in c.commands:
-            lines.append(f"{t} operator  {cmd.kind} {args_text(cmd.args)}".rstrip())
+            lines.append(f"{t} {cmd.source:<9} {cmd.kind} {args_text(cmd.args)}".rstrip())
         out = c.output
         if out.state != state:
             lines.append(f"{t} state     {out.state.value}"
@@ -63,8 +68,8 @@ def register(app: typer.Typer) -> None:
 
         The check exits 0 when every output of every cycle is identical, 1 at the first
         difference (cycle, channel, field, recorded vs now), 2 when the file is not a
-        recording this robias can read: not MCAP, truncated (unless --partial), or of an
-        unknown format version.
+        recording this robias can read: not MCAP, truncated (unless --partial), of an unknown
+        format version, or without a complete cycle.
         """
         from robias_console.recording.check import ReplayError
         from robias_console.recording.check import check as run_check
@@ -77,6 +82,13 @@ def register(app: typer.Typer) -> None:
             _fail(str(exc), as_json, file)
         except OSError as exc:
             _fail(f"{file}: cannot read: {exc.strerror or exc}", as_json, file)
+        if not rec.cycles:
+            _fail(f"{file}: no complete cycle recorded"
+                  + ("" if rec.complete else f" (the recording is incomplete: {rec.problem})")
+                  + ": nothing to replay", as_json, file)
+        if rec.damage:
+            typer.echo(f"robias: warning: {file}: damaged after its data section "
+                       f"({rec.damage}); replayed from the data section", err=True)
         if not (check or resimulate):
             if as_json:
                 typer.echo(json.dumps({"file": str(file), "complete": rec.complete,

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from robias_console.commands._run import (
+    FORCE_OPTION,
     MAP_OPTION,
     NO_LOC_OPTION,
     RECORD_OPTION,
@@ -45,6 +46,7 @@ def register(app: typer.Typer) -> None:
         scenario: str = SCENARIO_OPTION,
         seed: int = SEED_OPTION,
         record: Path = RECORD_OPTION,
+        force: bool = FORCE_OPTION,
         speed: str = typer.Option("1", "--speed", help="Simulation speed: a factor of real "
                                   "time (1 = as a robot would) or `max` (as fast as it goes "
                                   "while navigating, real time while waiting for Resume, "
@@ -75,7 +77,7 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"robias serve: the tour guide's socket is {path} (PID {os.getpid()}, "
                        f"speed {speed_text(factor)}); Ctrl-C ends", err=True)
 
-        with headless_run(session, record):
+        with headless_run(session, record, force):
             server = asyncio.run(serve(session, sock, path, factor, note=note, ready=ready))
         done = f"served {server.connections} connection(s), {session.cycle} cycles " \
             f"({session.time:.1f} s simulated)"

@@ -3,8 +3,9 @@
 The socket is bound before the console starts (a bad path or a live server is refused at the
 command line, exit 2); the server runs on the console's own event loop, beside the 10 Hz
 timer that steps the session, so a guide's command lands on a cycle boundary like a key
-press. The console writes each command from the guide and each answer to its message log,
-marked ``tour guide:``; the operator keeps every key (pause, speed, GoTo, Resume, stop...).
+press. The console's log says each command from the guide when it is applied (marked
+``guide:``, its recorded source) and each answer the guide got (``tour guide: answered ...``);
+the operator keeps every key (pause, speed, GoTo, Resume, ``s`` stop...).
 
 Examples
 --------
@@ -57,7 +58,8 @@ class ConsoleGuide:
         def note(text: str, time_s: float) -> None:
             app.log_view.add(text, time_s=time_s, kind=LOG_KIND)
 
-        self.server = GuideServer(GuideService(app.session, note=note), self._sock, self.path)
+        service = GuideService(app.session, note=note, note_commands=False)
+        self.server = GuideServer(service, self._sock, self.path)
         self._task = asyncio.get_running_loop().create_task(self.server.start())
         app.log_view.add(f"tour guide: listening on {self.path}", kind=LOG_KIND)
 

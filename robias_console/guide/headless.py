@@ -141,7 +141,9 @@ async def serve(session, sock, path: Path, speed: float,
     pacer = Pacer(session, speed, lambda: service.busy)
     server = GuideServer(service, sock, path)
     loop = asyncio.get_running_loop()
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+    signals = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    before = {sig: signal.getsignal(sig) for sig in signals}  # put back when serving ends
+    for sig in signals:
         loop.add_signal_handler(sig, pacer.stop)
     try:
         if session.last is None:
@@ -151,7 +153,9 @@ async def serve(session, sock, path: Path, speed: float,
             ready(server)
         await pacer.run()
     finally:
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        for sig in signals:
             loop.remove_signal_handler(sig)
+            if before[sig] is not None:
+                signal.signal(sig, before[sig])
         await server.close()
     return server

@@ -36,8 +36,9 @@ from dataclasses import dataclass
 
 from core.events import NavState, Outcome
 from robias_console.guide import protocol as p
+from robias_console.record import GUIDE
 
-SOURCE = "guide"
+SOURCE = GUIDE
 """The source recorded with every command that came over the socket."""
 
 IDLE = frozenset({NavState.READY.value, NavState.DONE.value})
@@ -90,12 +91,16 @@ class GuideService:
         the console writes it to its log, ``robias serve`` to its standard error.
     wake : callable(), optional
         Called when a command was queued (a pacer holding an idle simulation runs again).
+    note_commands : bool
+        Also ``note`` each command as it arrives (the console leaves them out: its log says
+        every command from the guide when it is applied, marked ``guide:``).
     """
 
     def __init__(self, session, *, note: Callable[[str, float], None] | None = None,
-                 wake: Callable[[], None] | None = None):
+                 wake: Callable[[], None] | None = None, note_commands: bool = True):
         self.session = session
         self._note = note or (lambda text, t: None)
+        self._note_commands = note_commands
         self._wake = wake or (lambda: None)
         self._call: _Call | None = None
         self._queued = False          # a guide command is queued, not yet applied
@@ -178,6 +183,10 @@ class GuideService:
         """A connection left: no more notifications for it (its navigation goes on)."""
         self._subscribers.pop(conn, None)
 
+    def _said(self, text: str) -> None:
+        if self._note_commands:
+            self._note(text, self.session.time)
+
     def _refuse_busy(self) -> None:
         target, state = self._target(), self._current_state()
         what = f"station {target}" if target is not None else "a target"
@@ -189,8 +198,8 @@ class GuideService:
     def _goto(self, station: int) -> asyncio.Future:
         if self.busy:
             self._refuse_busy()
-        self._note(f"tour guide: GoTo {station}", self.session.time)
-        self.session.goto(station)
+        self._said(f"tour guide: GoTo {station}")
+        self.session.goto(station, source=SOURCE)
         return self._wait("goto", station)
 
     def _resume(self, proceed: bool) -> asyncio.Future:
@@ -199,9 +208,8 @@ class GuideService:
         if self._current_state() != NavState.WAIT_RESUME.value:
             raise RpcError(p.NOT_WAITING, "not waiting for resume: Resume answers the ERROR "
                            "of a GoTo", {"state": self._current_state()})
-        self._note(f"tour guide: Resume {'continue' if proceed else 'abort'}",
-                   self.session.time)
-        self.session.resume(proceed)
+        self._said(f"tour guide: Resume {'continue' if proceed else 'abort'}")
+        self.session.resume(proceed, source=SOURCE)
         return self._wait("resume", self._target())
 
     def _wait(self, method: str, station: int | None) -> asyncio.Future:
@@ -215,8 +223,8 @@ class GuideService:
         state = self._current_state()
         if not self.busy:
             return {"stopped": False, "state": state}
-        self._note("tour guide: stop", self.session.time)
-        self.session.stop()
+        self._said("tour guide: stop")
+        self.session.stop(source=SOURCE)
         self._wake()
         return {"stopped": True, "state": state, "target": self._target()}
 
@@ -236,7 +244,7 @@ class GuideService:
                 call = None
         for c in rec.commands:
             self._publish(rec.cycle, t, {"kind": "command", "command": c.kind,
-                                         "args": c.args, "source": _source(c)})
+                                         "args": c.args, "source": c.source})
         state, told = out.state.value, False
         for e in out.events:
             body = {"kind": e.kind, "text": e.text, "data": e.data}
@@ -274,7 +282,3 @@ class GuideService:
         msg = p.notification("event", {"cycle": cycle, "time": round(t, 3), **body})
         for send in list(self._subscribers.values()):
             send(msg)
-
-
-def _source(command) -> str:
-    return str(getattr(command, "source", "") or "operator")

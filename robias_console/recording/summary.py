@@ -6,6 +6,7 @@ import hashlib
 
 from core.frames import CYCLE_S
 from robias_console.recording import channels as ch
+from robias_console.recording import codec
 from robias_console.recording.foxglove import short
 from robias_console.recording.reader import Recording
 
@@ -21,9 +22,11 @@ def _lines(text: str) -> int:
 def summarize(rec: Recording) -> dict:
     """A JSON-ready summary of ``rec``.
 
-    Keys: file, bytes, complete, problem, format_version, software_version, library,
+    Keys: file, bytes, complete, problem, damage (found after an intact data section: the
+    recording was read from its data section), format_version, software_version, library,
     duration_s, cycles, first_cycle, last_cycle, bytes_per_minute, map, scenario, seed,
-    commands, outcomes, channels (topic -> {schema, messages}).
+    commands (as recorded: cycle, kind, args and a ``source`` when not the operator),
+    outcomes, channels (topic -> {schema, messages}).
     """
     cycles = rec.cycles
     minutes = rec.duration_s / 60.0 if cycles else 0.0
@@ -32,6 +35,7 @@ def summarize(rec: Recording) -> dict:
         "bytes": rec.file_size,
         "complete": rec.complete,
         "problem": rec.problem,
+        "damage": getattr(rec, "damage", None),
         "format_version": rec.format_version,
         "software_version": rec.software_version,
         "library": rec.library,
@@ -50,8 +54,7 @@ def summarize(rec: Recording) -> dict:
         "scenario": {"name": rec.scenario_name, "lines": _lines(rec.scenario_text),
                      "sha256": _sha(rec.scenario_text) if rec.scenario_text else None},
         "seed": rec.seed,
-        "commands": [{"cycle": c.cycle, "kind": c.kind, "args": c.args}
-                     for cy in cycles for c in cy.commands],
+        "commands": [codec.encode_command(cy.cycle, c) for cy in cycles for c in cy.commands],
         "outcomes": [{"result": o.result.value, "reason": o.reason.value, "station": o.station,
                       "message": o.message} for o in rec.outcomes],
         "channels": {topic: {"schema": rec.schema_names.get(topic, ""), "messages": n}
@@ -69,6 +72,8 @@ def _size(n: int) -> str:
 def format_summary(s: dict) -> str:
     """The summary as the text ``robias info`` prints."""
     status = "complete" if s["complete"] else f"INCOMPLETE ({s['problem']})"
+    if s.get("damage"):
+        status += f", DAMAGED after its data section ({s['damage']}; read from the data section)"
     lines = [
         f"recording   {s['file']}  {_size(s['bytes'])}, {status}",
         f"written by  robias {s['software_version']} (format {s['format_version']}, "

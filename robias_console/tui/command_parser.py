@@ -4,6 +4,7 @@ Grammar (case-insensitive, words may be abbreviated to their first letter where 
 
     goto N | g N                    GoTo station N
     resume continue|abort | r c|a   Resume (also yes/no, 1/0, true/false)
+    stop | s                        stop the robot: the running GoTo ends with an ERROR
     pause | run | toggle            pause or run the simulation
     speed N | speed max | speed +|- simulation speed factor
     door open|close|toggle [X Y]    a door (X Y in mm; default: the door nearest the cursor)
@@ -13,6 +14,8 @@ Grammar (case-insensitive, words may be abbreviated to their first letter where 
     open FILE                       replay a recording
     seek SECONDS | step [N]         replay only
     zoom in|out|fit | follow | braille   the map
+    layer NAME [on|off]             show or hide a map layer (laser sonar path circles labels truth)
+    legend                          what the map's characters and the keys mean
     edit | quit | help
 
 Examples
@@ -23,6 +26,12 @@ ConsoleCommand(name='goto', args={'station': 5})
 ConsoleCommand(name='resume', args={'proceed': False})
 >>> parse_command("door close 12600 8350")
 ConsoleCommand(name='door', args={'open': False, 'at': (12.6, 8.35)})
+
+:func:`command_action` names the screen action a command runs: the same action a key runs,
+with the arguments typed.
+
+>>> command_action(parse_command("door close 12600 8350"))
+'door(False, (12.6, 8.35))'
 """
 
 from __future__ import annotations
@@ -50,10 +59,10 @@ _YES = {"c", "continue", "y", "yes", "1", "true", "on", "proceed"}
 _NO = {"a", "abort", "n", "no", "0", "false", "off", "stop"}
 
 HELP = (
-    "goto N | resume continue|abort | pause | run | speed N|max|+|- | "
+    "goto N | resume continue|abort | stop | pause | run | speed N|max|+|- | "
     "door open|close|toggle [X Y] | obstacle [X Y] | remove [X Y] | record [on|off] | "
     "open FILE | seek S | step [N] | "
-    "zoom in|out|fit | follow | braille | edit | quit"
+    "zoom in|out|fit | follow | braille | layer NAME [on|off] | legend | edit | quit"
 )
 
 
@@ -154,9 +163,56 @@ def parse_command(text: str) -> ConsoleCommand:
         if len(rest) != 1 or rest[0].lower() not in ("in", "out", "fit"):
             raise CommandError("`zoom` takes `in`, `out` or `fit`")
         return ConsoleCommand("zoom", {"how": rest[0].lower()})
-    if head in ("follow", "braille", "edit", "quit", "q", "help", "h", "?"):
+    if head == "layer":
+        if not 1 <= len(rest) <= 2 or (len(rest) == 2 and rest[1].lower() not in ("on", "off")):
+            raise CommandError("`layer` takes a layer name and optionally `on` or `off`: "
+                               "`layer laser off`")
+        on = None if len(rest) == 1 else rest[1].lower() == "on"
+        return ConsoleCommand("layer", {"name": rest[0].lower(), "on": on})
+    if head in ("follow", "braille", "edit", "quit", "q", "help", "h", "?", "stop", "s",
+                "legend"):
         if rest:
             raise CommandError(f"`{head}` takes no arguments")
-        name = {"q": "quit", "h": "help", "?": "help"}.get(head, head)
+        name = {"q": "quit", "h": "help", "?": "help", "s": "stop"}.get(head, head)
         return ConsoleCommand(name)
     raise CommandError(f"unknown command `{words[0]}`; try `help`")
+
+
+def command_action(cmd: ConsoleCommand) -> str:
+    """The Textual action (on the active screen) that carries out ``cmd``.
+
+    >>> command_action(parse_command("goto 5")), command_action(parse_command("speed max"))
+    ('goto(5)', "speed('max')")
+    >>> command_action(parse_command("obstacle")), command_action(parse_command("remove 1 2"))
+    ('obstacle(None, False)', 'obstacle((0.001, 0.002), True)')
+    """
+    a, n = cmd.args, cmd.name
+    if n == "goto":
+        return f"goto({a['station']!r})"
+    if n == "resume":
+        return f"resume({a['proceed']!r})"
+    if n in ("pause", "run", "toggle"):
+        return f"pause({ {'pause': True, 'run': False}.get(n)!r})"
+    if n == "speed":
+        if "step" in a:
+            return "faster" if a["step"] > 0 else "slower"
+        return "speed('max')" if math.isinf(a["factor"]) else f"speed({a['factor']!r})"
+    if n == "door":
+        return f"door({a['open']!r}, {a.get('at')!r})"
+    if n in ("obstacle", "remove"):
+        return f"obstacle({a.get('at')!r}, {n == 'remove'!r})"
+    if n == "record":
+        return f"record({a['on']!r})"
+    if n == "open":
+        return f"open({a['path']!r})"
+    if n == "seek":
+        return f"seek_to({a['time']!r})"
+    if n == "step":
+        return f"step({a['cycles']!r})"
+    if n == "zoom":
+        return f"zoom_{a['how']}"
+    if n == "layer":
+        return f"layer({a['name']!r}, {a['on']!r})"
+    if n == "quit":
+        return "quit_console"
+    return n  # follow, braille, edit, help, stop, legend: no arguments
