@@ -28,7 +28,8 @@ class LegStats:
     _bumped: bool = False
 
     def __call__(self, rec: CycleRecord, session: Session) -> None:
-        p = rec.truth.pose
+        # a real robot has no truth: the path is then the odometry's, the estimate error unknown
+        p = rec.truth.pose if rec.truth is not None else rec.frame.odometry
         if self._last_xy is not None:
             self.path_length_m += math.hypot(p.x - self._last_xy[0], p.y - self._last_xy[1])
         self._last_xy = (p.x, p.y)
@@ -37,8 +38,11 @@ class LegStats:
             self.bumper_contacts += 1
         self._bumped = bumped
         est = rec.output.estimate
-        self.max_estimate_error_m = max(self.max_estimate_error_m,
-                                        math.hypot(est.x - p.x, est.y - p.y))
+        if rec.truth is None:
+            self.max_estimate_error_m = float("nan")
+        elif not math.isnan(self.max_estimate_error_m):
+            self.max_estimate_error_m = max(self.max_estimate_error_m,
+                                            math.hypot(est.x - p.x, est.y - p.y))
         if rec.output.fix is not None:
             self.fixes.append(rec.output.fix.correction_m)
         for e in rec.output.events:
@@ -72,6 +76,8 @@ class LegResult:
     localizations: dict
     resumes: int
     events: list[dict]
+    truth: bool = True
+    """False against a real robot: no true pose, so no final or estimate error."""
 
     @property
     def ok(self) -> bool:
@@ -111,9 +117,10 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
             tourguide.resume(session, False, max_cycles)
     finally:
         session.remove_listener(listen)
-    truth = session.sim.truth().pose
+    true_state = session.sim.truth()
+    truth = true_state.pose if true_state is not None else None
     point = session.waypoints.points.get(station)
-    if point is not None:
+    if point is not None and truth is not None:
         err = math.hypot(truth.x - point.x, truth.y - point.y)
         herr = abs(math.degrees(wrap_angle(truth.theta - point.final_angle)))
     else:
@@ -130,4 +137,4 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
         localizations={"count": len(stats.fixes),
                        "mean_correction_m": (sum(stats.fixes) / len(stats.fixes))
                        if stats.fixes else 0.0},
-        resumes=resumes, events=stats.events)
+        resumes=resumes, events=stats.events, truth=truth is not None)

@@ -12,16 +12,17 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from core.events import NavOutput, Outcome
+from core.events import Event, NavOutput, NavState, Outcome, Reason, Result
 from core.frames import CYCLE_S, STOP, SensorFrame
 from core.interpoints import Waypoints, parse_interpoints
 from core.navigator import NavConfig, Navigator
 from robias_console import __version__, mapfiles
+from robias_console.arcos.errors import RobotLost
 from robias_console.mapfiles import MapFiles
 from robias_console.paths import default_map_dir
 from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, ScenarioError, parse_scenario
-from sim.simulator import Simulator, Truth
+from sim.simulator import Simulator, Truth, start_pose
 
 
 class SessionError(Exception):
@@ -95,10 +96,17 @@ class Session:
     seed : int, optional
         Overrides the scenario's seed.
     config : NavConfig, optional
+    robot : optional
+        Drive this robot instead of our simulator: an object with the simulator's
+        ``step(command) -> SensorFrame`` and ``truth()`` (``None`` when there is no truth),
+        and ``begin(start_pose)``, called here with the scenario's start (point 1), e.g.
+        :class:`robias_console.arcos.ArcosRobot`. When its ``step`` raises
+        :class:`~robias_console.arcos.errors.RobotLost` the navigation ends in ERROR
+        ("robot lost", reason ``lost``); world edits (doors, obstacles) are refused.
     """
 
     def __init__(self, map_dir: Path | None = None, scenario_path: Path | None = None,
-                 seed: int | None = None, config: NavConfig | None = None):
+                 seed: int | None = None, config: NavConfig | None = None, robot=None):
         self.map_dir = Path(map_dir) if map_dir is not None else default_map_dir()
         files = load_map(self.map_dir)
         self.world, self.waypoints = files.world, files.waypoints
@@ -118,11 +126,20 @@ class Session:
             self.scenario = Scenario.default()
         self.seed = int(seed) if seed is not None else int(self.scenario.seed)
         self.config = config or NavConfig()
-        self.sim = Simulator(self.world, self.waypoints, self.scenario, self.seed)
+        if robot is None:
+            self.sim = Simulator(self.world, self.waypoints, self.scenario, self.seed)
+        else:
+            try:
+                robot.begin(start_pose(self.scenario, self.waypoints, self.world))
+            except ScenarioError as exc:
+                raise SessionError(str(exc)) from None
+            self.sim = robot
+        self.lost: RobotLost | None = None
         self.navigator = Navigator(self.world, self.waypoints, self.config)
         self.meta = SessionMeta(
             world_text=world_text, interpoints_text=ipt_text, scenario_text=scenario_text,
-            scenario_name=self.scenario.name, seed=self.seed,
+            scenario_name=self.scenario.name if robot is None else
+            f"robot {getattr(robot, 'address', robot)}", seed=self.seed,
             nav_config=self.config.to_dict(), version=__version__, map_dir=str(self.map_dir))
         self.cycle = 0
         self.last: CycleRecord | None = None
@@ -139,7 +156,12 @@ class Session:
     def resume(self, proceed: bool) -> None:
         self._queue.append(("resume", {"proceed": bool(proceed)}))
 
+    def _simulated_world(self, what: str) -> None:
+        if not isinstance(self.sim, Simulator):
+            raise ValueError(f"{what}: the robot's world is real, not simulated")
+
     def set_door(self, at: tuple[float, float], open: bool) -> None:
+        self._simulated_world("doors")
         self._queue.append(("door", {"x": float(at[0]), "y": float(at[1]), "open": bool(open)}))
 
     def add_obstacle(self, *, box: tuple[float, float, float, float] | None = None,
@@ -150,6 +172,7 @@ class Session:
         Applied between two cycles and recorded as an ``obstacle`` command of the next one,
         which is where a re-simulation applies it too.
         """
+        self._simulated_world("obstacles")
         args: dict = {"visible_to": list(visible_to), "name": name}
         if box is not None:
             args["box"] = [float(v) for v in box]
@@ -162,6 +185,7 @@ class Session:
 
     def remove_obstacle(self, oid: int) -> None:
         """Take an obstacle (by its simulator id) out of the world now (recorded likewise)."""
+        self._simulated_world("obstacles")
         if oid not in self.sim.obstacles:
             raise ValueError(f"there is no obstacle {oid}")
         self.sim.remove_obstacle(int(oid))
@@ -196,6 +220,10 @@ class Session:
 
     # -- one cycle -----------------------------------------------------------------------
     def step(self) -> CycleRecord:
+        """One cycle; :class:`RobotLost` (after its outcome is in ``outcomes``) when the
+        robot's link dropped."""
+        if self.lost is not None:
+            raise self.lost
         cycle = self.cycle
         applied = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._applied)
         queued = tuple(OperatorCommand(cycle, kind, args) for kind, args in self._queue)
@@ -204,7 +232,12 @@ class Session:
         for c in queued:
             apply_command(c, self.navigator, self.sim)
         commands = applied + queued
-        frame = self.sim.step(self._command)
+        try:
+            frame = self.sim.step(self._command)
+        except RobotLost as exc:
+            self.lost = exc
+            self.outcomes.append(self.lost_outcome())
+            raise
         output = self.navigator.step(frame)
         self._command = output.command
         record = CycleRecord(cycle, frame, commands, output, self.sim.truth())
@@ -222,7 +255,10 @@ class Session:
         """Step until the navigator reports an outcome, or ``max_time_s`` simulated seconds pass."""
         end = self.cycle + int(round(max_time_s / CYCLE_S))
         while self.cycle < end:
-            rec = self.step()
+            try:
+                rec = self.step()
+            except RobotLost:
+                return self.lost_outcome()
             if on_cycle is not None:
                 on_cycle(rec)
             if rec.output.outcome is not None:
@@ -230,12 +266,34 @@ class Session:
         return None
 
     def advance(self) -> NavOutput:
-        """One cycle, for :mod:`core.tourguide`: the navigator's answer."""
-        return self.step().output
+        """One cycle, for :mod:`core.tourguide`: the navigator's answer (an ERROR "robot
+        lost" when the robot's link dropped: the motors are stopped, nothing more runs)."""
+        try:
+            return self.step().output
+        except RobotLost:
+            o = self.lost_outcome()
+            return NavOutput(command=STOP, state=NavState.WAIT_RESUME,
+                             estimate=self.navigator.estimate, target=o.station,
+                             events=(Event(self.cycle, "error", f"ERROR: {o.message}",
+                                           {"reason": o.reason.value}),), outcome=o)
+
+    def lost_outcome(self) -> Outcome:
+        """The ERROR a dropped robot link ends the navigation with."""
+        target = self.navigator.target if self.navigator.target is not None else 0
+        return Outcome(Result.ERROR, Reason.LOST, target, str(self.lost or "robot lost"))
 
     def run_for(self, seconds: float) -> None:
         for _ in range(int(round(seconds / CYCLE_S))):
-            self.step()
+            try:
+                self.step()
+            except RobotLost:
+                return
+
+    def close(self) -> None:
+        """Let the robot go (a driven robot stops its motors and closes its link)."""
+        close = getattr(self.sim, "close", None)
+        if close is not None:
+            close()
 
 
 def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator | None) -> None:
@@ -250,7 +308,7 @@ def apply_command(command: OperatorCommand, navigator: Navigator, sim: Simulator
         navigator.resume(bool(a["proceed"]))
     elif command.kind == "waypoints":
         navigator.set_waypoints(parse_interpoints(a["text"], navigator.world))
-    elif sim is None:
+    elif sim is None or not isinstance(sim, Simulator):
         return
     elif command.kind == "door":
         sim.set_door((float(a["x"]), float(a["y"])), bool(a["open"]))

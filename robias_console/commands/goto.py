@@ -13,6 +13,7 @@ from robias_console.commands._run import (
     MAX_TIME_OPTION,
     NO_LOC_OPTION,
     RECORD_OPTION,
+    ROBOT_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fmt,
@@ -28,7 +29,8 @@ def summary(r: LegResult) -> str:
         f"  simulated time   {r.sim_time_s:.1f} s   (wall {r.wall_time_s:.2f} s, "
         f"{r.sim_time_s / max(r.wall_time_s, 1e-9):.0f}x real time)",
         f"  final error      {fmt(r.final_error_m, '.3f', ' m')}, "
-        f"{fmt(r.final_heading_error_deg, '.2f', ' deg')}",
+        f"{fmt(r.final_heading_error_deg, '.2f', ' deg')}"
+        + ("" if r.truth else "   (a real robot: no true pose, no final error)"),
         f"  path driven      {r.path_length_m:.2f} m (planned {r.planned_length_m:.2f} m)",
         f"  bumper contacts  {r.bumper_contacts}",
         f"  localizations    {r.localizations['count']} "
@@ -48,12 +50,14 @@ def register(app: typer.Typer) -> None:
         record: Path = RECORD_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
+        robot: str = ROBOT_OPTION,
     ) -> None:
-        """Run GoTo(STATION) headless in the simulator and report how it went.
+        """Run GoTo(STATION) headless in the simulator (or on --robot) and report how it went.
 
-        Exit 0 for OK, 1 for ERROR, 2 for bad usage or bad files.
+        Exit 0 for OK, 1 for ERROR (also "robot lost" when a robot's link drops), 2 for bad
+        usage or bad files, 3 when no robot answers at --robot, 130 on a signal.
         """
-        session = open_session(map_dir, scenario, seed, no_localization)
+        session = open_session(map_dir, scenario, seed, no_localization, robot)
         with headless_run(session, record):
             result = run_leg(session, station, max_time_s=max_time)
         if as_json:

@@ -17,6 +17,7 @@ from robias_console.commands._run import (
     MAX_TIME_OPTION,
     NO_LOC_OPTION,
     RECORD_OPTION,
+    ROBOT_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
@@ -54,6 +55,7 @@ def register(app: typer.Typer) -> None:
         record: Path = RECORD_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
+        robot: str = ROBOT_OPTION,
         on_error: str = typer.Option("stop", "--on-error",
                                      help="After an ERROR: stop the tour, resume "
                                      "(Resume(true) after --resume-after), or skip to the "
@@ -63,13 +65,14 @@ def register(app: typer.Typer) -> None:
         max_resumes: int = typer.Option(3, "--max-resumes", min=0,
                                         help="Resume(true) at most this often per leg."),
     ) -> None:
-        """Visit STATIONS in order, headless in the simulator, with a table at the end.
+        """Visit STATIONS in order, headless in the simulator (or on --robot), with a table.
 
-        Exit 0 when every leg ended OK, 1 when one ended in ERROR, 2 for bad usage or files.
+        Exit 0 when every leg ended OK, 1 when one ended in ERROR, 2 for bad usage or files,
+        3 when no robot answers at --robot, 130 on a signal.
         """
         if on_error not in ON_ERROR:
             fail(f"--on-error must be one of {', '.join(ON_ERROR)}, not {on_error!r}")
-        session = open_session(map_dir, scenario, seed, no_localization)
+        session = open_session(map_dir, scenario, seed, no_localization, robot)
         results: list[LegResult] = []
         err = Console(stderr=True)
         with headless_run(session, record), \
@@ -96,6 +99,8 @@ def register(app: typer.Typer) -> None:
             typer.echo(json.dumps([r.to_dict() for r in results], indent=2))
         else:
             Console().print(table(results))
+            if results and not results[0].truth:
+                typer.echo("(a real robot: no true pose, so no final errors)")
             for r in results:
                 if not r.ok:
                     typer.echo(f"GoTo({r.station}): {r.outcome} ({r.reason}) -- \"{r.message}\"")

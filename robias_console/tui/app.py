@@ -27,6 +27,7 @@ from textual.reactive import reactive
 from core.events import NavState
 from core.interpoints import Waypoints, parse_interpoints
 from core.world import World, parse_world
+from robias_console.arcos.errors import RobotLost
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_line import CommandLine
 from robias_console.tui.command_parser import HELP, ConsoleCommand
@@ -215,7 +216,12 @@ class ConsoleApp(App[None]):
             return
         if self.driver is None:
             return
-        records = self.driver.advance(budget_s=0.06)
+        try:
+            records = self.driver.advance(budget_s=0.06)
+        except RobotLost as exc:  # a driven robot's link dropped: nothing more can run
+            self.driver.paused = True
+            self.log_view.add(f"ERROR: {exc}; the robot was stopped", kind="error")
+            records = []
         self._absorb(records)
 
     def run_cycles(self, n: int) -> list:
@@ -389,9 +395,18 @@ class ConsoleApp(App[None]):
     def action_door(self) -> None:
         self.door(None, None)
 
+    def _simulated_only(self, what: str) -> bool:
+        from sim.simulator import Simulator
+
+        if not isinstance(self.session.sim, Simulator):
+            self.notify(f"{what}: the robot's world is real, not simulated.",
+                        severity="warning")
+            return False
+        return True
+
     def door(self, open_: bool | None, at: tuple[float, float] | None) -> None:
         """Open or close (``None``: switch) the door at ``at`` or nearest the cursor."""
-        if not self._live_only("Door"):
+        if not self._live_only("Door") or not self._simulated_only("Door"):
             return
         centre = self._door_near(at if at is not None else self.map.cursor)
         if centre is None:
@@ -413,7 +428,7 @@ class ConsoleApp(App[None]):
     def obstacle(self, at: tuple[float, float] | None, remove: bool | None) -> None:
         """Drop a 0.5 m box at ``at`` (default: the cursor), or remove the obstacle there.
         ``remove=None`` removes when there is one under the point, else drops one."""
-        if not self._live_only("Obstacle"):
+        if not self._live_only("Obstacle") or not self._simulated_only("Obstacle"):
             return
         x, y = at if at is not None else self.map.cursor
         hit = None
