@@ -73,6 +73,8 @@ LASER_PERIOD_S = 0.2
 """A scan goes into the frame at most this often (the SICK's pace, as our simulator)."""
 
 FRONT_MIDDLE, REAR_MIDDLE = 2, 7
+RESEND_S = 1.0
+"""A SYNC not answered within this is sent again (until the connect timeout)."""
 
 
 class ArcosRobot:
@@ -157,7 +159,7 @@ class ArcosRobot:
         deadline = time.monotonic() + timeout
         seq = 0
         self._link.write(cmd.command(cmd.SYNC0))
-        resend = time.monotonic() + 0.5
+        resend = time.monotonic() + RESEND_S
         while seq < 3:
             now = time.monotonic()
             if now >= deadline:
@@ -165,21 +167,21 @@ class ArcosRobot:
                               f"{timeout:g} s")
             if now >= resend:
                 self._link.write(cmd.command(seq))
-                resend = now + 0.5
+                resend = now + RESEND_S
             for p in self._packets(min(0.1, max(0.0, deadline - now))):
                 if p.id in SIP_IDS and seq == 0:
                     # still connected from an earlier client: close that first, as ARIA does
                     self._link.write(cmd.command(cmd.CLOSE))
-                    resend = time.monotonic() + 0.5
+                    resend = time.monotonic() + RESEND_S
                 elif p.id == seq:
                     if seq == 2:
                         self.name, self.robot_class, self.subclass = decode_identity(p.data)
                         self.conv = conversion_for(self.subclass)
                     seq += 1
-                    if seq < 3:
-                        self._link.write(cmd.command(seq))
-                        resend = time.monotonic() + 0.5
-                    break
+                    if seq == 3:
+                        break
+                    self._link.write(cmd.command(seq))
+                    resend = time.monotonic() + RESEND_S
 
     def _open(self, timeout: float, laser_wait: float) -> None:
         out = cmd.command(cmd.OPEN) + cmd.command(cmd.PULSE) + cmd.enable(True) + cmd.sonar(True)
