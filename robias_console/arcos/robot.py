@@ -195,10 +195,14 @@ class ArcosRobot:
                 raise NoRobot(f"the robot at {self.address} ({self.name or 'unnamed'}) "
                               f"answered the handshake but sends no SIP within {timeout:g} s")
             self._handle(self._packets(0.1))
-        if self.simulated:
+        if self.simulated:  # a simulator's laser and status packets follow the first SIPs
             deadline = time.monotonic() + laser_wait
-            while time.monotonic() < deadline and not (self.has_laser and self.has_truth):
+            truth_deadline = deadline
+            while time.monotonic() < min(deadline, truth_deadline) and \
+                    not (self.has_laser and self.has_truth):
                 self._handle(self._packets(0.1))
+                if self.has_laser and truth_deadline == deadline:
+                    truth_deadline = time.monotonic() + 0.5
         self._laser.take()  # a scan from before begin() belongs to no frame
 
     # ------------------------------------------------------------------ packets

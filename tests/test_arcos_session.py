@@ -1,0 +1,88 @@
+"""The session and the command line driving an ARCOS robot (a scripted Pioneer on a
+pseudo-terminal): the errors a GoTo ends with, and the exit codes."""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+
+import pytest
+from typer.testing import CliRunner
+
+from core import tourguide
+from core.events import Reason, Result
+from core.navigator import NavConfig
+from robias_console.arcos import ArcosRobot
+from robias_console.cli import app
+from robias_console.session import Session
+from tests.arcoshelpers import ScriptedPioneer
+
+
+@pytest.fixture
+def pty_pair():
+    master, slave = os.openpty()
+    yield master, os.ttyname(slave)
+    os.close(slave)
+
+
+def test_goto_on_a_robot_without_a_laser_is_error_sensor_missing(pty_pair):
+    master, path = pty_pair
+    p = ScriptedPioneer(master, name="AMRISim", laser=False)
+    p.start()
+    session = Session(robot=ArcosRobot(path, connect_timeout=3.0, laser_wait=0.5))
+    try:
+        outcome = tourguide.goto(session, 5, max_cycles=50)
+    finally:
+        session.close()
+        p.stop()
+    assert (outcome.result, outcome.reason) == (Result.ERROR, Reason.SENSOR_MISSING)
+
+
+def test_a_link_dropped_mid_goto_ends_in_error_robot_lost_and_nothing_more_runs(pty_pair):
+    master, path = pty_pair
+    p = ScriptedPioneer(master, name="AMRISim", laser=True, simstat=True, drop_after_sips=25)
+    p.start()
+    session = Session(config=NavConfig(localization=False),
+                      robot=ArcosRobot(path, connect_timeout=3.0, lost_after=1.0))
+    try:
+        outcome = tourguide.goto(session, 5, max_cycles=200)
+        dropped_for = time.monotonic()
+        again = tourguide.goto(session, 2, max_cycles=200)  # returns at once, never hangs
+        dropped_for = time.monotonic() - dropped_for
+    finally:
+        session.close()
+        p.stop()
+    assert p.dropped.is_set()
+    assert (outcome.result, outcome.reason) == (Result.ERROR, Reason.LOST)
+    assert outcome.message.startswith("robot lost")
+    assert again.reason is Reason.LOST and dropped_for < 0.5
+    assert session.outcomes[-1].message.startswith("robot lost")
+
+
+def _closed_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def test_goto_with_no_robot_at_the_address_exits_3_with_the_address():
+    port = _closed_port()
+    r = CliRunner().invoke(app, ["goto", "5", "--robot", f"tcp:127.0.0.1:{port}"])
+    assert r.exit_code == 3
+    assert f"no robot at tcp:127.0.0.1:{port}" in r.output
+    assert "Traceback" not in r.output
+
+
+def test_tour_with_a_malformed_robot_address_exits_2():
+    r = CliRunner().invoke(app, ["tour", "2", "3", "--robot", "pioneer.local"])
+    assert r.exit_code == 2
+    assert "expected tcp:HOST:PORT or a serial device" in r.output
+
+
+def test_a_robot_with_a_scenario_is_refused_before_connecting():
+    r = CliRunner().invoke(app, ["goto", "5", "--robot", "tcp:127.0.0.1:9", "--scenario",
+                                 "nominal"])
+    assert r.exit_code == 2 and "leave out --scenario" in r.output
