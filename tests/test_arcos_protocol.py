@@ -176,7 +176,7 @@ def test_simulator_laser_packets_become_a_361_beam_scan_and_simstat_the_truth(pt
     p, path = pioneer(pty_pair, name="AMRISim", laser=True, simstat=True, wall_mm=3000)
     robot = ArcosRobot(path, connect_timeout=3.0, laser_wait=2.0)
     try:
-        assert {cmd.SIM_LRF_ENABLE, cmd.SIM_LRF_SET_RES, cmd.SIM_STAT} <= set(p.ids())
+        assert {cmd.SIM_LRF_ENABLE, cmd.SIM_STAT} <= set(p.ids())
         assert robot.has_laser and robot.has_truth
         robot.begin(Pose(5.0, 5.0, 0.0))
         scans = [f.laser for f in (robot.step(VelocityCommand()) for _ in range(4))

@@ -36,10 +36,8 @@ STOP = 29
 VEL2 = 32
 ESTOP = 55
 # MobileSim/AMRISim only
+SIM_SET_POSE = 224
 SIM_LRF_ENABLE = 230
-SIM_LRF_SET_FOV_START = 231
-SIM_LRF_SET_FOV_END = 232
-SIM_LRF_SET_RES = 233
 SIM_STAT = 237
 
 ARGINT = 0x3B
@@ -101,15 +99,11 @@ def lrf_enable(on: bool = True, laser: int = 0) -> bytes:
     return command_int(SIM_LRF_ENABLE, 1 if on else 0, laser)
 
 
-def lrf_resolution(deg: float, laser: int = 0) -> bytes:
-    """SIM_LRF_SET_RES: degrees between readings (sent in hundredths of a degree)."""
-    return command_int(SIM_LRF_SET_RES, round(deg * 100), laser)
-
-
-def lrf_fov(start_deg: int, end_deg: int, laser: int = 0) -> bytes:
-    """SIM_LRF_SET_FOV_START and _END: first and last reading's angle from the front."""
-    return (command_int(SIM_LRF_SET_FOV_START, start_deg, laser)
-            + command_int(SIM_LRF_SET_FOV_END, end_deg, laser))
+def sim_set_pose(x_mm: int, y_mm: int, theta_deg: int) -> bytes:
+    """SIM_SET_POSE: move the simulated robot to this true pose (odometry is not changed);
+    a type byte, then three signed 32-bit little-endian integers (mm, mm, degrees)."""
+    return frame(SIM_SET_POSE, bytes([ARGINT]) + struct.pack("<iii", int(x_mm), int(y_mm),
+                                                             int(theta_deg)))
 
 
 def sim_stat(mode: int = 2) -> bytes:

@@ -5,9 +5,9 @@ returns a :class:`core.frames.SensorFrame` each 100 ms cycle, ``truth()`` what r
 happened -- but the robot is a real controller (serial port) or AMRISim/MobileSim (TCP).
 
 Connecting: SYNC0, SYNC1, SYNC2 (answered with the robot's name, class and subclass), OPEN,
-ENABLE 1, SONAR 1; a simulator is also asked for laser packets at 0.5 degrees over
--90..+90 (SIM_LRF_*) and for its status packet, with the robot's true pose, every cycle
-(SIM_STAT 2). The robot sends a SIP every 100 ms; :meth:`ArcosRobot.step` sends the
+ENABLE 1, SONAR 1; a simulator is also asked for laser packets (SIM_LRF_ENABLE; its
+SICK's 181 readings over -90..+90 degrees) and for its status packet, with the robot's
+true pose, every cycle (SIM_STAT 2). The robot sends a SIP every 100 ms; :meth:`ArcosRobot.step` sends the
 velocity (VEL, RVEL; a PULSE keeps the watchdog quiet while it does not change) and waits
 for the next SIP, which paces the session to the robot's real time. Silence for
 ``lost_after`` seconds or a closed link is :class:`~robias_console.arcos.errors.RobotLost`;
@@ -186,8 +186,9 @@ class ArcosRobot:
     def _open(self, timeout: float, laser_wait: float) -> None:
         out = cmd.command(cmd.OPEN) + cmd.command(cmd.PULSE) + cmd.enable(True) + cmd.sonar(True)
         if self.simulated:
-            out += (cmd.lrf_resolution(0.5) + cmd.lrf_fov(-90, 90) + cmd.lrf_enable(True)
-                    + cmd.sim_stat(2))
+            # the simulated SICK keeps its 1 degree resolution (181 readings, spread onto our
+            # 361 beams): changing it while AMRISim sends packets trips an assertion there
+            out += cmd.lrf_enable(True) + cmd.sim_stat(2)
         self._link.write(out)
         deadline = time.monotonic() + timeout
         while self._sip is None:
@@ -235,9 +236,18 @@ class ArcosRobot:
 
     # ------------------------------------------------------------------ the cycle
     def begin(self, start: Pose) -> None:
-        """Put odometry in the map frame: the robot's present pose is ``start``."""
+        """Put odometry in the map frame: the robot's present pose is ``start``.
+
+        A simulator is also told to put its robot there (SIM_SET_POSE): AMRISim at this
+        commit starts the robot at the map's home with the home's heading in degrees taken
+        as radians (180 becomes -126.8 degrees), and nothing in the protocol can tell
+        a navigator so.
+        """
         self._start = start
         self._origin = None
+        if self.simulated:
+            self._link.write(cmd.sim_set_pose(round(start.x * 1000), round(start.y * 1000),
+                                              round(math.degrees(start.theta))))
 
     def _to_map(self, raw: Pose) -> Pose:
         if self._origin is None:
