@@ -14,20 +14,18 @@ from typer.testing import CliRunner
 
 from core import tourguide
 from core.events import Reason, Result
-from robias_console.arcos import ArcosRobot
-from robias_console.arcos import amrisim
+from robias_console.arcos import ArcosRobot, amrisim
 from robias_console.cli import app
 from robias_console.session import Session
 
 pytestmark = pytest.mark.skipif(amrisim.unavailable() is not None,
                                 reason=str(amrisim.unavailable()))
 
-SPEED = 2  # AMRISim runs twice as fast as real time; our cycle stays 100 ms of its time
 MAX_POS_M, MAX_DEG = 0.10, 5.0
 
 
 def _goto(tmp_path, station: int, record=None) -> dict:
-    with amrisim.start(tmp_path / f"amrisim{station}", speed=SPEED) as sim:
+    with amrisim.start(tmp_path / f"amrisim{station}") as sim:
         args = ["goto", str(station), "--robot", sim.address, "--json", "--max-time", "300"]
         if record is not None:
             args += ["--record", str(record)]
@@ -65,7 +63,7 @@ def test_a_recording_of_an_amrisim_run_passes_the_replay_check(goto5):
 
 
 def test_amrisim_killed_mid_goto_ends_in_error_robot_lost_within_2_s(tmp_path):
-    with amrisim.start(tmp_path / "kill", speed=SPEED) as sim:
+    with amrisim.start(tmp_path / "kill") as sim:
         session = Session(robot=ArcosRobot(sim.address))
         killed_at: list[float] = []
 

@@ -111,11 +111,12 @@ class Amrisim:
 
 
 def start(work: Path, *, map_dir: Path | None = None, model: str = MODEL,
-          speed: int = 1, ready_timeout: float = 30.0, odometry_error: bool = True) -> Amrisim:
+          ready_timeout: float = 30.0, odometry_error: bool = True) -> Amrisim:
     """Start AMRISim on our map in ``work`` (a folder for the map and the log).
 
-    ``speed`` > 1 runs its simulation that many times faster than real time (each 100 ms
-    step in 100/speed ms), with a SIP per step: our 100 ms cycles stay 100 ms of its time.
+    It runs in real time: its SIPs go out every 100 ms of wall time whatever its
+    ``--update-sim-time`` (a faster simulation only puts more of its time between two SIPs,
+    so our 100 ms cycles would no longer be 100 ms of its time).
     """
     why = unavailable()
     if why is not None:
@@ -129,8 +130,6 @@ def start(work: Path, *, map_dir: Path | None = None, model: str = MODEL,
     args = ["xvfb-run", "-a", str(exe), "--no-gui", "--bind-to-address", "127.0.0.1",
             "--no-network-discovery", "--no-crash-debug", "--no-crash-restart",
             "-m", str(m), "-r", f"{model}:robias", "-p", str(port), "--log-file", str(log)]
-    if speed > 1:
-        args += ["--update-interval", str(max(10, 100 // speed)), "--update-sim-time", "100"]
     if not odometry_error:
         args += ["--no-error"]
     env = dict(os.environ, AMRISIM=str(exe.parent))

@@ -7,11 +7,12 @@ happened -- but the robot is a real controller (serial port) or AMRISim/MobileSi
 Connecting: SYNC0, SYNC1, SYNC2 (answered with the robot's name, class and subclass), OPEN,
 ENABLE 1, SONAR 1; a simulator is also asked for laser packets (SIM_LRF_ENABLE; its
 SICK's 181 readings over -90..+90 degrees) and for its status packet, with the robot's
-true pose, every cycle (SIM_STAT 2). The robot sends a SIP every 100 ms; :meth:`ArcosRobot.step` sends the
-velocity (VEL, RVEL; a PULSE keeps the watchdog quiet while it does not change) and waits
-for the next SIP, which paces the session to the robot's real time. Silence for
-``lost_after`` seconds or a closed link is :class:`~robias_console.arcos.errors.RobotLost`;
-:meth:`ArcosRobot.close` stops the motors and sends CLOSE (whatever happened before).
+true pose, every cycle (SIM_STAT 2). The robot sends a SIP every 100 ms;
+:meth:`ArcosRobot.step` sends the velocity (VEL, RVEL; a PULSE keeps the watchdog quiet
+while it does not change) and waits for the next SIP, which paces the session to the
+robot's real time. Silence for ``lost_after`` seconds or a closed link is
+:class:`~robias_console.arcos.errors.RobotLost`; :meth:`ArcosRobot.close` stops the motors
+and sends CLOSE (whatever happened before).
 
 Odometry is put in the map frame the navigator expects: the first SIP after
 :meth:`ArcosRobot.begin` is the start pose it was given. Stalls (the simulator has no
