@@ -86,3 +86,37 @@ def test_a_robot_with_a_scenario_is_refused_before_connecting():
     r = CliRunner().invoke(app, ["goto", "5", "--robot", "tcp:127.0.0.1:9", "--scenario",
                                  "nominal"])
     assert r.exit_code == 2 and "leave out --scenario" in r.output
+
+
+def test_sigterm_mid_goto_stops_the_motors_and_closes_the_link(pty_pair, tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    from robias_console.arcos import commands as cmd
+
+    master, path = pty_pair
+    p = ScriptedPioneer(master, name="AMRISim", laser=True, simstat=True)
+    p.start()
+    rec = tmp_path / "run.mcap"
+    cli = "from robias_console.cli import main; main()"
+    proc = subprocess.Popen([sys.executable, "-c", cli, "goto", "5", "--robot", path,
+                             "--no-localization", "--record", str(rec)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 30
+        while p.sips_sent < 15 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        assert p.sips_sent >= 15, proc.poll()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        p.stop()
+    assert proc.returncode == 130, err
+    assert "interrupted: the robot was stopped" in err
+    ids = p.ids()
+    assert ids[-3:] == [cmd.STOP, cmd.ENABLE, cmd.CLOSE]
+    assert p.received[-5] == (cmd.VEL, bytes([cmd.ARGINT, 0, 0]))
+    assert rec.stat().st_size > 0
