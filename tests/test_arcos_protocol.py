@@ -21,7 +21,13 @@ from robias_console.arcos import commands as cmd
 from robias_console.arcos.errors import AddressError
 from robias_console.arcos.link import parse_address
 from robias_console.arcos.packet import PacketReader, checksum, frame
-from robias_console.arcos.sip import Unwrapper, decode_sip
+from robias_console.arcos.sip import (
+    PacketError,
+    Unwrapper,
+    decode_laser,
+    decode_simstat,
+    decode_sip,
+)
 from tests.arcoshelpers import ScriptedPioneer, sip_bytes
 
 
@@ -101,6 +107,15 @@ def test_unwrapper_follows_a_16_bit_counter_through_any_number_of_wraps(start, s
     for d in steps:
         true += d
         assert u((true + 0x8000) % 0x10000 - 0x8000) == true
+
+
+@given(st.binary(max_size=120))
+def test_decoders_take_any_bytes_or_say_the_packet_is_malformed(data):
+    for decode in (decode_sip, decode_laser, decode_simstat):
+        try:
+            decode(data)
+        except PacketError as exc:
+            assert "too short" in str(exc) or "NUL" in str(exc)
 
 
 @pytest.mark.parametrize("text, expected", [
