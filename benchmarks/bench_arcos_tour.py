@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/bench_arcos_tour.py                 # both, with and without
     .venv/bin/python benchmarks/bench_arcos_tour.py --only ours     # our simulator only
     .venv/bin/python benchmarks/bench_arcos_tour.py --json out.json
+    .venv/bin/python benchmarks/bench_arcos_tour.py --only amrisim --odom-error-mode random_init
 
 For each of {AMRISim, our simulator} x {localization on, off}: every leg's outcome, final
 error (true pose against the station), bumper contacts (AMRISim: stalls), and the pose
@@ -71,12 +72,13 @@ def run_ours(localization: bool) -> dict:
                 f"ours, localization {'on' if localization else 'off'}")
 
 
-def run_amrisim(localization: bool, work: Path) -> dict:
-    with amrisim.start(work / f"loc{int(localization)}") as sim:
+def run_amrisim(localization: bool, work: Path, odometry: str | None) -> dict:
+    with amrisim.start(work / f"loc{int(localization)}", odometry_error_mode=odometry) as sim:
         session = Session(config=NavConfig(localization=localization),
                           robot=ArcosRobot(sim.address))
         try:
-            return tour(session, f"AMRISim, localization {'on' if localization else 'off'}")
+            return tour(session, f"AMRISim ({odometry or 'random_each_update'}), "
+                        f"localization {'on' if localization else 'off'}")
         finally:
             session.close()
 
@@ -85,10 +87,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=("ours", "amrisim"))
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--odom-error-mode", default=None,
+                    help="AMRISim's odometry error mode (random_init: a systematic error "
+                    "drawn at start; default: its random_each_update)")
+    ap.add_argument("--localization", choices=("both", "on", "off"), default="both")
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for loc in (True, False):
+        locs = {"both": (True, False), "on": (True,), "off": (False,)}[args.localization]
+        for loc in locs:
             if args.only != "amrisim":
                 rows.append(run_ours(loc))
             if args.only != "ours":
@@ -96,7 +103,7 @@ def main() -> None:
                 if why:
                     print(f"AMRISim skipped: {why}", file=sys.stderr)
                 else:
-                    rows.append(run_amrisim(loc, Path(tmp)))
+                    rows.append(run_amrisim(loc, Path(tmp), args.odom_error_mode))
     cols = ("label", "legs_ok", "mean_final_error_m", "max_final_error_m", "contacts",
             "pose_error_mean_m", "pose_error_max_m", "sim_time_s", "wall_s")
     print(" | ".join(cols))

@@ -82,3 +82,11 @@ def test_amrisim_killed_mid_goto_ends_in_error_robot_lost_within_2_s(tmp_path):
     assert (outcome.result, outcome.reason) == (Result.ERROR, Reason.LOST)
     assert outcome.message.startswith("robot lost")
     assert ended - killed_at[0] < 2.0
+
+
+def test_goto_on_amrisims_robot_without_a_laser_is_error_sensor_missing(tmp_path):
+    with amrisim.start(tmp_path / "nolaser", model="p3dx-sh-nolaser") as sim:
+        r = CliRunner().invoke(app, ["goto", "5", "--robot", sim.address, "--json"])
+    assert r.exit_code == 1, r.output
+    result = json.loads(r.stdout)
+    assert (result["outcome"], result["reason"]) == ("ERROR", "sensor missing")

@@ -111,12 +111,14 @@ class Amrisim:
 
 
 def start(work: Path, *, map_dir: Path | None = None, model: str = MODEL,
-          ready_timeout: float = 30.0, odometry_error: bool = True) -> Amrisim:
+          ready_timeout: float = 30.0, odometry_error_mode: str | None = None) -> Amrisim:
     """Start AMRISim on our map in ``work`` (a folder for the map and the log).
 
     It runs in real time: its SIPs go out every 100 ms of wall time whatever its
     ``--update-sim-time`` (a faster simulation only puts more of its time between two SIPs,
-    so our 100 ms cycles would no longer be 100 ms of its time).
+    so our 100 ms cycles would no longer be 100 ms of its time). ``odometry_error_mode`` is
+    AMRISim's ``--odom-error-mode`` (``random_init``: a systematic error drawn at start;
+    ``random_each_update``, its default: noise only; ``none``).
     """
     why = unavailable()
     if why is not None:
@@ -130,8 +132,8 @@ def start(work: Path, *, map_dir: Path | None = None, model: str = MODEL,
     args = ["xvfb-run", "-a", str(exe), "--no-gui", "--bind-to-address", "127.0.0.1",
             "--no-network-discovery", "--no-crash-debug", "--no-crash-restart",
             "-m", str(m), "-r", f"{model}:robias", "-p", str(port), "--log-file", str(log)]
-    if not odometry_error:
-        args += ["--no-error"]
+    if odometry_error_mode is not None:
+        args += ["--odom-error-mode", odometry_error_mode]
     env = dict(os.environ, AMRISIM=str(exe.parent))
     proc = subprocess.Popen(args, cwd=work, env=env, stdin=subprocess.DEVNULL,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
