@@ -120,3 +120,16 @@ def test_sigterm_mid_goto_stops_the_motors_and_closes_the_link(pty_pair, tmp_pat
     assert ids[-3:] == [cmd.STOP, cmd.ENABLE, cmd.CLOSE]
     assert p.received[-5] == (cmd.VEL, bytes([cmd.ARGINT, 0, 0]))
     assert rec.stat().st_size > 0
+
+
+def test_goto_on_a_real_robot_says_there_is_no_true_pose(pty_pair):
+    master, path = pty_pair
+    p = ScriptedPioneer(master, name="RobIAS", subclass="p2pb")  # a robot, not a simulator
+    p.start()
+    try:
+        r = CliRunner().invoke(app, ["goto", "5", "--robot", path])
+    finally:
+        p.stop()
+    assert r.exit_code == 1  # a Pioneer's SICK is not on the ARCOS link: sensor missing
+    assert "ERROR (sensor missing)" in r.output
+    assert "(a real robot: no true pose, no final error)" in r.output
