@@ -11,7 +11,8 @@ from core import tourguide
 from core.events import Reason, Result
 from core.frames import CYCLE_S
 from core.geometry import wrap_angle
-from robias_console.session import CycleRecord, Session
+from robias_console.record import CycleRecord
+from robias_console.session import Session
 
 
 @dataclass
@@ -117,7 +118,7 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
             tourguide.resume(session, False, max_cycles)
     finally:
         session.remove_listener(listen)
-    true_state = session.sim.truth()
+    true_state = session.truth()
     truth = true_state.pose if true_state is not None else None
     point = session.waypoints.points.get(station)
     if point is not None and truth is not None:

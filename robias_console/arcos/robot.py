@@ -45,6 +45,7 @@ from core.frames import (
     VelocityCommand,
 )
 from core.geometry import Pose, compose, inverse, wrap_angle
+from core.truth import Truth
 from robias_console.arcos import commands as cmd
 from robias_console.arcos.errors import NoRobot, RobotError, RobotLost
 from robias_console.arcos.laser import ScanAssembler
@@ -65,7 +66,6 @@ from robias_console.arcos.sip import (
     decode_sip,
     nearest_congruent,
 )
-from sim.simulator import Truth
 
 SIMULATORS = ("AMRISim", "MobileSim")
 """SYNC2 names of simulators: they get the SIM_* commands (laser, true pose)."""

@@ -36,8 +36,10 @@ from rich.segment import Segment
 from rich.style import Style
 from textual.strip import Strip
 
+from core.doors import find_door_gap
 from core.geometry import Pose
 from core.interpoints import Waypoints
+from core.robot import CLEARANCE_RADIUS, REACH_RADIUS, ROBOT_RADIUS
 from core.world import World
 from robias_console.mapview import Canvas, Viewport
 from robias_console.tui.view import RobotView, box_corners
@@ -66,16 +68,13 @@ PALETTE[ROBOT] = Style(bold=True, reverse=True)
 PALETTE[CURSOR] = Style(bold=True)
 PALETTE[EDGE] = Style(dim=True)
 
-ROBOT_RADIUS = 0.25  # m: drawn body of the PeopleBot when zoomed in
-
-
 @dataclass
 class MapStyle:
     """Sizes the map draws that belong to the navigator (reach and clearance radius, m;
     sonar box ``(front, back, half_width)`` m), and caches of static geometry."""
 
-    reach_radius: float = 0.6
-    clearance_radius: float = 0.35
+    reach_radius: float = REACH_RADIUS
+    clearance_radius: float = CLEARANCE_RADIUS
     sonar_box: tuple[float, float, float] = (1.7, 1.7, 1.7)
     _doors: dict = field(default_factory=dict, repr=False)
 
@@ -84,8 +83,6 @@ class MapStyle:
         """``[(centre, (x1, y1, x2, y2))]`` of every DOOR of ``waypoints`` that has a gap."""
         key = (id(world), id(waypoints))
         if key not in self._doors:
-            from sim.contents import find_door_gap
-
             out, seen = [], set()
             for e in waypoints.edges:
                 d = e.door
@@ -94,7 +91,7 @@ class MapStyle:
                 seen.add((d.x, d.y))
                 try:
                     out.append(((d.x, d.y), find_door_gap(world, (d.x, d.y), d.orientation)))
-                except Exception:  # a door without a gap: the checks report it, we skip it
+                except ValueError:  # a door without a gap: the checks report it, we skip it
                     continue
             self._doors = {key: out}
         return self._doors[key]
@@ -140,11 +137,8 @@ def _door_state(doors: dict, centre: tuple[float, float]) -> bool | None:
 
 def _obstacles(cv: Canvas, vp: Viewport, view: RobotView) -> None:
     for ob in view.obstacles:
-        kind = getattr(ob, "kind", None)
-        geom = getattr(ob, "geometry", ob)
-        if kind is None:
-            kind = "box" if len(geom) == 4 else "circle"
-        if kind == "box":
+        geom = ob.geometry
+        if ob.kind == "box":
             x1, y1, x2, y2 = geom
             cv.segments(_box_segments(x1, y1, x2, y2), vp, OBSTACLE, "%")
             cv.points([((x1 + x2) / 2, (y1 + y2) / 2)], vp, OBSTACLE, "%")
@@ -192,7 +186,7 @@ def _labels(cv: Canvas, vp: Viewport, waypoints: Waypoints, view: RobotView) -> 
 
 def _robot(cv: Canvas, vp: Viewport, pose: Pose, body: str, style: int) -> None:
     if vp.scale < 0.1:
-        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, style, "o")
+        cv.circle(pose.x, pose.y, ROBOT_RADIUS, vp, style, "o")  # the contact circle
     c, r = vp.cell_of(pose.x, pose.y)
     cv.text(c, r, body, style)
     dc = math.cos(pose.theta)
