@@ -402,9 +402,7 @@ class ConsoleApp(App[None]):
         self.door(None, None)
 
     def _simulated_only(self, what: str) -> bool:
-        from sim.simulator import Simulator
-
-        if not isinstance(self.session.sim, Simulator):
+        if self.session.world_sim is None:
             self.notify(f"{what}: the robot's world is real, not simulated.",
                         severity="warning")
             return False
