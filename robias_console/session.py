@@ -50,6 +50,7 @@ from robias_console.record import (
     Resume,
     SessionMeta,
     SetDoor,
+    Stop,
 )
 from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, ScenarioError, parse_scenario
@@ -164,7 +165,7 @@ class Session:
         elif simulate:
             try:  # parse the text read: the recorded text is the parsed one
                 self.scenario = parse_scenario(scenario_text, self.waypoints,
-                                               source=scenario_source)
+                                               source=scenario_source, world=self.world)
             except ScenarioError as exc:  # it names file, key and what was expected
                 raise SessionError(str(exc)) from None
         else:  # only the simulator needs it
@@ -215,6 +216,10 @@ class Session:
     def resume(self, proceed: bool, *, source: str = OPERATOR) -> None:
         """Queue Resume(continue) (``proceed=True``) or Resume(abort)."""
         self.submit(Resume(bool(proceed), source=source))
+
+    def stop(self, *, source: str = OPERATOR) -> None:
+        """Queue an operator stop: the running navigation ends (ERROR, stopped by operator)."""
+        self.submit(Stop(source=source))
 
     @property
     def world_sim(self) -> Simulator | None:

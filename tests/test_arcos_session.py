@@ -114,8 +114,8 @@ def test_sigterm_mid_goto_stops_the_motors_and_closes_the_link(pty_pair, tmp_pat
         if proc.poll() is None:
             proc.kill()
         p.stop()
-    assert proc.returncode == 130, err
-    assert "interrupted: the robot was stopped" in err
+    assert proc.returncode == 143, err  # 128 + SIGTERM
+    assert "the robot was stopped" in err
     ids = p.ids()
     assert ids[-3:] == [cmd.STOP, cmd.ENABLE, cmd.CLOSE]
     assert p.received[-5] == (cmd.VEL, bytes([cmd.ARGINT, 0, 0]))

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from rich.text import Text
+from textual.geometry import Region
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from robias_console.tui.door_names import door_name
 from robias_console.tui.driver import speed_label
 from robias_console.tui.view import RobotView
 
@@ -22,6 +24,7 @@ class ConsoleInfo:
     paused: bool = False
     recording: str | None = None        # path of the recording being written
     replay_end: float | None = None     # length of the recording (s), in replay mode
+    door_names: dict = field(default_factory=dict, compare=False)  # {(x, y): name} of the map
 
 
 LABEL_W = 7
@@ -77,7 +80,8 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
         closed = sorted((x, y) for (x, y), is_open in view.doors.items() if not is_open)
         text = f"{len(view.doors) - len(closed)} open"
         if closed:
-            text += ", shut: " + " ".join(f"{x * 1000:.0f},{y * 1000:.0f}" for x, y in closed)
+            text += ", shut: " + "; ".join(
+                door_name(info.door_names, (x, y)) or f"{x:.2f},{y:.2f}" for x, y in closed)
         rows.append(("Doors", text, "yellow" if closed else ""))
     else:
         rows.append(("Doors", "-", "dim"))
@@ -109,10 +113,37 @@ def status_rows(view: RobotView, info: ConsoleInfo, width: int = 28) -> list[tup
 
 
 class StatusPanel(Widget):
-    """Renders :func:`status_rows` of the reactive ``view`` and ``info``."""
+    """Renders :func:`status_rows` of the reactive ``view`` and ``info``; a change refreshes
+    only the rows that differ (the whole panel when their number changes)."""
 
-    view: reactive[RobotView] = reactive(RobotView, layout=True)
-    info: reactive[ConsoleInfo] = reactive(ConsoleInfo, layout=True)
+    view: reactive[RobotView] = reactive(RobotView, repaint=False)
+    info: reactive[ConsoleInfo] = reactive(ConsoleInfo, repaint=False)
+
+    def __init__(self, *, id: str | None = None, classes: str | None = None):
+        super().__init__(id=id, classes=classes)
+        self._shown: list[tuple[str, str, str]] = []
+
+    def watch_view(self) -> None:
+        self._update()
+
+    def watch_info(self) -> None:
+        self._update()
+
+    def on_resize(self) -> None:
+        self._shown = []
+        self._update()
+
+    def _update(self) -> None:
+        if not self.is_mounted:
+            return
+        new = self._lines(max(self.size.width, 20))
+        old, self._shown = self._shown, new
+        if len(new) != len(old):
+            self.refresh(layout=True)
+            return
+        for y, (a, b) in enumerate(zip(old, new, strict=True)):
+            if a != b:
+                self.refresh(Region(0, y, self.size.width, 1))
 
     def _lines(self, width: int) -> list[tuple[str, str, str]]:
         """Rows wrapped to ``width``: a long value goes on under its label."""
