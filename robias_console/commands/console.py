@@ -18,6 +18,7 @@ from robias_console.commands._run import (
     resolve_scenario,
     say,
 )
+from robias_console.commands.serve import SOCKET_OPTION
 
 
 def broken_waypoints(map_dir: Path | None, scenario: str | None, seed: int | None):
@@ -50,6 +51,7 @@ def broken_waypoints(map_dir: Path | None, scenario: str | None, seed: int | Non
 def console_app(map_dir: Path | None = None, scenario: str | None = None,
                 record: Path | None = None, replay: Path | None = None,
                 seed: int | None = None, paused: bool = False, force: bool = False,
+                listen: bool = False, socket_path: Path | None = None,
                 robot: str | None = None):
     """The :class:`~robias_console.tui.app.ConsoleApp` that ``robias console`` runs with these
     options (exits with a message for bad files); ``robot`` a ``--robot`` address."""
@@ -87,8 +89,13 @@ def console_app(map_dir: Path | None = None, scenario: str | None = None,
                              else [])])
         except RecordTargetError as exc:
             fail(str(exc))
-    console = ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused,
-                         repair=repair)
+    app_class = ConsoleApp
+    if listen or socket_path is not None:  # the tour guide's socket (robias_console.guide)
+        from robias_console.guide.console import listening_app
+
+        app_class = listening_app(session, socket_path, fail)
+    console = app_class(session, record_path=record, replay_path=replay, start_paused=paused,
+                        repair=repair)
     console.record_force = force
     return console
 
@@ -106,6 +113,9 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
         force: bool = FORCE_OPTION,
+        listen: bool = typer.Option(False, "--listen", help="Serve GoTo/Resume to a tour-guide "
+                                    "program on a local socket (docs/guide-protocol.md)."),
+        socket_path: Path = SOCKET_OPTION,
         robot: str = ROBOT_OPTION,
     ) -> None:
         """Open the operator console on the map (the IAS floor by default), robot at the start.
@@ -121,7 +131,8 @@ def register(app: typer.Typer) -> None:
         """
         from robias_console.signals import run_app
 
-        console = console_app(map_dir, scenario, record, replay, seed, paused, force, robot)
+        console = console_app(map_dir, scenario, record, replay, seed, paused, force,
+                              listen, socket_path, robot)
         try:
             signum = run_app(console)
         finally:
