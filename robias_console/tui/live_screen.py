@@ -197,9 +197,18 @@ class LiveScreen(ConsoleScreen):
                 best, best_d = centre, d
         return best
 
+    def _simulated_world(self, what: str) -> bool:
+        """False (with a note) when the session drives a robot: its world is real."""
+        if self.session.world_sim is None:
+            self.note(f"{what}: the robot's world is real, not simulated")
+            return False
+        return True
+
     def action_door(self, open_: bool | None = None,
                     at: tuple[float, float] | None = None) -> None:
         """Open or close (``None``: switch) the door at ``at`` or nearest the cursor."""
+        if not self._simulated_world("doors"):
+            return
         centre = self._door_near(at if at is not None else self.map.cursor)
         if centre is None:
             self.note(f"no door within {DOOR_PICK_M:.0f} m of the cursor; pan to one")
@@ -216,6 +225,8 @@ class LiveScreen(ConsoleScreen):
                         remove: bool | None = None) -> None:
         """Drop a 0.5 m box at ``at`` (default: the cursor), or remove the obstacle there.
         ``remove=None`` removes when there is one under the point, else drops one."""
+        if not self._simulated_world("obstacles"):
+            return
         x, y = at if at is not None else self.map.cursor
         hit = next((ob for ob in self.map.view.obstacles if ob.contains(x, y)), None)
         if remove is None:
