@@ -83,10 +83,8 @@ def console_app(map_dir: Path | None = None, scenario: str | None = None,
                              else [])])
         except RecordTargetError as exc:
             fail(str(exc))
-    console = ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused,
-                         repair=repair)
-    console.record_force = force
-    return console
+    return ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused,
+                      repair=repair, record_force=force)
 
 
 def register(app: typer.Typer) -> None:

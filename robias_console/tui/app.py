@@ -92,6 +92,8 @@ class ConsoleApp(App[None]):
         Do not run the simulation until ``space``.
     repair : MapRepair, optional
         No session yet: its waypoint file has errors; the console opens the editor on it.
+    record_force : bool
+        Recordings may replace an existing file (``--force``).
     """
 
     CSS_PATH = "console.tcss"
@@ -101,7 +103,7 @@ class ConsoleApp(App[None]):
     def __init__(self, session=None, *, record_path: Path | None = None,
                  replay_path: Path | None = None, clock: Callable[[], float] = time.perf_counter,
                  start_paused: bool = False, tick_s: float = TICK_S,
-                 repair: MapRepair | None = None):
+                 repair: MapRepair | None = None, record_force: bool = False):
         if session is None and replay_path is None and repair is None:
             raise ValueError("ConsoleApp needs a session, a recording or a map to repair")
         self.DEFAULT_MODE = ("live" if session is not None else  # read by App()
@@ -118,6 +120,7 @@ class ConsoleApp(App[None]):
         self.live: LiveScreen | None = None
         self.replay: ReplayScreen | None = None
         self._repair = repair
+        self.record_force = record_force
         if session is not None:
             self._use_session(session)
         elif repair is not None:
@@ -274,8 +277,7 @@ class ConsoleApp(App[None]):
 
         s = self.session
         try:
-            rec = Recorder(path, s.meta, world=s.world,
-                           force=getattr(self, "record_force", False))
+            rec = Recorder(path, s.meta, world=s.world, force=self.record_force)
         except OSError as exc:
             self.live.note(f"cannot record to {path}: {exc}", kind="error")
             return
