@@ -94,10 +94,8 @@ def console_app(map_dir: Path | None = None, scenario: str | None = None,
         from robias_console.guide.console import listening_app
 
         app_class = listening_app(session, socket_path, fail)
-    console = app_class(session, record_path=record, replay_path=replay, start_paused=paused,
-                        repair=repair)
-    console.record_force = force
-    return console
+    return app_class(session, record_path=record, replay_path=replay, start_paused=paused,
+                     repair=repair, record_force=force)
 
 
 def register(app: typer.Typer) -> None:
