@@ -29,13 +29,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from core.events import NavOutput, Outcome
+from core.events import Event, NavOutput, NavState, Outcome, Reason, Result
 from core.frames import CYCLE_S, STOP, SensorFrame
 from core.interpoints import Waypoints, parse_interpoints
 from core.navigator import NavConfig, Navigator
 from core.truth import Truth
 from core.world import World, parse_world
 from robias_console import __version__, mapfiles
+from robias_console.arcos.errors import RobotLost
 from robias_console.mapfiles import MapFiles
 from robias_console.paths import default_map_dir
 from robias_console.record import (
@@ -53,7 +54,7 @@ from robias_console.record import (
 )
 from robias_console.textfile import FileProblem, read_text
 from sim.scenario import Scenario, ScenarioError, parse_scenario
-from sim.simulator import Simulator
+from sim.simulator import Simulator, start_pose
 
 __all__ = ["CycleRecord", "Session", "SessionError", "SessionMeta", "load_map"]
 
@@ -89,6 +90,13 @@ class Session:
     seed : int, optional
         Overrides the scenario's seed.
     config : NavConfig, optional
+    robot : optional
+        Drive this robot instead of our simulator: an object with the simulator's
+        ``step(command) -> SensorFrame`` and ``truth()`` (``None`` when there is no truth),
+        and ``begin(start_pose)``, called here with the scenario's start (point 1), e.g.
+        :class:`robias_console.arcos.ArcosRobot`. When its ``step`` raises
+        :class:`~robias_console.arcos.errors.RobotLost` the navigation ends in ERROR
+        ("robot lost", reason ``lost``); world edits (doors, obstacles) are refused.
 
     Raises
     ------
@@ -97,11 +105,12 @@ class Session:
     """
 
     sim: Simulator | None
-    """The simulated robot and floor; ``None`` in a session fed with recorded frames."""
+    """The simulated robot and floor (or the driven robot); ``None`` in a session fed with
+    recorded frames."""
     scenario: Scenario | None
 
     def __init__(self, map_dir: Path | None = None, scenario_path: Path | None = None,
-                 seed: int | None = None, config: NavConfig | None = None):
+                 seed: int | None = None, config: NavConfig | None = None, robot=None):
         map_dir = Path(map_dir) if map_dir is not None else default_map_dir()
         files = load_map(map_dir)
         scenario_text = ""
@@ -112,7 +121,7 @@ class Session:
                 raise SessionError(f"cannot read the scenario: {exc}") from None
         self._setup(files.world, files.waypoints, files.world_text, files.interpoints_text,
                     scenario_text, None if scenario_path is None else str(scenario_path), seed,
-                    config or NavConfig(), map_dir, simulate=True)
+                    config or NavConfig(), map_dir, simulate=True, robot=robot)
 
     @classmethod
     def from_meta(cls, meta: SessionMeta, *, simulate: bool = True) -> Session:
@@ -147,7 +156,7 @@ class Session:
     def _setup(self, world: World, waypoints: Waypoints, world_text: str, interpoints_text: str,
                scenario_text: str, scenario_source: str | None, seed: int | None,
                config: NavConfig, map_dir: Path, *, simulate: bool,
-               scenario_name: str = "") -> None:
+               scenario_name: str = "", robot=None) -> None:
         """``scenario_source`` names the scenario text (None: no scenario, the map alone)."""
         self.map_dir = map_dir
         self.world, self.waypoints = world, waypoints
@@ -167,13 +176,22 @@ class Session:
             self.seed = int(self.scenario.seed) if self.scenario is not None else 0
         self.config = config
         self.sim = None
-        if simulate:
+        self.lost: RobotLost | None = None
+        if robot is not None:
+            try:
+                robot.begin(start_pose(self.scenario, self.waypoints, self.world))
+            except ScenarioError as exc:
+                raise SessionError(str(exc)) from None
+            self.sim = robot
+            scenario_name = f"robot {getattr(robot, 'address', robot)}"
+        elif simulate:
             try:
                 self.sim = Simulator(self.world, self.waypoints, self.scenario, self.seed)
             except ScenarioError as exc:
                 raise SessionError(str(exc)) from None
         self.navigator = Navigator(self.world, self.waypoints, self.config)
-        name = self.scenario.name if self.scenario is not None else scenario_name
+        name = self.scenario.name if self.scenario is not None and robot is None \
+            else scenario_name
         self.meta = SessionMeta(
             world_text=world_text, interpoints_text=interpoints_text,
             scenario_text=scenario_text, scenario_name=name, seed=self.seed,
@@ -200,11 +218,18 @@ class Session:
         self.submit(Resume(bool(proceed), source=source))
 
     def stop(self, *, source: str = OPERATOR) -> None:
-        """Queue an operator stop: the running navigation ends (ERROR, stopped by operator)."""
+        """Queue Stop: the running navigation ends (ERROR, stopped by operator)."""
         self.submit(Stop(source=source))
+
+    @property
+    def world_sim(self) -> Simulator | None:
+        """The simulated world that doors and obstacles change (``None`` for a robot's)."""
+        return self.sim if isinstance(self.sim, Simulator) else None
 
     def set_door(self, at: tuple[float, float], open: bool, *, source: str = OPERATOR) -> None:
         """Queue opening or closing the door whose DOOR centre is ``at`` (m)."""
+        if self.sim is not None and self.world_sim is None:
+            raise ValueError("doors: the robot's world is real, not simulated")
         self.submit(SetDoor(float(at[0]), float(at[1]), bool(open), source=source))
 
     def add_obstacle(self, *, box: tuple[float, float, float, float] | None = None,
@@ -216,7 +241,7 @@ class Session:
         Applied between two cycles and recorded as an ``obstacle`` command of the next one,
         which is where a re-simulation applies it too.
         """
-        if self.sim is None:
+        if self.world_sim is None:
             raise ValueError("there is no simulated world to drop an obstacle into")
         command = AddObstacle(box=None if box is None else tuple(float(v) for v in box),
                               circle=None if circle is None else tuple(float(v) for v in circle),
@@ -228,7 +253,7 @@ class Session:
 
     def remove_obstacle(self, oid: int, *, source: str = OPERATOR) -> None:
         """Take an obstacle (by its simulator id) out of the world now (recorded likewise)."""
-        if self.sim is None or oid not in self.sim.obstacles:
+        if self.world_sim is None or oid not in self.world_sim.obstacles:
             raise ValueError(f"there is no obstacle {oid}")
         self.sim.remove_obstacle(int(oid))
         self._applied.append(RemoveObstacle(int(oid), source=source))
@@ -270,8 +295,11 @@ class Session:
         """Run one cycle and hand its record to every listener.
 
         ``frame`` is what the robot reported, for a session without a simulator (a replay
-        check); a simulated session makes its own and must not be handed one.
+        check); a simulated session makes its own and must not be handed one. A driven
+        robot whose link dropped raises :class:`RobotLost` (its outcome is in ``outcomes``).
         """
+        if self.lost is not None:
+            raise self.lost
         if (frame is None) == (self.sim is None):
             raise ValueError("a simulated session makes its own frames; one without a "
                              "simulator must be handed each frame" if frame is not None
@@ -281,11 +309,16 @@ class Session:
         self._applied.clear()
         self._queue.clear()
         for c in queued:
-            c.apply(self.navigator, self.sim)
+            c.apply(self.navigator, self.world_sim)
             if isinstance(c, LoadWaypoints):
                 self.waypoints = self.navigator.waypoints
         if self.sim is not None:
-            frame = self.sim.step(self._command)
+            try:
+                frame = self.sim.step(self._command)
+            except RobotLost as exc:
+                self.lost = exc
+                self.outcomes.append(self.lost_outcome())
+                raise
         output = self.navigator.step(frame)
         self._command = output.command
         record = CycleRecord(self.cycle, frame, commands, output,
@@ -304,7 +337,10 @@ class Session:
         """Step until the navigator reports an outcome, or ``max_time_s`` simulated seconds pass."""
         end = self.cycle + int(round(max_time_s / CYCLE_S))
         while self.cycle < end:
-            rec = self.step()
+            try:
+                rec = self.step()
+            except RobotLost:
+                return self.lost_outcome()
             if on_cycle is not None:
                 on_cycle(rec)
             if rec.output.outcome is not None:
@@ -312,9 +348,31 @@ class Session:
         return None
 
     def advance(self) -> NavOutput:
-        """One cycle, for :mod:`core.tourguide`: the navigator's answer."""
-        return self.step().output
+        """One cycle, for :mod:`core.tourguide`: the navigator's answer (an ERROR "robot
+        lost" when the robot's link dropped: the motors are stopped, nothing more runs)."""
+        try:
+            return self.step().output
+        except RobotLost:
+            o = self.lost_outcome()
+            return NavOutput(command=STOP, state=NavState.WAIT_RESUME,
+                             estimate=self.navigator.estimate, target=o.station,
+                             events=(Event(self.cycle, "error", f"ERROR: {o.message}",
+                                           {"reason": o.reason.value}),), outcome=o)
+
+    def lost_outcome(self) -> Outcome:
+        """The ERROR a dropped robot link ends the navigation with."""
+        target = self.navigator.target if self.navigator.target is not None else 0
+        return Outcome(Result.ERROR, Reason.LOST, target, str(self.lost or "robot lost"))
 
     def run_for(self, seconds: float) -> None:
         for _ in range(int(round(seconds / CYCLE_S))):
-            self.step()
+            try:
+                self.step()
+            except RobotLost:
+                return
+
+    def close(self) -> None:
+        """Let the robot go (a driven robot stops its motors and closes its link)."""
+        close = getattr(self.sim, "close", None)
+        if close is not None:
+            close()

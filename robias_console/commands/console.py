@@ -11,6 +11,7 @@ from robias_console.commands._run import (
     FORCE_OPTION,
     FOXGLOVE_OPTION,
     MAP_OPTION,
+    ROBOT_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
@@ -19,6 +20,7 @@ from robias_console.commands._run import (
     resolve_scenario,
     say,
 )
+from robias_console.commands.serve import SOCKET_OPTION
 
 
 def broken_waypoints(map_dir: Path | None, scenario: str | None, seed: int | None):
@@ -50,16 +52,20 @@ def broken_waypoints(map_dir: Path | None, scenario: str | None, seed: int | Non
 
 def console_app(map_dir: Path | None = None, scenario: str | None = None,
                 record: Path | None = None, replay: Path | None = None,
-                seed: int | None = None, paused: bool = False, force: bool = False):
+                seed: int | None = None, paused: bool = False, force: bool = False,
+                listen: bool = False, socket_path: Path | None = None,
+                robot: str | None = None):
     """The :class:`~robias_console.tui.app.ConsoleApp` that ``robias console`` runs with these
-    options (exits with a message for bad files)."""
+    options (exits with a message for bad files); ``robot`` a ``--robot`` address."""
     from robias_console.tui.app import ConsoleApp
 
     session = repair = None
+    if robot is not None and replay is not None:
+        fail("--robot drives a live robot: leave out --replay")
     if replay is None or map_dir is not None or scenario is not None:
         repair = broken_waypoints(map_dir, scenario, seed)
         if repair is None:
-            session = open_session(map_dir, scenario, seed, False)
+            session = open_session(map_dir, scenario, seed, False, robot)
     if replay is not None:
         from robias_console.recording.reader import RecordingError, read_recording
 
@@ -85,10 +91,13 @@ def console_app(map_dir: Path | None = None, scenario: str | None = None,
                              else [])])
         except RecordTargetError as exc:
             fail(str(exc))
-    console = ConsoleApp(session, record_path=record, replay_path=replay, start_paused=paused,
-                         repair=repair)
-    console.record_force = force
-    return console
+    app_class = ConsoleApp
+    if listen or socket_path is not None:  # the tour guide's socket (robias_console.guide)
+        from robias_console.guide.console import listening_app
+
+        app_class = listening_app(session, socket_path, fail)
+    return app_class(session, record_path=record, replay_path=replay, start_paused=paused,
+                     repair=repair, record_force=force)
 
 
 def register(app: typer.Typer) -> None:
@@ -105,6 +114,10 @@ def register(app: typer.Typer) -> None:
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
         force: bool = FORCE_OPTION,
         foxglove: str = FOXGLOVE_OPTION,
+        listen: bool = typer.Option(False, "--listen", help="Serve GoTo/Resume to a tour-guide "
+                                    "program on a local socket (docs/guide-protocol.md)."),
+        socket_path: Path = SOCKET_OPTION,
+        robot: str = ROBOT_OPTION,
     ) -> None:
         """Open the operator console on the map (the IAS floor by default), robot at the start.
 
@@ -112,14 +125,21 @@ def register(app: typer.Typer) -> None:
         in the footer (g GoTo, r Resume, space run/pause, +/- speed, e editor, o replay,
         q quit). With --replay the console plays that recording and nothing is simulated.
         A map whose interpoints.txt has errors opens in the editor, with navigation refused
-        until the file is valid. Exit 0 on quit, 2 for bad files; SIGTERM or SIGHUP (a dropped
-        SSH link) quit like q, closing the recording, with exit 143 or 129.
+        until the file is valid. With --robot it drives that robot at its own pace (real time;
+        doors and obstacles cannot be placed), and stops it whatever ends the console. Exit 0
+        on quit, 2 for bad files, 3 when no robot answers at --robot; SIGTERM or SIGHUP (a
+        dropped SSH link) quit like q, closing the recording, with exit 143 or 129.
         """
         from robias_console.signals import run_app
 
-        console = console_app(map_dir, scenario, record, replay, seed, paused, force)
-        with foxglove_live(console.session, foxglove):
-            signum = run_app(console)
+        console = console_app(map_dir, scenario, record, replay, seed, paused, force,
+                              listen, socket_path, robot)
+        try:
+            with foxglove_live(console.session, foxglove):
+                signum = run_app(console)
+        finally:
+            if console.session is not None:
+                console.session.close()  # a driven robot: motors stopped, link closed
         if signum is not None:  # SIGTERM or SIGHUP: the app quit and closed its recording
             say(f"stopped by {signal.Signals(signum).name}"
                 + (f"; the recording {record} is closed" if record is not None else ""))

@@ -40,6 +40,7 @@ from core.interpoints import Waypoints, parse_interpoints
 from core.localgrid import GridConfig
 from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World, parse_world
+from robias_console.arcos.errors import RobotLost
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_parser import ConsoleCommand, command_action
 from robias_console.tui.console_screen import ConsoleScreen
@@ -92,6 +93,8 @@ class ConsoleApp(App[None]):
         Do not run the simulation until ``space``.
     repair : MapRepair, optional
         No session yet: its waypoint file has errors; the console opens the editor on it.
+    record_force : bool
+        Recordings may replace an existing file (``--force``).
     """
 
     CSS_PATH = "console.tcss"
@@ -101,7 +104,7 @@ class ConsoleApp(App[None]):
     def __init__(self, session=None, *, record_path: Path | None = None,
                  replay_path: Path | None = None, clock: Callable[[], float] = time.perf_counter,
                  start_paused: bool = False, tick_s: float = TICK_S,
-                 repair: MapRepair | None = None):
+                 repair: MapRepair | None = None, record_force: bool = False):
         if session is None and replay_path is None and repair is None:
             raise ValueError("ConsoleApp needs a session, a recording or a map to repair")
         self.DEFAULT_MODE = ("live" if session is not None else  # read by App()
@@ -118,6 +121,7 @@ class ConsoleApp(App[None]):
         self.live: LiveScreen | None = None
         self.replay: ReplayScreen | None = None
         self._repair = repair
+        self.record_force = record_force
         if session is not None:
             self._use_session(session)
         elif repair is not None:
@@ -207,7 +211,13 @@ class ConsoleApp(App[None]):
         if self.mode == "replay":
             self.replay.advance()
         elif self.mode == "live":
-            self._absorb(self.driver.advance(budget_s=0.06))
+            try:
+                records = self.driver.advance(budget_s=0.06)
+            except RobotLost as exc:  # a driven robot's link dropped: nothing more can run
+                self.driver.paused = True
+                self.log_view.add(f"ERROR: {exc}; the robot was stopped", kind="error")
+                records = []
+            self._absorb(records)
 
     def run_cycles(self, n: int) -> list:
         """Run ``n`` cycles now (whatever the speed or pause) and show the result."""
@@ -274,8 +284,7 @@ class ConsoleApp(App[None]):
 
         s = self.session
         try:
-            rec = Recorder(path, s.meta, world=s.world,
-                           force=getattr(self, "record_force", False))
+            rec = Recorder(path, s.meta, world=s.world, force=self.record_force)
         except OSError as exc:
             self.live.note(f"cannot record to {path}: {exc}", kind="error")
             return
