@@ -9,12 +9,15 @@ import typer
 
 from robias_console.commands._run import (
     FORCE_OPTION,
+    FOXGLOVE_OPTION,
     MAP_OPTION,
     NO_LOC_OPTION,
     RECORD_OPTION,
+    ROBOT_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
+    foxglove_live,
     headless_run,
     open_session,
 )
@@ -52,12 +55,17 @@ def register(app: typer.Typer) -> None:
                                   "while navigating, real time while waiting for Resume, "
                                   "held while ready)."),
         no_localization: bool = NO_LOC_OPTION,
+        foxglove: str = FOXGLOVE_OPTION,
+        robot: str = ROBOT_OPTION,
     ) -> None:
         """Serve GoTo/Resume to a tour-guide program over a local socket, headless.
 
         JSON-RPC 2.0, one object per line (docs/guide-protocol.md); `robias guide` is a client.
         Runs until Ctrl-C or SIGTERM; commands and answers are logged on standard error.
-        Exit 0 when ended, 2 for bad usage, bad files or a socket already served.
+        With --foxglove the session is streamed live to Foxglove as well (the server keeps its
+        own pace); with --robot it drives a Pioneer over ARCOS instead of our simulator.
+        Exit 0 when ended, 2 for bad usage, bad files or a socket already served, 3 when no
+        robot answers at --robot.
         """
         from robias_console.guide.headless import parse_speed, serve, speed_text
 
@@ -65,7 +73,7 @@ def register(app: typer.Typer) -> None:
             factor = parse_speed(speed)
         except ValueError as exc:
             fail(f"--speed: {exc}")
-        session = open_session(map_dir, scenario, seed, no_localization)
+        session = open_session(map_dir, scenario, seed, no_localization, robot)
         path, sock = bind_socket(socket_path)
 
         def note(text: str, time_s: float) -> None:
@@ -77,7 +85,7 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"robias serve: the tour guide's socket is {path} (PID {os.getpid()}, "
                        f"speed {speed_text(factor)}); Ctrl-C ends", err=True)
 
-        with headless_run(session, record, force):
+        with headless_run(session, record, force), foxglove_live(session, foxglove):
             server = asyncio.run(serve(session, sock, path, factor, note=note, ready=ready))
         done = f"served {server.connections} connection(s), {session.cycle} cycles " \
             f"({session.time:.1f} s simulated)"
