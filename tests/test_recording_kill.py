@@ -123,7 +123,8 @@ def test_a_file_cut_anywhere_reads_as_a_prefix_of_the_whole(complete, tmp_path):
             # only a file cut before its session record is refused
             assert cut < session_record_end, f"cut at {cut}: {exc}"
             continue
-        assert not rec.complete
+        # a cut in the summary leaves the data section whole: read whole, but said damaged
+        assert not rec.complete or rec.damage is not None, f"cut at {cut}"
         assert len(rec.cycles) >= previous
         previous = len(rec.cycles)
         seen.add(previous)

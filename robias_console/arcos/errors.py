@@ -16,4 +16,15 @@ class NoRobot(RobotError):
 
 
 class RobotLost(RobotError):
-    """The link dropped or went silent while the robot was being driven."""
+    """The link dropped or went silent while the robot was being driven.
+
+    >>> str(RobotLost("the serial link /dev/ttyS0 was closed"))
+    'robot lost: the serial link /dev/ttyS0 was closed'
+    """
+
+    def __init__(self, message: str) -> None:
+        # one wording wherever the link fails (reading, writing, closing): what the operator
+        # and the tour guide are told is "robot lost", then what happened
+        if not message.startswith("robot lost"):
+            message = f"robot lost: {message}"
+        super().__init__(message)
