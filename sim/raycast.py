@@ -1,4 +1,8 @@
-"""Vectorised ray casting against line segments and circles: the simulator's hot path.
+"""Ray casting against line segments and circles: the simulator's hot path, compiled.
+
+The cast is a small loop compiled by numba (``_cast_kernel``): NumPy's per-call overhead
+and its (rays x segments) temporaries cost more than the arithmetic (see
+``benchmarks/bench_sim.py``).
 
 Static world geometry is bucketed once per world in a :class:`SegmentGrid` (square cells,
 1 m by default). For every cell and every casting range the grid keeps the indices of the
@@ -20,6 +24,125 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
+
+
+_EMPTY_SEGS = np.zeros((0, 4))
+_EMPTY_CIRCLES = np.zeros((0, 3))
+_HI = 1.0 + 1e-9  # u tolerance past a segment's ends: no leaks at joints
+_LO = -1e-9
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _cast_kernel(ox, oy, per, dx, dy, seg_a, seg_b, circles, max_range, front_c, front_s,
+                 front_margin, front):  # pragma: no cover - compiled
+    """The cast, one ray at a time: ray ``i`` starts at origin ``i // per``.
+
+    ``seg_a`` and ``seg_b`` are two segment sets (static candidates and moving ones), looked
+    at as one. With ``front``, segments with both ends more than ``front_margin`` behind the
+    direction ``(front_c, front_s)`` from origin 0 are skipped. The arithmetic is the one
+    of the former NumPy version, operation for operation, so results are bit-identical.
+    """
+    n = dx.shape[0]
+    best = np.empty(n)
+    na = seg_a.shape[0]
+    ns = na + seg_b.shape[0]
+    keep = np.ones(ns, dtype=np.bool_)
+    if front:
+        x0, y0 = ox[0], oy[0]
+        for j in range(ns):
+            s = seg_a[j] if j < na else seg_b[j - na]
+            f1 = (s[0] - x0) * front_c + (s[1] - y0) * front_s
+            f2 = (s[2] - x0) * front_c + (s[3] - y0) * front_s
+            keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
+    for i in range(n):
+        o = i // per
+        x0 = ox[o]
+        y0 = oy[o]
+        rdx = dx[i]
+        rdy = dy[i]
+        b_i = np.inf
+        for j in range(ns):
+            if not keep[j]:
+                continue
+            s = seg_a[j] if j < na else seg_b[j - na]
+            px = s[0]
+            py = s[1]
+            ex = s[2] - px
+            ey = s[3] - py
+            # o + t d = p + u e  ->  t = (w x e) / (d x e),  u = (w x d) / (d x e),  w = p - o
+            den = rdx * ey - rdy * ex
+            wx = px - x0
+            wy = py - y0
+            inv = 1.0 / den  # parallel: inf -> t, u inf or nan -> no hit (numpy errors)
+            t = (wx * ey - wy * ex) * inv
+            u = (rdy * wx - rdx * wy) * inv
+            if t >= 0.0 and u >= _LO and u <= _HI and t < b_i:
+                b_i = t
+        for k in range(circles.shape[0]):
+            cx = circles[k, 0] - x0
+            cy = circles[k, 1] - y0
+            r = circles[k, 2]
+            b = cx * rdx + cy * rdy
+            cc = cx * cx + cy * cy - r * r
+            disc = b * b - cc
+            t = b - np.sqrt(disc if disc >= 0.0 else 0.0)
+            if cc <= 0.0:
+                t = 0.0  # origin inside: immediate hit
+            if disc >= 0.0 and t >= 0.0 and t < b_i:
+                b_i = t
+        best[i] = np.inf if b_i > max_range else b_i
+    return best
+
+
+def _f64(a, width: int) -> np.ndarray:
+    if a is None or not len(a):
+        return _EMPTY_SEGS if width == 4 else _EMPTY_CIRCLES
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1, width)
+
+
+def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: float,
+              front: tuple[float, float, float] | None = None) -> np.ndarray:
+    """The compiled cast for the sensor models: rays grouped by origin, two segment sets.
+
+    Parameters
+    ----------
+    ox, oy : ndarray, shape (O,)
+        Origins (m); ray ``i`` starts at origin ``i // per``.
+    per : int
+        Rays per origin.
+    dx, dy : ndarray, shape (O * per,)
+        Unit ray directions.
+    segments, extra : ndarray, shape (S, 4) or None
+        Two sets of ``x1 y1 x2 y2`` segments (m), cast against as one.
+    circles : ndarray, shape (C, 3) or None
+        ``x y r`` (m).
+    max_range : float
+        Farther hits read ``inf``.
+    front : (cos, sin, margin) or None
+        Skip segments with both ends more than ``margin`` (m) behind the unit direction
+        ``(cos, sin)`` from origin 0 (only for one origin).
+
+    Returns
+    -------
+    ndarray, shape (O * per,)
+        Distances (m), ``inf`` for no hit within ``max_range``; the same as
+        :func:`cast_rays` on the same rays, bit for bit.
+
+    Examples
+    --------
+    >>> segs = np.array([[2.0, -1.0, 2.0, 1.0]])
+    >>> cast_from(np.zeros(1), np.zeros(1), 2, np.array([1.0, 0.0]), np.array([0.0, 1.0]),
+    ...           segs, None, None, 8.0).tolist()
+    [2.0, inf]
+    """
+    fc, fs, fm = front if front is not None else (1.0, 0.0, 0.0)
+    return _cast_kernel(np.ascontiguousarray(ox, dtype=np.float64),
+                        np.ascontiguousarray(oy, dtype=np.float64), int(per),
+                        np.ascontiguousarray(dx, dtype=np.float64),
+                        np.ascontiguousarray(dy, dtype=np.float64),
+                        _f64(segments, 4), _f64(extra, 4), _f64(circles, 3), float(max_range),
+                        float(fc), float(fs), float(fm), front is not None)
 
 
 def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray:
@@ -43,48 +166,16 @@ def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray
     ndarray, shape (R,)
         Distances in metres, ``inf`` for no hit within ``max_range``.
     """
-    dx = np.asarray(dx, dtype=float)
-    dy = np.asarray(dy, dtype=float)
-    ox = np.broadcast_to(np.asarray(ox, dtype=float), dx.shape)
-    oy = np.broadcast_to(np.asarray(oy, dtype=float), dx.shape)
-    best = np.full(dx.shape, np.inf)
-    if segments is not None and len(segments):
-        s = np.asarray(segments, dtype=float)
-        px, py = s[:, 0], s[:, 1]
-        ex, ey = s[:, 2] - px, s[:, 3] - py
-        # o + t d = p + u e  ->  t = (w x e) / (d x e),  u = (w x d) / (d x e),  w = p - o
-        den = np.multiply.outer(dx, ey) - np.multiply.outer(dy, ex)
-        if ox.ndim == 0 or np.all(ox == ox.flat[0]) and np.all(oy == oy.flat[0]):
-            x0, y0 = float(ox.flat[0]) if ox.size else 0.0, float(oy.flat[0]) if oy.size else 0.0
-            wx, wy = px - x0, py - y0            # one origin: w depends on the segment only
-            tn = (wx * ey - wy * ex)[None, :]
-            un = np.multiply.outer(dy, wx) - np.multiply.outer(dx, wy)
-        else:
-            wx = px[None, :] - ox[:, None]
-            wy = py[None, :] - oy[:, None]
-            tn = wx * ey[None, :] - wy * ex[None, :]
-            un = wx * dy[:, None] - wy * dx[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inv = 1.0 / den                      # parallel: inf -> t, u inf or nan -> no hit
-            t = tn * inv
-            u = un * inv
-            ok = (t >= 0.0) & (u >= -1e-9) & (u <= 1.0 + 1e-9)  # no leaks at joints
-        best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
-    if circles is not None and len(circles):
-        c = np.asarray(circles, dtype=float)
-        cx = c[None, :, 0] - ox[:, None]
-        cy = c[None, :, 1] - oy[:, None]
-        b = cx * dx[:, None] + cy * dy[:, None]
-        cc = cx * cx + cy * cy - c[None, :, 2] ** 2
-        disc = b * b - cc
-        with np.errstate(invalid="ignore"):
-            root = np.sqrt(np.where(disc >= 0.0, disc, 0.0))
-        t = b - root
-        t = np.where(cc <= 0.0, 0.0, t)  # origin inside: immediate hit
-        t = np.where((disc >= 0.0) & (t >= 0.0), t, np.inf)
-        best = np.minimum(best, t.min(axis=1))
-    best[best > max_range] = np.inf
-    return best
+    dx = np.atleast_1d(np.asarray(dx, dtype=np.float64))
+    dy = np.atleast_1d(np.asarray(dy, dtype=np.float64))
+    ox = np.asarray(ox, dtype=np.float64)
+    oy = np.asarray(oy, dtype=np.float64)
+    if ox.ndim == 0 and oy.ndim == 0:
+        return cast_from(ox.reshape(1), oy.reshape(1), max(1, dx.shape[0]), dx, dy, segments,
+                         None, circles, max_range)
+    ox = np.broadcast_to(ox, dx.shape)
+    oy = np.broadcast_to(oy, dx.shape)
+    return cast_from(ox, oy, 1, dx, dy, segments, None, circles, max_range)
 
 
 def box_segments(x1: float, y1: float, x2: float, y2: float) -> np.ndarray:

@@ -35,21 +35,12 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
-from sim.raycast import SegmentGrid, cast_rays
+from sim.raycast import SegmentGrid, cast_from
 from sim.scenario import SensorParams
 
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
 _CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
 _BEHIND_MARGIN = 0.05
-
-
-def _front_half(segs: np.ndarray, x: float, y: float, c: float, s: float) -> np.ndarray:
-    """Segments with at least one end point not (clearly) behind the pose."""
-    if not len(segs):
-        return segs
-    f1 = (segs[:, 0] - x) * c + (segs[:, 1] - y) * s
-    f2 = (segs[:, 2] - x) * c + (segs[:, 3] - y) * s
-    return segs[(f1 > -_BEHIND_MARGIN) | (f2 > -_BEHIND_MARGIN)]
 
 
 class Laser:
@@ -64,14 +55,11 @@ class Laser:
         x, y, th = pose.x, pose.y, pose.theta
         c, s = math.cos(th), math.sin(th)
         segs = self.grid.candidates(x, y, LASER_MAX_RANGE)
-        extra = dyn.segments["laser"]
-        if len(extra):
-            segs = np.vstack([segs, extra])
-        segs = _front_half(segs, x, y, c, s)
         ang = th + LASER_ANGLES + self.params.laser_angle_sigma * rng.standard_normal(
             LASER_ANGLES.shape[0])
-        r = cast_rays(x, y, np.cos(ang), np.sin(ang), segs, dyn.circles["laser"],
-                      LASER_MAX_RANGE)
+        r = cast_from(np.array([x]), np.array([y]), LASER_ANGLES.shape[0], np.cos(ang),
+                      np.sin(ang), segs, dyn.segments["laser"], dyn.circles["laser"],
+                      LASER_MAX_RANGE, front=(c, s, _BEHIND_MARGIN))
         noise = self.params.laser_range_sigma * rng.standard_normal(r.shape[0])
         hit = np.isfinite(r)
         r[hit] = np.round(np.clip(r[hit] + noise[hit], 0.0, LASER_MAX_RANGE), 3)
@@ -99,15 +87,9 @@ class Sonar:
             ("low", slice(0, half)), ("high", slice(half, SONAR_COUNT)))
         out = np.empty(SONAR_COUNT)
         for row, sl in groups:
-            segs = base
-            extra = dyn.segments[row]
-            if len(extra):
-                segs = np.vstack([segs, extra])
             rays = (ang[sl, None] + _CONE[None, :]).ravel()
-            rox = np.repeat(ox[sl], SONAR_CONE_RAYS)
-            roy = np.repeat(oy[sl], SONAR_CONE_RAYS)
-            r = cast_rays(rox, roy, np.cos(rays), np.sin(rays), segs, dyn.circles[row],
-                          SONAR_MAX_RANGE)
+            r = cast_from(ox[sl], oy[sl], SONAR_CONE_RAYS, np.cos(rays), np.sin(rays), base,
+                          dyn.segments[row], dyn.circles[row], SONAR_MAX_RANGE)
             out[sl] = r.reshape(-1, SONAR_CONE_RAYS).min(axis=1)
         noise = rng.standard_normal(SONAR_COUNT)
         hit = np.isfinite(out)
