@@ -26,25 +26,32 @@ import math
 import numpy as np
 from numba import njit
 
-
 _EMPTY_SEGS = np.zeros((0, 4))
 _EMPTY_CIRCLES = np.zeros((0, 3))
 _HI = 1.0 + 1e-9  # u tolerance past a segment's ends: no leaks at joints
 _LO = -1e-9
 
 
+_TWO_PI = 2.0 * math.pi
+_NEAR = 1e-3  # m: a segment this close to an origin is tested against every ray
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def _cast_kernel(ox, oy, per, dx, dy, seg_a, seg_b, circles, max_range, front_c, front_s,
-                 front_margin, front):  # pragma: no cover - compiled
-    """The cast, one ray at a time: ray ``i`` starts at origin ``i // per``.
+def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_range, front_c,
+                 front_s, front_margin, front):  # pragma: no cover - compiled
+    """The cast: ray ``i`` starts at origin ``i // per``; ``best[i]`` is its first hit.
 
     ``seg_a`` and ``seg_b`` are two segment sets (static candidates and moving ones), looked
     at as one. With ``front``, segments with both ends more than ``front_margin`` behind the
-    direction ``(front_c, front_s)`` from origin 0 are skipped. The arithmetic is the one
-    of the former NumPy version, operation for operation, so results are bit-identical.
+    direction ``(front_c, front_s)`` from origin 0 are skipped. With ``cull``, ``ang`` holds
+    the rays' angles (rad, ``dx = cos(ang)``): where a group's angles ascend, each segment is
+    tested only against the rays within the angle it subtends from the group's origin (plus
+    a margin far wider than the ``u`` tolerance and the rounding); the others cannot hit it.
+    The hit test is the arithmetic of the former NumPy version, operation for operation,
+    so results are bit-identical to it.
     """
     n = dx.shape[0]
-    best = np.empty(n)
+    best = np.full(n, np.inf)
     na = seg_a.shape[0]
     ns = na + seg_b.shape[0]
     keep = np.ones(ns, dtype=np.bool_)
@@ -55,13 +62,20 @@ def _cast_kernel(ox, oy, per, dx, dy, seg_a, seg_b, circles, max_range, front_c,
             f1 = (s[0] - x0) * front_c + (s[1] - y0) * front_s
             f2 = (s[2] - x0) * front_c + (s[3] - y0) * front_s
             keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
-    for i in range(n):
-        o = i // per
-        x0 = ox[o]
-        y0 = oy[o]
-        rdx = dx[i]
-        rdy = dy[i]
-        b_i = np.inf
+    for g in range(ox.shape[0]):
+        x0 = ox[g]
+        y0 = oy[g]
+        r0 = g * per
+        r1 = min(r0 + per, n)
+        if r1 <= r0:
+            continue
+        ordered = cull
+        if cull:
+            for i in range(r0 + 1, r1):
+                if not ang[i] >= ang[i - 1]:
+                    ordered = False
+                    break
+        ga = ang[r0:r1]
         for j in range(ns):
             if not keep[j]:
                 continue
@@ -70,15 +84,59 @@ def _cast_kernel(ox, oy, per, dx, dy, seg_a, seg_b, circles, max_range, front_c,
             py = s[1]
             ex = s[2] - px
             ey = s[3] - py
-            # o + t d = p + u e  ->  t = (w x e) / (d x e),  u = (w x d) / (d x e),  w = p - o
-            den = rdx * ey - rdy * ex
             wx = px - x0
             wy = py - y0
-            inv = 1.0 / den  # parallel: inf -> t, u inf or nan -> no hit (numpy errors)
-            t = (wx * ey - wy * ex) * inv
-            u = (rdy * wx - rdx * wy) * inv
-            if t >= 0.0 and u >= _LO and u <= _HI and t < b_i:
-                b_i = t
+            tn = wx * ey - wy * ex
+            lo_i = r0
+            hi_i = r1
+            ranges = 1
+            l2 = ex * ex + ey * ey
+            k_lo = 0
+            k_hi = 0
+            lo = 0.0
+            hi = 0.0
+            if ordered and l2 > 0.0:
+                q = -(wx * ex + wy * ey) / l2
+                q = min(max(q, 0.0), 1.0)
+                dist = math.hypot(wx + q * ex, wy + q * ey)
+                if dist > _NEAR:
+                    a1 = math.atan2(wy, wx)
+                    d = math.atan2(s[3] - y0, s[2] - x0) - a1
+                    if d > math.pi:
+                        d -= _TWO_PI
+                    elif d < -math.pi:
+                        d += _TWO_PI
+                    m = 2e-9 * math.sqrt(l2) / dist + 1e-7
+                    lo = min(a1, a1 + d) - m
+                    hi = lo + abs(d) + 2.0 * m
+                    k_lo = -2
+                    k_hi = 2
+                    ranges = 0
+            for k in range(k_lo, k_hi + 1):
+                if ranges == 0:
+                    lk = lo + k * _TWO_PI
+                    hk = hi + k * _TWO_PI
+                    if hk < ga[0] or lk > ga[-1]:
+                        continue
+                    lo_i = r0 + np.searchsorted(ga, lk, side="left")
+                    hi_i = r0 + np.searchsorted(ga, hk, side="right")
+                for i in range(lo_i, hi_i):
+                    rdx = dx[i]
+                    rdy = dy[i]
+                    # o + t d = p + u e -> t = (w x e) / (d x e), u = (w x d) / (d x e), w = p - o
+                    den = rdx * ey - rdy * ex
+                    inv = 1.0 / den  # parallel: inf -> t, u inf or nan -> no hit (numpy errors)
+                    t = tn * inv
+                    u = (rdy * wx - rdx * wy) * inv
+                    if t >= 0.0 and u >= _LO and u <= _HI and t < best[i]:
+                        best[i] = t
+    for i in range(n):
+        o = i // per
+        x0 = ox[o]
+        y0 = oy[o]
+        rdx = dx[i]
+        rdy = dy[i]
+        b_i = best[i]
         for k in range(circles.shape[0]):
             cx = circles[k, 0] - x0
             cy = circles[k, 1] - y0
@@ -95,6 +153,34 @@ def _cast_kernel(ox, oy, per, dx, dy, seg_a, seg_b, circles, max_range, front_c,
     return best
 
 
+@njit(cache=True, nogil=True)
+def finish_ranges(r, noise, sigma, rel, scaled, lo, hi):  # pragma: no cover - compiled
+    """Noisy readings in whole millimetres, in place; ``inf`` stays ``inf``.
+
+    With ``scaled``, ``noise`` (m) is added as it is: ``round(clip(r + noise, lo, hi), 3)``
+    (the laser); otherwise it is standard normal and scaled by the range:
+    ``round(clip(r + (sigma + rel * r) * noise, lo, hi), 3)`` (the sonar). The arithmetic is
+    NumPy's, operation for operation (``clip`` selects, ``round(v, 3)`` is
+    ``rint(v * 1000) / 1000``), so results are bit-identical to the NumPy expressions.
+
+    Examples
+    --------
+    >>> finish_ranges(np.array([1.00049, np.inf]), np.zeros(2), 0.0, 0.0, True, 0.0, 8.0)
+    array([1.,  inf])
+    """
+    for i in range(r.shape[0]):
+        v = r[i]
+        if not np.isfinite(v):
+            continue
+        if scaled:
+            v = v + noise[i]
+        else:
+            v = v + (sigma + rel * v) * noise[i]
+        v = min(max(v, lo), hi)
+        r[i] = np.rint(v * 1000.0) / 1000.0
+    return r
+
+
 def _f64(a, width: int) -> np.ndarray:
     if a is None or not len(a):
         return _EMPTY_SEGS if width == 4 else _EMPTY_CIRCLES
@@ -102,7 +188,7 @@ def _f64(a, width: int) -> np.ndarray:
 
 
 def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: float,
-              front: tuple[float, float, float] | None = None) -> np.ndarray:
+              front: tuple[float, float, float] | None = None, angles=None) -> np.ndarray:
     """The compiled cast for the sensor models: rays grouped by origin, two segment sets.
 
     Parameters
@@ -122,6 +208,10 @@ def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: flo
     front : (cos, sin, margin) or None
         Skip segments with both ends more than ``margin`` (m) behind the unit direction
         ``(cos, sin)`` from origin 0 (only for one origin).
+    angles : ndarray, shape (O * per,) or None
+        The rays' angles (rad) if ``dx, dy`` are their cosines and sines: then each segment
+        is tested only against the rays of each origin within the angle it subtends (rays of
+        an origin in ascending angle; otherwise, or without ``angles``, against all rays).
 
     Returns
     -------
@@ -137,10 +227,12 @@ def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: flo
     [2.0, inf]
     """
     fc, fs, fm = front if front is not None else (1.0, 0.0, 0.0)
+    dx = np.ascontiguousarray(dx, dtype=np.float64)
+    cull = angles is not None
+    ang = np.ascontiguousarray(angles, dtype=np.float64) if cull else dx
     return _cast_kernel(np.ascontiguousarray(ox, dtype=np.float64),
-                        np.ascontiguousarray(oy, dtype=np.float64), int(per),
-                        np.ascontiguousarray(dx, dtype=np.float64),
-                        np.ascontiguousarray(dy, dtype=np.float64),
+                        np.ascontiguousarray(oy, dtype=np.float64), int(per), dx,
+                        np.ascontiguousarray(dy, dtype=np.float64), ang, cull,
                         _f64(segments, 4), _f64(extra, 4), _f64(circles, 3), float(max_range),
                         float(fc), float(fs), float(fm), front is not None)
 

@@ -35,7 +35,7 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
-from sim.raycast import SegmentGrid, cast_from
+from sim.raycast import SegmentGrid, cast_from, finish_ranges
 from sim.scenario import SensorParams
 
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
@@ -59,11 +59,9 @@ class Laser:
             LASER_ANGLES.shape[0])
         r = cast_from(np.array([x]), np.array([y]), LASER_ANGLES.shape[0], np.cos(ang),
                       np.sin(ang), segs, dyn.segments["laser"], dyn.circles["laser"],
-                      LASER_MAX_RANGE, front=(c, s, _BEHIND_MARGIN))
+                      LASER_MAX_RANGE, front=(c, s, _BEHIND_MARGIN), angles=ang)
         noise = self.params.laser_range_sigma * rng.standard_normal(r.shape[0])
-        hit = np.isfinite(r)
-        r[hit] = np.round(np.clip(r[hit] + noise[hit], 0.0, LASER_MAX_RANGE), 3)
-        return r
+        return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, LASER_MAX_RANGE)
 
 
 class Sonar:
@@ -92,8 +90,5 @@ class Sonar:
                           dyn.segments[row], dyn.circles[row], SONAR_MAX_RANGE)
             out[sl] = r.reshape(-1, SONAR_CONE_RAYS).min(axis=1)
         noise = rng.standard_normal(SONAR_COUNT)
-        hit = np.isfinite(out)
-        sig = self.params.sonar_range_sigma + 0.01 * out[hit]
-        out[hit] = np.round(np.clip(out[hit] + sig * noise[hit], SONAR_MIN_RANGE,
-                                    SONAR_MAX_RANGE), 3)
-        return out
+        return finish_ranges(out, noise, self.params.sonar_range_sigma, 0.01, False,
+                             SONAR_MIN_RANGE, SONAR_MAX_RANGE)
