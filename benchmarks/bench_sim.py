@@ -2,7 +2,9 @@
 
 Prints:
 - steps per second with laser (200 ms period), sonar and three people walking, driving
-  along the corridor and into the rooms (goal: >= 1,000 steps/s, 100x real time, one core);
+  along the corridor and into the rooms (goal: >= 10,000 steps/s, 1,000x real time, one
+  core), by the wall clock and by CPU time (``time.process_time``: steadier when the machine
+  is loaded); the first run also pays numba's loading of the compiled ray caster;
 - the cost of one laser scan and of one sonar reading, and of one physics step;
 - the odometry error after a 5 m corridor leg and after a whole tour, over seeds.
 
@@ -52,23 +54,28 @@ def _sim(text: str = "", seed: int = 0) -> Simulator:
     return Simulator(world, waypoints, scenario, seed)
 
 
-def steps_per_second() -> tuple[float, int]:
-    """Steps/s of the full simulator with people, driving the whole tour (no navigator)."""
+GOAL_STEPS = 10_000
+
+
+def steps_per_second() -> tuple[float, float, int]:
+    """Steps/s (wall, CPU) of the full simulator with people, driving the whole tour."""
     sim = _sim(THREE_PEOPLE)
     path = tour_path()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     frames = drive(sim, path)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
     if sim.truth().contacts:
         print("warning: the scripted tour touched something", file=sys.stderr)
-    return len(frames) / dt, len(frames)
+    return len(frames) / dt, len(frames) / dc, len(frames)
 
 
 def per_call(fn, n: int) -> float:
-    t0 = time.perf_counter()
+    """CPU seconds per call of ``fn`` (after one warm-up call)."""
+    fn()
+    t0 = time.process_time()
     for _ in range(n):
         fn()
-    return (time.perf_counter() - t0) / n
+    return (time.process_time() - t0) / n
 
 
 def main() -> None:
@@ -77,9 +84,13 @@ def main() -> None:
     args = ap.parse_args()
     runs = [steps_per_second() for _ in range(1 if args.quick else 3)]
     best = max(r[0] for r in runs)
-    print(f"simulator, IAS floor, whole tour ({runs[0][1]} steps), laser 200 ms + sonar + "
-          f"3 people: {best:,.0f} steps/s ({best * 0.1:,.0f}x real time, {1e3 / best:.3f} ms/step,"
-          " pure-pursuit driver included)")
+    best_cpu = max(r[1] for r in runs)
+    print(f"simulator, IAS floor, whole tour ({runs[0][2]} steps), laser 200 ms + sonar + "
+          f"3 people, pure-pursuit driver included (goal >= {GOAL_STEPS:,} steps/s):")
+    for name, rate in (("wall", best), ("CPU ", best_cpu)):
+        verdict = "met" if rate >= GOAL_STEPS else "NOT met"
+        print(f"  {name} {rate:8,.0f} steps/s ({rate * 0.1:,.0f}x real time, "
+              f"{1e3 / rate:.3f} ms/step; goal {GOAL_STEPS:,}: {verdict})")
 
     sim = _sim(THREE_PEOPLE)
     for _ in range(20):
@@ -89,8 +100,8 @@ def main() -> None:
     reps = 2000
     t_laser = per_call(lambda: sim.laser.scan(pose, geom, sim._rng_laser), reps)
     t_sonar = per_call(lambda: sim.sonar.ranges(pose, geom, sim._rng_sonar), reps)
-    print(f"one laser scan (361 beams, corridor): {t_laser * 1e3:.3f} ms; "
-          f"one sonar reading (16 cones x 7 rays): {t_sonar * 1e3:.3f} ms")
+    print(f"one laser scan (361 beams, corridor): {t_laser * 1e3:.3f} ms CPU; "
+          f"one sonar reading (16 cones x 7 rays): {t_sonar * 1e3:.3f} ms CPU")
     bare = _sim()
 
     def physics() -> None:
@@ -100,7 +111,7 @@ def main() -> None:
             bare.space.step(0.025)
 
     t_phys = per_call(physics, reps)
-    print(f"one physics step (4 substeps): {t_phys * 1e3:.3f} ms")
+    print(f"one physics step (4 substeps): {t_phys * 1e3:.3f} ms CPU")
 
     seeds = range(10 if args.quick else 30)
     leg = [(21.6, 9.6), (16.6, 9.6)]

@@ -187,11 +187,13 @@ class SensorGeometry:
     """Moving or changeable geometry for the sensors, split by who sees it (m).
 
     ``segments[k]`` / ``circles[k]`` for ``k`` in ``"laser"``, ``"low"``, ``"high"`` (the
-    two sonar rows).
+    two sonar rows). ``rows_same`` tells whether the two sonar rows see the same geometry
+    (``None``: not known, the sonar compares them).
     """
 
     segments: dict[str, np.ndarray]
     circles: dict[str, np.ndarray]
+    rows_same: bool | None = None
 
 
 def sensor_geometry(doors: list[DoorState], obstacles: list[Obstacle]) -> SensorGeometry:
@@ -211,7 +213,8 @@ def sensor_geometry(doors: list[DoorState], obstacles: list[Obstacle]) -> Sensor
                 segs[k].append(box_segments(*o.geometry))
             else:
                 circ[k].append(o.geometry)  # type: ignore[arg-type]
-    return SensorGeometry(
-        {k: (np.vstack(v) if v else np.zeros((0, 4))) for k, v in segs.items()},
-        {k: (np.array(v, dtype=float).reshape(-1, 3)) for k, v in circ.items()},
-    )
+    segments = {k: (np.vstack(v) if v else np.zeros((0, 4))) for k, v in segs.items()}
+    circles = {k: (np.array(v, dtype=float).reshape(-1, 3)) for k, v in circ.items()}
+    same = (np.array_equal(segments["low"], segments["high"])
+            and np.array_equal(circles["low"], circles["high"]))
+    return SensorGeometry(segments, circles, bool(same))

@@ -181,7 +181,45 @@ def finish_ranges(r, noise, sigma, rel, scaled, lo, hi):  # pragma: no cover - c
     return r
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_hi, circ_hi,
+                 split, noise, sigma, rel, lo, hi, max_range):  # pragma: no cover - compiled
+    """The whole sonar reading after the angles' cosines and sines (see ``sim.sensors``).
+
+    Transducer ``k`` sits at ``(x + ring ca[k], y + ring sa[k])``; its cone is the rays
+    ``k * per .. k * per + per - 1`` of ``cr, sr``; its range is the shortest of them, made
+    a noisy reading by :func:`finish_ranges`. With ``split``, the first half of the
+    transducers (the low row) sees ``segs_lo, circ_lo`` and the second half
+    ``segs_hi, circ_hi``; otherwise all see the low row's geometry.
+    """
+    n = ca.shape[0]
+    ox = np.empty(n)
+    oy = np.empty(n)
+    for k in range(n):
+        ox[k] = x + ring * ca[k]
+        oy[k] = y + ring * sa[k]
+    out = np.empty(n)
+    half = n // 2 if split else n
+    dummy = cr[:0]
+    for g in range(2 if split else 1):
+        k0 = 0 if g == 0 else half
+        k1 = half if g == 0 else n
+        segs = segs_lo if g == 0 else segs_hi
+        circ = circ_lo if g == 0 else circ_hi
+        r = _cast_kernel(ox[k0:k1], oy[k0:k1], per, cr[k0 * per:k1 * per],
+                         sr[k0 * per:k1 * per], dummy, False, base, segs, circ, max_range,
+                         1.0, 0.0, 0.0, False)
+        for k in range(k0, k1):
+            m = np.inf
+            for i in range((k - k0) * per, (k - k0 + 1) * per):
+                if r[i] < m:
+                    m = r[i]
+            out[k] = m
+    return finish_ranges(out, noise, sigma, rel, False, lo, hi)
+
+
 def _f64(a, width: int) -> np.ndarray:
+    """``a`` as a C-contiguous float64 ``(N, width)`` array (``None`` or empty: shared empty)."""
     if a is None or not len(a):
         return _EMPTY_SEGS if width == 4 else _EMPTY_CIRCLES
     return np.ascontiguousarray(a, dtype=np.float64).reshape(-1, width)

@@ -35,7 +35,7 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
-from sim.raycast import SegmentGrid, cast_from, finish_ranges
+from sim.raycast import SegmentGrid, _f64, cast_from, finish_ranges, sonar_kernel
 from sim.scenario import SensorParams
 
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
@@ -76,19 +76,15 @@ class Sonar:
         x, y, th = pose.x, pose.y, pose.theta
         base = self.grid.candidates(x, y, SONAR_MAX_RANGE + SONAR_RING)
         ang = th + _SONAR_ANG
-        ox = x + SONAR_RING * np.cos(ang)
-        oy = y + SONAR_RING * np.sin(ang)
-        same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
-                and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
-        half = SONAR_COUNT // 2
-        groups = (("low", slice(0, SONAR_COUNT)),) if same else (
-            ("low", slice(0, half)), ("high", slice(half, SONAR_COUNT)))
-        out = np.empty(SONAR_COUNT)
-        for row, sl in groups:
-            rays = (ang[sl, None] + _CONE[None, :]).ravel()
-            r = cast_from(ox[sl], oy[sl], SONAR_CONE_RAYS, np.cos(rays), np.sin(rays), base,
-                          dyn.segments[row], dyn.circles[row], SONAR_MAX_RANGE)
-            out[sl] = r.reshape(-1, SONAR_CONE_RAYS).min(axis=1)
+        rays = (ang[:, None] + _CONE[None, :]).ravel()
+        same = dyn.rows_same
+        if same is None:
+            same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
+                    and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
         noise = rng.standard_normal(SONAR_COUNT)
-        return finish_ranges(out, noise, self.params.sonar_range_sigma, 0.01, False,
-                             SONAR_MIN_RANGE, SONAR_MAX_RANGE)
+        return sonar_kernel(x, y, SONAR_RING, np.cos(ang), np.sin(ang), np.cos(rays),
+                            np.sin(rays), SONAR_CONE_RAYS, base, _f64(dyn.segments["low"], 4),
+                            _f64(dyn.circles["low"], 3), _f64(dyn.segments["high"], 4),
+                            _f64(dyn.circles["high"], 3), not same, noise,
+                            self.params.sonar_range_sigma, 0.01, SONAR_MIN_RANGE,
+                            SONAR_MAX_RANGE, SONAR_MAX_RANGE)

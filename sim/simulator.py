@@ -271,7 +271,8 @@ class Simulator:
             return g
         pc = np.array([(*p.position, p.spec.radius) for p in self.people], dtype=float)
         return SensorGeometry(g.segments, {k: (np.vstack([v, pc]) if len(v) else pc)
-                                           for k, v in g.circles.items()})
+                                           for k, v in g.circles.items()},
+                              g.rows_same)  # people: seen by both rows alike
 
     def step(self, command: VelocityCommand) -> SensorFrame:
         """Advance one 100 ms cycle under ``command`` and return the robot's report."""
