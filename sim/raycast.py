@@ -218,6 +218,24 @@ def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_h
     return finish_ranges(out, noise, sigma, rel, False, lo, hi)
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def laser_kernel(x, y, c, s, margin, ca, sa, ang, segs, extra, circles, noise,
+                 max_range):  # pragma: no cover - compiled
+    """The whole laser scan after the beams' cosines and sines (see ``sim.sensors``).
+
+    One origin ``(x, y)``; segments more than ``margin`` behind the heading ``(c, s)`` are
+    skipped, the rays culled by angle (``ang`` ascending), then ``noise`` (m) added and the
+    ranges rounded by :func:`finish_ranges`.
+    """
+    ox = np.empty(1)
+    oy = np.empty(1)
+    ox[0] = x
+    oy[0] = y
+    r = _cast_kernel(ox, oy, ca.shape[0], ca, sa, ang, True, segs, extra, circles, max_range,
+                     c, s, margin, True)
+    return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
+
+
 def _f64(a, width: int) -> np.ndarray:
     """``a`` as a C-contiguous float64 ``(N, width)`` array (``None`` or empty: shared empty)."""
     if a is None or not len(a):

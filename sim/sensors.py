@@ -35,7 +35,7 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
-from sim.raycast import SegmentGrid, _f64, cast_from, finish_ranges, sonar_kernel
+from sim.raycast import SegmentGrid, _f64, laser_kernel, sonar_kernel
 from sim.scenario import SensorParams
 
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
@@ -57,11 +57,10 @@ class Laser:
         segs = self.grid.candidates(x, y, LASER_MAX_RANGE)
         ang = th + LASER_ANGLES + self.params.laser_angle_sigma * rng.standard_normal(
             LASER_ANGLES.shape[0])
-        r = cast_from(np.array([x]), np.array([y]), LASER_ANGLES.shape[0], np.cos(ang),
-                      np.sin(ang), segs, dyn.segments["laser"], dyn.circles["laser"],
-                      LASER_MAX_RANGE, front=(c, s, _BEHIND_MARGIN), angles=ang)
-        noise = self.params.laser_range_sigma * rng.standard_normal(r.shape[0])
-        return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, LASER_MAX_RANGE)
+        noise = self.params.laser_range_sigma * rng.standard_normal(LASER_ANGLES.shape[0])
+        return laser_kernel(x, y, c, s, _BEHIND_MARGIN, np.cos(ang), np.sin(ang), ang, segs,
+                            _f64(dyn.segments["laser"], 4), _f64(dyn.circles["laser"], 3),
+                            noise, LASER_MAX_RANGE)
 
 
 class Sonar:
