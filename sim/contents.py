@@ -16,6 +16,7 @@ All metres, radians, seconds.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -81,6 +82,8 @@ class Person:
         seg = np.hypot(*np.diff(pts, axis=0).T)
         self._cum = np.concatenate([[0.0], np.cumsum(seg)])
         self.length = float(self._cum[-1])
+        self._cum_list = [float(v) for v in self._cum]  # plain floats: point_at runs per step
+        self._pts_list = [(float(a), float(b)) for a, b in pts]
         self.s = 0.0  # distance walked (m)
         self._direction = 1.0  # +1 along the path, -1 back along it
         self._waited = 0.0  # seconds waited for the robot
@@ -97,12 +100,13 @@ class Person:
         if self.length <= 0.0:
             return float(self._pts[0, 0]), float(self._pts[0, 1])
         s = s % self.length if self.spec.loop else min(max(s, 0.0), self.length)
-        i = int(np.searchsorted(self._cum, s, side="right")) - 1
-        i = min(max(i, 0), len(self._cum) - 2)
-        seg = self._cum[i + 1] - self._cum[i]
-        f = 0.0 if seg <= 0 else (s - self._cum[i]) / seg
-        p, q = self._pts[i], self._pts[i + 1]
-        return float(p[0] + f * (q[0] - p[0])), float(p[1] + f * (q[1] - p[1]))
+        cum = self._cum_list
+        i = bisect.bisect_right(cum, s) - 1  # numpy's searchsorted(side="right") - 1
+        i = min(max(i, 0), len(cum) - 2)
+        seg = cum[i + 1] - cum[i]
+        f = 0.0 if seg <= 0 else (s - cum[i]) / seg
+        p, q = self._pts_list[i], self._pts_list[i + 1]
+        return p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])
 
     @property
     def position(self) -> tuple[float, float]:
