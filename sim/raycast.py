@@ -389,3 +389,20 @@ class SegmentGrid:
         i = min(int(x // self.cell), self.nx - 1)
         j = min(int(y // self.cell), self.ny - 1)
         return self._table(float(reach))[i * self.ny + j]
+
+
+def _warm_up() -> None:
+    """Load (or compile, the first time) the kernels now, with the argument types the
+    sensors use, so that no cast in a run pays numba's loading (about 0.5 s)."""
+    one = np.zeros(1)
+    seg = np.array([[1.0, -1.0, 1.0, 1.0]])
+    cast_from(one, one, 1, np.ones(1), one, seg, None, None, 8.0, front=(1.0, 0.0, 0.05),
+              angles=one)
+    laser_kernel(0.0, 0.0, 1.0, 0.0, 0.05, np.ones(1), one, one.copy(), seg, _EMPTY_SEGS,
+                 _EMPTY_CIRCLES, one, 8.0)
+    sonar_kernel(0.0, 0.0, 0.2, np.ones(2), np.zeros(2), np.ones(2), np.zeros(2), 1, seg,
+                 _EMPTY_SEGS, _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, np.zeros(2),
+                 0.02, 0.01, 0.15, 5.0, 5.0)
+
+
+_warm_up()

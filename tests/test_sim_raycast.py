@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sim.raycast import SegmentGrid, box_segments, cast_rays
+from sim.raycast import SegmentGrid, box_segments, cast_from, cast_rays
 
 
 def _cast(angle, segs, circles=None, origin=(0.0, 0.0), max_range=8.0):
@@ -82,3 +82,27 @@ def test_grid_candidates_give_the_same_cast_as_all_segments(seed, x, y, reach):
     culled = cast_rays(x, y, np.cos(ang), np.sin(ang), grid.candidates(x, y, reach), None, reach)
     assert np.array_equal(full, culled)
     assert len(grid.candidates(x, y, reach)) <= len(segs)
+
+
+@settings(max_examples=80, deadline=None)
+@given(seed=st.integers(0, 10_000), x=st.floats(0.0, 20.0), y=st.floats(0.0, 15.0),
+       heading=st.floats(-math.pi, math.pi), spread=st.sampled_from([0.26, 1.6, 3.2]))
+def test_culling_rays_by_angle_gives_the_same_cast_bit_for_bit(seed, x, y, heading, spread):
+    # random walls (some through the origin's neighbourhood), rays in ascending angle
+    # around any heading (past +-pi too): testing each wall only against the rays within the
+    # angle it subtends must change no distance at all
+    rng = np.random.default_rng(seed)
+    a = rng.uniform([0, 0], [20, 15], size=(80, 2))
+    b = a + rng.normal(0.0, 2.0, size=(80, 2))
+    near = np.array([[x - 0.3, y + 0.0005, x + 0.3, y + 0.0005], [x + 0.02, y, x + 1.0, y + 1.0]])
+    segs = np.vstack([np.hstack([a, b]), near])
+    # rays aimed at the walls' end points too (and a hair beside them), some a turn away
+    ends = np.arctan2(segs[:, 1::2] - y, segs[:, 0::2] - x).ravel()
+    ends = ends + 2 * math.pi * rng.integers(-1, 2, ends.size)
+    ang = np.sort(np.concatenate([heading + rng.uniform(-spread, spread, 361), ends,
+                                  ends + 1e-9, ends - 1e-9]))
+    c = np.array([[x + 1.0, y, 0.2]])
+    full = cast_rays(x, y, np.cos(ang), np.sin(ang), segs, c, 8.0)
+    culled = cast_from(np.array([x]), np.array([y]), ang.size, np.cos(ang), np.sin(ang),
+                       segs[:60], segs[60:], c, 8.0, angles=ang)
+    assert np.array_equal(full, culled)
