@@ -30,6 +30,11 @@ FORCE_OPTION = typer.Option(False, "--force", help="Let --record replace an exis
                             "(never a file of the map or the scenario).")
 NO_LOC_OPTION = typer.Option(False, "--no-localization",
                              help="Switch localization off (to see odometry drift).")
+ROBOT_OPTION = typer.Option(None, "--robot", metavar="ADDRESS",
+                            help="Drive a Pioneer over ARCOS instead of our simulator: "
+                            "tcp:HOST:PORT (AMRISim, MobileSim) or a serial port "
+                            "/dev/ttyS0[:BAUD] (9600 by default). Exit 3 when no robot "
+                            "answers there. See docs/arcos.md.")
 MAX_LEG_S = 86_400.0
 """The largest ``--max-time`` (simulated seconds: one day)."""
 
@@ -69,12 +74,40 @@ def resolve_scenario(map_dir: Path, scenario: str | None) -> Path | None:
     return None
 
 
+NO_ROBOT_EXIT = 3
+"""Exit code when nothing answers at ``--robot ADDRESS`` (2 stays bad usage or files)."""
+
+
+def open_robot(address: str):
+    """Connect to the robot at ``address`` (``--robot``) or exit: 2 for an address that is
+    not one, 3 when no robot answers there."""
+    from robias_console.arcos import AddressError, ArcosRobot, RobotError
+
+    try:
+        return ArcosRobot(address)
+    except AddressError as exc:
+        fail(str(exc))
+    except RobotError as exc:
+        fail(str(exc), NO_ROBOT_EXIT)
+
+
 def open_session(map_dir: Path | None, scenario: str | None, seed: int | None,
-                 no_localization: bool) -> Session:
+                 no_localization: bool, robot: str | None = None) -> Session:
+    """The session of a command: our simulator, or the robot at ``robot`` (an address)."""
     md = map_dir if map_dir is not None else default_map_dir()
     config = NavConfig(localization=False) if no_localization else NavConfig()
+    if robot is not None and scenario is not None:
+        fail("--scenario places doors, obstacles and people in our simulator; a robot's "
+             "world is its own: leave out --scenario with --robot")
     try:
-        return Session(md, resolve_scenario(md, scenario), seed, config)
+        scenario_path = resolve_scenario(md, scenario)
+        driven = open_robot(robot) if robot is not None else None
+        try:
+            return Session(md, scenario_path, seed, config, robot=driven)
+        except BaseException:
+            if driven is not None:
+                driven.close()
+            raise
     except SessionError as exc:
         fail(str(exc))
         raise  # unreachable: fail() exits
@@ -94,7 +127,8 @@ def headless_run(session: Session, record: Path | None, force: bool = False
     """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens,
     see :mod:`robias_console.recording.target` for which files it refuses); a navigation that
     does not end in time is an ERROR (exit 1) with its message. Ctrl-C, SIGTERM and SIGHUP
-    stop the run, close the recording and exit 128 + the signal number (130, 143, 129)."""
+    stop the run, close the recording and exit 128 + the signal number (130, 143, 129). A
+    driven robot (``--robot``) is stopped and let go first, whatever ends the run."""
     from robias_console.signals import Interrupted, exit_code, interrupts_as_exceptions
 
     with interrupts_as_exceptions() as guard:
@@ -123,6 +157,7 @@ def headless_run(session: Session, record: Path | None, force: bool = False
         except KeyboardInterrupt as exc:
             interrupted = exc
         finally:
+            session.close()  # a driven robot: motors stopped, CLOSE sent, link closed
             if recorder is not None:
                 try:
                     with guard.critical(raise_after=False):
@@ -136,6 +171,8 @@ def headless_run(session: Session, record: Path | None, force: bool = False
             name = interrupted.name if isinstance(interrupted, Interrupted) else "SIGINT"
             kept = f"; the recording {record} is closed ({recorder.cycles} cycles)" \
                 if recorder is not None else ""
+            if getattr(session.sim, "close", None) is not None:
+                kept += "; the robot was stopped"
             say(f"interrupted by {name} at {session.time:.1f} s simulated{kept}")
             raise typer.Exit(exit_code(interrupted))
 

@@ -40,6 +40,7 @@ from core.interpoints import Waypoints, parse_interpoints
 from core.localgrid import GridConfig
 from core.robot import CLEARANCE_RADIUS, REACH_RADIUS
 from core.world import World, parse_world
+from robias_console.arcos.errors import RobotLost
 from robias_console.paths import interpoints_file
 from robias_console.tui.command_parser import ConsoleCommand, command_action
 from robias_console.tui.console_screen import ConsoleScreen
@@ -207,7 +208,13 @@ class ConsoleApp(App[None]):
         if self.mode == "replay":
             self.replay.advance()
         elif self.mode == "live":
-            self._absorb(self.driver.advance(budget_s=0.06))
+            try:
+                records = self.driver.advance(budget_s=0.06)
+            except RobotLost as exc:  # a driven robot's link dropped: nothing more can run
+                self.driver.paused = True
+                self.log_view.add(f"ERROR: {exc}; the robot was stopped", kind="error")
+                records = []
+            self._absorb(records)
 
     def run_cycles(self, n: int) -> list:
         """Run ``n`` cycles now (whatever the speed or pause) and show the result."""
