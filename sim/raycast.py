@@ -236,7 +236,7 @@ def laser_kernel(x, y, c, s, margin, ca, sa, ang, segs, extra, circles, noise,
     return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
 
 
-def _f64(a, width: int) -> np.ndarray:
+def as_rows(a, width: int) -> np.ndarray:
     """``a`` as a C-contiguous float64 ``(N, width)`` array (``None`` or empty: shared empty)."""
     if a is None or not len(a):
         return _EMPTY_SEGS if width == 4 else _EMPTY_CIRCLES
@@ -289,7 +289,8 @@ def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: flo
     return _cast_kernel(np.ascontiguousarray(ox, dtype=np.float64),
                         np.ascontiguousarray(oy, dtype=np.float64), int(per), dx,
                         np.ascontiguousarray(dy, dtype=np.float64), ang, cull,
-                        _f64(segments, 4), _f64(extra, 4), _f64(circles, 3), float(max_range),
+                        as_rows(segments, 4), as_rows(extra, 4), as_rows(circles, 3),
+                        float(max_range),
                         float(fc), float(fs), float(fm), front is not None)
 
 

@@ -35,7 +35,7 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
-from sim.raycast import SegmentGrid, _f64, laser_kernel, sonar_kernel
+from sim.raycast import SegmentGrid, as_rows, laser_kernel, sonar_kernel
 from sim.scenario import SensorParams
 
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
@@ -59,7 +59,7 @@ class Laser:
             LASER_ANGLES.shape[0])
         noise = self.params.laser_range_sigma * rng.standard_normal(LASER_ANGLES.shape[0])
         return laser_kernel(x, y, c, s, _BEHIND_MARGIN, np.cos(ang), np.sin(ang), ang, segs,
-                            _f64(dyn.segments["laser"], 4), _f64(dyn.circles["laser"], 3),
+                            as_rows(dyn.segments["laser"], 4), as_rows(dyn.circles["laser"], 3),
                             noise, LASER_MAX_RANGE)
 
 
@@ -82,8 +82,8 @@ class Sonar:
                     and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
         noise = rng.standard_normal(SONAR_COUNT)
         return sonar_kernel(x, y, SONAR_RING, np.cos(ang), np.sin(ang), np.cos(rays),
-                            np.sin(rays), SONAR_CONE_RAYS, base, _f64(dyn.segments["low"], 4),
-                            _f64(dyn.circles["low"], 3), _f64(dyn.segments["high"], 4),
-                            _f64(dyn.circles["high"], 3), not same, noise,
+                            np.sin(rays), SONAR_CONE_RAYS, base, as_rows(dyn.segments["low"], 4),
+                            as_rows(dyn.circles["low"], 3), as_rows(dyn.segments["high"], 4),
+                            as_rows(dyn.circles["high"], 3), not same, noise,
                             self.params.sonar_range_sigma, 0.01, SONAR_MIN_RANGE,
                             SONAR_MAX_RANGE, SONAR_MAX_RANGE)
