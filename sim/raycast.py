@@ -165,8 +165,8 @@ def finish_ranges(r, noise, sigma, rel, scaled, lo, hi):  # pragma: no cover - c
 
     Examples
     --------
-    >>> finish_ranges(np.array([1.00049, np.inf]), np.zeros(2), 0.0, 0.0, True, 0.0, 8.0)
-    array([1.,  inf])
+    >>> finish_ranges(np.array([1.00049, np.inf]), np.zeros(2), 0.0, 0.0, True, 0.0, 8.0).tolist()
+    [1.0, inf]
     """
     for i in range(r.shape[0]):
         v = r[i]
