@@ -218,7 +218,7 @@ class Session:
         self.submit(Resume(bool(proceed), source=source))
 
     def stop(self, *, source: str = OPERATOR) -> None:
-        """Queue an operator stop: the running navigation ends (ERROR, stopped by operator)."""
+        """Queue Stop: the running navigation ends (ERROR, stopped by operator)."""
         self.submit(Stop(source=source))
 
     @property

@@ -30,6 +30,10 @@ FORCE_OPTION = typer.Option(False, "--force", help="Let --record replace an exis
                             "(never a file of the map or the scenario).")
 NO_LOC_OPTION = typer.Option(False, "--no-localization",
                              help="Switch localization off (to see odometry drift).")
+FOXGLOVE_OPTION = typer.Option(None, "--foxglove", metavar="[HOST:PORT]",
+                               help="Stream the session live to Foxglove over its WebSocket "
+                               "protocol (ws://127.0.0.1:8765 when no address is given; "
+                               "headless runs then go at real time).")
 ROBOT_OPTION = typer.Option(None, "--robot", metavar="ADDRESS",
                             help="Drive a Pioneer over ARCOS instead of our simulator: "
                             "tcp:HOST:PORT (AMRISim, MobileSim) or a serial port "
@@ -122,10 +126,11 @@ def say(message: str) -> None:
 
 
 @contextmanager
-def headless_run(session: Session, record: Path | None, force: bool = False
-                 ) -> Iterator[None]:
+def headless_run(session: Session, record: Path | None, force: bool = False,
+                 foxglove: str | None = None) -> Iterator[None]:
     """Run legs on ``session``: recorded to ``record`` when given (closed whatever happens,
-    see :mod:`robias_console.recording.target` for which files it refuses); a navigation that
+    see :mod:`robias_console.recording.target` for which files it refuses), streamed live to
+    Foxglove at real time when ``foxglove`` (an address) is given; a navigation that
     does not end in time is an ERROR (exit 1) with its message. Ctrl-C, SIGTERM and SIGHUP
     stop the run, close the recording and exit 128 + the signal number (130, 143, 129). A
     driven robot (``--robot``) is stopped and let go first, whatever ends the run."""
@@ -151,7 +156,8 @@ def headless_run(session: Session, record: Path | None, force: bool = False
                     with guard.critical():
                         recorder.write(rec)
                 session.add_listener(write)
-            yield
+            with foxglove_live(session, foxglove, pace=1.0):
+                yield
         except NavigationTimeout as exc:
             fail(str(exc), 1)
         except KeyboardInterrupt as exc:
@@ -175,6 +181,31 @@ def headless_run(session: Session, record: Path | None, force: bool = False
                 kept += "; the robot was stopped"
             say(f"interrupted by {name} at {session.time:.1f} s simulated{kept}")
             raise typer.Exit(exit_code(interrupted))
+
+
+@contextmanager
+def foxglove_live(session: Session | None, address: str | None,
+                  pace: float | None = None) -> Iterator[None]:
+    """Stream ``session`` live to Foxglove at ``address`` while the block runs (nothing
+    when ``address`` is None); a bad address or a busy port is a usage error (exit 2)."""
+    if address is None:
+        yield
+        return
+    if session is None:
+        fail("--foxglove needs a live session: not a replay alone, nor a map whose "
+             "interpoints.txt has errors")
+    from robias_console.interop.foxglove_live import LiveError, attach_live
+
+    try:
+        live = attach_live(session, address, pace=pace)
+    except LiveError as exc:
+        fail(str(exc))
+    typer.echo(f"Foxglove live: {live.url}" + (" (real time)" if pace == 1.0 else ""),
+               err=True)
+    try:
+        yield
+    finally:
+        live.close()
 
 
 def fmt(x: float | None, spec: str, unit: str = "") -> str:

@@ -9,11 +9,13 @@ import typer
 
 from robias_console.commands._run import (
     FORCE_OPTION,
+    FOXGLOVE_OPTION,
     MAP_OPTION,
     ROBOT_OPTION,
     SCENARIO_OPTION,
     SEED_OPTION,
     fail,
+    foxglove_live,
     open_session,
     resolve_scenario,
     say,
@@ -94,10 +96,8 @@ def console_app(map_dir: Path | None = None, scenario: str | None = None,
         from robias_console.guide.console import listening_app
 
         app_class = listening_app(session, socket_path, fail)
-    console = app_class(session, record_path=record, replay_path=replay, start_paused=paused,
-                        repair=repair)
-    console.record_force = force
-    return console
+    return app_class(session, record_path=record, replay_path=replay, start_paused=paused,
+                     repair=repair, record_force=force)
 
 
 def register(app: typer.Typer) -> None:
@@ -113,6 +113,7 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         paused: bool = typer.Option(False, "--paused", help="Start with the simulation paused."),
         force: bool = FORCE_OPTION,
+        foxglove: str = FOXGLOVE_OPTION,
         listen: bool = typer.Option(False, "--listen", help="Serve GoTo/Resume to a tour-guide "
                                     "program on a local socket (docs/guide-protocol.md)."),
         socket_path: Path = SOCKET_OPTION,
@@ -134,7 +135,8 @@ def register(app: typer.Typer) -> None:
         console = console_app(map_dir, scenario, record, replay, seed, paused, force,
                               listen, socket_path, robot)
         try:
-            signum = run_app(console)
+            with foxglove_live(console.session, foxglove):
+                signum = run_app(console)
         finally:
             if console.session is not None:
                 console.session.close()  # a driven robot: motors stopped, link closed

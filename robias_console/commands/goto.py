@@ -9,6 +9,7 @@ import typer
 
 from robias_console.commands._run import (
     FORCE_OPTION,
+    FOXGLOVE_OPTION,
     JSON_OPTION,
     MAP_OPTION,
     MAX_TIME_OPTION,
@@ -49,6 +50,7 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         as_json: bool = JSON_OPTION,
         record: Path = RECORD_OPTION,
+        foxglove: str = FOXGLOVE_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
         force: bool = FORCE_OPTION,
@@ -61,7 +63,7 @@ def register(app: typer.Typer) -> None:
         stop the run (and a driven robot) and close the recording: exit 130, 143, 129.
         """
         session = open_session(map_dir, scenario, seed, no_localization, robot)
-        with headless_run(session, record, force):
+        with headless_run(session, record, force, foxglove):
             result = run_leg(session, station, max_time_s=max_time)
         if as_json:
             typer.echo(json.dumps(result.to_dict(), indent=2))

@@ -13,6 +13,7 @@ from rich.table import Table
 
 from robias_console.commands._run import (
     FORCE_OPTION,
+    FOXGLOVE_OPTION,
     JSON_OPTION,
     MAP_OPTION,
     MAX_TIME_OPTION,
@@ -57,6 +58,7 @@ def register(app: typer.Typer) -> None:
         seed: int = SEED_OPTION,
         as_json: bool = JSON_OPTION,
         record: Path = RECORD_OPTION,
+        foxglove: str = FOXGLOVE_OPTION,
         no_localization: bool = NO_LOC_OPTION,
         max_time: float = MAX_TIME_OPTION,
         robot: str = ROBOT_OPTION,
@@ -84,7 +86,7 @@ def register(app: typer.Typer) -> None:
         session = open_session(map_dir, scenario, seed, no_localization, robot)
         results: list[LegResult] = []
         err = Console(stderr=True)
-        with headless_run(session, record, force), \
+        with headless_run(session, record, force, foxglove), \
                 Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                          TextColumn("{task.completed}/{task.total} legs"),
                          TextColumn("sim {task.fields[sim]:.0f} s"), TimeElapsedColumn(),
