@@ -1,4 +1,8 @@
-"""Vectorised ray casting against line segments and circles: the simulator's hot path.
+"""Ray casting against line segments and circles: the simulator's hot path, compiled.
+
+The cast is a small loop compiled by numba (``_cast_kernel``): NumPy's per-call overhead
+and its (rays x segments) temporaries cost more than the arithmetic (see
+``benchmarks/bench_sim.py``).
 
 Static world geometry is bucketed once per world in a :class:`SegmentGrid` (square cells,
 1 m by default). For every cell and every casting range the grid keeps the indices of the
@@ -20,6 +24,274 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
+
+_EMPTY_SEGS = np.zeros((0, 4))
+_EMPTY_CIRCLES = np.zeros((0, 3))
+_HI = 1.0 + 1e-9  # u tolerance past a segment's ends: no leaks at joints
+_LO = -1e-9
+
+
+_TWO_PI = 2.0 * math.pi
+_NEAR = 1e-3  # m: a segment this close to an origin is tested against every ray
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_range, front_c,
+                 front_s, front_margin, front):  # pragma: no cover - compiled
+    """The cast: ray ``i`` starts at origin ``i // per``; ``best[i]`` is its first hit.
+
+    ``seg_a`` and ``seg_b`` are two segment sets (static candidates and moving ones), looked
+    at as one. With ``front``, segments with both ends more than ``front_margin`` behind the
+    direction ``(front_c, front_s)`` from origin 0 are skipped. With ``cull``, ``ang`` holds
+    the rays' angles (rad, ``dx = cos(ang)``): where a group's angles ascend, each segment is
+    tested only against the rays within the angle it subtends from the group's origin (plus
+    a margin far wider than the ``u`` tolerance and the rounding); the others cannot hit it.
+    The hit test is the arithmetic of the former NumPy version, operation for operation,
+    so results are bit-identical to it.
+    """
+    n = dx.shape[0]
+    best = np.full(n, np.inf)
+    na = seg_a.shape[0]
+    ns = na + seg_b.shape[0]
+    keep = np.ones(ns, dtype=np.bool_)
+    if front:
+        x0, y0 = ox[0], oy[0]
+        for j in range(ns):
+            s = seg_a[j] if j < na else seg_b[j - na]
+            f1 = (s[0] - x0) * front_c + (s[1] - y0) * front_s
+            f2 = (s[2] - x0) * front_c + (s[3] - y0) * front_s
+            keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
+    for g in range(ox.shape[0]):
+        x0 = ox[g]
+        y0 = oy[g]
+        r0 = g * per
+        r1 = min(r0 + per, n)
+        if r1 <= r0:
+            continue
+        ordered = cull
+        if cull:
+            for i in range(r0 + 1, r1):
+                if not ang[i] >= ang[i - 1]:
+                    ordered = False
+                    break
+        ga = ang[r0:r1]
+        for j in range(ns):
+            if not keep[j]:
+                continue
+            s = seg_a[j] if j < na else seg_b[j - na]
+            px = s[0]
+            py = s[1]
+            ex = s[2] - px
+            ey = s[3] - py
+            wx = px - x0
+            wy = py - y0
+            tn = wx * ey - wy * ex
+            lo_i = r0
+            hi_i = r1
+            ranges = 1
+            l2 = ex * ex + ey * ey
+            k_lo = 0
+            k_hi = 0
+            lo = 0.0
+            hi = 0.0
+            if ordered and l2 > 0.0:
+                q = -(wx * ex + wy * ey) / l2
+                q = min(max(q, 0.0), 1.0)
+                dist = math.hypot(wx + q * ex, wy + q * ey)
+                if dist > _NEAR:
+                    a1 = math.atan2(wy, wx)
+                    d = math.atan2(s[3] - y0, s[2] - x0) - a1
+                    if d > math.pi:
+                        d -= _TWO_PI
+                    elif d < -math.pi:
+                        d += _TWO_PI
+                    m = 2e-9 * math.sqrt(l2) / dist + 1e-7
+                    lo = min(a1, a1 + d) - m
+                    hi = lo + abs(d) + 2.0 * m
+                    k_lo = -2
+                    k_hi = 2
+                    ranges = 0
+            for k in range(k_lo, k_hi + 1):
+                if ranges == 0:
+                    lk = lo + k * _TWO_PI
+                    hk = hi + k * _TWO_PI
+                    if hk < ga[0] or lk > ga[-1]:
+                        continue
+                    lo_i = r0 + np.searchsorted(ga, lk, side="left")
+                    hi_i = r0 + np.searchsorted(ga, hk, side="right")
+                for i in range(lo_i, hi_i):
+                    rdx = dx[i]
+                    rdy = dy[i]
+                    # o + t d = p + u e -> t = (w x e) / (d x e), u = (w x d) / (d x e), w = p - o
+                    den = rdx * ey - rdy * ex
+                    inv = 1.0 / den  # parallel: inf -> t, u inf or nan -> no hit (numpy errors)
+                    t = tn * inv
+                    u = (rdy * wx - rdx * wy) * inv
+                    if t >= 0.0 and u >= _LO and u <= _HI and t < best[i]:
+                        best[i] = t
+    for i in range(n):
+        o = i // per
+        x0 = ox[o]
+        y0 = oy[o]
+        rdx = dx[i]
+        rdy = dy[i]
+        b_i = best[i]
+        for k in range(circles.shape[0]):
+            cx = circles[k, 0] - x0
+            cy = circles[k, 1] - y0
+            r = circles[k, 2]
+            b = cx * rdx + cy * rdy
+            cc = cx * cx + cy * cy - r * r
+            disc = b * b - cc
+            t = b - np.sqrt(disc if disc >= 0.0 else 0.0)
+            if cc <= 0.0:
+                t = 0.0  # origin inside: immediate hit
+            if disc >= 0.0 and t >= 0.0 and t < b_i:
+                b_i = t
+        best[i] = np.inf if b_i > max_range else b_i
+    return best
+
+
+@njit(cache=True, nogil=True)
+def finish_ranges(r, noise, sigma, rel, scaled, lo, hi):  # pragma: no cover - compiled
+    """Noisy readings in whole millimetres, in place; ``inf`` stays ``inf``.
+
+    With ``scaled``, ``noise`` (m) is added as it is: ``round(clip(r + noise, lo, hi), 3)``
+    (the laser); otherwise it is standard normal and scaled by the range:
+    ``round(clip(r + (sigma + rel * r) * noise, lo, hi), 3)`` (the sonar). The arithmetic is
+    NumPy's, operation for operation (``clip`` selects, ``round(v, 3)`` is
+    ``rint(v * 1000) / 1000``), so results are bit-identical to the NumPy expressions.
+
+    Examples
+    --------
+    >>> finish_ranges(np.array([1.00049, np.inf]), np.zeros(2), 0.0, 0.0, True, 0.0, 8.0).tolist()
+    [1.0, inf]
+    """
+    for i in range(r.shape[0]):
+        v = r[i]
+        if not np.isfinite(v):
+            continue
+        if scaled:
+            v = v + noise[i]
+        else:
+            v = v + (sigma + rel * v) * noise[i]
+        v = min(max(v, lo), hi)
+        r[i] = np.rint(v * 1000.0) / 1000.0
+    return r
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_hi, circ_hi,
+                 split, noise, sigma, rel, lo, hi, max_range):  # pragma: no cover - compiled
+    """The whole sonar reading after the angles' cosines and sines (see ``sim.sensors``).
+
+    Transducer ``k`` sits at ``(x + ring ca[k], y + ring sa[k])``; its cone is the rays
+    ``k * per .. k * per + per - 1`` of ``cr, sr``; its range is the shortest of them, made
+    a noisy reading by :func:`finish_ranges`. With ``split``, the first half of the
+    transducers (the low row) sees ``segs_lo, circ_lo`` and the second half
+    ``segs_hi, circ_hi``; otherwise all see the low row's geometry.
+    """
+    n = ca.shape[0]
+    ox = np.empty(n)
+    oy = np.empty(n)
+    for k in range(n):
+        ox[k] = x + ring * ca[k]
+        oy[k] = y + ring * sa[k]
+    out = np.empty(n)
+    half = n // 2 if split else n
+    dummy = cr[:0]
+    for g in range(2 if split else 1):
+        k0 = 0 if g == 0 else half
+        k1 = half if g == 0 else n
+        segs = segs_lo if g == 0 else segs_hi
+        circ = circ_lo if g == 0 else circ_hi
+        r = _cast_kernel(ox[k0:k1], oy[k0:k1], per, cr[k0 * per:k1 * per],
+                         sr[k0 * per:k1 * per], dummy, False, base, segs, circ, max_range,
+                         1.0, 0.0, 0.0, False)
+        for k in range(k0, k1):
+            m = np.inf
+            for i in range((k - k0) * per, (k - k0 + 1) * per):
+                if r[i] < m:
+                    m = r[i]
+            out[k] = m
+    return finish_ranges(out, noise, sigma, rel, False, lo, hi)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def laser_kernel(x, y, c, s, margin, ca, sa, ang, segs, extra, circles, noise,
+                 max_range):  # pragma: no cover - compiled
+    """The whole laser scan after the beams' cosines and sines (see ``sim.sensors``).
+
+    One origin ``(x, y)``; segments more than ``margin`` behind the heading ``(c, s)`` are
+    skipped, the rays culled by angle (``ang`` ascending), then ``noise`` (m) added and the
+    ranges rounded by :func:`finish_ranges`.
+    """
+    ox = np.empty(1)
+    oy = np.empty(1)
+    ox[0] = x
+    oy[0] = y
+    r = _cast_kernel(ox, oy, ca.shape[0], ca, sa, ang, True, segs, extra, circles, max_range,
+                     c, s, margin, True)
+    return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
+
+
+def as_rows(a, width: int) -> np.ndarray:
+    """``a`` as a C-contiguous float64 ``(N, width)`` array (``None`` or empty: shared empty)."""
+    if a is None or not len(a):
+        return _EMPTY_SEGS if width == 4 else _EMPTY_CIRCLES
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1, width)
+
+
+def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: float,
+              front: tuple[float, float, float] | None = None, angles=None) -> np.ndarray:
+    """The compiled cast for the sensor models: rays grouped by origin, two segment sets.
+
+    Parameters
+    ----------
+    ox, oy : ndarray, shape (O,)
+        Origins (m); ray ``i`` starts at origin ``i // per``.
+    per : int
+        Rays per origin.
+    dx, dy : ndarray, shape (O * per,)
+        Unit ray directions.
+    segments, extra : ndarray, shape (S, 4) or None
+        Two sets of ``x1 y1 x2 y2`` segments (m), cast against as one.
+    circles : ndarray, shape (C, 3) or None
+        ``x y r`` (m).
+    max_range : float
+        Farther hits read ``inf``.
+    front : (cos, sin, margin) or None
+        Skip segments with both ends more than ``margin`` (m) behind the unit direction
+        ``(cos, sin)`` from origin 0 (only for one origin).
+    angles : ndarray, shape (O * per,) or None
+        The rays' angles (rad) if ``dx, dy`` are their cosines and sines: then each segment
+        is tested only against the rays of each origin within the angle it subtends (rays of
+        an origin in ascending angle; otherwise, or without ``angles``, against all rays).
+
+    Returns
+    -------
+    ndarray, shape (O * per,)
+        Distances (m), ``inf`` for no hit within ``max_range``; the same as
+        :func:`cast_rays` on the same rays, bit for bit.
+
+    Examples
+    --------
+    >>> segs = np.array([[2.0, -1.0, 2.0, 1.0]])
+    >>> cast_from(np.zeros(1), np.zeros(1), 2, np.array([1.0, 0.0]), np.array([0.0, 1.0]),
+    ...           segs, None, None, 8.0).tolist()
+    [2.0, inf]
+    """
+    fc, fs, fm = front if front is not None else (1.0, 0.0, 0.0)
+    dx = np.ascontiguousarray(dx, dtype=np.float64)
+    cull = angles is not None
+    ang = np.ascontiguousarray(angles, dtype=np.float64) if cull else dx
+    return _cast_kernel(np.ascontiguousarray(ox, dtype=np.float64),
+                        np.ascontiguousarray(oy, dtype=np.float64), int(per), dx,
+                        np.ascontiguousarray(dy, dtype=np.float64), ang, cull,
+                        as_rows(segments, 4), as_rows(extra, 4), as_rows(circles, 3),
+                        float(max_range),
+                        float(fc), float(fs), float(fm), front is not None)
 
 
 def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray:
@@ -43,48 +315,16 @@ def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray
     ndarray, shape (R,)
         Distances in metres, ``inf`` for no hit within ``max_range``.
     """
-    dx = np.asarray(dx, dtype=float)
-    dy = np.asarray(dy, dtype=float)
-    ox = np.broadcast_to(np.asarray(ox, dtype=float), dx.shape)
-    oy = np.broadcast_to(np.asarray(oy, dtype=float), dx.shape)
-    best = np.full(dx.shape, np.inf)
-    if segments is not None and len(segments):
-        s = np.asarray(segments, dtype=float)
-        px, py = s[:, 0], s[:, 1]
-        ex, ey = s[:, 2] - px, s[:, 3] - py
-        # o + t d = p + u e  ->  t = (w x e) / (d x e),  u = (w x d) / (d x e),  w = p - o
-        den = np.multiply.outer(dx, ey) - np.multiply.outer(dy, ex)
-        if ox.ndim == 0 or np.all(ox == ox.flat[0]) and np.all(oy == oy.flat[0]):
-            x0, y0 = float(ox.flat[0]) if ox.size else 0.0, float(oy.flat[0]) if oy.size else 0.0
-            wx, wy = px - x0, py - y0            # one origin: w depends on the segment only
-            tn = (wx * ey - wy * ex)[None, :]
-            un = np.multiply.outer(dy, wx) - np.multiply.outer(dx, wy)
-        else:
-            wx = px[None, :] - ox[:, None]
-            wy = py[None, :] - oy[:, None]
-            tn = wx * ey[None, :] - wy * ex[None, :]
-            un = wx * dy[:, None] - wy * dx[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inv = 1.0 / den                      # parallel: inf -> t, u inf or nan -> no hit
-            t = tn * inv
-            u = un * inv
-            ok = (t >= 0.0) & (u >= -1e-9) & (u <= 1.0 + 1e-9)  # no leaks at joints
-        best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
-    if circles is not None and len(circles):
-        c = np.asarray(circles, dtype=float)
-        cx = c[None, :, 0] - ox[:, None]
-        cy = c[None, :, 1] - oy[:, None]
-        b = cx * dx[:, None] + cy * dy[:, None]
-        cc = cx * cx + cy * cy - c[None, :, 2] ** 2
-        disc = b * b - cc
-        with np.errstate(invalid="ignore"):
-            root = np.sqrt(np.where(disc >= 0.0, disc, 0.0))
-        t = b - root
-        t = np.where(cc <= 0.0, 0.0, t)  # origin inside: immediate hit
-        t = np.where((disc >= 0.0) & (t >= 0.0), t, np.inf)
-        best = np.minimum(best, t.min(axis=1))
-    best[best > max_range] = np.inf
-    return best
+    dx = np.atleast_1d(np.asarray(dx, dtype=np.float64))
+    dy = np.atleast_1d(np.asarray(dy, dtype=np.float64))
+    ox = np.asarray(ox, dtype=np.float64)
+    oy = np.asarray(oy, dtype=np.float64)
+    if ox.ndim == 0 and oy.ndim == 0:
+        return cast_from(ox.reshape(1), oy.reshape(1), max(1, dx.shape[0]), dx, dy, segments,
+                         None, circles, max_range)
+    ox = np.broadcast_to(ox, dx.shape)
+    oy = np.broadcast_to(oy, dx.shape)
+    return cast_from(ox, oy, 1, dx, dy, segments, None, circles, max_range)
 
 
 def box_segments(x1: float, y1: float, x2: float, y2: float) -> np.ndarray:
@@ -150,3 +390,20 @@ class SegmentGrid:
         i = min(int(x // self.cell), self.nx - 1)
         j = min(int(y // self.cell), self.ny - 1)
         return self._table(float(reach))[i * self.ny + j]
+
+
+def _warm_up() -> None:
+    """Load (or compile, the first time) the kernels now, with the argument types the
+    sensors use, so that no cast in a run pays numba's loading (about 0.5 s)."""
+    one = np.zeros(1)
+    seg = np.array([[1.0, -1.0, 1.0, 1.0]])
+    cast_from(one, one, 1, np.ones(1), one, seg, None, None, 8.0, front=(1.0, 0.0, 0.05),
+              angles=one)
+    laser_kernel(0.0, 0.0, 1.0, 0.0, 0.05, np.ones(1), one, one.copy(), seg, _EMPTY_SEGS,
+                 _EMPTY_CIRCLES, one, 8.0)
+    sonar_kernel(0.0, 0.0, 0.2, np.ones(2), np.zeros(2), np.ones(2), np.zeros(2), 1, seg,
+                 _EMPTY_SEGS, _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, np.zeros(2),
+                 0.02, 0.01, 0.15, 5.0, 5.0)
+
+
+_warm_up()

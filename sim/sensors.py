@@ -35,21 +35,12 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
-from sim.raycast import SegmentGrid, cast_rays
+from sim.raycast import SegmentGrid, as_rows, laser_kernel, sonar_kernel
 from sim.scenario import SensorParams
 
 _SONAR_ANG = np.radians(np.array(SONAR_ANGLES_DEG, dtype=float))
 _CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
 _BEHIND_MARGIN = 0.05
-
-
-def _front_half(segs: np.ndarray, x: float, y: float, c: float, s: float) -> np.ndarray:
-    """Segments with at least one end point not (clearly) behind the pose."""
-    if not len(segs):
-        return segs
-    f1 = (segs[:, 0] - x) * c + (segs[:, 1] - y) * s
-    f2 = (segs[:, 2] - x) * c + (segs[:, 3] - y) * s
-    return segs[(f1 > -_BEHIND_MARGIN) | (f2 > -_BEHIND_MARGIN)]
 
 
 class Laser:
@@ -64,18 +55,12 @@ class Laser:
         x, y, th = pose.x, pose.y, pose.theta
         c, s = math.cos(th), math.sin(th)
         segs = self.grid.candidates(x, y, LASER_MAX_RANGE)
-        extra = dyn.segments["laser"]
-        if len(extra):
-            segs = np.vstack([segs, extra])
-        segs = _front_half(segs, x, y, c, s)
         ang = th + LASER_ANGLES + self.params.laser_angle_sigma * rng.standard_normal(
             LASER_ANGLES.shape[0])
-        r = cast_rays(x, y, np.cos(ang), np.sin(ang), segs, dyn.circles["laser"],
-                      LASER_MAX_RANGE)
-        noise = self.params.laser_range_sigma * rng.standard_normal(r.shape[0])
-        hit = np.isfinite(r)
-        r[hit] = np.round(np.clip(r[hit] + noise[hit], 0.0, LASER_MAX_RANGE), 3)
-        return r
+        noise = self.params.laser_range_sigma * rng.standard_normal(LASER_ANGLES.shape[0])
+        return laser_kernel(x, y, c, s, _BEHIND_MARGIN, np.cos(ang), np.sin(ang), ang, segs,
+                            as_rows(dyn.segments["laser"], 4), as_rows(dyn.circles["laser"], 3),
+                            noise, LASER_MAX_RANGE)
 
 
 class Sonar:
@@ -90,28 +75,15 @@ class Sonar:
         x, y, th = pose.x, pose.y, pose.theta
         base = self.grid.candidates(x, y, SONAR_MAX_RANGE + SONAR_RING)
         ang = th + _SONAR_ANG
-        ox = x + SONAR_RING * np.cos(ang)
-        oy = y + SONAR_RING * np.sin(ang)
-        same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
-                and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
-        half = SONAR_COUNT // 2
-        groups = (("low", slice(0, SONAR_COUNT)),) if same else (
-            ("low", slice(0, half)), ("high", slice(half, SONAR_COUNT)))
-        out = np.empty(SONAR_COUNT)
-        for row, sl in groups:
-            segs = base
-            extra = dyn.segments[row]
-            if len(extra):
-                segs = np.vstack([segs, extra])
-            rays = (ang[sl, None] + _CONE[None, :]).ravel()
-            rox = np.repeat(ox[sl], SONAR_CONE_RAYS)
-            roy = np.repeat(oy[sl], SONAR_CONE_RAYS)
-            r = cast_rays(rox, roy, np.cos(rays), np.sin(rays), segs, dyn.circles[row],
-                          SONAR_MAX_RANGE)
-            out[sl] = r.reshape(-1, SONAR_CONE_RAYS).min(axis=1)
+        rays = (ang[:, None] + _CONE[None, :]).ravel()
+        same = dyn.rows_same
+        if same is None:
+            same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
+                    and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
         noise = rng.standard_normal(SONAR_COUNT)
-        hit = np.isfinite(out)
-        sig = self.params.sonar_range_sigma + 0.01 * out[hit]
-        out[hit] = np.round(np.clip(out[hit] + sig * noise[hit], SONAR_MIN_RANGE,
-                                    SONAR_MAX_RANGE), 3)
-        return out
+        return sonar_kernel(x, y, SONAR_RING, np.cos(ang), np.sin(ang), np.cos(rays),
+                            np.sin(rays), SONAR_CONE_RAYS, base, as_rows(dyn.segments["low"], 4),
+                            as_rows(dyn.circles["low"], 3), as_rows(dyn.segments["high"], 4),
+                            as_rows(dyn.circles["high"], 3), not same, noise,
+                            self.params.sonar_range_sigma, 0.01, SONAR_MIN_RANGE,
+                            SONAR_MAX_RANGE, SONAR_MAX_RANGE)
