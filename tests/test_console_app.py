@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import asyncio
-import functools
 import shutil
-import time
 from pathlib import Path
 
 import pytest
@@ -16,26 +13,9 @@ from robias_console.session import Session
 from robias_console.tui.app import ConsoleApp
 from robias_console.tui.dialogs import ConfirmPrompt, ResumePrompt, StationPrompt
 from robias_console.tui.editor import EditorScreen
+from tests.consolehelpers import sync, wait_until
 
 SCENARIOS = default_map_dir() / "scenarios"
-
-
-def sync(fn):
-    """Run an ``async`` test on its own event loop (no async pytest plugin is installed)."""
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        asyncio.run(fn(*args, **kwargs))
-    return wrapper
-
-
-async def wait_until(pilot, predicate, timeout_s: float = 30.0) -> bool:
-    """Let the app run until ``predicate()`` holds (or the time is up)."""
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        await pilot.pause(0.05)
-    return predicate()
 
 
 async def full_speed(pilot, app):

@@ -3,8 +3,6 @@ keys active now; the command line runs the same actions as the keys."""
 
 from __future__ import annotations
 
-import asyncio
-import functools
 from pathlib import Path
 
 import pytest
@@ -14,15 +12,9 @@ from robias_console.tui.app import ConsoleApp
 from robias_console.tui.command_parser import command_action, parse_command
 from robias_console.tui.live_screen import LiveScreen
 from robias_console.tui.replay_screen import ReplayScreen
+from tests.consolehelpers import sync
 
 GOLDEN = Path(__file__).resolve().parent.parent / "recordings" / "nominal_leg.mcap"
-
-
-def sync(fn):
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        asyncio.run(fn(*args, **kwargs))
-    return wrapper
 
 
 @sync

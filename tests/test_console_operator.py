@@ -3,10 +3,7 @@ file, operator stop, readable maps and messages. Driven by Textual's Pilot on th
 
 from __future__ import annotations
 
-import asyncio
-import functools
 import shutil
-import time
 from pathlib import Path
 from typing import NamedTuple
 
@@ -17,20 +14,7 @@ from robias_console.paths import default_map_dir
 from robias_console.session import Session
 from robias_console.tui.app import ConsoleApp
 from robias_console.tui.dialogs import StationPrompt
-
-
-def sync(fn):
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        asyncio.run(fn(*args, **kwargs))
-    return wrapper
-
-
-async def wait_until(pilot, predicate, timeout_s: float = 20.0) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end and not predicate():
-        await pilot.pause(0.05)
-    return predicate()
+from tests.consolehelpers import sync, wait_until
 
 
 def _kind_args(item) -> tuple[str, dict]:

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
-import functools
-import time
 from pathlib import Path
 
 import pytest
@@ -15,22 +12,9 @@ from robias_console.session import Session
 from robias_console.tui.app import ConsoleApp
 from robias_console.tui.dialogs import PathPrompt
 from robias_console.tui.replay import ReplayPlayer
+from tests.consolehelpers import sync, wait_until
 
 GOLDEN = Path(__file__).resolve().parent.parent / "recordings" / "nominal_leg.mcap"
-
-
-def sync(fn):
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        asyncio.run(fn(*args, **kwargs))
-    return wrapper
-
-
-async def wait_until(pilot, predicate, timeout_s: float = 20.0) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end and not predicate():
-        await pilot.pause(0.05)
-    return predicate()
 
 
 @sync

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import functools
 import os
 import re
 import stat
@@ -16,16 +15,9 @@ from robias_console.cli import app as cli
 from robias_console.guide.client import GuideClient
 from robias_console.guide.console import ConsoleGuide, ListeningConsoleApp
 from robias_console.session import Session
+from tests.consolehelpers import sync
 
 HALL = Path(__file__).parent / "data" / "guide_hall"
-
-
-def sync(fn):
-    """Run an ``async`` test on its own event loop (no async pytest plugin is installed)."""
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        asyncio.run(fn(*args, **kwargs))
-    return wrapper
 
 
 @pytest.fixture
