@@ -2,11 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-from pathlib import Path
-
-import pytest
-
 from core.events import Reason
 from robias_console.paths import default_map_dir
 from robias_console.session import Session
@@ -21,14 +16,6 @@ SCENARIOS = default_map_dir() / "scenarios"
 async def full_speed(pilot, app):
     while app.driver.speed != float("inf"):
         await pilot.press("plus")
-
-
-@pytest.fixture
-def map_copy(tmp_path) -> Path:
-    """A private copy of the IAS map folder (the editor writes into it)."""
-    dst = tmp_path / "ias"
-    shutil.copytree(default_map_dir(), dst)
-    return dst
 
 
 @sync

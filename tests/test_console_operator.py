@@ -3,14 +3,12 @@ file, operator stop, readable maps and messages. Driven by Textual's Pilot on th
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 from typing import NamedTuple
 
 import pytest
 from textual import events
 
-from robias_console.paths import default_map_dir
 from robias_console.session import Session
 from robias_console.tui.app import ConsoleApp
 from robias_console.tui.dialogs import StationPrompt
@@ -47,13 +45,6 @@ def burst(app, *keys: str) -> None:
         ev = events.Key(name, char)
         ev.set_sender(app)
         app.post_message(ev)
-
-
-@pytest.fixture
-def map_copy(tmp_path) -> Path:
-    dst = tmp_path / "ias"
-    shutil.copytree(default_map_dir(), dst)
-    return dst
 
 
 # -- 1: keys typed fast -------------------------------------------------------------------
