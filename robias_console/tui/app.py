@@ -142,9 +142,9 @@ class ConsoleApp(App[None]):
         self.add_mode("live", self._make_live)
 
     def _sizes(self) -> dict:
-        cfg = getattr(self.session, "config", None)
-        return dict(reach_radius=getattr(cfg, "reach_radius", REACH_RADIUS),
-                    clearance_radius=getattr(cfg, "clearance_radius", CLEARANCE_RADIUS),
+        cfg = self.session.config if self.session is not None else None
+        return dict(reach_radius=cfg.reach_radius if cfg else REACH_RADIUS,
+                    clearance_radius=cfg.clearance_radius if cfg else CLEARANCE_RADIUS,
                     sonar_box=_sonar_box())
 
     def _make_live(self) -> LiveScreen:
@@ -234,8 +234,7 @@ class ConsoleApp(App[None]):
         """The navigator's state (``""`` without a session)."""
         if self.session is None:
             return ""
-        st = self.session.navigator.state
-        return str(getattr(st, "value", st))
+        return self.session.navigator.state.value
 
     @property
     def tour_running(self) -> bool:

@@ -134,7 +134,7 @@ class Narrator:
         return out
 
     def _event(self, e, rec) -> tuple[str, str] | None:
-        kind, data = e.kind, getattr(e, "data", None) or {}
+        kind, data = e.kind, e.data
         if kind in ("goto", "resume", "stop", "error", "reached"):
             return None  # said by the operator's command and by the outcome line
         if kind == "state":
