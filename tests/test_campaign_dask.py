@@ -125,6 +125,24 @@ def test_a_local_cluster_campaign_writes_a_result_per_run_and_a_summary(local):
     assert "robias goto 2 --scenario" in result.output  # the failure's reproducer
 
 
+def test_family_option_runs_and_reports_only_the_named_families(local, tmp_path):
+    out, _ = local
+    again = tmp_path / "out"
+    again.mkdir()
+    # only "near" is finished here: without --family, "odo" and "shut" would run
+    (again / "results.jsonl").write_text("".join(
+        json.dumps(r) + "\n" for r in read_results(out / "results.jsonl")
+        if r["family"] == "near"))
+    result = runner.invoke(app, ["campaign", str(out.parent / "tiny.toml"), "--family", "near",
+                                 "--workers", "1", "--out", str(again), "--json"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert [f["family"] for f in summary["families"]] == ["near"]
+    assert summary["runs"] == 2 and summary["invocation"]["new_runs"] == 0
+    assert sorted({r["family"] for r in read_results(again / "results.jsonl")}) == ["near"]
+    assert sorted(p.name for p in (again / "scenarios").iterdir()) == ["near"]
+
+
 def test_a_failed_run_is_recorded_again_and_the_recording_passes_the_replay_check(local):
     out, _ = local
     shut = next(r for r in read_results(out / "results.jsonl") if r["family"] == "shut")

@@ -70,6 +70,21 @@ def test_seeds_override_replaces_every_familys_seeds():
     assert c.families[0].seeds == (10, 11) and c.runs == 2
 
 
+def test_family_option_keeps_only_the_named_families_in_the_specs_order():
+    c = load_spec(NIGHTLY, FILES, MAP).with_families(["doors", "nominal", "doors"])
+    assert [f.name for f in c.families] == ["nominal", "doors"] and c.runs == 100
+
+
+def test_an_unknown_family_is_exit_2_listing_the_specs_families(tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["campaign", str(NIGHTLY), "--family", "nominal", "--family",
+                                 "crowd", "--out", str(out)])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert f"{NIGHTLY}: --family 'crowd' is not a family of the campaign (its families: " \
+        "nominal, people, obstacles, chairs, odometry, start_offset, doors)" in result.output
+    assert not out.exists()  # nothing was planned or run
+
+
 BAD = [
     ("unknown top key", GOOD + "colour = 1\n" + FAMILY, "`colour`", "expected one of"),
     ("no name", 'seeds = "1..2"\ngoto = 2\n' + FAMILY, "`name`", "campaign's name"),

@@ -186,6 +186,33 @@ class Campaign:
         """The same campaign with every family's seeds replaced (``--seeds``)."""
         return replace(self, families=tuple(replace(f, seeds=seeds) for f in self.families))
 
+    def with_families(self, names: list[str] | tuple[str, ...], key: str = "--family"
+                      ) -> Campaign:
+        """The same campaign with only the families ``names`` (in the spec's order).
+
+        Raises
+        ------
+        SpecError
+            When a name is not a family of the spec; the message lists the spec's families.
+
+        Examples
+        --------
+        >>> c = Campaign("c", "c.toml", Path("."), (Family("a", Path("a"), (1,), (2,), False),
+        ...     Family("b", Path("b"), (1,), (2,), False)))
+        >>> [f.name for f in c.with_families(["b"]).families]
+        ['b']
+        """
+        known = [f.name for f in self.families]
+        unknown = [n for n in dict.fromkeys(names) if n not in known]
+        if unknown:
+            listed = ", ".join(known)
+            what = ", ".join(repr(n) for n in unknown)
+            noun = "is not a family" if len(unknown) == 1 else "are not families"
+            raise SpecError(f"{self.source}: {key} {what} {noun} of the campaign "
+                            f"(its families: {listed})")
+        chosen = set(names)
+        return replace(self, families=tuple(f for f in self.families if f.name in chosen))
+
 
 # ------------------------------------------------------------------------------ checking
 

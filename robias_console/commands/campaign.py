@@ -38,6 +38,9 @@ def register(app: typer.Typer) -> None:
                                  "in its results.jsonl are skipped."),
         seeds: str = typer.Option(None, "--seeds", help="Seeds A..B (inclusive) for every "
                                   "family, instead of the spec's."),
+        family: list[str] = typer.Option(None, "--family", metavar="NAME",
+                                         help="Run only this family of the spec (repeat "
+                                         "for several) \\[default: every family]."),
         record_failures: bool = typer.Option(False, "--record-failures",
                                              help="Re-run every failed run with recording on "
                                              "(OUT/recordings/, for `robias replay --check`)."),
@@ -46,7 +49,7 @@ def register(app: typer.Typer) -> None:
         map_dir: Path = typer.Option(None, "--map", file_okay=False,
                                      help="Map folder \\[default: the embedded IAS floor]."),
     ) -> None:
-        """Run every family of SPEC over its seeds, in parallel on Dask, and report.
+        """Run every family of SPEC (or those of --family) over its seeds, on Dask, and report.
 
         Each run is a plain scenario file under OUT/scenarios/ and the GoTo or tour of
         `robias goto/tour`, reproducible with the command the report prints. Exit 0 when
@@ -69,6 +72,8 @@ def register(app: typer.Typer) -> None:
             fail(str(exc))
         try:
             campaign = load_spec(spec, files, md)
+            if family:
+                campaign = campaign.with_families(family)
             if seeds is not None:
                 campaign = campaign.with_seeds(parse_seeds(seeds, "--seeds", "command line"))
         except SpecError as exc:
