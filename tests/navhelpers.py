@@ -9,6 +9,7 @@ from pathlib import Path
 
 from core.events import NavState
 from core.navigator import NavConfig
+from core.tourguide import NavigationTimeout
 from robias_console.legs import LegResult, run_leg
 from robias_console.paths import default_map_dir
 from robias_console.record import CycleRecord
@@ -30,6 +31,8 @@ class Trace:
     states: list[NavState] = field(default_factory=list)
     commands_after_bump: list[float] = field(default_factory=list)
     true_xy: list[tuple[float, float]] = field(default_factory=list)
+    timeout: str | None = None
+    """The message of the leg that did not end within its time (the tour stopped there)."""
     _bumped_before: bool = False
 
     def __call__(self, rec: CycleRecord) -> None:
@@ -56,11 +59,18 @@ def leg(station: int, scenario_name: str | None = None, seed: int | None = None,
 @cache
 def tour(stations: tuple[int, ...], scenario_name: str | None = None, seed: int | None = None,
          localization: bool = True, on_error: str = "stop") -> tuple[list[LegResult], Trace]:
+    """The legs of a tour of ``stations`` from the start of a scenario, as `robias tour`
+    drives them (cached: tests share one run). A leg that times out ends the tour: its
+    message is ``trace.timeout`` and it and the stations after it have no result."""
     session = Session(MAP, scenario(scenario_name), seed, NavConfig(localization=localization))
     trace = Trace()
     results = []
     for s in stations:
-        r = run_leg(session, s, max_time_s=600.0, on_error=on_error, on_cycle=trace)
+        try:
+            r = run_leg(session, s, max_time_s=600.0, on_error=on_error, on_cycle=trace)
+        except NavigationTimeout as exc:  # as `robias tour`: the tour ends there
+            trace.timeout = str(exc)
+            break
         results.append(r)
         if not r.ok and on_error == "stop":
             break

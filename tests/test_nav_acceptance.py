@@ -1,6 +1,7 @@
 """The thesis' test specification (3.5, English 2983-3140), automated on the IAS floor.
 
 Each scenario leg runs once (tests/navhelpers.py caches it) and several tests read it.
+Every station of every shipped scenario, in a whole tour, is tests/test_shipped_scenarios.py.
 """
 
 from __future__ import annotations
@@ -64,22 +65,8 @@ def test_nominal_goto_localizes_on_the_way(station):
     assert result.localizations["count"] >= 2
 
 
-# 4.3 Fixed obstacles ------------------------------------------------------------------------
-@pytest.mark.parametrize("station", [4, 9, 3])
-def test_fixed_obstacles_are_avoided(station):
-    result, _ = leg(station, "obstacles")
-    assert result.ok, result.events[-5:]
-    assert result.bumper_contacts == 0
-    assert result.final_error_m <= 0.10
-    assert result.path_length_m <= 1.3 * result.planned_length_m
-
-
-# 4.4 People crossing ------------------------------------------------------------------------
-@pytest.mark.parametrize("station", [4, 8])
-def test_people_crossing_are_not_run_into_and_the_target_is_reached(station):
-    result, _ = leg(station, "people")
-    assert result.ok, result.events[-5:]
-    assert result.bumper_contacts == 0
+# 4.3 Fixed obstacles, 4.4 People crossing: every station of `obstacles` and `people`, in
+# a whole tour each, is in tests/test_shipped_scenarios.py.
 
 
 # 4.5 Closed doors ---------------------------------------------------------------------------
@@ -146,26 +133,13 @@ def test_config_travels_in_a_dict():
     assert NavConfig.from_dict(c.to_dict()) == c
 
 
-# 4.8 A whole tour -------------------------------------------------------------------------
+# 4.8 A whole tour: `tour_mix`, every station, is in tests/test_shipped_scenarios.py.
 TOUR = tuple(range(2, 11))
-
-
-def test_whole_tour_with_obstacles_people_and_a_closed_door_reaches_every_station():
-    results, _ = tour(TOUR, "tour_mix", on_error="resume")
-    assert [r.station for r in results] == list(TOUR)
-    assert all(r.ok for r in results), [(r.station, r.reason) for r in results]
-
-
-def test_whole_tour_touches_nothing_and_ends_each_leg_precisely():
-    results, _ = tour(TOUR, "tour_mix", on_error="resume")
-    assert sum(r.bumper_contacts for r in results) == 0
-    assert max(r.final_error_m for r in results) <= 0.10
-    assert max(r.final_heading_error_deg for r in results) <= 5.0
 
 
 # Localization matters ---------------------------------------------------------------------
 def test_with_localization_the_estimate_stays_within_15_cm_during_a_whole_tour():
-    _, trace = tour(TOUR, "nominal")
+    _, trace = tour(TOUR, "nominal", on_error="skip")  # shared with test_shipped_scenarios
     assert max(trace.estimate_errors) <= 0.15
 
 
