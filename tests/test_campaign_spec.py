@@ -34,12 +34,12 @@ def parse(text: str):
     return parse_spec(text, FILES, MAP, source="spec.toml")
 
 
-def test_nightly_has_the_seven_families_of_at_least_50_seeds_touring_every_station():
+def test_nightly_has_the_families_of_issue_11_of_at_least_50_seeds_touring_every_station():
     c = load_spec(NIGHTLY, FILES, MAP)
-    assert [f.name for f in c.families] == ["nominal", "people", "obstacles", "chairs",
-                                            "odometry", "start_offset", "doors"]
+    assert {"nominal", "people", "obstacles", "chairs", "odometry", "start_offset", "doors",
+            "door_after_check", "door_after_check_alt"} <= {f.name for f in c.families}
     assert all(len(f.seeds) >= 50 for f in c.families)
-    assert all(f.tour and f.stations == tuple(range(2, 11)) for f in c.families)
+    assert all(f.tour and sorted(f.stations) == list(range(2, 11)) for f in c.families)
     fam = {f.name: f for f in c.families}
     assert fam["odometry"].odometry.values == (("scale_error", (-0.03, 0.03)),
                                                ("heading_drift_deg_per_m", (-1.5, 1.5)))
@@ -47,6 +47,15 @@ def test_nightly_has_the_seven_families_of_at_least_50_seeds_touring_every_stati
         (math.radians(-10), math.radians(10)))
     assert fam["doors"].accepts("ERROR", "door closed") and fam["doors"].accepts("OK", "reached")
     assert not fam["nominal"].accepts("ERROR", "door closed")
+
+
+def test_nightly_closes_a_door_after_the_check_where_there_is_no_other_way_and_where_there_is():
+    fam = {f.name: f for f in load_spec(NIGHTLY, FILES, MAP).families}
+    shut, alt = fam["door_after_check"], fam["door_after_check_alt"]
+    assert shut.doors.at == ((16.2, 8.35),) and shut.stations[0] == 2
+    assert shut.accepts("ERROR", "door closed") and not shut.accepts("ERROR", "way blocked")
+    assert alt.doors.at == ((12.6, 8.35),) and alt.stations[0] == 10
+    assert not alt.accepts("ERROR", "door closed")
 
 
 def test_family_settings_override_the_top_level_ones():
@@ -80,8 +89,9 @@ def test_an_unknown_family_is_exit_2_listing_the_specs_families(tmp_path):
     result = runner.invoke(app, ["campaign", str(NIGHTLY), "--family", "nominal", "--family",
                                  "crowd", "--out", str(out)])
     assert result.exit_code == 2 and "Traceback" not in result.output
+    names = ", ".join(f.name for f in load_spec(NIGHTLY, FILES, MAP).families)
     assert f"{NIGHTLY}: --family 'crowd' is not a family of the campaign (its families: " \
-        "nominal, people, obstacles, chairs, odometry, start_offset, doors)" in result.output
+        f"{names})" in " ".join(result.output.split())
     assert not out.exists()  # nothing was planned or run
 
 
