@@ -1,13 +1,18 @@
 """Against a real AMRISim process (the continuation of MobileSim) on loopback: GoTo on the
-IAS floor over the Pioneer protocol, final error against AMRISim's own true pose, the
-recording's replay check, and AMRISim killed mid-GoTo. Skipped, with the reason, when
-AMRISim is not built (``../shared/tools/build-amrisim.sh``; ``.ci/run`` builds it)."""
+IAS floor over the Pioneer protocol, final error against AMRISim's own true pose (GoTo 5
+and GoTo 2 on two AMRISims at once: each runs in real time), the recording's replay check,
+and AMRISim killed mid-GoTo. Skipped, with the reason, when AMRISim is not built
+(``../shared/tools/build-amrisim.sh``; ``.ci/run`` builds it)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -24,40 +29,52 @@ pytestmark = pytest.mark.skipif(amrisim.unavailable() is not None,
 MAX_POS_M, MAX_DEG = 0.10, 5.0
 
 
-def _goto(tmp_path, station: int, record=None) -> dict:
-    with amrisim.start(tmp_path / f"amrisim{station}") as sim:
-        args = ["goto", str(station), "--robot", sim.address, "--json", "--max-time", "300"]
-        if record is not None:
-            args += ["--record", str(record)]
-        r = CliRunner().invoke(app, args)
-    assert r.exit_code in (0, 1), r.output
-    return json.loads(r.stdout)
+ROBIAS = str(Path(sys.executable).parent / "robias")
 
 
 @pytest.fixture(scope="module")
-def goto5(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("goto5")
+def gotos(tmp_path_factory):
+    """``robias goto 5 --record`` and ``robias goto 2``, each on an AMRISim of its own, run
+    at the same time: AMRISim runs in real time, so both take as long as the longer one."""
+    tmp = tmp_path_factory.mktemp("amrisim")
     rec = tmp / "goto5.mcap"
-    return _goto(tmp, 5, rec), rec
+    with contextlib.ExitStack() as stack:
+        procs = {}
+        for station in (5, 2):
+            sim = stack.enter_context(amrisim.start(tmp / f"amrisim{station}"))
+            args = [ROBIAS, "goto", str(station), "--robot", sim.address, "--json",
+                    "--max-time", "300"]
+            if station == 5:
+                args += ["--record", str(rec)]
+            proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            stack.callback(proc.kill)  # only if it is still running (a failed wait)
+            procs[station] = proc
+        out = {}
+        for station, proc in procs.items():
+            stdout, stderr = proc.communicate(timeout=420)
+            assert proc.returncode in (0, 1), stderr
+            out[station] = json.loads(stdout)
+    return out, rec
 
 
-def test_goto_5_reaches_the_station_by_amrisims_true_pose(goto5):
-    result, _ = goto5
+def test_goto_5_reaches_the_station_by_amrisims_true_pose(gotos):
+    result = gotos[0][5]
     assert result["outcome"] == "OK", result
     assert result["truth"] is True
     assert result["final_error_m"] <= MAX_POS_M
     assert result["final_heading_error_deg"] <= MAX_DEG
 
 
-def test_goto_2_reaches_the_station_by_amrisims_true_pose(tmp_path):
-    result = _goto(tmp_path, 2)
+def test_goto_2_reaches_the_station_by_amrisims_true_pose(gotos):
+    result = gotos[0][2]
     assert result["outcome"] == "OK", result
     assert result["final_error_m"] <= MAX_POS_M
     assert result["final_heading_error_deg"] <= MAX_DEG
 
 
-def test_a_recording_of_an_amrisim_run_passes_the_replay_check(goto5):
-    _, rec = goto5
+def test_a_recording_of_an_amrisim_run_passes_the_replay_check(gotos):
+    _, rec = gotos
     r = CliRunner().invoke(app, ["replay", str(rec), "--check"])
     assert r.exit_code == 0, r.output
 
