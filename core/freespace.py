@@ -41,6 +41,62 @@ def clip_to_rect(c: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> n
     return out
 
 
+def _runs(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every integer of the ranges ``lo[k]..hi[k]`` (both included, ``lo <= hi``), and the
+    range ``k`` each one belongs to.
+
+    >>> _runs(np.array([2, 7]), np.array([4, 7]))
+    (array([2, 3, 4, 7]), array([0, 0, 0, 1]))
+    """
+    count = hi - lo + 1
+    which = np.repeat(np.arange(len(lo)), count)
+    first = np.cumsum(count) - count
+    return lo[which] + (np.arange(count.sum()) - first[which]), which
+
+
+def _wall_raster(segs: np.ndarray, cell: float, w: int, h: int) -> np.ndarray:
+    """``(h, w)`` booleans: the cells of ``cell`` metres that the (clipped, finite) segments
+    ``segs`` touch, as sampled every quarter cell along each segment.
+
+    A segment along x or y marks every cell between the cells of its two end points (the
+    samples, a quarter cell apart, miss none of them and reach no other), without sampling;
+    the others are sampled.
+    """
+    wall = np.zeros((h, w), dtype=bool)
+    if not len(segs):
+        return wall
+    x1, y1, x2, y2 = segs[:, 0], segs[:, 1], segs[:, 2], segs[:, 3]
+    dx, dy = x2 - x1, y2 - y1
+    length = np.hypot(dx, dy)
+    n = np.maximum(np.ceil(length / (cell * 0.25)).astype(int), 1) + 1
+
+    def cells(v: np.ndarray, size: int) -> np.ndarray:
+        return np.clip(np.floor(v / cell).astype(int), 0, size - 1)
+
+    horiz = dy == 0
+    vert = (dx == 0) & ~horiz
+    if horiz.any():  # the samples run from x1 to x1 + 1.0 * dx, at y1
+        a = cells(x1[horiz], w)
+        b = cells(x1[horiz] + dx[horiz], w)
+        ix, k = _runs(np.minimum(a, b), np.maximum(a, b))
+        wall[cells(y1[horiz], h)[k], ix] = True
+    if vert.any():
+        a = cells(y1[vert], h)
+        b = cells(y1[vert] + dy[vert], h)
+        iy, k = _runs(np.minimum(a, b), np.maximum(a, b))
+        wall[iy, cells(x1[vert], w)[k]] = True
+    other = ~(horiz | vert)
+    if other.any():
+        s, n = segs[other], n[other]
+        seg_id = np.repeat(np.arange(len(s)), n)
+        start = np.cumsum(n) - n
+        t = (np.arange(n.sum()) - start[seg_id]) / (n[seg_id] - 1)
+        xs = s[seg_id, 0] + t * (s[seg_id, 2] - s[seg_id, 0])
+        ys = s[seg_id, 1] + t * (s[seg_id, 3] - s[seg_id, 1])
+        wall[cells(ys, h), cells(xs, w)] = True
+    return wall
+
+
 FREE_CELL = 0.1
 """Cell size (m) of the free-space raster used for enclosure tests."""
 
@@ -89,20 +145,9 @@ def free_space(world: World, cell: float = FREE_CELL) -> FreeSpace:
                world.height / 4000)
     w = max(int(math.ceil(world.width / cell)), 1)
     h = max(int(math.ceil(world.height / cell)), 1)
-    wall = np.zeros((h, w), dtype=bool)
     segs = clip_to_rect(world.segments, 0.0, 0.0, w * cell, h * cell)
     segs = segs[np.isfinite(segs).all(axis=1)]
-    if len(segs):
-        length = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
-        n = np.maximum(np.ceil(length / (cell * 0.25)).astype(int), 1) + 1
-        seg_id = np.repeat(np.arange(len(segs)), n)
-        start = np.cumsum(n) - n
-        t = (np.arange(n.sum()) - start[seg_id]) / (n[seg_id] - 1)
-        xs = segs[seg_id, 0] + t * (segs[seg_id, 2] - segs[seg_id, 0])
-        ys = segs[seg_id, 1] + t * (segs[seg_id, 3] - segs[seg_id, 1])
-        ix = np.clip(np.floor(xs / cell).astype(int), 0, w - 1)
-        iy = np.clip(np.floor(ys / cell).astype(int), 0, h - 1)
-        wall[iy, ix] = True
+    wall = _wall_raster(segs, cell, w, h)
     labels, _ = ndimage.label(~wall)
     labels.setflags(write=False)
     fs = FreeSpace(labels, cell)

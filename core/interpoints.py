@@ -450,11 +450,20 @@ def _parse_corner(ln: _Line) -> Corner | None:
 
 
 def _lines(text: str) -> Iterator[tuple[int, list[_Tok]]]:
+    """The tokens (runs of non-space, as :data:`_TOKEN` finds them) of each line that has
+    some, before its comment; ``str.split`` and ``str.find`` locate them faster than the
+    regular expression."""
     for lineno, raw in enumerate(text.splitlines(), start=1):
         body = raw.split(";", 1)[0]
-        toks = [_Tok(m.group(), m.start() + 1, m.end() + 1) for m in _TOKEN.finditer(body)]
-        if toks:
-            yield lineno, toks
+        words = body.split()
+        if not words:
+            continue
+        toks, at = [], 0
+        for w in words:
+            at = body.find(w, at)  # only spaces lie between the previous token and this one
+            toks.append(_Tok(w, at + 1, at + len(w) + 1))
+            at += len(w)
+        yield lineno, toks
 
 
 def parse_interpoints(text: str, world: World | None = None) -> Waypoints:

@@ -58,6 +58,10 @@ MAX_ANGLE_DEG = 3600.0
 MAX_WALLS_MM = 1e8
 """The largest total length of the walls (mm; 100 km; E118): tools sample every wall."""
 _TOKEN = re.compile(r"\S+")
+_NUM = r"([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)"
+_SEGMENT = re.compile(rf"\s*{_NUM}\s+{_NUM}\s+{_NUM}\s+{_NUM}\s*")
+"""A line (without its comment) of exactly four numbers: the common case, a segment, read
+with one match (the tokens of :data:`_TOKEN` that :data:`_NUMBER` each accepts)."""
 _VISIBLE = re.compile(r"^;@visible\b(.*)$", re.IGNORECASE)
 
 
@@ -207,12 +211,28 @@ def parse_world(text: str) -> World:
     def err(line, col, end, code, msg, hint, sev=Severity.ERROR):
         diags.append(Diagnostic(sev, line, col, end, code, msg, hint))
 
+    cs = _cos_sin(fth)  # of the current frame, recomputed when fth changes
+
     def to_world(x: float, y: float) -> tuple[float, float]:
-        c, s = _cos_sin(fth)
+        c, s = cs
         return fx + c * x - s * y, fy + s * x + c * y
 
+    def _add_segment(lineno: int, toks: list[tuple[str, int, int]], vals: list[float]) -> None:
+        a = to_world(vals[0], vals[1])
+        b = to_world(vals[2], vals[3])
+        if not _reasonable(lineno, toks, vals, diags, a, b):
+            return
+        c0, line_end = toks[0][1], toks[-1][2]
+        if a == b:
+            err(lineno, c0, line_end, "W108", "segment of zero length",
+                "remove it, or give two different end points", Severity.WARNING)
+            return
+        segs.append((a[0] * MM, a[1] * MM, b[0] * MM, b[1] * MM))
+        vis.append(visible)
+        seg_at.append((lineno, c0, line_end))
+
     for lineno, raw in enumerate(text.splitlines(), start=1):
-        m = _VISIBLE.match(raw.strip())
+        m = _VISIBLE.match(raw.strip()) if ";@" in raw else None
         if m:
             who = {w.lower() for w in m.group(1).split(";")[0].split()}
             if who and who <= {"all"}:
@@ -227,6 +247,13 @@ def parse_world(text: str) -> World:
                     "write for example `;@visible none` before a table top", Severity.WARNING)
             continue
         body = raw.split(";", 1)[0]
+        seg = _SEGMENT.fullmatch(body)
+        if seg is not None:
+            vals = [float(v) for v in seg.groups()]
+            if all(map(math.isfinite, vals)):
+                toks = [(seg.group(i), seg.start(i) + 1, seg.end(i) + 1) for i in (1, 2, 3, 4)]
+                _add_segment(lineno, toks, vals)
+                continue
         toks = [(t.group(), t.start() + 1, t.end() + 1) for t in _TOKEN.finditer(body)]
         if not toks:
             continue
@@ -263,6 +290,7 @@ def parse_world(text: str) -> World:
             stack.append((fx, fy, fth, lineno, c0, c1))
             fx, fy = to_world(vals[0], vals[1])
             fth = fth + math.radians(vals[2])
+            cs = _cos_sin(fth)
         elif key == "pop":
             if params:
                 err(lineno, params[0][1], line_end, "E102", "`pop` takes no parameters",
@@ -272,6 +300,7 @@ def parse_world(text: str) -> World:
                     "remove this `pop` or add a `push X Y THETA` before it")
                 continue
             fx, fy, fth = stack.pop()[:3]
+            cs = _cos_sin(fth)
         elif key == "position":
             vals = _numbers(lineno, params, 3, "position X Y THETA", diags, (c0, c1))
             if vals is None or not _reasonable(lineno, params, vals, diags,
@@ -285,17 +314,7 @@ def parse_world(text: str) -> World:
             vals = _numbers(lineno, toks, 4, "X1 Y1 X2 Y2", diags, (c0, c1))
             if vals is None:
                 continue
-            a = to_world(vals[0], vals[1])
-            b = to_world(vals[2], vals[3])
-            if not _reasonable(lineno, toks, vals, diags, a, b):
-                continue
-            if a == b:
-                err(lineno, c0, line_end, "W108", "segment of zero length",
-                    "remove it, or give two different end points", Severity.WARNING)
-                continue
-            segs.append((a[0] * MM, a[1] * MM, b[0] * MM, b[1] * MM))
-            vis.append(visible)
-            seg_at.append((lineno, c0, line_end))
+            _add_segment(lineno, toks, vals)
         else:
             err(lineno, c0, c1, "E101", f"unknown directive `{word}`",
                 "a line is a segment `X1 Y1 X2 Y2`, or width, height, push, pop or position")

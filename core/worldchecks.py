@@ -35,7 +35,7 @@ from core.geometry import closest_on_segments, wrap_angle
 from core.robot import ROBOT_RADIUS
 
 if TYPE_CHECKING:
-    from core.interpoints import Waypoints
+    from core.interpoints import Point, Waypoints
     from core.world import World
 
 CLEARANCE_WARN = 0.40
@@ -89,7 +89,12 @@ def _ray_distances(ox: np.ndarray, oy: np.ndarray, dx: float, dy: float,
                    s: np.ndarray, reach: float) -> np.ndarray:
     """Distance along each ray from ``(ox, oy)`` in direction ``(dx, dy)`` to the first
     segment of ``s`` (``inf`` when nothing within ``reach`` metres)."""
-    rays = np.column_stack([ox, oy, ox + dx * reach, oy + dy * reach])
+    return _first_hits(np.column_stack([ox, oy, ox + dx * reach, oy + dy * reach]), s, reach)
+
+
+def _first_hits(rays: np.ndarray, s: np.ndarray, reach: float) -> np.ndarray:
+    """Distance along each ray ``rays[i]`` (x1 y1 x2 y2, ``reach`` metres long) to the first
+    segment of ``s`` (``inf`` when none)."""
     t, u, ok = _intersect(rays, s)
     with np.errstate(invalid="ignore"):
         hit = ok & (t > 1e-9) & (t <= 1.0) & (u >= -1e-9) & (u <= 1 + 1e-9)
@@ -257,23 +262,81 @@ def _passes_gap(edge: np.ndarray, gap) -> bool:
     return bool(gap.a <= at <= gap.b)
 
 
+_CORRIDOR_OFFSETS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+"""Where (m, along the corridor) the walls of a CORRIDOR point are measured."""
+
+
+def _corridor_walls(pts: list[Point], segs: np.ndarray,
+                    reach: float) -> dict[int, tuple[float, float]]:
+    """For each CORRIDOR point (with an orientation) of ``pts``: the median distances (m)
+    to the walls on both sides (up and down for a HORIZONTAL corridor, right and left for
+    a VERTICAL one; ``inf`` when none within ``reach``), measured by five rays on each side
+    at :data:`_CORRIDOR_OFFSETS`, all points' rays in one intersection."""
+    numbers, blocks = [], []
+    for p in pts:
+        loc = p.localization
+        if loc is None or loc.kind != "CORRIDOR" or loc.orientation is None:
+            continue
+        # walls along x (HORIZONTAL corridor): measure up and down, at a few offsets
+        if loc.orientation == "HORIZONTAL":
+            ox, oy, d1, d2 = p.x + _CORRIDOR_OFFSETS, np.full(5, p.y), (0.0, 1.0), (0.0, -1.0)
+        else:
+            ox, oy, d1, d2 = np.full(5, p.x), p.y + _CORRIDOR_OFFSETS, (1.0, 0.0), (-1.0, 0.0)
+        for dx, dy in (d1, d2):
+            blocks.append(np.column_stack([ox, oy, ox + dx * reach, oy + dy * reach]))
+        numbers.append(p.number)
+    if not numbers:
+        return {}
+    med = np.median(_first_hits(np.concatenate(blocks), segs, reach).reshape(-1, 2, 5), axis=2)
+    return {n: (float(up), float(down)) for n, (up, down) in zip(numbers, med, strict=True)}
+
+
+def _walls_seen(pts: list[Point], segs: np.ndarray, reach: float) -> dict[int, bool]:
+    """For each WALL point (with an orientation) of ``pts``: whether the laser sees, within
+    ``reach`` m, the closest point of a wall of that orientation at its coordinate
+    (:data:`WALL_TOL`); one distance computation and one sight test for all points."""
+    walls = [p for p in pts if p.localization is not None and p.localization.kind == "WALL"
+             and p.localization.orientation is not None]
+    if not walls:
+        return {}
+    d, qx, qy = closest_on_segments(np.array([p.x for p in walls]),
+                                    np.array([p.y for p in walls]), segs)
+    seen = dict.fromkeys((p.number for p in walls), False)
+    sights, owner = [], []
+    for i, p in enumerate(walls):
+        c = p.localization.coord
+        assert c is not None
+        if p.localization.orientation == "HORIZONTAL":
+            cand = (np.abs(segs[:, 1] - c) <= WALL_TOL) & (np.abs(segs[:, 3] - c) <= WALL_TOL)
+        else:
+            cand = (np.abs(segs[:, 0] - c) <= WALL_TOL) & (np.abs(segs[:, 2] - c) <= WALL_TOL)
+        idx = np.flatnonzero(cand)
+        if idx.size:
+            near = d[i, idx] <= reach
+            if near.any():
+                sights.append(np.column_stack([np.full(idx.size, p.x), np.full(idx.size, p.y),
+                                               qx[i, idx], qy[i, idx]])[near])
+                owner.append(np.full(int(near.sum()), i))
+    if sights:
+        visible = ~_blocked(np.concatenate(sights), segs)
+        for i in np.unique(np.concatenate(owner)[visible]):
+            seen[walls[i].number] = True
+    return seen
+
+
 def _check_localization(out: Collector, wp: Waypoints, world: World) -> None:
     segs = world.segments
-    offsets = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
     reach = LASER_MAX_RANGE
-    for p in wp.points.values():
+    pts = list(wp.points.values())
+    corridor = _corridor_walls(pts, segs, reach)
+    wall_seen = _walls_seen(pts, segs, reach)
+    for p in pts:
         loc = p.localization
         if loc is None or loc.kind == "CORNER" or loc.orientation is None:
             continue
         horiz = loc.orientation == "HORIZONTAL"
         if loc.kind == "CORRIDOR":
-            # walls along x (HORIZONTAL corridor): measure up and down, at a few offsets
-            if horiz:
-                ox, oy, d1, d2 = p.x + offsets, np.full(5, p.y), (0.0, 1.0), (0.0, -1.0)
-            else:
-                ox, oy, d1, d2 = np.full(5, p.x), p.y + offsets, (1.0, 0.0), (-1.0, 0.0)
-            up = float(np.median(_ray_distances(ox, oy, *d1, segs, reach)))
-            down = float(np.median(_ray_distances(ox, oy, *d2, segs, reach)))
+            up, down = corridor[p.number]
             assert loc.width is not None
             if not (math.isfinite(up) and math.isfinite(down)):
                 sides = "walls above and below" if horiz else "walls left and right"
@@ -297,20 +360,7 @@ def _check_localization(out: Collector, wp: Waypoints, world: World) -> None:
         elif loc.kind == "WALL":
             assert loc.coord is not None
             c = loc.coord
-            if horiz:
-                cand = (np.abs(segs[:, 1] - c) <= WALL_TOL) & (np.abs(segs[:, 3] - c) <= WALL_TOL)
-            else:
-                cand = (np.abs(segs[:, 0] - c) <= WALL_TOL) & (np.abs(segs[:, 2] - c) <= WALL_TOL)
-            idx = np.flatnonzero(cand)
-            seen = False
-            if idx.size:
-                d, qx, qy = closest_on_segments(np.array([p.x]), np.array([p.y]), segs[idx])
-                near = d[0] <= reach
-                if near.any():
-                    sight = np.column_stack([np.full(idx.size, p.x), np.full(idx.size, p.y),
-                                             qx[0], qy[0]])[near]
-                    seen = bool((~_blocked(sight, segs)).any())
-            if not seen:
+            if not wall_seen[p.number]:
                 axis = "y" if horiz else "x"
                 hint = (f"write the {axis} of a {loc.orientation.value.lower()} wall the "
                         "laser can see from here (the face towards the point)")
@@ -342,13 +392,22 @@ def _visible_wall_coord(x: float, y: float, horiz: bool, want: float, segs: np.n
     return float(coords[np.argmin(np.abs(coords - want))])
 
 
-def _world_corners(world: World, x: float, y: float) -> list[tuple[float, float]]:
-    """Corners of the world at ``(x, y)``: for every pair of walls meeting there at about
-    90 degrees, the direction (rad) of the bisector of the wedge between them."""
-    segs = world.segments
-    d, _, _ = closest_on_segments(np.array([x]), np.array([y]), segs)
+def _world_corners(world: World, xs: list[float], ys: list[float]) -> list[list[float]]:
+    """Corners of the world at each point ``(xs[i], ys[i])``: for every pair of walls
+    meeting there at about 90 degrees, the direction (rad) of the bisector of the wedge
+    between them. One distance computation for all points."""
+    if not xs:
+        return []
+    near = closest_on_segments(np.array(xs), np.array(ys), world.segments)[0] <= CORNER_POS_TOL
+    return [_corners_at(world.segments, x, y, np.flatnonzero(row))
+            for x, y, row in zip(xs, ys, near, strict=True)]
+
+
+def _corners_at(segs: np.ndarray, x: float, y: float, walls: np.ndarray) -> list[float]:
+    """The corner bisectors (rad) at ``(x, y)`` formed by the segments ``segs[walls]``
+    (those within :data:`CORNER_POS_TOL` of it)."""
     rays: list[float] = []
-    for j in np.flatnonzero(d[0] <= CORNER_POS_TOL):
+    for j in walls:
         x1, y1, x2, y2 = segs[j]
         for ex, ey in ((x1, y1), (x2, y2)):
             if math.hypot(ex - x, ey - y) > CORNER_POS_TOL:
@@ -372,10 +431,42 @@ def _free_side(fs: FreeSpace, free: set[int], x: float, y: float, direction: flo
     return lab in free
 
 
+def _corners_seen(wp: Waypoints, segs: np.ndarray) -> dict[int, bool]:
+    """For each CORNER point: whether it sees a declared corner (within laser range, in
+    front of the corner's solid, the sight line not cut by a wall).
+
+    Most points see one of their first candidates: the sight lines are tested in rounds,
+    the first candidate of every point still looking, then the next two, four, ..., each
+    round one intersection for all points.
+    """
+    todo: dict[int, list[tuple[float, float, float, float]]] = {}
+    for p in wp.points.values():
+        loc = p.localization
+        if loc is None or loc.kind != "CORNER":
+            continue
+        cand = todo.setdefault(p.number, [])
+        for c in wp.corners:
+            vx, vy = p.x - c.x, p.y - c.y
+            if math.hypot(vx, vy) > LASER_MAX_RANGE:
+                continue
+            if vx * math.cos(c.orientation) + vy * math.sin(c.orientation) >= 0:
+                continue  # the point is behind the corner's solid
+            cand.append((p.x, p.y, c.x, c.y))
+    seen = dict.fromkeys(todo, False)
+    start, size = 0, 1
+    while todo := {n: c for n, c in todo.items() if not seen[n] and len(c) > start}:
+        sights = [(n, line) for n, c in todo.items() for line in c[start:start + size]]
+        blocked = _blocked(np.array([line for _, line in sights]), segs, CORNER_POS_TOL + 0.01)
+        for (n, _), b in zip(sights, blocked.tolist(), strict=True):
+            seen[n] = seen[n] or not b
+        start, size = start + size, 2 * size
+    return seen
+
+
 def _check_corners_world(out: Collector, wp: Waypoints, world: World, fs: FreeSpace,
                          free: set[int]) -> None:
-    for c in wp.corners:
-        found = _world_corners(world, c.x, c.y)
+    found_at = _world_corners(world, [c.x for c in wp.corners], [c.y for c in wp.corners])
+    for c, found in zip(wp.corners, found_at, strict=True):
         want = c.orientation if c.convex else c.orientation + math.pi
         match = [b for b in found
                  if abs(wrap_angle(b - want)) <= CORNER_ORIENT_TOL]
@@ -409,23 +500,12 @@ def _check_corners_world(out: Collector, wp: Waypoints, world: World, fs: FreeSp
         out.add(_E, c.line, "line", "E411", msg, hint)
     if not wp.points:
         return
-    corners = list(wp.corners)
-    segs = world.segments
+    seen = _corners_seen(wp, world.segments)
     for p in wp.points.values():
         loc = p.localization
         if loc is None or loc.kind != "CORNER":
             continue
-        visible = False
-        for c in corners:
-            vx, vy = p.x - c.x, p.y - c.y
-            if math.hypot(vx, vy) > LASER_MAX_RANGE:
-                continue
-            if vx * math.cos(c.orientation) + vy * math.sin(c.orientation) >= 0:
-                continue  # the point is behind the corner's solid
-            if not _blocked(np.array([[p.x, p.y, c.x, c.y]]), segs, CORNER_POS_TOL + 0.01)[0]:
-                visible = True
-                break
-        if not visible:
+        if not seen[p.number]:
             out.add(_W, p.line, "loc", "W412",
                     f"point {p.number} uses CORNER but sees no declared corner within "
                     f"{LASER_MAX_RANGE:g} m",
