@@ -6,8 +6,11 @@
 1. Map frame: :func:`robias_console.tui.overlays.render_map` (every layer drawn, then turned into
    Textual strips, i.e. what the map panel does when its view changes) for a panel of 80x24 and
    200x60 cells, ASCII and Braille, at the default zoom (0.25 m per cell, following the robot)
-   and fitted to the whole floor (all 153 walls in view). The view is a real one: the embedded
-   simulator on its way to station 5, with a laser scan, sonar, the plan and its circles.
+   and fitted to the whole floor (all 153 walls in view); CPU time (``time.process_time``), so
+   that other work on the machine does not count. The views are real ones: the embedded
+   simulator on its way to station 5, cycle after cycle, with a laser scan, sonar, the plan
+   and its circles; one panel draws them in turn, its caches warm (the walls' raster of a view
+   that did not move, the strips of rows that did not change).
 2. CPU at 1x: the whole app headless (Textual's ``run_test``) for N wall seconds, GoTo 5 at real
    time; process CPU time / wall time.
 3. Bandwidth (``--pty``): ``robias console`` in a pseudo-terminal of 80x24 and 200x60, as over
@@ -36,18 +39,30 @@ from robias_console.session import Session
 from robias_console.tui.overlays import MapStyle, render_map
 from robias_console.tui.view import ViewBuilder
 
+FRAME_GOAL_MS = 5.0
+"""Issue 15: a Braille map frame at 200x60 in at most 5 ms."""
 
-def real_view():
+
+def real_views(frames: int):
+    """The embedded simulator on its way to station 5: after 15 s (in the corridor, laser and
+    sonar on walls and doors), the views of ``frames`` consecutive cycles."""
     s = Session()
     s.goto(5)
     b = ViewBuilder()
-    for _ in range(150):  # 15 s: in the corridor, laser and sonar on walls and doors
+    for _ in range(150):
         b.update(s.step())
-    return s, b.view
+    views = []
+    for _ in range(frames):
+        b.update(s.step())
+        views.append(b.view)
+    return s, views
 
 
 def bench_frames(frames: int) -> list[tuple]:
-    s, view = real_view()
+    """Each panel size, mode and zoom: the CPU time (ms) of a frame, drawing the views of
+    consecutive cycles one after the other into one panel (its caches warm, as in the
+    console: what did not move is not redrawn)."""
+    s, views = real_views(frames)
     gc.collect()
     gc.freeze()  # as the console does once it has started
     world, wp = s.world, s.waypoints
@@ -55,20 +70,19 @@ def bench_frames(frames: int) -> list[tuple]:
     for w, h in ((80, 24), (200, 60)):
         for braille in (False, True):
             for zoom in ("0.25 m/cell", "whole floor"):
-                if zoom == "whole floor":
-                    scale = max(world.width / w, world.height / (2 * h)) * 1.02
-                    center = (world.width / 2, world.height / 2)
-                else:
-                    scale, center = 0.25, (view.estimate.x, view.estimate.y)
                 style = MapStyle()
-                render_map(world, wp, view, w, h, center=center, scale=scale, braille=braille,
-                           style=style)  # warm the door cache, as the panel does
                 times = []
-                for _ in range(frames):
-                    t0 = time.perf_counter()
+                for k, view in enumerate([views[0], *views]):
+                    if zoom == "whole floor":
+                        scale = max(world.width / w, world.height / (2 * h)) * 1.02
+                        center = (world.width / 2, world.height / 2)
+                    else:
+                        scale, center = 0.25, (view.estimate.x, view.estimate.y)
+                    t0 = time.process_time()
                     render_map(world, wp, view, w, h, center=center, scale=scale,
                                braille=braille, style=style)
-                    times.append((time.perf_counter() - t0) * 1000)
+                    if k:  # the first frame warms the door cache, as the panel does
+                        times.append((time.process_time() - t0) * 1000)
                 times.sort()
                 out.append((f"{w}x{h}", "braille" if braille else "ascii", zoom,
                             statistics.median(times), times[int(0.95 * (len(times) - 1))],
@@ -148,10 +162,12 @@ def main() -> None:
                 bps = pty_bytes(cols, rows, case, args.pty_seconds, args.python)
                 print(f"  {cols}x{rows:<3} {case:8} {bps / 1024:8.2f} KiB/s", flush=True)
         return
-    print("map frame (render_map: all layers + strips), ms over", args.frames, "frames")
+    print(f"map frame (render_map: all layers + strips), CPU ms (time.process_time) over "
+          f"{args.frames} consecutive cycles")
     print(f"  {'panel':8} {'mode':8} {'zoom':12} {'median':>7} {'p95':>7} {'max':>7}")
     for size, mode, zoom, med, p95, mx in bench_frames(args.frames):
-        print(f"  {size:8} {mode:8} {zoom:12} {med:7.2f} {p95:7.2f} {mx:7.2f}")
+        goal = f"  (goal {FRAME_GOAL_MS:g})" if size == "200x60" and mode == "braille" else ""
+        print(f"  {size:8} {mode:8} {zoom:12} {med:7.2f} {p95:7.2f} {mx:7.2f}{goal}")
     share, wall, cycles, frames = asyncio.run(_cpu(args.cpu_seconds))
     print(f"console at 1x, headless 120x40, GoTo 5: CPU {share * 100:.1f} % of one core over "
           f"{wall:.1f} s wall ({cycles} cycles = {cycles / wall:.1f} cycles/s, "

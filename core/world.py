@@ -251,8 +251,15 @@ def parse_world(text: str) -> World:
         if seg is not None:
             vals = [float(v) for v in seg.groups()]
             if all(map(math.isfinite, vals)):
-                toks = [(seg.group(i), seg.start(i) + 1, seg.end(i) + 1) for i in (1, 2, 3, 4)]
-                _add_segment(lineno, toks, vals)
+                a, b = to_world(vals[0], vals[1]), to_world(vals[2], vals[3])
+                if a != b and abs(a[0]) <= MAX_REACH_MM and abs(a[1]) <= MAX_REACH_MM \
+                        and abs(b[0]) <= MAX_REACH_MM and abs(b[1]) <= MAX_REACH_MM:
+                    segs.append((a[0] * MM, a[1] * MM, b[0] * MM, b[1] * MM))
+                    vis.append(visible)
+                    seg_at.append((lineno, seg.start(1) + 1, seg.end(4) + 1))
+                else:  # what _add_segment reports needs the tokens
+                    _add_segment(lineno, [(seg.group(i), seg.start(i) + 1, seg.end(i) + 1)
+                                          for i in (1, 2, 3, 4)], vals)
                 continue
         toks = [(t.group(), t.start() + 1, t.end() + 1) for t in _TOKEN.finditer(body)]
         if not toks:

@@ -301,27 +301,18 @@ def _walls_seen(pts: list[Point], segs: np.ndarray, reach: float) -> dict[int, b
         return {}
     d, qx, qy = closest_on_segments(np.array([p.x for p in walls]),
                                     np.array([p.y for p in walls]), segs)
-    seen = dict.fromkeys((p.number for p in walls), False)
-    sights, owner = [], []
-    for i, p in enumerate(walls):
-        c = p.localization.coord
-        assert c is not None
-        if p.localization.orientation == "HORIZONTAL":
-            cand = (np.abs(segs[:, 1] - c) <= WALL_TOL) & (np.abs(segs[:, 3] - c) <= WALL_TOL)
-        else:
-            cand = (np.abs(segs[:, 0] - c) <= WALL_TOL) & (np.abs(segs[:, 2] - c) <= WALL_TOL)
-        idx = np.flatnonzero(cand)
-        if idx.size:
-            near = d[i, idx] <= reach
-            if near.any():
-                sights.append(np.column_stack([np.full(idx.size, p.x), np.full(idx.size, p.y),
-                                               qx[i, idx], qy[i, idx]])[near])
-                owner.append(np.full(int(near.sum()), i))
-    if sights:
-        visible = ~_blocked(np.concatenate(sights), segs)
-        for i in np.unique(np.concatenate(owner)[visible]):
-            seen[walls[i].number] = True
-    return seen
+    horiz = np.array([p.localization.orientation == "HORIZONTAL" for p in walls])[:, None]
+    c = np.array([p.localization.coord for p in walls], dtype=float)[:, None]
+    # a HORIZONTAL wall has both ends' y at the coordinate, a VERTICAL one both ends' x
+    end1 = np.where(horiz, segs[None, :, 1], segs[None, :, 0])
+    end2 = np.where(horiz, segs[None, :, 3], segs[None, :, 2])
+    near = (np.abs(end1 - c) <= WALL_TOL) & (np.abs(end2 - c) <= WALL_TOL) & (d <= reach)
+    i, j = np.nonzero(near)
+    px = np.array([p.x for p in walls])
+    py = np.array([p.y for p in walls])
+    sight = np.column_stack([px[i], py[i], qx[i, j], qy[i, j]])
+    visible = set(i[~_blocked(sight, segs)].tolist()) if len(i) else set()
+    return {p.number: k in visible for k, p in enumerate(walls)}
 
 
 def _check_localization(out: Collector, wp: Waypoints, world: World) -> None:
@@ -399,11 +390,14 @@ def _world_corners(world: World, xs: list[float], ys: list[float]) -> list[list[
     if not xs:
         return []
     near = closest_on_segments(np.array(xs), np.array(ys), world.segments)[0] <= CORNER_POS_TOL
-    return [_corners_at(world.segments, x, y, np.flatnonzero(row))
-            for x, y, row in zip(xs, ys, near, strict=True)]
+    walls: list[list[int]] = [[] for _ in xs]
+    for i, j in zip(*(k.tolist() for k in np.nonzero(near)), strict=True):
+        walls[i].append(j)
+    segs = world.segments.tolist()  # Python floats: the same values, faster in math.*
+    return [_corners_at(segs, x, y, at) for x, y, at in zip(xs, ys, walls, strict=True)]
 
 
-def _corners_at(segs: np.ndarray, x: float, y: float, walls: np.ndarray) -> list[float]:
+def _corners_at(segs: list[list[float]], x: float, y: float, walls: list[int]) -> list[float]:
     """The corner bisectors (rad) at ``(x, y)`` formed by the segments ``segs[walls]``
     (those within :data:`CORNER_POS_TOL` of it)."""
     rays: list[float] = []
@@ -440,18 +434,20 @@ def _corners_seen(wp: Waypoints, segs: np.ndarray) -> dict[int, bool]:
     round one intersection for all points.
     """
     todo: dict[int, list[tuple[float, float, float, float]]] = {}
+    corners = [(c.x, c.y, math.cos(c.orientation), math.sin(c.orientation))
+               for c in wp.corners]
     for p in wp.points.values():
         loc = p.localization
         if loc is None or loc.kind != "CORNER":
             continue
         cand = todo.setdefault(p.number, [])
-        for c in wp.corners:
-            vx, vy = p.x - c.x, p.y - c.y
+        for cx, cy, cos, sin in corners:
+            vx, vy = p.x - cx, p.y - cy
             if math.hypot(vx, vy) > LASER_MAX_RANGE:
                 continue
-            if vx * math.cos(c.orientation) + vy * math.sin(c.orientation) >= 0:
+            if vx * cos + vy * sin >= 0:
                 continue  # the point is behind the corner's solid
-            cand.append((p.x, p.y, c.x, c.y))
+            cand.append((p.x, p.y, cx, cy))
     seen = dict.fromkeys(todo, False)
     start, size = 0, 1
     while todo := {n: c for n, c in todo.items() if not seen[n] and len(c) > start}:

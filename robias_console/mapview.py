@@ -146,6 +146,22 @@ class Viewport:
                        scale=self.scale / factor)
 
 
+@dataclass(frozen=True, eq=False)
+class Raster:
+    """What :meth:`Canvas.raster` computed for a canvas of ``cols`` x ``rows`` cells: in
+    Braille mode the dot ``bits`` of every cell, else the cells ``(rr, cc)`` and their
+    character ``codes``. Painting it costs a few whole-grid operations, so that what does not
+    move between frames (the walls) is rasterised once per view."""
+
+    cols: int
+    rows: int
+    braille: bool
+    bits: np.ndarray | None = None
+    rr: np.ndarray | None = None
+    cc: np.ndarray | None = None
+    codes: np.ndarray | None = None
+
+
 class Canvas:
     """A ``cols`` x ``rows`` character grid with a style number per cell.
 
@@ -219,22 +235,35 @@ class Canvas:
             One character to draw with instead of the line characters (ignored in
             Braille mode).
         """
+        self.paint(self.raster(segs, viewport, char), style)
+
+    def raster(self, segs, viewport: Viewport, char: str | None = None) -> Raster | None:
+        """The cells (or Braille dots) that :meth:`segments` would draw, without drawing
+        them: a :class:`Raster` to :meth:`paint` on this canvas, or on any canvas of the
+        same size and mode, as often as needed (None when nothing is in view).
+
+        >>> c = Canvas(5, 1)
+        >>> r = c.raster([[0.0, 0.0, 4.0, 0.0]], Viewport(5, 1, 2.5, 0.0, 1.0))
+        >>> c.text(0, 0, "A")
+        >>> c.paint(r, 1)
+        >>> c.render()
+        'A----'
+        """
         segs = np.asarray(segs, dtype=float).reshape(-1, 4)
         if len(segs) == 0:
-            return
+            return None
         sub = (2, 4) if self.braille else (1, 1)
         c0, r0 = viewport.to_cell(segs[:, 0], segs[:, 1])
         c1, r1 = viewport.to_cell(segs[:, 2], segs[:, 3])
         cells = np.column_stack([c0 * sub[0], r0 * sub[1], c1 * sub[0], r1 * sub[1]])
         ix, iy, sid = self._sample(cells, sub)
         if ix.size == 0:
-            return
+            return None
         if self.braille:
-            self._set_dots(ix, iy, style)
-            return
+            return Raster(self.cols, self.rows, True, bits=self._dot_bits(ix, iy))
         if char is not None:
-            self._put(iy, ix, np.full(ix.size, ord(char[:1] or " "), dtype=np.uint32), style)
-            return
+            return Raster(self.cols, self.rows, False, rr=iy, cc=ix,
+                          codes=np.full(ix.size, ord(char[:1] or " "), dtype=np.uint32))
         # direction of each segment in cell space (rows grow downwards)
         dx = cells[:, 2] - cells[:, 0]
         dy = -(cells[:, 3] - cells[:, 1]) * viewport.aspect
@@ -247,7 +276,19 @@ class Canvas:
             sel = bit[sid] == b
             mask[iy[sel], ix[sel]] |= b
         rr, cc = np.nonzero(mask)
-        self._put(rr, cc, _LINE_CHARS[mask[rr, cc]], style)
+        return Raster(self.cols, self.rows, False, rr=rr, cc=cc, codes=_LINE_CHARS[mask[rr, cc]])
+
+    def paint(self, raster: Raster | None, style: int = 0) -> None:
+        """Draw a :meth:`raster` (of a canvas of this size and mode) in ``style``: over
+        what is drawn, under the text."""
+        if raster is None:
+            return
+        if (raster.cols, raster.rows, raster.braille) != (self.cols, self.rows, self.braille):
+            raise ValueError("a raster of another canvas size or mode")
+        if raster.braille:
+            self._paint_bits(raster.bits, style)
+        else:
+            self._put(raster.rr, raster.cc, raster.codes, style)
 
     def polyline(self, xy, viewport: Viewport, style: int = 0, closed: bool = False,
                  char: str | None = None) -> None:
@@ -352,12 +393,18 @@ class Canvas:
         self.styles[rr, cc] = style
 
     def _set_dots(self, ix: np.ndarray, iy: np.ndarray, style: int) -> None:
+        self._paint_bits(self._dot_bits(ix, iy), style)
+
+    def _dot_bits(self, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+        """``(rows, cols)`` Braille bits of the dots at sub-cells ``(ix, iy)``."""
         bit = _BRAILLE_BITS[iy & 3, ix & 1]
         flat = (iy >> 2) * self.cols + (ix >> 1)
         bits = np.zeros(self.rows * self.cols, dtype=np.uint8)
         for b in np.unique(bit):  # at most 8 values: OR each into its cells
             bits[flat[bit == b]] |= b
-        bits = bits.reshape(self.rows, self.cols)
+        return bits.reshape(self.rows, self.cols)
+
+    def _paint_bits(self, bits: np.ndarray, style: int) -> None:
         touched = (bits != 0) & ~self._text
         self._dots |= np.where(touched, bits, 0).astype(np.uint8)
         self.codes[touched] = BRAILLE_BASE + self._dots[touched].astype(np.uint32)

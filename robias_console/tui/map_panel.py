@@ -162,7 +162,7 @@ class MapPanel(Widget, can_focus=True):
                 cv = draw_map(self.world, self.waypoints, self.view, w, h, center=self.center,
                               scale=self.scale, braille=self.braille, style=self.style,
                               cursor=not self.follow, hidden=self.hidden)
-                self._frame = canvas_strips(cv, PALETTE)
+                self._frame = canvas_strips(cv, PALETTE, self.style.strips)
                 self._cells = np.stack([cv.codes, cv.styles.astype(np.uint32)])
             self._frame_key = key
             self.frames_drawn += 1

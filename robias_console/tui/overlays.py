@@ -47,7 +47,7 @@ from core.geometry import Pose
 from core.interpoints import Waypoints
 from core.robot import CLEARANCE_RADIUS, REACH_RADIUS, ROBOT_RADIUS
 from core.world import World
-from robias_console.mapview import Canvas, Viewport
+from robias_console.mapview import Canvas, Raster, Viewport
 from robias_console.tui.view import RobotView, box_corners
 
 # style indices into PALETTE
@@ -113,6 +113,16 @@ class MapStyle:
     clearance_radius: float = CLEARANCE_RADIUS
     sonar_box: tuple[float, float, float] = (1.7, 1.7, 1.7)
     _doors: dict = field(default_factory=dict, repr=False)
+    _walls: tuple = field(default=(), repr=False)
+    strips: StripCache = field(default_factory=lambda: StripCache(), repr=False)
+
+    def walls(self, world: World, vp: Viewport, cv: Canvas) -> Raster | None:
+        """The raster of the world's walls on ``cv`` in view ``vp``, computed once for as
+        long as the world, the view and the canvas's size and mode stay the same."""
+        key = (vp, cv.cols, cv.rows, cv.braille)
+        if not self._walls or self._walls[0] is not world or self._walls[1] != key:
+            self._walls = (world, key, cv.raster(world.segments, vp))
+        return self._walls[2]
 
     def door_boxes(self, world: World, waypoints: Waypoints) -> list[tuple[tuple[float, float],
                                                                            tuple]]:
@@ -293,7 +303,7 @@ def draw_map(world: World, waypoints: Waypoints, view: RobotView, width: int, he
     if "labels" not in hidden:
         _labels(cv, vp, waypoints, view)
     # then lines and points bottom to top: each paints over what is under it
-    cv.segments(world.segments, vp, WALL)
+    cv.paint(style.walls(world, vp, cv), WALL)  # walls: rasterised once per view
     if est is not None and view.sonar_ok and "sonar" not in hidden:
         front, back, half = style.sonar_box
         cv.polyline(box_corners(est, front, back, half), vp, SONAR_BOX, closed=True, char=";")
@@ -316,10 +326,42 @@ def render_map(world: World, waypoints: Waypoints, view: RobotView, width: int, 
         return []
     cv = draw_map(world, waypoints, view, width, height, center=center, scale=scale,
                   braille=braille, style=style, cursor=cursor, hidden=hidden)
-    return canvas_strips(cv, PALETTE)
+    return canvas_strips(cv, PALETTE, (style or MapStyle()).strips)
 
 
-def canvas_strips(cv: Canvas, palette: list[Style]) -> list[Strip]:
-    """A canvas as Textual strips, one segment per run of one style."""
+class StripCache:
+    """The strips of the last frame by row content: a row that has not changed since (most
+    rows: the walls and labels stay, the robot and its readings move) is not rebuilt.
+
+    Holds the rows of one frame (and of one palette): memory stays one frame's.
+    """
+
+    def __init__(self) -> None:
+        self._palette: list[Style] | None = None
+        self._rows: dict[tuple[str, bytes], Strip] = {}
+
+    def strips(self, cv: Canvas, palette: list[Style]) -> list[Strip]:
+        """:func:`canvas_strips` of ``cv``, reusing the strips of unchanged rows."""
+        if palette is not self._palette:
+            self._palette, self._rows = palette, {}
+        old, new, out = self._rows, {}, []
+        texts = cv.lines()
+        for r, text in enumerate(texts):
+            key = (text, cv.styles[r].tobytes())
+            strip = old.get(key) or new.get(key)
+            if strip is None:
+                strip = Strip([Segment(t, palette[st]) for t, st in cv.runs(r, text)], cv.cols)
+            new[key] = strip
+            out.append(strip)
+        self._rows = new
+        return out
+
+
+def canvas_strips(cv: Canvas, palette: list[Style], cache: StripCache | None = None
+                  ) -> list[Strip]:
+    """A canvas as Textual strips, one segment per run of one style (reusing the strips of
+    the rows ``cache`` holds, when given)."""
+    if cache is not None:
+        return cache.strips(cv, palette)
     return [Strip([Segment(text, palette[st]) for text, st in runs], cv.cols)
             for runs in cv.all_runs()]
