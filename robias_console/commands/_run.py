@@ -6,13 +6,15 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
-from core.navigator import NavConfig
-from core.tourguide import NavigationTimeout
 from robias_console.paths import default_map_dir
-from robias_console.session import Session, SessionError
+
+if TYPE_CHECKING:  # the navigator and the simulator load when a session opens, not before:
+    # `robias guide` and `robias serve --help` import this module for its options
+    from robias_console.session import Session
 
 MAP_OPTION = typer.Option(None, "--map", help="Map folder with *.wld and interpoints.txt "
                           "\\[default: the embedded IAS floor].", file_okay=False)
@@ -98,6 +100,9 @@ def open_robot(address: str):
 def open_session(map_dir: Path | None, scenario: str | None, seed: int | None,
                  no_localization: bool, robot: str | None = None) -> Session:
     """The session of a command: our simulator, or the robot at ``robot`` (an address)."""
+    from core.navigator import NavConfig
+    from robias_console.session import Session, SessionError
+
     md = map_dir if map_dir is not None else default_map_dir()
     config = NavConfig(localization=False) if no_localization else NavConfig()
     if robot is not None and scenario is not None:
@@ -134,6 +139,7 @@ def headless_run(session: Session, record: Path | None, force: bool = False,
     does not end in time is an ERROR (exit 1) with its message. Ctrl-C, SIGTERM and SIGHUP
     stop the run, close the recording and exit 128 + the signal number (130, 143, 129). A
     driven robot (``--robot``) is stopped and let go first, whatever ends the run."""
+    from core.tourguide import NavigationTimeout
     from robias_console.signals import Interrupted, exit_code, interrupts_as_exceptions
 
     with interrupts_as_exceptions() as guard:
