@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from core.interpoints import Waypoints, parse_interpoints
@@ -44,5 +45,14 @@ def load_map(map_dir: Path | None) -> MapFiles:
         raise FileProblem(f"{md}: no such map folder")
     wpath, ipath = world_file(md), interpoints_file(md)
     wtext, itext = read_text(wpath), read_text(ipath)
-    world = parse_world(wtext)
-    return MapFiles(wpath, ipath, wtext, itext, world, parse_interpoints(itext, world))
+    world, waypoints = parse_map(wtext, itext)
+    return MapFiles(wpath, ipath, wtext, itext, world, waypoints)
+
+
+@lru_cache(maxsize=4)
+def parse_map(world_text: str, interpoints_text: str) -> tuple[World, Waypoints]:
+    """The world and the waypoints (checked against it) of these texts; parsed once per
+    process for the same texts (both models are immutable), so that a campaign worker
+    parses the map once, not once per run, and still sees a file that changed."""
+    world = parse_world(world_text)
+    return world, parse_interpoints(interpoints_text, world)

@@ -89,12 +89,13 @@ def run_task(task: dict) -> dict:
     Returns
     -------
     dict
-        ``status`` ("done" or "error"), ``legs``, ``wall_time_s``, ``error`` (a message or
+        ``status`` ("done" or "error"), ``legs``, ``wall_time_s`` and ``cpu_time_s`` (the
+        worker's CPU time: other work on the machine does not count), ``error`` (a message or
         None) and, when the run missed its expectation and ``task["record_failures"]`` is
         set, ``recording`` (the MCAP bytes of a re-run with recording on) and
         ``recording_matches`` (whether that re-run gave the same legs).
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out: dict = {"status": "done", "legs": [], "error": None, "recording": None,
                  "recording_matches": None}
     try:
@@ -110,4 +111,5 @@ def run_task(task: dict) -> dict:
         out["status"] = "error"
         out["error"] = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
     out["wall_time_s"] = round(time.perf_counter() - t0, 3)
+    out["cpu_time_s"] = round(time.process_time() - c0, 3)  # of this worker process
     return out

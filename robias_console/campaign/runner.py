@@ -130,6 +130,7 @@ def result_line(campaign: str, run: Run, answer: dict, out_dir: Path) -> dict:
         "command": run.command, "stations": list(run.family.stations),
         "status": answer["status"], "error": answer.get("error"),
         "legs": legs, "wall_time_s": answer.get("wall_time_s"),
+        "cpu_time_s": answer.get("cpu_time_s"),
         "recording": None, "recording_matches": answer.get("recording_matches"),
     }
     ok = answer["status"] == "done" and met(legs, run.task)
