@@ -1,8 +1,10 @@
 """How fast the map files are parsed and checked, and plans made.
 
-Goals: parse and fully validate both IAS files in under 20 ms (so that the console's editor
-can validate on every keystroke); plan on a 10,000-point graph in under 50 ms; draw the IAS
-walls on a 200 x 60 canvas well under 5 ms.
+Goals: parse and fully validate both IAS files in at most 5 ms (issue 15; the console's
+editor validates on every keystroke), each time from the texts (a new world, so nothing
+cached for the old one helps); plan on a 10,000-point graph in under 50 ms; draw the IAS
+walls on a 200 x 60 canvas well under 5 ms. Times are CPU times (``time.process_time``), so
+that other work on the machine does not count.
 
 Run: ``.venv/bin/python benchmarks/bench_parse.py``
 """
@@ -25,13 +27,13 @@ MAP = Path(__file__).resolve().parent.parent / "maps" / "ias"
 
 
 def timeit(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
-    """Median and best time of ``fn`` in milliseconds."""
+    """Median and best CPU time of ``fn`` in milliseconds."""
     fn()  # warm up (imports, caches of other objects)
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append((time.perf_counter() - t0) * 1000.0)
+        times.append((time.process_time() - t0) * 1000.0)
     return statistics.median(times), min(times)
 
 
@@ -63,7 +65,7 @@ def main() -> None:
 
     wp = parse_both()
     assert wp.ok, wp.diagnostics
-    print("IAS files (153 segments, 25 points, 25 edges, 25 corners)")
+    print("IAS files (153 segments, 25 points, 25 edges, 25 corners), CPU ms")
     med, best = timeit(lambda: parse_world(wtext), 50)
     print(f"  parse Ias.wld                               {med:7.2f} ms  (best {best:.2f})")
     world = parse_world(wtext)
@@ -71,8 +73,8 @@ def main() -> None:
     print(f"  parse interpoints.txt, graph checks only    {med:7.2f} ms  (best {best:.2f})")
     med, best = timeit(lambda: parse_interpoints(ptext, world), 50)
     print(f"  parse + validate interpoints, same world    {med:7.2f} ms  (best {best:.2f})")
-    med, best = timeit(parse_both, 50)
-    print(f"  parse + fully validate both files (goal 20) {med:7.2f} ms  (best {best:.2f})")
+    med, best = timeit(parse_both, 100)
+    print(f"  parse + fully validate both files (goal 5)  {med:7.2f} ms  (best {best:.2f})")
 
     print("Map rasteriser, IAS walls")
     vp = Viewport.fit(world.bounds, 200, 60)
@@ -87,13 +89,13 @@ def main() -> None:
 
     print("Planner, synthetic 100 x 100 grid (10,000 points, 19,800 edges)")
     stext = synthetic_waypoints()
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     swp = parse_interpoints(stext)
-    t_parse = (time.perf_counter() - t0) * 1000.0
+    t_parse = (time.process_time() - t0) * 1000.0
     print(f"  parse + graph checks                        {t_parse:7.0f} ms  (once)")
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     g = build_graph(swp)
-    t_build = (time.perf_counter() - t0) * 1000.0
+    t_build = (time.process_time() - t0) * 1000.0
     print(f"  build_graph                                 {t_build:7.0f} ms  (once)")
     far = 31 + 99 * 100 + 99
     mid = 31 + 50 * 100 + 50

@@ -249,17 +249,21 @@ def parse_world(text: str) -> World:
         body = raw.split(";", 1)[0]
         seg = _SEGMENT.fullmatch(body)
         if seg is not None:
-            vals = [float(v) for v in seg.groups()]
-            if all(map(math.isfinite, vals)):
-                a, b = to_world(vals[0], vals[1]), to_world(vals[2], vals[3])
-                if a != b and abs(a[0]) <= MAX_REACH_MM and abs(a[1]) <= MAX_REACH_MM \
-                        and abs(b[0]) <= MAX_REACH_MM and abs(b[1]) <= MAX_REACH_MM:
-                    segs.append((a[0] * MM, a[1] * MM, b[0] * MM, b[1] * MM))
+            x1, y1, x2, y2 = map(float, seg.groups())
+            if math.isfinite(x1 + y1 + x2 + y2):  # all finite (else the general path says)
+                c, s = cs  # to_world, inline
+                ax, ay = fx + c * x1 - s * y1, fy + s * x1 + c * y1
+                bx, by = fx + c * x2 - s * y2, fy + s * x2 + c * y2
+                if (ax, ay) != (bx, by) and abs(ax) <= MAX_REACH_MM \
+                        and abs(ay) <= MAX_REACH_MM and abs(bx) <= MAX_REACH_MM \
+                        and abs(by) <= MAX_REACH_MM:
+                    segs.append((ax * MM, ay * MM, bx * MM, by * MM))
                     vis.append(visible)
                     seg_at.append((lineno, seg.start(1) + 1, seg.end(4) + 1))
-                else:  # what _add_segment reports needs the tokens
-                    _add_segment(lineno, [(seg.group(i), seg.start(i) + 1, seg.end(i) + 1)
-                                          for i in (1, 2, 3, 4)], vals)
+                    continue
+            if all(map(math.isfinite, (x1, y1, x2, y2))):  # what is reported needs the tokens
+                _add_segment(lineno, [(seg.group(i), seg.start(i) + 1, seg.end(i) + 1)
+                                      for i in (1, 2, 3, 4)], [x1, y1, x2, y2])
                 continue
         toks = [(t.group(), t.start() + 1, t.end() + 1) for t in _TOKEN.finditer(body)]
         if not toks:

@@ -215,3 +215,23 @@ def test_runs_split_a_row_by_style():
     c.text(4, 2, "AB", style=2)
     assert c.runs(2) == [("----", 1), ("AB", 2), ("-----", 1)]
     assert "".join(t for t, _ in c.runs(2)) == c.lines()[2]
+
+
+@pytest.mark.parametrize("braille", [False, True])
+def test_painting_a_raster_draws_what_segments_draws(braille):
+    w = IAS
+    vp = Viewport.fit(w.bounds, 120, 40)
+    direct, painted = Canvas(120, 40, braille=braille), Canvas(120, 40, braille=braille)
+    for c in (direct, painted):
+        c.text(10, 10, "label")
+    direct.segments(w.segments, vp, 3)
+    painted.paint(painted.raster(w.segments, vp), 3)
+    assert np.array_equal(direct.codes, painted.codes)
+    assert np.array_equal(direct.styles, painted.styles)
+
+
+def test_a_raster_of_another_canvas_size_is_refused():
+    vp = Viewport(10, 4, 5.0, 2.0, 1.0)
+    r = Canvas(10, 4).raster([[0.0, 0.0, 9.0, 0.0]], vp)
+    with pytest.raises(ValueError, match="another canvas"):
+        Canvas(12, 4).paint(r)
