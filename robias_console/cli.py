@@ -1,4 +1,10 @@
-"""The ``robias`` command line."""
+"""The ``robias`` command line.
+
+``robias CMD ...`` builds the application of CMD alone and imports CMD's module alone
+(:func:`build_app`), so that a light command (``robias guide``, ``robias info``) does not
+load the navigator, the simulator and their compiled kernels; help, an unknown word and
+:data:`app` (for the tests) hold every command.
+"""
 
 from __future__ import annotations
 
