@@ -101,7 +101,8 @@ def main() -> None:
               f" max {max(cpu):.2f}); {statistics.mean(run_wall):.2f} s wall")
         print(f"  overhead outside the tour, per run: {statistics.mean(in_worker) * 1000:.0f} ms"
               f" in the worker (setup, teardown), {around * 1000:.0f} ms around it (client, "
-              f"Dask, results; wall time of the workers not in runs)")
+              f"Dask, results, each worker's imports for its first run: wall time of the "
+              f"workers not in runs)")
         cores = min(n, 2)
         est_cpu = (cluster_s + imports + GOAL_RUNS * mean_cpu / cores) / 60.0
         est_wall = (cluster_s + GOAL_RUNS * wall / len(results)) / 60.0
