@@ -28,6 +28,7 @@ class NavState(StrEnum):
     LOCALIZING = "localizing"            # robot localization: stand until a scan gives the fix
     FOLLOWING = "following"              # obstacle-free path calculating: drive the sequence
     BACKING_OFF = "backing_off"          # back away from a bumper contact, then follow again
+    WAITING = "waiting"                  # someone passing is in the way: stand until gone
     FACING_DOOR = "facing_door"          # turn on the spot towards the door ahead
     CHECKING_DOOR = "checking_door"      # stand until a scan says whether the door is open
     CORRECTING = "correcting"            # position correction: drive to the exact station point

@@ -42,6 +42,15 @@ class NavConfig:
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
     door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
+    # passers-by (core/movers.py): what came where the laser saw nothing a moment before
+    passerby_wait_s: float = 15.0        # wait for them this long per leg before rules a..d
+    passerby_clear_s: float = 1.0        # ... until the way has been clear this long
+    passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the
+                                         # occupied point's circle is the trouble
+    passerby_recent_s: float = 2.0       # slow down for what moved within this (s) ...
+    passerby_slow_gap: float = 1.5       # ... closer than this (m) ahead of the robot's edge
+    passerby_stop_gap: float = 0.45      # ... and stand closer than this (m)
+    passerby_lane: float = 0.35          # ahead: within the robot's radius + this (m) of its line
 
     def to_dict(self) -> dict:
         return asdict(self)

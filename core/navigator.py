@@ -11,6 +11,7 @@ gives the cycle's command and makes the transitions; each transition is an event
     Ready/Done --GoTo--> Planning --> Localizing (the start) --> Following
     Following --> Localizing? --> Facing door --> Checking door --> Following   (a DOOR edge)
     Following <--> Backing off                                                  (a bump)
+    Following --> Waiting --> Following | Alternative          (someone passing is in the way)
     Following --> Localizing? --> Correcting --> Turning --> Verifying? --> Correcting | Done
     Following | Checking door --> Alternative --> Following | Localizing | Wait for resume
     Wait for resume --Resume(true)--> Planning;  --Resume(false) or Stop--> Ready
@@ -39,9 +40,11 @@ from core.geometry import Pose
 from core.gradient import GradientPlanner
 from core.interpoints import Point, Waypoints
 from core.localgrid import LocalGrid
+from core.movers import MotionMap, passerby_speed
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
+from core.robot import ROBOT_RADIUS
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -68,6 +71,7 @@ class Navigator:
         self.world = world
         self.config = cfg = config or NavConfig()
         self.grid = LocalGrid(world)
+        self.movers = MotionMap(world)
         self.gradient = GradientPlanner()
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
@@ -79,6 +83,9 @@ class Navigator:
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
         self._backoff_v = 0.0
+        self._wait_for: tuple[Situation, float] = (Situation.WAY_BLOCKED, math.inf)
+        self._waited = 0.0                 # seconds waited for passers-by on this leg
+        self._clear_since: float | None = None
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
         self._outcome: Outcome | None = None
@@ -143,6 +150,9 @@ class Navigator:
             self._command(kind, arg, frame)
         self._pending.clear()
         self.grid.update(frame, self.est.at)
+        if frame.laser is not None and frame.laser_ok:
+            self.movers.update(frame.laser.ranges, self.est.at(frame.laser.pose),
+                               frame.laser.stamp)
         command = STOP
         if self.state in _WAITING:
             pass
@@ -153,6 +163,9 @@ class Navigator:
             if self.est.pending is not None:
                 self.est.take(frame)
             command = HANDLERS[self.state](self, frame)
+        fix = self.est.fix
+        if fix is not None and fix.correction_m > 0.03:
+            self.movers.shifted()  # what was seen was placed with the old estimate
         f = self.follower
         return NavOutput(command=command, state=self.state, estimate=self.estimate,
                          target=self.target, waypoint=f.next_point if f.sequence else None,
@@ -190,6 +203,7 @@ class Navigator:
             self.target = station
             self._work = self.graph
             self.follower.bumps = 0
+            self._waited = 0.0
             self._event("goto", f"GoTo({station})", station=station)
             if frame.missing:
                 self._event("sensor", f"the {frame.missing} is missing: cannot start")
@@ -204,6 +218,7 @@ class Navigator:
                 self._event("resume", "Resume(true): continuing")
                 self._work = self.graph
                 self.follower.bumps = 0
+                self._waited = 0.0
                 self._plan()
             else:
                 self._event("resume", "Resume(false): the tour ends here")
@@ -315,6 +330,9 @@ class Navigator:
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
         if frame.bumped:
+            if self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_near):
+                # someone walked into the robot: stand for them, do not mark them as a wall
+                return self._enter_waiting(Situation.WAY_BLOCKED, "someone is pressing on me")
             self.grid.mark_contact(self.estimate, frame.bumpers)
             blocked, self._backoff_v = f.bumped(frame.bumpers, self._time)
             self._event("bump", f"bumper contact ({f.bumps}): backing off",
@@ -331,12 +349,95 @@ class Navigator:
         if verdict.leg is Leg.REACHED:
             return self._reached_intermediate(goal)
         if verdict.situation is not None:
+            if self._passerby_in(verdict.situation, goal):
+                return self._enter_waiting(verdict.situation, verdict.event[1],
+                                           verdict.distance_to_target)
             self._event(*verdict.event)
             return self._alternative(verdict.situation, verdict.distance_to_target)
-        return verdict.command
+        command = self._passerby_guard(verdict.command)
+        if command.v == 0.0 and verdict.command.v > 0.0 and self._wait_left() > 0.0:
+            return self._enter_waiting(Situation.WAY_BLOCKED, "someone is crossing my way")
+        return command
+
+    # ------------------------------------------------------------------ passers-by
+    def _wait_left(self) -> float:
+        return self.config.passerby_wait_s - self._waited
+
+    def _passerby_near_robot(self, radius: float) -> bool:
+        est = self.estimate
+        return self._wait_left() > 0.0 and self.movers.near(est.x, est.y, radius, self._time)
+
+    def _passerby_in(self, situation: Situation, goal: Point) -> bool:
+        """Whether someone who came (a mover) is the trouble: near the occupied point, or
+        (no path, no progress) near the robot -- and there is wait left on this leg."""
+        cfg = self.config
+        if situation is Situation.POINT_OCCUPIED:
+            return self._wait_left() > 0.0 and self.movers.near(
+                goal.x, goal.y, cfg.clearance_radius + cfg.passerby_near, self._time)
+        return self._passerby_near_robot(ROBOT_RADIUS + cfg.passerby_slow_gap)
+
+    def _passerby_guard(self, command: VelocityCommand) -> VelocityCommand:
+        """Slow down for what moved close ahead (:func:`core.movers.passerby_speed`)."""
+        if command.v <= 0.0:
+            return command
+        cfg = self.config
+        v = passerby_speed(self.movers.movers(self._time, cfg.passerby_recent_s), self.estimate,
+                           ROBOT_RADIUS, cfg.passerby_stop_gap, cfg.passerby_slow_gap,
+                           cfg.passerby_lane, command.v)
+        return command if v >= command.v else VelocityCommand(v, command.w)
+
+    def _enter_waiting(self, situation: Situation, why: str,
+                       distance_to_target: float = math.inf) -> VelocityCommand:
+        """WAITING: stand for someone passing, ``passerby_wait_s`` per leg at most."""
+        self._wait_for = (situation, distance_to_target)
+        self._clear_since = None
+        self._event("passerby", f"{why}: waiting up to {self._wait_left():.0f} s for them to "
+                    "pass", situation=situation.value, wait_s=round(self._wait_left(), 1))
+        self._set(NavState.WAITING)
+        return STOP
+
+    def _waiting(self, frame: SensorFrame) -> VelocityCommand:
+        """WAITING: stand until the way has been clear for ``passerby_clear_s`` (then follow
+        on, the graph as it was), or the leg's wait is used up (then the rules a..d)."""
+        cfg, f = self.config, self.follower
+        situation, distance = self._wait_for
+        waited = self._time - self._since
+        goal = self._goal()
+        if situation is Situation.POINT_OCCUPIED:
+            clear = not self.grid.occupied_near(goal.x, goal.y, cfg.clearance_radius, "sensor")
+        else:
+            est = self.estimate
+            clear = not frame.bumped and passerby_speed(
+                self.movers.movers(self._time, cfg.passerby_recent_s), est, ROBOT_RADIUS,
+                cfg.passerby_stop_gap, cfg.passerby_slow_gap, cfg.passerby_lane, 1.0) > 0.0 \
+                and self.gradient.update(self.grid, est, (goal.x, goal.y)).path_exists
+        if not clear:
+            self._clear_since = None
+        elif self._clear_since is None:
+            self._clear_since = self._time
+        if clear and self._time - self._clear_since >= cfg.passerby_clear_s - 1e-9:
+            self._waited += waited
+            self._event("passed", f"the way is clear after {waited:.1f} s: going on",
+                        waited_s=round(waited, 1))
+            f.reset_leg(self._time)
+            self._set(NavState.FOLLOWING)
+            return STOP
+        if waited >= self._wait_left() - 1e-9:
+            self._waited += waited
+            self._event("waited", f"still in the way after {waited:.1f} s: it stays",
+                        waited_s=round(waited, 1))
+            if situation is Situation.POINT_OCCUPIED:
+                est = self.estimate
+                distance = math.hypot(goal.x - est.x, goal.y - est.y)
+                self._event("occupied", f"point {goal.number} is occupied")
+            else:
+                self._event("blocked", f"no free way towards {goal.number}")
+            return self._alternative(situation, distance)
+        return STOP
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
+        self._waited = 0.0  # a new leg: its own wait for passers-by
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)
         f.advance(self._time)
         if self._is_door_edge(goal.number, f.next_point):
@@ -396,7 +497,7 @@ class Navigator:
         if frame.bumped:
             self._event("bump", "bumper contact at the station")
             return self._fail(Reason.TARGET_BLOCKED)
-        return self.approach.drive_command(est, (goal.x, goal.y))
+        return self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
         """TURNING: turn to the station's final heading; then verify or done."""
@@ -438,6 +539,7 @@ HANDLERS: dict[NavState, Handler] = {
     NavState.LOCALIZING: Navigator._localizing,
     NavState.FOLLOWING: Navigator._following,
     NavState.BACKING_OFF: Navigator._backing_off,
+    NavState.WAITING: Navigator._waiting,
     NavState.FACING_DOOR: Navigator._facing_door,
     NavState.CHECKING_DOOR: Navigator._checking_door,
     NavState.CORRECTING: Navigator._correcting,

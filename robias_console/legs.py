@@ -21,12 +21,17 @@ class LegStats:
 
     path_length_m: float = 0.0
     bumper_contacts: int = 0
+    forward_contacts: int = 0
+    """Of ``bumper_contacts``, those begun on a front bumper while the robot drove forward
+    (commanded or measured): the robot drove into something. The others are someone walking
+    into a robot that stood, turned or backed away."""
     fixes: list[float] = field(default_factory=list)
     events: list[dict] = field(default_factory=list)
     planned_length_m: float | None = None
     max_estimate_error_m: float = 0.0
     _last_xy: tuple[float, float] | None = None
     _bumped: bool = False
+    _last_v: float = 0.0
 
     def __call__(self, rec: CycleRecord, session: Session) -> None:
         # a real robot has no truth: the path is then the odometry's, the estimate error unknown
@@ -37,7 +42,10 @@ class LegStats:
         bumped = any(rec.frame.bumpers)
         if bumped and not self._bumped:
             self.bumper_contacts += 1
+            if driving_into(rec.frame.bumpers, self._last_v, rec.frame.velocity[0]):
+                self.forward_contacts += 1
         self._bumped = bumped
+        self._last_v = rec.output.command.v
         est = rec.output.estimate
         if rec.truth is None:
             self.max_estimate_error_m = float("nan")
@@ -50,6 +58,21 @@ class LegStats:
             self.events.append({"cycle": e.cycle, "kind": e.kind, "text": e.text})
             if e.kind == "plan" and self.planned_length_m is None and "sequence" in e.data:
                 self.planned_length_m = sequence_length(session, e.data["sequence"])
+
+
+FORWARD_V = 0.02
+"""Measured speed (m/s) above which the robot counts as driving forward at a contact."""
+
+
+def driving_into(bumpers: tuple[bool, ...], commanded_v: float, measured_v: float) -> bool:
+    """Whether a contact on ``bumpers`` was the robot driving into something: a front bumper
+    (0..4) pressed while the command in force (m/s) or the measured speed was forward.
+
+    >>> front = (True,) + (False,) * 9
+    >>> driving_into(front, 0.0, 0.0), driving_into(front, 0.3, 0.0)
+    (False, True)
+    """
+    return any(bumpers[:5]) and (commanded_v > 1e-3 or measured_v > FORWARD_V)
 
 
 def sequence_length(session: Session, sequence: list[int]) -> float:
@@ -79,6 +102,8 @@ class LegResult:
     events: list[dict]
     truth: bool = True
     """False against a real robot: no true pose, so no final or estimate error."""
+    forward_contacts: int = 0
+    """Bumper contacts begun while the robot drove forward (see :func:`driving_into`)."""
 
     @property
     def ok(self) -> bool:
@@ -158,7 +183,8 @@ def run_leg(session: Session, station: int, *, max_time_s: float = 900.0,
         sim_time_s=round(session.time - t0_sim, 3),
         wall_time_s=round(time.perf_counter() - t0_wall, 3),
         final_error_m=err, final_heading_error_deg=herr,
-        bumper_contacts=stats.bumper_contacts, path_length_m=stats.path_length_m,
+        bumper_contacts=stats.bumper_contacts, forward_contacts=stats.forward_contacts,
+        path_length_m=stats.path_length_m,
         planned_length_m=stats.planned_length_m or 0.0,
         max_estimate_error_m=stats.max_estimate_error_m,
         localizations={"count": len(stats.fixes),

@@ -7,9 +7,11 @@ as geometry for the sensors.
   finds the gap in the world's walls around the centre; a closed door is a static box filling it,
   seen by laser and sonar; an open door is no shape at all.
 - Obstacles: boxes and circles, static, each with its own sensor visibility.
-- People: kinematic circles walking a polyline at their speed; a person waits while the
-  next step would walk into the robot, so the robot can touch people but is not shoved
-  through walls by them.
+- People: kinematic circles walking a polyline at their speed. A person who gives way (the
+  default) waits while the next step would bring it within ``PERSONAL_DISTANCE`` of the robot;
+  one who does not (``yields = false``) walks on until it presses ``PRESS_DEPTH`` into the
+  robot's contact circle (a contact, the bumpers feel it) and stands there, touching it (it
+  does not push the robot on). Either turns back after ``PATIENCE_S`` of standing.
 
 All metres, radians, seconds.
 """
@@ -36,6 +38,8 @@ PERSONAL_DISTANCE = 0.3
 """Gap (m) a walking person keeps between itself and the robot."""
 PATIENCE_S = 3.0
 """How long (s) a person waits for the robot before turning back along its path."""
+PRESS_DEPTH = 0.02
+"""How far (m) a person who does not give way walks into the robot's contact circle."""
 
 
 def door_orientations(waypoints: Waypoints) -> dict[tuple[float, float], Orientation]:
@@ -116,9 +120,11 @@ class Person:
     def plan(self, time: float, dt: float, robot_xy: tuple[float, float]) -> None:
         """Set the body's velocity for the step ``[time, time + dt]``.
 
-        The person stands before ``start_time`` and at the end of a non-loop path. It keeps a
-        personal distance from the robot: it waits while walking on would bring it closer than
-        that, and after ``PATIENCE_S`` of waiting it turns back along its path, as people do
+        The person stands before ``start_time`` and at the end of a non-loop path. One who
+        gives way keeps a personal distance from the robot: it waits while walking on would
+        bring it closer than that. One who does not walks on as far as it can without
+        pressing deeper than ``PRESS_DEPTH`` into the robot (the step, or a half or a quarter
+        of it); once touching, it takes no step closer. After ``PATIENCE_S`` of waiting either turns back along its path, as people do
         when a robot stands in their way.
         """
         here = self.position
@@ -129,9 +135,23 @@ class Person:
             if not self.spec.loop:
                 s_next = min(max(s_next, 0.0), self.length)
         nxt = self.point_at(s_next)
-        keep = self.spec.radius + ROBOT_RADIUS + PERSONAL_DISTANCE
-        d_next = math.hypot(nxt[0] - robot_xy[0], nxt[1] - robot_xy[1])
-        if d_next < keep and d_next < math.hypot(here[0] - robot_xy[0], here[1] - robot_xy[1]):
+        rx, ry = robot_xy
+        d_here = math.hypot(here[0] - rx, here[1] - ry)
+        yields = self.spec.yields
+        touch = self.spec.radius + ROBOT_RADIUS
+        # one who does not give way walks into the robot, then stands: it does not push it on
+        keep = touch + PERSONAL_DISTANCE if yields else \
+            (math.inf if d_here <= touch else touch - PRESS_DEPTH)
+        blocked = False
+        for k in range(1 if yields else 3):  # the step, then (walking on) a half, a quarter
+            d_next = math.hypot(nxt[0] - rx, nxt[1] - ry)
+            blocked = d_next < keep and d_next < d_here
+            if not blocked:
+                break
+            if k < (0 if yields else 2):
+                s_next = 0.5 * (self.s + s_next)
+                nxt = self.point_at(s_next)
+        if blocked:
             s_next, nxt = self.s, here  # would walk into the robot: wait
             self._waited += dt
             if self._waited >= PATIENCE_S - 1e-9:

@@ -36,6 +36,8 @@ Format (all tables and keys optional)::
     loop = true                       # walk back to the first point and around again
     start_time = 5.0                  # s; stands at the first point until then
     radius = 250                      # mm
+    yields = true                     # gives way to the robot (default); false: walks on
+                                      # into it (see sim.contents.Person)
     [faults]
     laser_off_at = 30.0               # s
     sonar_off_at = 45.0
@@ -143,13 +145,19 @@ class ObstacleSpec:
 
 @dataclass(frozen=True, slots=True)
 class PersonSpec:
-    """A person walking ``path`` (m) at ``speed`` (m/s) from ``start_time`` (s)."""
+    """A person walking ``path`` (m) at ``speed`` (m/s) from ``start_time`` (s).
+
+    ``yields``: the person gives way to the robot (keeps a personal distance, waits, turns
+    back); ``False``: it walks on until it presses against the robot (see
+    :meth:`sim.contents.Person.plan`).
+    """
 
     path: tuple[tuple[float, float], ...]
     speed: float
     loop: bool = False
     start_time: float = 0.0
     radius: float = 0.25
+    yields: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,7 +271,7 @@ _ODOM = ("scale_error", "heading_drift_deg_per_m", "noise")
 _SENS = ("laser_period", "laser_range_sigma", "laser_angle_sigma", "sonar_range_sigma")
 _DOOR = ("at", "state", "at_time")
 _OBST = ("box", "circle", "visible_to", "sonar_rows", "name")
-_PERSON = ("path", "speed", "loop", "start_time", "radius")
+_PERSON = ("path", "speed", "loop", "start_time", "radius", "yields")
 _FAULTS = ("laser_off_at", "sonar_off_at")
 
 
@@ -453,6 +461,7 @@ def parse_scenario(text: str, waypoints: Waypoints, source: str = "<scenario>",
                                   _TIME, 0.0, MAX_TIME_S),
             radius=ctx.number(p.get("radius", 250.0), f"{key}.radius",
                               "a radius in mm, 50..1000", 50.0, 1000.0) * MM,
+            yields=ctx.boolean(p.get("yields", True), f"{key}.yields"),
         ))
 
     faults = Faults()

@@ -19,7 +19,8 @@ from robias_console.campaign.outcome import met
 from robias_console.legs import run_leg
 
 LEG_KEYS = ("station", "outcome", "reason", "message", "sim_time_s", "wall_time_s",
-            "final_error_m", "final_heading_error_deg", "bumper_contacts", "path_length_m",
+            "final_error_m", "final_heading_error_deg", "bumper_contacts", "forward_contacts",
+            "path_length_m",
             "planned_length_m", "max_estimate_error_m", "resumes")
 """What a result keeps of each leg (:class:`robias_console.legs.LegResult` without events)."""
 

@@ -5,8 +5,8 @@ the start offset, the odometry error, doors that close, boxes, chairs, people. E
 placed clear of the walls (and of the doors' gaps for boxes), off the robot's true start, off
 every station and clear of the obstacles already there; a box leaves at least its family's
 ``free`` width beside it; people walk laps that stay clear of walls, obstacles and the start.
-Only what the scenario format holds today (DESIGN 4.4) is written: the people the simulator
-knows give way to the robot.
+Only what the scenario format holds (DESIGN 4.4) is written; a person who does not give way
+(``yields``) gets ``yields = false`` (a fraction draws one number per person, after its lap).
 
 Examples
 --------
@@ -301,10 +301,14 @@ def scenario_dict(family: Family, seed: int, files: MapFiles) -> dict:
                     continue
                 if geo.path_distance(ring, start_xy) < r + ROBOT_RADIUS + START_MARGIN:
                     continue
-                people.append({"path": [[_fmt_mm(x), _fmt_mm(y)] for x, y in path],
-                               "speed": round(_draw(rng, pp.speed), 2), "loop": True,
-                               "start_time": round(_draw(rng, pp.start_time), 1),
-                               "radius": _fmt_mm(r)})
+                person = {"path": [[_fmt_mm(x), _fmt_mm(y)] for x, y in path],
+                          "speed": round(_draw(rng, pp.speed), 2), "loop": True,
+                          "start_time": round(_draw(rng, pp.start_time), 1),
+                          "radius": _fmt_mm(r)}
+                # all or none: no draw, so that a family's other content stays as it was
+                if pp.yields < 1.0 and (pp.yields <= 0.0 or rng.random() >= pp.yields):
+                    person["yields"] = False
+                people.append(person)
                 break
             else:
                 raise RandomizeError(_gave_up(family, seed, f"person {k + 1}"))

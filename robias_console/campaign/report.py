@@ -13,10 +13,12 @@ def _m(v: float | None) -> str:
 
 
 def family_table(summary: dict) -> Table:
-    """Runs, legs OK, success rate, contacts, mean/worst final error of every family."""
+    """Runs, legs OK, success rate, contacts (of them driving forward), mean/worst final
+    error of every family."""
     t = Table(title=f"Campaign {summary['campaign']}", box=box.SIMPLE_HEAD, pad_edge=False,
               caption="legs OK of legs planned; final error (m) of OK legs; "
-                      "met: runs that ended as the family expects")
+                      "met: runs that ended as the family expects; "
+                      "contacts: all (driving forward)")
     for col in ("family", "runs", "met", "legs OK", "success", "contacts", "mean err",
                 "worst err", "worst hdg", "crashed"):
         t.add_column(col, justify="left" if col == "family" else "right", no_wrap=True)
@@ -24,7 +26,8 @@ def family_table(summary: dict) -> Table:
     for i, f in enumerate(rows):
         t.add_row(f["family"], str(f["runs"]), str(f["runs_met"]),
                   f"{f['legs_ok']}/{f['legs_planned']}", f"{100 * f['success_rate']:.1f} %",
-                  str(f["contacts"]), _m(f["mean_final_error_m"]), _m(f["worst_final_error_m"]),
+                  f"{f['contacts']} ({f.get('forward_contacts', 0)})",
+                  _m(f["mean_final_error_m"]), _m(f["worst_final_error_m"]),
                   "-" if f["worst_heading_error_deg"] is None
                   else f"{f['worst_heading_error_deg']:.1f}°",
                   str(f["crashed"]), end_section=i == len(summary["families"]) - 1)

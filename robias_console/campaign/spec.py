@@ -131,8 +131,9 @@ class ChairsSpec:
 @dataclass(frozen=True)
 class PeopleSpec:
     """``count`` people walking laps ``across`` or ``along`` edges of the route ``where``
-    at ``speed`` (m/s) from ``start_time`` (s); ``radius`` in m. They give way to the robot
-    (the simulator's people always do)."""
+    at ``speed`` (m/s) from ``start_time`` (s); ``radius`` in m. ``yields`` is the fraction of
+    them that give way to the robot (1: all, the default; 0: none; between: each person's
+    draw)."""
 
     count: tuple[int, int] = (1, 3)
     speed: Range = (0.4, 1.0)
@@ -140,6 +141,7 @@ class PeopleSpec:
     start_time: Range = (0.0, 60.0)
     radius: Range = (0.25, 0.25)
     where: tuple[int, int] | None = None
+    yields: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -433,7 +435,7 @@ def _content(ctx: _Ctx, fam: dict, key: str, files: MapFiles) -> dict:
     if "people" in fam:
         k = f"{key}.people"
         t = ctx.table(fam["people"], k, ("count", "speed", "paths", "start_time", "radius",
-                                         "where"))
+                                         "where", "yields"))
         paths = t.get("paths", list(PATH_KINDS))
         if not isinstance(paths, list) or not paths or any(p not in PATH_KINDS for p in paths):
             raise ctx.fail(f"{k}.paths", 'a list of "across", "along"', paths)
@@ -446,8 +448,17 @@ def _content(ctx: _Ctx, fam: dict, key: str, files: MapFiles) -> dict:
                                  "a time >= 0 s", 0.0),
             radius=_mm(ctx.range(t.get("radius", 250), f"{k}.radius", "a radius in mm, 50..1000",
                                  50, 1000)),
-            where=_where(ctx, t["where"], f"{k}.where", files) if "where" in t else None)
+            where=_where(ctx, t["where"], f"{k}.where", files) if "where" in t else None,
+            yields=_yields(ctx, t.get("yields", True), f"{k}.yields"))
     return out
+
+
+def _yields(ctx: _Ctx, value: Any, key: str) -> float:
+    """``yields``: true (1.0), false (0.0) or the fraction 0..1 of people who give way."""
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    return ctx.number(value, key, "true, false or a fraction 0..1 of people who give way",
+                      0.0, 1.0)
 
 
 def _mm(r: Range) -> Range:

@@ -40,6 +40,7 @@ def _family(name: str, lines: list[dict]) -> dict:
         "legs_ok": len(ok),
         "success_rate": len(ok) / planned if planned else 0.0,
         "contacts": sum(leg.get("bumper_contacts") or 0 for leg in legs),
+        "forward_contacts": sum(leg.get("forward_contacts") or 0 for leg in legs),
         "mean_final_error_m": sum(errs) / len(errs) if errs else None,
         "worst_final_error_m": max(errs) if errs else None,
         "mean_heading_error_deg": sum(herrs) / len(herrs) if herrs else None,

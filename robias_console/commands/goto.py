@@ -34,7 +34,7 @@ def summary(r: LegResult) -> str:
         f"{fmt(r.final_heading_error_deg, '.2f', ' deg')}"
         + ("" if r.truth else "   (a real robot: no true pose, no final error)"),
         f"  path driven      {r.path_length_m:.2f} m (planned {r.planned_length_m:.2f} m)",
-        f"  bumper contacts  {r.bumper_contacts}",
+        f"  bumper contacts  {r.bumper_contacts} ({r.forward_contacts} driving forward)",
         f"  localizations    {r.localizations['count']} "
         f"(mean correction {r.localizations['mean_correction_m']:.3f} m)",
     ]

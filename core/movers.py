@@ -1,0 +1,234 @@
+"""What moves on the floor: laser returns that appeared where an earlier scan saw through.
+
+A passer-by is seen by the laser where, a moment before, the beams passed freely; a wall, a
+box or a chair is seen where it always was. The :class:`MotionMap` keeps two times per cell
+of one world lattice (the local grid's: cell centres at the multiples of the resolution):
+
+- ``free_at``: when a beam last passed through the cell (stopping ``clear_margin`` short of
+  its return, as the local grid clears);
+- ``hit_at``: when a return last fell into the cell;
+- ``moved_at``: when a return last *appeared* in the cell: a beam had passed through it
+  within ``free_window_s`` before and no return had fallen into it for ``hit_window_s``
+  (something came where there was nothing).
+
+Returns within ``map_gate`` of a map wall are the wall and never count. A cell stays a
+*mover cell* until a later scan sees through it again, ``memory_s`` at most: someone who
+walked up and stands still is still someone who came, and someone who walked on is gone. The
+navigator slows down near mover cells ahead (:func:`passerby_speed`) and waits for them
+before it edits its graph (:mod:`core.navigator`, state ``waiting``). Everything in metres,
+radians and seconds; per scan the work is vectorised over beams and samples.
+
+Examples
+--------
+>>> from core.world import parse_world
+>>> from core.frames import LASER_ANGLES
+>>> w = parse_world("width 10000\\nheight 10000\\n0 0 10000 0")
+>>> m = MotionMap(w)
+>>> free = np.full(LASER_ANGLES.shape, np.inf)           # nothing in sight
+>>> m.update(free, Pose(2.0, 5.0, 0.0), 0.2)
+>>> ahead = free.copy(); ahead[170:191] = 2.0             # someone steps in 2 m ahead
+>>> m.update(ahead, Pose(2.0, 5.0, 0.0), 0.4)
+>>> xy = m.movers(0.4); len(xy) > 0, bool(np.all(np.abs(xy[:, 0] - 4.0) < 0.11))
+(True, True)
+>>> m.update(free, Pose(2.0, 5.0, 0.0), 0.6)              # and walks away
+>>> len(m.movers(0.6))
+0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from core.frames import LASER_ANGLES, LASER_MAX_RANGE
+from core.geometry import Pose
+from core.world import World
+
+_EMPTY = np.zeros((0, 2))
+
+
+@dataclass(frozen=True, slots=True)
+class MotionConfig:
+    """Parameters of the :class:`MotionMap` (m, s).
+
+    Attributes
+    ----------
+    resolution : float
+        Cell side (m); the local grid's.
+    free_window_s : float
+        A return appears in a cell a beam passed through at most this long before (s) ...
+    hit_window_s : float
+        ... and that no return fell into for this long (s).
+    memory_s : float
+        Longest time a mover cell is kept without a new appearance (s).
+    map_gate : float
+        Returns this close to a map wall (m) are the wall.
+    clear_margin : float
+        A beam frees the cells it passes up to this short of its return (m).
+    pass_range : float
+        Beams free cells up to this range (m); farther movers do not matter.
+    laser_offset : float
+        Forward distance of the laser from the robot centre (m).
+    """
+
+    resolution: float = 0.1
+    free_window_s: float = 1.5
+    hit_window_s: float = 3.0
+    memory_s: float = 30.0
+    map_gate: float = 0.2
+    clear_margin: float = 0.15
+    pass_range: float = 4.0
+    laser_offset: float = 0.0
+
+
+class MotionMap:
+    """Cells where something appeared that was not there a moment before (see module doc).
+
+    Parameters
+    ----------
+    world : World
+        Its segments are the walls whose returns never count as movers.
+    config : MotionConfig
+    """
+
+    def __init__(self, world: World, config: MotionConfig = MotionConfig()) -> None:
+        self.config = config
+        res = config.resolution
+        self._pad = 2
+        shape = (int(math.ceil(world.width / res)) + 2 * self._pad + 1,
+                 int(math.ceil(world.height / res)) + 2 * self._pad + 1)
+        self._shape = shape
+        walls = np.zeros(shape, dtype=bool)
+        segs = np.asarray(world.segments, dtype=float).reshape(-1, 4)
+        if len(segs):
+            a, b = segs[:, :2], segs[:, 2:]
+            k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
+            seg = np.repeat(np.arange(len(segs)), k)
+            first = np.repeat(np.cumsum(k) - k, k)
+            t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
+            pts = a[seg] + t[:, None] * (b - a)[seg]
+            i, j, ok = self._cells(pts)
+            walls[i[ok], j[ok]] = True
+        self._wall_dist = distance_transform_edt(~walls) * res if walls.any() else \
+            np.full(shape, np.inf)
+        self._free = np.full(shape, -np.inf)
+        self._hit = np.full(shape, -np.inf)
+        self._moved = np.full(shape, -np.inf)
+        self._recent = np.zeros(0, dtype=np.int64)     # flat indices of candidate mover cells
+        step = 0.75 * res
+        self._d = np.arange(step, config.pass_range + step, step)
+        self._ang = LASER_ANGLES[::2]
+
+    def _cells(self, xy: np.ndarray):
+        res = self.config.resolution
+        i = np.floor(xy[:, 0] / res + 0.5).astype(np.int64) + self._pad
+        j = np.floor(xy[:, 1] / res + 0.5).astype(np.int64) + self._pad
+        ok = (i >= 0) & (i < self._shape[0]) & (j >= 0) & (j < self._shape[1])
+        return i, j, ok
+
+    def shifted(self) -> None:
+        """The pose estimate jumped: what was seen free or occupied was placed with the old
+        estimate and must not make what is seen next look as if it came. The mover cells stay
+        (until seen through)."""
+        self._free.fill(-np.inf)
+        self._hit.fill(-np.inf)
+
+    def update(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
+        """Take a laser scan (``LASER_ANGLES`` ranges, m) taken at ``pose`` (map frame) and
+        simulated ``time`` (s): mark the returns that appeared, then the cells seen through."""
+        cfg = self.config
+        r = np.asarray(ranges, dtype=float)
+        c, s = np.cos(pose.theta), np.sin(pose.theta)
+        ox, oy = pose.x + cfg.laser_offset * c, pose.y + cfg.laser_offset * s
+        with np.errstate(invalid="ignore"):
+            hit = np.isfinite(r) & (r > 0) & (r < LASER_MAX_RANGE)
+        ang = pose.theta + LASER_ANGLES[hit]
+        rh = r[hit]
+        pts = np.column_stack((ox + rh * np.cos(ang), oy + rh * np.sin(ang)))
+        i, j, ok = self._cells(pts)
+        i, j = i[ok], j[ok]
+        off_wall = self._wall_dist[i, j] > cfg.map_gate
+        i, j = i[off_wall], j[off_wall]
+        # came: seen through a moment ago and not seen occupied for a while before (a static
+        # surface is hit scan after scan; beams grazing it may pass its cells in between)
+        came = (self._free[i, j] > time - cfg.free_window_s) & \
+            (self._hit[i, j] < time - cfg.hit_window_s)
+        self._hit[i, j] = time
+        if came.any():
+            self._moved[i[came], j[came]] = time
+            flat = np.ravel_multi_index((i[came], j[came]), self._free.shape)
+            self._recent = np.union1d(self._recent, flat)
+        # the cells the beams pass through (every other beam, as the local grid does)
+        with np.errstate(invalid="ignore"):
+            reach = np.where(hit, r - cfg.clear_margin, cfg.pass_range)
+            reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
+        reach = np.clip(reach[::2], 0.0, cfg.pass_range)
+        inside = self._d[None, :] <= reach[:, None]
+        if inside.any():
+            a = pose.theta + self._ang
+            px = (ox + np.cos(a)[:, None] * self._d[None, :])[inside]
+            py = (oy + np.sin(a)[:, None] * self._d[None, :])[inside]
+            fi, fj, fok = self._cells(np.column_stack((px, py)))
+            self._free[fi[fok], fj[fok]] = time
+        if self._recent.size:
+            keep = self._alive(self._recent, time)
+            self._recent = self._recent[keep]
+
+    def _alive(self, flat: np.ndarray, time: float) -> np.ndarray:
+        moved = self._moved.flat[flat]
+        return (moved > time - self.config.memory_s) & (self._free.flat[flat] < moved)
+
+    def movers(self, time: float, within_s: float | None = None) -> np.ndarray:
+        """World coordinates ``(K, 2)`` (m, cell centres) of the mover cells at ``time``;
+        with ``within_s`` only those that something came into within that long (s)."""
+        if self._recent.size == 0:
+            return _EMPTY
+        flat = self._recent[self._alive(self._recent, time)]
+        if within_s is not None:
+            flat = flat[self._moved.flat[flat] > time - within_s]
+        i, j = np.unravel_index(flat, self._free.shape)
+        res = self.config.resolution
+        return np.column_stack(((i - self._pad) * res, (j - self._pad) * res))
+
+    def near(self, x: float, y: float, radius: float, time: float) -> bool:
+        """Whether a mover cell lies within ``radius`` (m) of ``(x, y)``."""
+        xy = self.movers(time)
+        if xy.shape[0] == 0:
+            return False
+        return bool((np.hypot(xy[:, 0] - x, xy[:, 1] - y) <= radius).any())
+
+
+def passerby_speed(movers: np.ndarray, est: Pose, robot_radius: float, stop_gap: float,
+                   slow_gap: float, lane: float, v_max: float) -> float:
+    """The highest forward speed (m/s) that keeps the robot clear of the mover cells ahead.
+
+    A mover cell is *ahead* when it lies in front of the robot (``est``) and within
+    ``robot_radius + lane`` of its line of travel (someone may step in from the side). With
+    ``gap`` the distance from the robot's edge to the nearest cell ahead, the speed is
+    ``v_max`` beyond ``slow_gap``, falls linearly to 0 at ``stop_gap`` and is 0 within it.
+
+    >>> cells = np.array([[3.0, 0.0]])
+    >>> passerby_speed(cells, Pose(0.0, 0.0, 0.0), 0.27, 0.45, 1.5, 0.35, 0.4)
+    0.4
+    >>> round(passerby_speed(cells, Pose(2.0, 0.0, 0.0), 0.27, 0.45, 1.5, 0.35, 0.4), 3)
+    0.107
+    >>> passerby_speed(cells, Pose(2.0, 0.0, math.pi), 0.27, 0.45, 1.5, 0.35, 0.4)
+    0.4
+    """
+    if movers.shape[0] == 0:
+        return v_max
+    dx, dy = movers[:, 0] - est.x, movers[:, 1] - est.y
+    c, s = math.cos(est.theta), math.sin(est.theta)
+    fx, fy = c * dx + s * dy, -s * dx + c * dy
+    ahead = (fx > 0.0) & (np.abs(fy) < robot_radius + lane)
+    if not ahead.any():
+        return v_max
+    gap = float(np.hypot(fx[ahead], fy[ahead]).min()) - robot_radius
+    if gap >= slow_gap:
+        return v_max
+    if gap <= stop_gap:
+        return 0.0
+    return v_max * (gap - stop_gap) / (slow_gap - stop_gap)
