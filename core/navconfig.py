@@ -43,7 +43,7 @@ class NavConfig:
     door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
     # passers-by (core/movers.py): what came where the laser saw nothing a moment before
-    passerby_wait_s: float = 15.0        # wait for them this long per leg before rules a..d
+    passerby_wait_s: float = 20.0        # wait for them this long per leg before rules a, c, d
     passerby_clear_s: float = 1.0        # ... until the way has been clear this long
     passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the
                                          # occupied point's circle is the trouble

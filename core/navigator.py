@@ -368,13 +368,18 @@ class Navigator:
         return self._wait_left() > 0.0 and self.movers.near(est.x, est.y, radius, self._time)
 
     def _passerby_in(self, situation: Situation, goal: Point) -> bool:
-        """Whether someone who came (a mover) is the trouble: near the occupied point, or
-        (no path, no progress) near the robot -- and there is wait left on this leg."""
-        cfg = self.config
+        """Whether to wait (there is wait left on this leg) before the rules: for an occupied
+        point whose rule edits the graph or ends the GoTo (a, d: a door point, the target) --
+        someone standing still looks like a chair to the laser, only time tells them apart --
+        and for no path or no progress when someone who came (a mover) is near the robot."""
+        if self._wait_left() <= 0.0:
+            return False
         if situation is Situation.POINT_OCCUPIED:
-            return self._wait_left() > 0.0 and self.movers.near(
-                goal.x, goal.y, cfg.clearance_radius + cfg.passerby_near, self._time)
-        return self._passerby_near_robot(ROBOT_RADIUS + cfg.passerby_slow_gap)
+            f = self.follower
+            seq, i = f.sequence, f.index
+            return f.final or self._is_door_edge(seq[i - 1], seq[i]) or (
+                i + 1 < len(seq) and self._is_door_edge(seq[i], seq[i + 1]))
+        return self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_slow_gap)
 
     def _passerby_guard(self, command: VelocityCommand) -> VelocityCommand:
         """Slow down for what moved close ahead (:func:`core.movers.passerby_speed`)."""
