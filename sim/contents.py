@@ -141,7 +141,7 @@ class Person:
         touch = self.spec.radius + ROBOT_RADIUS
         # one who does not give way walks into the robot, then stands: it does not push it on
         keep = touch + PERSONAL_DISTANCE if yields else \
-            (math.inf if d_here <= touch else touch - PRESS_DEPTH)
+            (math.inf if d_here <= touch + PRESS_DEPTH else touch - PRESS_DEPTH)
         blocked = False
         for k in range(1 if yields else 3):  # the step, then (walking on) a half, a quarter
             d_next = math.hypot(nxt[0] - rx, nxt[1] - ry)

@@ -106,9 +106,11 @@ class Robot:
         w = min(max(w, -MAX_W), MAX_W) if math.isfinite(w) else 0.0
         if any(self.bumpers):
             # pressed against something the wheels stall: the ramp starts from the real speed
+            # (a stall slows the wheels; being shoved does not drive them the other way)
             a = self.body.angle
             vx, vy = self.body.velocity
-            self.v = vx * math.cos(a) + vy * math.sin(a)
+            real = vx * math.cos(a) + vy * math.sin(a)
+            self.v = min(max(real, min(self.v, 0.0)), max(self.v, 0.0))
         self.v = _ramp(self.v, v, ACC_V * CYCLE_S)
         self.w = _ramp(self.w, w, ACC_W * CYCLE_S)
         self.bumpers = [False] * BUMPER_COUNT

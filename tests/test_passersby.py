@@ -1,0 +1,215 @@
+"""Passers-by (issue 11, items 2 and 7): people who do not give way, the robot that slows
+down and waits for them, never drives into them, and edits its graph only for what stays.
+
+Each navigation case has its own scenario file in ``tests/data/passersby/``.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from simhelpers import box_world, run
+
+from core.events import NavState, Reason
+from core.frames import LASER_ANGLES, VelocityCommand
+from core.geometry import Pose
+from core.interpoints import Waypoints
+from core.movers import MotionMap, passerby_speed
+from core.navconfig import NavConfig
+from core.robot import ROBOT_RADIUS
+from core.world import parse_world
+from robias_console.campaign.randomize import scenario_text
+from robias_console.campaign.spec import SpecError, parse_spec
+from robias_console.legs import LegResult, driving_into, run_leg
+from robias_console.mapfiles import load_map
+from robias_console.paths import default_map_dir
+from robias_console.session import Session
+from sim.contents import PRESS_DEPTH
+from sim.scenario import PersonSpec, Scenario, ScenarioError, parse_scenario
+from sim.simulator import Simulator
+
+DATA = Path(__file__).parent / "data" / "passersby"
+MAP = default_map_dir()
+FILES = load_map(MAP)
+
+
+@cache
+def _leg(name: str, station: int = 2) -> tuple[LegResult, tuple[NavState, ...]]:
+    session = Session(MAP, DATA / f"{name}.toml")
+    states: list[NavState] = []
+    result = run_leg(session, station, max_time_s=300.0,
+                     on_cycle=lambda rec: states.append(rec.output.state))
+    return result, tuple(states)
+
+
+def _kinds(result: LegResult) -> list[str]:
+    return [e["kind"] for e in result.events]
+
+
+def _cycle_of(result: LegResult, kind: str) -> int:
+    return next(e["cycle"] for e in result.events if e["kind"] == kind)
+
+
+# --------------------------------------------------------------------------- the robot
+def test_a_person_who_does_not_give_way_crossing_the_way_is_never_driven_into():
+    result, states = _leg("crossing_rude")
+    assert result.forward_contacts == 0
+    assert result.ok, result.events[-5:]
+    assert NavState.WAITING in states  # it stood for the person in its way
+
+
+def test_a_passerby_on_a_door_point_is_waited_for_and_the_graph_is_not_edited():
+    result, states = _leg("pause_at_33")
+    assert result.ok, result.events[-5:]
+    kinds = _kinds(result)
+    assert "passerby" in kinds and "passed" in kinds
+    assert "alternative" not in kinds  # rule a would have cut the only way to station 2
+    assert NavState.WAITING in states
+
+
+def test_someone_who_stays_on_a_door_point_gets_rule_a_after_the_wait():
+    result, _ = _leg("stays_at_33")
+    assert result.reason == Reason.WAY_BLOCKED.value
+    rules = [e["text"] for e in result.events if e["kind"] == "alternative"]
+    assert rules and "a: remove all edges of the occupied door point 33" in rules[0]
+    waited_s = (_cycle_of(result, "alternative") - _cycle_of(result, "passerby")) * 0.1
+    assert waited_s >= NavConfig().passerby_wait_s - 0.11
+    assert _cycle_of(result, "waited") == _cycle_of(result, "alternative")
+
+
+def test_waiting_is_a_state_the_navigator_rests_in():
+    assert not NavState.WAITING.instant and not NavState.WAITING.idle
+    from core.navigator import HANDLERS
+    assert NavState.WAITING in HANDLERS
+
+
+# --------------------------------------------------------------------------- motion map
+_WORLD = parse_world("width 10000\nheight 10000\n0 0 10000 0\n0 7000 10000 7000")
+
+
+def test_something_that_comes_where_the_laser_saw_through_is_a_mover_until_seen_through():
+    m = MotionMap(_WORLD)
+    pose = Pose(2.0, 5.0, 0.0)
+    free = np.full(LASER_ANGLES.shape, np.inf)
+    m.update(free, pose, 0.2)
+    ahead = free.copy()
+    ahead[175:186] = 2.0
+    m.update(ahead, pose, 0.4)
+    assert m.near(4.0, 5.0, 0.15, 0.4)
+    m.update(free, pose, 0.6)
+    assert not m.near(4.0, 5.0, 0.5, 0.6)
+
+
+def test_a_wall_and_what_was_there_from_the_first_scan_are_no_movers():
+    m = MotionMap(_WORLD)
+    pose = Pose(2.0, 5.0, 0.0)
+    ranges = np.full(LASER_ANGLES.shape, np.inf)
+    ranges[175:186] = 2.0                    # a box 2 m ahead, there from the start
+    up = np.abs(LASER_ANGLES - math.pi / 2) < 0.3
+    ranges[up] = 2.0 / np.sin(LASER_ANGLES[up])  # the mapped wall at y = 7 m
+    for k in range(20):
+        m.update(ranges, Pose(2.0 + 0.02 * k, 5.0, 0.0), 0.2 * (k + 1))
+    assert len(m.movers(4.0)) == 0
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.0, 3.0), st.floats(-1.0, 1.0), st.floats(-math.pi, math.pi))
+def test_the_passerby_speed_never_exceeds_the_command_and_stops_close_ahead(d, y, theta):
+    est = Pose(0.0, 0.0, theta)
+    cell = np.array([[math.cos(theta) * (ROBOT_RADIUS + d) - math.sin(theta) * y,
+                      math.sin(theta) * (ROBOT_RADIUS + d) + math.cos(theta) * y]])
+    v = passerby_speed(cell, est, ROBOT_RADIUS, 0.45, 1.5, 0.35, 0.4)
+    assert 0.0 <= v <= 0.4
+    if abs(y) < 0.1 and d < 0.4:
+        assert v == 0.0
+
+
+def test_a_contact_counts_as_driving_into_only_on_a_front_bumper_while_driving_forward():
+    front, rear = (True,) + (False,) * 9, (False,) * 7 + (True,) + (False,) * 2
+    assert driving_into(front, 0.3, 0.3)
+    assert driving_into(front, 0.0, 0.1)          # still rolling forward
+    assert not driving_into(front, 0.0, 0.0)      # someone walked into a robot that stood
+    assert not driving_into(rear, 0.3, 0.3)       # someone walked into its back
+    assert not driving_into(front, -0.15, -0.15)  # backing off
+
+
+# --------------------------------------------------------------------------- the simulator
+def test_a_person_who_does_not_give_way_walks_into_a_standing_robot_and_does_not_push_it():
+    sim = Simulator(box_world(start=(2000, 5000, 0)), Waypoints(), Scenario.default(), 0)
+    sim.add_person(PersonSpec(path=((5.0, 5.0), (0.5, 5.0)), speed=0.8, yields=False))
+    frames = run(sim, VelocityCommand(), 60)
+    x, _, r = sim.truth().people[0]
+    pose = sim.truth().pose
+    assert any(any(f.bumpers[:5]) for f in frames)          # it walked into the robot
+    assert pose.x == pytest.approx(2.0, abs=PRESS_DEPTH + 0.01)  # and did not push it on
+    assert x - pose.x >= r + ROBOT_RADIUS - PRESS_DEPTH - 1e-6
+
+
+def test_a_person_who_gives_way_keeps_its_distance_from_a_standing_robot():
+    sim = Simulator(box_world(start=(2000, 5000, 0)), Waypoints(), Scenario.default(), 0)
+    sim.add_person(PersonSpec(path=((5.0, 5.0), (0.5, 5.0)), speed=0.8))
+    frames = run(sim, VelocityCommand(), 60)
+    assert not any(any(f.bumpers) for f in frames)
+    x, _, r = sim.truth().people[0]
+    assert x - 2.0 > r + ROBOT_RADIUS + 0.2
+
+
+def test_yields_is_read_per_person_and_defaults_to_giving_way():
+    s = parse_scenario("[[people]]\npath = [[0, 0], [1000, 0]]\nspeed = 1\nyields = false\n"
+                       "[[people]]\npath = [[0, 0], [1000, 0]]\nspeed = 1\n", Waypoints())
+    assert [p.yields for p in s.people] == [False, True]
+
+
+@given(st.one_of(st.integers(), st.text(max_size=5), st.floats(allow_nan=False)))
+def test_yields_other_than_true_or_false_is_an_error_naming_file_and_key(value):
+    text = f"[[people]]\npath = [[0, 0], [1000, 0]]\nspeed = 1\nyields = {value!r}\n"
+    text = text.replace("'", '"')
+    try:
+        parse_scenario(text, Waypoints(), "p.toml")
+    except ScenarioError as err:
+        msg = str(err)
+        assert msg.startswith("p.toml: ")
+        assert "`people[0].yields`" in msg or "not valid TOML" in msg
+    else:
+        raise AssertionError(f"yields = {value!r} was taken")
+
+
+# --------------------------------------------------------------------------- campaigns
+def _people_family(yields: str):
+    text = ('name = "p"\nseeds = [1]\ngoto = 2\n[[family]]\nname = "p"\n'
+            f'scenario = "nominal"\n[family.people]\ncount = 3\nwhere = [1, 37]\n{yields}')
+    return parse_spec(text, FILES, MAP, "p.toml").families[0]
+
+
+def test_a_people_family_that_does_not_give_way_writes_yields_false_for_everyone():
+    for seed in range(3):
+        sc = parse_scenario(scenario_text(_people_family("yields = false\n"), seed, FILES),
+                            FILES.waypoints)
+        assert len(sc.people) == 3 and not any(p.yields for p in sc.people)
+
+
+def test_a_people_family_by_default_gives_way_and_its_files_stay_as_they_were():
+    default = _people_family("")
+    assert default.people.yields == 1.0
+    text = scenario_text(default, 1, FILES)
+    assert "yields" not in text
+    assert text == scenario_text(_people_family("yields = true\n"), 1, FILES)
+
+
+def test_a_fraction_of_people_who_give_way_draws_each_person():
+    fam = _people_family("yields = 0.5\n")
+    drawn = [p.yields for s in range(8) for p in
+             parse_scenario(scenario_text(fam, s, FILES), FILES.waypoints).people]
+    assert any(drawn) and not all(drawn)
+
+
+@pytest.mark.parametrize("value", ["1.5", '"no"', "-0.1"])
+def test_a_bad_yields_in_a_campaign_names_the_key(value):
+    with pytest.raises(SpecError, match=r"`family\[0\]\.people\.yields`.*fraction 0\.\.1"):
+        _people_family(f"yields = {value}\n")
