@@ -124,8 +124,8 @@ class Person:
         gives way keeps a personal distance from the robot: it waits while walking on would
         bring it closer than that. One who does not walks on as far as it can without
         pressing deeper than ``PRESS_DEPTH`` into the robot (the step, or a half or a quarter
-        of it); once touching, it takes no step closer. After ``PATIENCE_S`` of waiting either turns back along its path, as people do
-        when a robot stands in their way.
+        of it); once touching, it takes no step closer. After ``PATIENCE_S`` of waiting either
+        turns back along its path, as people do when a robot stands in their way.
         """
         here = self.position
         self.body.position = here

@@ -108,7 +108,6 @@ def test_something_that_comes_where_the_laser_saw_through_is_a_mover_until_seen_
 
 def test_a_wall_and_what_was_there_from_the_first_scan_are_no_movers():
     m = MotionMap(_WORLD)
-    pose = Pose(2.0, 5.0, 0.0)
     ranges = np.full(LASER_ANGLES.shape, np.inf)
     ranges[175:186] = 2.0                    # a box 2 m ahead, there from the start
     up = np.abs(LASER_ANGLES - math.pi / 2) < 0.3
