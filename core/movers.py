@@ -205,8 +205,10 @@ def passerby_speed(movers: np.ndarray, est: Pose, robot_radius: float, stop_gap:
                    slow_gap: float, lane: float, v_max: float) -> float:
     """The highest forward speed (m/s) that keeps the robot clear of the mover cells ahead.
 
-    A mover cell is *ahead* when it lies in front of the robot (``est``) and within
-    ``robot_radius + lane`` of its line of travel (someone may step in from the side). With
+    A mover cell is *ahead* when it lies in front of the robot's centre (``est``) by more
+    than half the robot's radius and within ``robot_radius + lane`` of its line of travel
+    (someone may step in from the side; someone coming at the robot's side is left behind
+    by driving on, not by stopping in their way). With
     ``gap`` the distance from the robot's edge to the nearest cell ahead, the speed is
     ``v_max`` beyond ``slow_gap``, falls linearly to 0 at ``stop_gap`` and is 0 within it.
 
@@ -223,7 +225,7 @@ def passerby_speed(movers: np.ndarray, est: Pose, robot_radius: float, stop_gap:
     dx, dy = movers[:, 0] - est.x, movers[:, 1] - est.y
     c, s = math.cos(est.theta), math.sin(est.theta)
     fx, fy = c * dx + s * dy, -s * dx + c * dy
-    ahead = (fx > 0.0) & (np.abs(fy) < robot_radius + lane)
+    ahead = (fx > 0.5 * robot_radius) & (np.abs(fy) < robot_radius + lane)
     if not ahead.any():
         return v_max
     gap = float(np.hypot(fx[ahead], fy[ahead]).min()) - robot_radius

@@ -61,18 +61,23 @@ class LegStats:
 
 
 FORWARD_V = 0.02
-"""Measured speed (m/s) above which the robot counts as driving forward at a contact."""
+"""Speed (m/s) towards a contact above which the robot counts as driving into it."""
+_BUMPER_COS = tuple(math.cos(math.radians(a)) for a in (72.0, 36.0, 0.0, -36.0, -72.0))
 
 
 def driving_into(bumpers: tuple[bool, ...], commanded_v: float, measured_v: float) -> bool:
     """Whether a contact on ``bumpers`` was the robot driving into something: a front bumper
-    (0..4) pressed while the command in force (m/s) or the measured speed was forward.
+    (0..4, at +72 .. -72 deg) pressed while the robot's forward speed -- the command in force
+    or the measured one (m/s), the larger -- carried it towards that bumper's side faster
+    than ``FORWARD_V``. Someone walking into a robot that stood, turned on the spot, backed
+    away or was all but stopped is no contact driven into.
 
-    >>> front = (True,) + (False,) * 9
-    >>> driving_into(front, 0.0, 0.0), driving_into(front, 0.3, 0.0)
-    (False, True)
+    >>> front, side = (False, False, True) + (False,) * 7, (True,) + (False,) * 9
+    >>> driving_into(front, 0.0, 0.0), driving_into(front, 0.3, 0.0), driving_into(side, 0.0, 0.04)
+    (False, True, False)
     """
-    return any(bumpers[:5]) and (commanded_v > 1e-3 or measured_v > FORWARD_V)
+    v = max(commanded_v, measured_v)
+    return any(b and v * c > FORWARD_V for b, c in zip(bumpers[:5], _BUMPER_COS, strict=False))
 
 
 def sequence_length(session: Session, sequence: list[int]) -> float:
