@@ -34,13 +34,14 @@ def parse(text: str):
     return parse_spec(text, FILES, MAP, source="spec.toml")
 
 
-def test_nightly_has_the_seven_families_of_at_least_50_seeds_touring_every_station():
+def test_nightly_has_the_eight_families_of_at_least_50_seeds_touring_every_station():
     c = load_spec(NIGHTLY, FILES, MAP)
-    assert [f.name for f in c.families] == ["nominal", "people", "obstacles", "chairs",
-                                            "odometry", "start_offset", "doors"]
+    assert [f.name for f in c.families] == ["nominal", "people", "people_rude", "obstacles",
+                                            "chairs", "odometry", "start_offset", "doors"]
     assert all(len(f.seeds) >= 50 for f in c.families)
     assert all(f.tour and f.stations == tuple(range(2, 11)) for f in c.families)
     fam = {f.name: f for f in c.families}
+    assert fam["people"].people.yields == 1.0 and fam["people_rude"].people.yields == 0.0
     assert fam["odometry"].odometry.values == (("scale_error", (-0.03, 0.03)),
                                                ("heading_drift_deg_per_m", (-1.5, 1.5)))
     assert fam["start_offset"].start_offset.theta == pytest.approx(

@@ -1,4 +1,5 @@
-"""The navigator's states (Fig. 10): every one is reached in the shipped scenarios, and the
+"""The navigator's states (Fig. 10): every one is reached in the shipped scenarios (waiting:
+in a passer-by scenario of ``tests/data/passersby/``), and the
 recordings made of them show it -- rest states in ``NavOutput.state``, every change of state
 as a ``state`` event from/to.
 
@@ -9,6 +10,7 @@ reader (short runs: the whole module takes seconds).
 from __future__ import annotations
 
 from collections import Counter
+from pathlib import Path
 
 import pytest
 
@@ -20,8 +22,9 @@ from robias_console.session import Session
 from tests.navhelpers import MAP, scenario
 
 
-def _recorded(folder, name: str, scenario_name: str, script) -> list:
-    session = Session(MAP, scenario(scenario_name))
+def _recorded(folder, name: str, scenario_name: str | Path, script) -> list:
+    session = Session(MAP, scenario_name if isinstance(scenario_name, Path)
+                      else scenario(scenario_name))
     path = folder / f"{name}.mcap"
     recorder = Recorder(path, session.meta, world=session.world, waypoints=session.waypoints)
     session.add_listener(recorder.write)
@@ -58,7 +61,14 @@ def _table_top(s: Session) -> None:
     assert s.run_until_outcome(300.0).ok
 
 
+def _passerby(s: Session) -> None:
+    s.goto(2)
+    assert s.run_until_outcome(300.0).ok
+
+
+PASSERBY = Path(__file__).parent / "data" / "passersby" / "pause_at_33.toml"
 RUNS = {"nominal": ("nominal", _nominal),
+        "passerby": (PASSERBY, _passerby),
         "door_closed": ("pclabor_door_closed", _door_closed),
         "blocked_resume": ("corridor_blocked", _blocked_resume),
         "table_top": ("table_top", _table_top)}
