@@ -48,6 +48,8 @@ from core.geometry import Pose
 from core.world import World
 
 _EMPTY = np.zeros((0, 2))
+_EVERY = 3
+"""Every this many beams free the cells they pass through."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,7 +82,7 @@ class MotionConfig:
     memory_s: float = 30.0
     map_gate: float = 0.2
     clear_margin: float = 0.15
-    pass_range: float = 4.0
+    pass_range: float = 3.5
     laser_offset: float = 0.0
 
 
@@ -120,7 +122,7 @@ class MotionMap:
         self._recent = np.zeros(0, dtype=np.int64)     # flat indices of candidate mover cells
         step = 0.75 * res
         self._d = np.arange(step, config.pass_range + step, step)
-        self._ang = LASER_ANGLES[::2]
+        self._ang = LASER_ANGLES[::_EVERY]
 
     def _cells(self, xy: np.ndarray):
         res = self.config.resolution
@@ -161,11 +163,11 @@ class MotionMap:
             self._moved[i[came], j[came]] = time
             flat = np.ravel_multi_index((i[came], j[came]), self._free.shape)
             self._recent = np.union1d(self._recent, flat)
-        # the cells the beams pass through (every other beam, as the local grid does)
+        # the cells the beams pass through (every third beam: 1.5 deg apart, 9 cm at 3.5 m)
         with np.errstate(invalid="ignore"):
             reach = np.where(hit, r - cfg.clear_margin, cfg.pass_range)
             reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
-        reach = np.clip(reach[::2], 0.0, cfg.pass_range)
+        reach = np.clip(reach[::_EVERY], 0.0, cfg.pass_range)
         inside = self._d[None, :] <= reach[:, None]
         if inside.any():
             a = pose.theta + self._ang
