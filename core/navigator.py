@@ -83,7 +83,7 @@ class Navigator:
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
         self._backoff_v = 0.0
-        self._wait_for: tuple[Situation, float] = (Situation.WAY_BLOCKED, math.inf)
+        self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
         self._waited = 0.0                 # seconds waited for passers-by on this leg
         self._clear_since: float | None = None
         self._pending: list[tuple[str, object]] = []
@@ -355,13 +355,16 @@ class Navigator:
             self._event(*verdict.event)
             return self._alternative(verdict.situation, verdict.distance_to_target)
         command = self._passerby_guard(verdict.command)
-        if command.v == 0.0 and verdict.command.v > 0.0 and self._wait_left() > 0.0:
-            return self._enter_waiting(Situation.WAY_BLOCKED, "someone is crossing my way")
+        if command.v == 0.0 and verdict.command.v > 0.0:
+            return self._enter_waiting(None, "someone is crossing my way")
         return command
 
     # ------------------------------------------------------------------ passers-by
     def _wait_left(self) -> float:
-        return self.config.passerby_wait_s - self._waited
+        """The wait before the rules left on this leg (s); less than ``passerby_clear_s``
+        is none."""
+        left = self.config.passerby_wait_s - self._waited
+        return left if left > self.config.passerby_clear_s else 0.0
 
     def _passerby_near_robot(self, radius: float) -> bool:
         est = self.estimate
@@ -391,19 +394,25 @@ class Navigator:
                            cfg.passerby_lane, command.v)
         return command if v >= command.v else VelocityCommand(v, command.w)
 
-    def _enter_waiting(self, situation: Situation, why: str,
+    def _enter_waiting(self, situation: Situation | None, why: str,
                        distance_to_target: float = math.inf) -> VelocityCommand:
-        """WAITING: stand for someone passing, ``passerby_wait_s`` per leg at most."""
+        """WAITING: stand for someone passing. ``situation`` is the trouble whose rules wait
+        (``passerby_wait_s`` per leg at most, shared by its waits); ``None``: someone is in
+        the way ahead (each such wait ``passerby_wait_s`` at most, then follow on: the leg's
+        checkers, whose clocks run on, decide)."""
         self._wait_for = (situation, distance_to_target)
         self._clear_since = None
-        self._event("passerby", f"{why}: waiting up to {self._wait_left():.0f} s for them to "
-                    "pass", situation=situation.value, wait_s=round(self._wait_left(), 1))
+        limit = self.config.passerby_wait_s if situation is None else self._wait_left()
+        self._event("passerby", f"{why}: waiting up to {limit:.0f} s for them to pass",
+                    situation=situation.value if situation else "in the way",
+                    wait_s=round(limit, 1))
         self._set(NavState.WAITING)
         return STOP
 
     def _waiting(self, frame: SensorFrame) -> VelocityCommand:
         """WAITING: stand until the way has been clear for ``passerby_clear_s`` (then follow
-        on, the graph as it was), or the leg's wait is used up (then the rules a..d)."""
+        on, the graph as it was), or the wait is used up (then the rules a..d for what
+        stays, or -- someone in the way -- follow on)."""
         cfg, f = self.config, self.follower
         situation, distance = self._wait_for
         waited = self._time - self._since
@@ -415,30 +424,36 @@ class Navigator:
             clear = not frame.bumped and passerby_speed(
                 self.movers.movers(self._time, cfg.passerby_recent_s), est, ROBOT_RADIUS,
                 cfg.passerby_stop_gap, cfg.passerby_slow_gap, cfg.passerby_lane, 1.0) > 0.0 \
-                and self.gradient.update(self.grid, est, (goal.x, goal.y)).path_exists
+                and (situation is None or
+                     self.gradient.update(self.grid, est, (goal.x, goal.y)).path_exists)
         if not clear:
             self._clear_since = None
         elif self._clear_since is None:
             self._clear_since = self._time
         if clear and self._time - self._clear_since >= cfg.passerby_clear_s - 1e-9:
-            self._waited += waited
             self._event("passed", f"the way is clear after {waited:.1f} s: going on",
                         waited_s=round(waited, 1))
-            f.reset_leg(self._time)
+            if situation is not None:
+                self._waited += waited
+                f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
-        if waited >= self._wait_left() - 1e-9:
-            self._waited += waited
-            self._event("waited", f"still in the way after {waited:.1f} s: it stays",
-                        waited_s=round(waited, 1))
-            if situation is Situation.POINT_OCCUPIED:
-                est = self.estimate
-                distance = math.hypot(goal.x - est.x, goal.y - est.y)
-                self._event("occupied", f"point {goal.number} is occupied")
-            else:
-                self._event("blocked", f"no free way towards {goal.number}")
-            return self._alternative(situation, distance)
-        return STOP
+        limit = cfg.passerby_wait_s if situation is None else self._wait_left()
+        if waited < limit - 1e-9:
+            return STOP
+        self._event("waited", f"still in the way after {waited:.1f} s: it stays",
+                    waited_s=round(waited, 1))
+        if situation is None:
+            self._set(NavState.FOLLOWING)
+            return STOP
+        self._waited += waited
+        if situation is Situation.POINT_OCCUPIED:
+            est = self.estimate
+            distance = math.hypot(goal.x - est.x, goal.y - est.y)
+            self._event("occupied", f"point {goal.number} is occupied")
+        else:
+            self._event("blocked", f"no free way towards {goal.number}")
+        return self._alternative(situation, distance)
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
