@@ -81,8 +81,9 @@ def test_an_unknown_family_is_exit_2_listing_the_specs_families(tmp_path):
     result = runner.invoke(app, ["campaign", str(NIGHTLY), "--family", "nominal", "--family",
                                  "crowd", "--out", str(out)])
     assert result.exit_code == 2 and "Traceback" not in result.output
+    names = ", ".join(f.name for f in load_spec(NIGHTLY, FILES, MAP).families)
     assert f"{NIGHTLY}: --family 'crowd' is not a family of the campaign (its families: " \
-        "nominal, people, obstacles, chairs, odometry, start_offset, doors)" in result.output
+        f"{names})" in result.output
     assert not out.exists()  # nothing was planned or run
 
 
