@@ -6,17 +6,21 @@ Prints:
 - the real-time factor of that tour headless, simulator included,
 - success rate, mean and worst final error over nominal GoTo runs (every station, several seeds).
 
+- with ``--digest``: a SHA-256 of every navigator output (and simulator truth) over the tour
+  2..10 of several scenarios, closed loop: two versions of the code that print the same digests
+  behave bit for bit the same (the golden replays cover three short runs only).
 - with ``--replay FILE``: the navigator's CPU time per cycle over a recording's inputs (its
   frames and the navigator's commands), open loop: the same frames whatever the code does,
   so two versions of the code compare on equal terms (run it with each on ``PYTHONPATH``,
   on a recording both can read); best and mean of ``--passes`` passes.
 
-Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--replay FILE [--passes K]]``
+Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--digest] [--replay FILE [--passes K]]``
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import statistics
 import time
 from pathlib import Path
@@ -57,6 +61,20 @@ def timed_tour(scenario: str) -> None:
         print(f"  navigator per cycle over {ms.size} cycles ({what}): median "
               f"{np.median(ms):.2f} ms, mean {ms.mean():.2f} ms, p99 {np.percentile(ms, 99):.2f} "
               f"ms, max {ms.max():.2f} ms")
+
+
+DIGEST_SCENARIOS = ("nominal", "tour_mix", "people", "obstacles", "corridor_blocked")
+
+
+def digest(scenario: str) -> str:
+    """SHA-256 of the reprs (exact floats) of every cycle's navigator output and truth."""
+    session = Session(None, SCENARIOS / f"{scenario}.toml")
+    h = hashlib.sha256()
+    session.add_listener(lambda rec: h.update(repr((rec.output, rec.truth)).encode()))
+    results = [run_leg(session, s, max_time_s=600, on_error="resume") for s in TOUR]
+    print(f"digest {scenario}: {h.hexdigest()[:16]} ({session.cycle} cycles, "
+          f"{sum(r.ok for r in results)}/{len(results)} legs OK)", flush=True)
+    return h.hexdigest()
 
 
 def nominal_quality(seeds: int) -> None:
@@ -121,6 +139,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds for the nominal runs")
     ap.add_argument("--quick", action="store_true", help="only the nominal tour timing")
+    ap.add_argument("--digest", action="store_true",
+                    help="only the bit-identity digests of the closed-loop tours")
     ap.add_argument("--replay", type=Path, metavar="FILE",
                     help="only the navigator's CPU time over this recording's inputs")
     ap.add_argument("--passes", type=int, default=3, help="passes over the recording")
@@ -134,6 +154,10 @@ def main() -> None:
             replayed(args.replay, max(args.passes, 1))
         except RecordingError as exc:
             ap.error(str(exc))
+        return
+    if args.digest:
+        for scenario in DIGEST_SCENARIOS:
+            digest(scenario)
         return
     timed_tour("nominal")
     if not args.quick:
