@@ -28,13 +28,7 @@ from core.geometry import Pose
 from core.gradientconfig import GradientConfig
 from core.localgrid import LocalGrid, Window
 from core.steering import clearance_at, clearance_speed, heading_command, pull_string
-from core.wavefront import (
-    cost_from_distance,
-    descent_direction,
-    descent_path,
-    navigation_function,
-    obstacle_distance,
-)
+from core.wavefront import descent_direction, descent_path, intrinsic_cost, navigation_function
 
 _SQRT2 = math.sqrt(2.0)
 
@@ -125,16 +119,14 @@ class GradientPlanner:
 
     # .................................................................... fields
     def _costs(self, win: Window):
-        """(distance, cost, same) of a window; reused when cells and occupancy are unchanged."""
+        """(cost, same) of a window; reused when cells and occupancy are unchanged."""
         c = self._cache
         if c is not None and c[0] == win.cell0 and c[1].shape == win.occ.shape and \
                 np.array_equal(c[1], win.occ):
-            return c[2], c[3], True
-        dist = obstacle_distance(win.occ, win.resolution, self.config.distance_margin)
-        cost = cost_from_distance(dist, self.config)
-        dist.setflags(write=False)
+            return c[2], True
+        cost = intrinsic_cost(win.occ, win.resolution, self.config)
         cost.setflags(write=False)
-        return dist, cost, False
+        return cost, False
 
     def _goal(self, win: Window, pose: Pose, goal_xy, cost: np.ndarray):
         """The goal cell and point used, whether clipped, whether the goal itself is forbidden.
@@ -202,7 +194,7 @@ class GradientPlanner:
         ri, rj = round(ru), round(rv)
         if not (0 <= ri < n and 0 <= rj < m):
             raise ValueError(f"the robot at ({pose.x:.2f}, {pose.y:.2f}) is outside the window")
-        dist, cost, same = self._costs(win)
+        cost, same = self._costs(win)
         goal_cell, goal_used, clipped, blocked = self._goal(win, pose, goal_xy, cost)
         # The wavefront only needs to reach a little past the robot: bound it by last cycle's
         # cost at the robot (same goal) and check the bound afterwards. The cells the gradient
@@ -214,9 +206,9 @@ class GradientPlanner:
         def enough(f, lim):
             return lim == math.inf or (math.isfinite(f[ri, rj]) and f[ri, rj] + 2 * step <= lim)
 
-        reused = same and self._cache[4] == goal_cell and enough(self._cache[5], self._cache[6])
+        reused = same and self._cache[3] == goal_cell and enough(self._cache[4], self._cache[5])
         if reused:
-            fld, limit, pred = self._cache[5], self._cache[6], self._cache[7]
+            fld, limit, pred = self._cache[4], self._cache[5], self._cache[6]
         else:
             limit = math.inf
             if self._hint is not None and self._hint[0] == goal_key and \
@@ -228,7 +220,7 @@ class GradientPlanner:
                 fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
             fld.setflags(write=False)
             pred.setflags(write=False)
-        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld, limit, pred)
+        self._cache = (win.cell0, win.occ, cost, goal_cell, fld, limit, pred)
         self._hint = (goal_key, float(fld[ri, rj]))
         reach = max(cfg.slow_distance, cfg.safe_distance) + 0.5
         clearance = clearance_at(win, pose.x, pose.y, reach)

@@ -30,10 +30,10 @@ import functools
 import math
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from core import fieldkernels as fk
 from core.gradientconfig import GradientConfig
 
 OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
@@ -53,10 +53,12 @@ def obstacle_distance(occ: np.ndarray, resolution: float, margin: float = 0.0) -
     >>> obstacle_distance(occ, 0.1).round(3).tolist()
     [[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]]
     """
-    occ = np.asarray(occ, dtype=bool)
+    occ = np.ascontiguousarray(occ, dtype=bool)
     if not occ.any():
         return np.full(occ.shape, np.inf)
-    d = distance_transform_edt(~occ)
+    sq = np.empty(occ.shape, dtype=np.int64)
+    fk.squared_edt(occ, sq)            # exact: the squares SciPy's distance_transform_edt roots
+    d = np.sqrt(sq.astype(float))
     d *= resolution
     if margin:
         d -= margin
@@ -85,10 +87,43 @@ def intrinsic_cost(occ: np.ndarray, cell: float,
                    config: GradientConfig | None = None) -> np.ndarray:
     """Intrinsic cost of each cell of the occupancy ``occ`` with cells of side ``cell`` (m).
 
-    ``cost_from_distance(obstacle_distance(occ, cell, config.distance_margin), config)``.
+    ``cost_from_distance(obstacle_distance(occ, cell, config.distance_margin), config)``, bit
+    for bit, but computed from the squared distances in cells through a table of the costs
+    of the few squared distances below the safe distance (:func:`cost_table`).
     """
     cfg = config or GradientConfig()
-    return cost_from_distance(obstacle_distance(occ, cell, cfg.distance_margin), cfg)
+    occ = np.ascontiguousarray(occ, dtype=bool)
+    sq = np.empty(occ.shape, dtype=np.int64)
+    fk.squared_edt(occ, sq)
+    cost = np.empty(occ.shape)
+    fk.cost_of_squared(sq, cost_table(float(cell), cfg), cost)
+    return cost
+
+
+@functools.lru_cache(maxsize=16)
+def cost_table(cell: float, config: GradientConfig) -> np.ndarray:
+    """The intrinsic cost of a cell ``k`` squared cells from its nearest obstacle, ``[k]``.
+
+    Computed by :func:`obstacle_distance`'s and :func:`cost_from_distance`'s own arithmetic on
+    ``sqrt(k)``, for every ``k`` up to the first one past ``safe_distance`` (whose cost, 0, is
+    that of every farther cell and of a window without obstacles). Read-only.
+
+    >>> cost_table(0.1, GradientConfig())[[0, 7, 8, 49]].round(3).tolist()
+    [inf, inf, 3.898, 0.0]
+    """
+    reach = int(math.ceil((config.safe_distance + config.distance_margin) / cell)) + 2
+    k = np.arange(reach * reach + 1)
+    d = np.sqrt(k.astype(float))
+    d *= cell
+    if config.distance_margin:
+        d -= config.distance_margin
+        np.maximum(d, 0.0, out=d)
+    table = cost_from_distance(d, config)
+    far = cost_from_distance(np.array([np.inf]), config)[0]
+    if table[-1] != far:
+        raise ValueError("cost_table: the cost does not vanish at the safe distance")
+    table.setflags(write=False)
+    return table
 
 
 # --------------------------------------------------------------------------- navigation function
@@ -119,7 +154,7 @@ class GridGraph:
             raise RuntimeError("GridGraph: the CSR data array was copied")  # pragma: no cover
         self._planes = np.full((8, n, m), np.inf)      # weights per direction, contiguous
 
-    def set_weights(self, cost: np.ndarray, resolution: float) -> None:
+    def set_weights(self, cost: np.ndarray, resolution: float) -> None:  # SciPy's weights
         """Edge weights ``L * resolution * (1 + (cost[a] + cost[b]) / 2)`` from the cell costs."""
         half = 0.5 + 0.5 * np.asarray(cost, dtype=float)
         for (src, dst, d), step in zip(self._slices, _STEP, strict=True):
@@ -181,14 +216,43 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
     >>> navigation_function(np.zeros((3, 4)), (0, 0)).round(3).tolist()[2]
     [2.0, 2.414, 2.828, 3.828]
     """
-    cost = np.asarray(cost, dtype=float)
+    cost = np.ascontiguousarray(cost, dtype=float)
     gi, gj = int(goal_cell[0]), int(goal_cell[1])
     n, m = cost.shape
     if not (0 <= gi < n and 0 <= gj < m):
         raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
-    graph = grid_graph(cost.shape)
-    graph.set_weights(cost, resolution)
-    return graph.distances(gi * m + gj, limit, return_predecessors)
+    if limit < 0:
+        raise ValueError("limit must be >= 0")
+    work = _work(n * m)
+    step_res = _step_res(float(resolution))
+    dist = np.empty((n, m))
+    fk.wavefront(cost, gi, gj, step_res, float(limit), dist, work[0], work[1])
+    if not return_predecessors:
+        return dist
+    pred = np.empty((n, m), dtype=np.int32)
+    ambiguous = np.empty((n, m), dtype=bool)
+    if fk.predecessors(cost, dist, gi, gj, step_res, pred, ambiguous):
+        # two neighbours at the same distance offer a cell its distance: SciPy's Fibonacci
+        # heap decides which one it keeps (rare: symmetric ways), so ask it
+        graph = grid_graph(cost.shape)
+        graph.set_weights(cost, resolution)
+        _, theirs = graph.distances(gi * m + gj, limit, True)
+        pred[ambiguous] = theirs[ambiguous]
+    return dist, pred
+
+
+@functools.lru_cache(maxsize=4)
+def _work(cells: int) -> np.ndarray:
+    """The wavefront's work arrays (bucket entries) for a grid of ``cells`` cells."""
+    return np.empty((2, 8 * cells + 1), dtype=np.int64)
+
+
+@functools.lru_cache(maxsize=8)
+def _step_res(resolution: float) -> np.ndarray:
+    """The lengths of the 8 steps in metres, as :meth:`GridGraph.set_weights` computes them."""
+    out = np.array([step * resolution for step in _STEP])
+    out.setflags(write=False)
+    return out
 
 
 # --------------------------------------------------------------------------- gradient
