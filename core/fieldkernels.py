@@ -117,45 +117,51 @@ def cost_of_squared(sq, table, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def wavefront(cost, gi, gj, step_res, limit, dist, nodes, nxt):  # pragma: no cover
-    """Cheapest path costs from cell ``(gi, gj)`` into ``dist`` (``inf``: none within ``limit``).
+def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pragma: no cover
+    """Cheapest path costs from cell ``(gi, gj)`` into ``dist`` (``inf``: none within ``limit``),
+    and the predecessors SciPy keeps into ``pred`` (flat indices, int32; ``-9999`` at the
+    source and where ``dist`` is ``inf``).
 
+    ``tie[i, j]`` (read only where ``dist`` is finite) is set where two neighbours at the same
+    distance both gave the cell its distance: SciPy's choice between them depends on its heap.
     ``nodes`` and ``nxt`` are work arrays of at least ``8 * n * m + 1`` int64 (the entries of
-    the buckets' lists). Returns the number of nodes scanned.
+    the buckets' lists). Returns the number of tied cells.
     """
     n, m = cost.shape
     half = np.empty((n, m))
-    wmin = np.inf
+    hmin = np.inf
     hmax = 0.0
     for i in range(n):
         for j in range(m):
             h = 0.5 + 0.5 * cost[i, j]
             half[i, j] = h
             dist[i, j] = np.inf
+            pred[i, j] = -9999
             if h < np.inf and h > hmax:
                 hmax = h
-            if h < wmin:
-                wmin = h
+            if h < hmin:
+                hmin = h
     smin = step_res[0]
     smax = step_res[0]
     for d in range(8):
         smin = min(smin, step_res[d])
         smax = max(smax, step_res[d])
     # buckets half as wide as the lightest edge: a scanned node never improves its own bucket
-    width = 0.5 * (2.0 * wmin * smin) * (1.0 - 1e-9)
+    width = 0.5 * (2.0 * hmin * smin) * (1.0 - 1e-9)
     if not (width > 0.0 and width < np.inf):
         width = 0.5 * smin
     # every offer lands less than nb buckets after the one being scanned: a circular list
     nb = int((2.0 * hmax * smax) / width) + 3
     head = np.full(nb, -1, dtype=np.int64)
     scanned = np.zeros((n, m), dtype=np.bool_)
+    source = gi * m + gj
     dist[gi, gj] = 0.0
     nodes[0] = gi * m + gj
     nxt[0] = -1
     head[0] = 0
     free = 1
     pending = 1
-    count = 0
+    ties = 0
     k = 0
     while pending > 0:
         slot = k % nb
@@ -170,7 +176,8 @@ def wavefront(cost, gi, gj, step_res, limit, dist, nodes, nxt):  # pragma: no co
             if scanned[i, j]:
                 continue
             scanned[i, j] = True
-            count += 1
+            if node != source and tie[i, j]:
+                ties += 1
             du = dist[i, j]
             hu = half[i, j]
             if not hu < np.inf:
@@ -180,60 +187,49 @@ def wavefront(cost, gi, gj, step_res, limit, dist, nodes, nxt):  # pragma: no co
                 b = j + _DJ[d]
                 if a < 0 or a >= n or b < 0 or b >= m or scanned[a, b]:
                     continue
-                w = (hu + half[a, b]) * step_res[d]
-                nv = du + w
-                if nv <= limit and nv < dist[a, b] and nv < np.inf:
+                nv = du + (hu + half[a, b]) * step_res[d]
+                if not (nv <= limit and nv < np.inf):
+                    continue
+                if nv < dist[a, b]:
                     dist[a, b] = nv
+                    pred[a, b] = node
+                    tie[a, b] = False
                     s = int(nv / width) % nb
                     nodes[free] = a * m + b
                     nxt[free] = head[s]
                     head[s] = free
                     free += 1
                     pending += 1
+                elif nv == dist[a, b]:
+                    # SciPy keeps the first offer of the final distance in the order of its
+                    # scan, which is by increasing distance: the nearest neighbour's
+                    q = pred[a, b]
+                    kept = dist[q // m, q - (q // m) * m]
+                    if du < kept:
+                        pred[a, b] = node
+                        tie[a, b] = False
+                    elif du == kept:
+                        tie[a, b] = True
         k += 1
-    return count
+    return ties
 
 
 @njit(cache=True, nogil=True)
-def predecessors(cost, dist, gi, gj, step_res, pred, ambiguous):  # pragma: no cover
-    """The predecessor (flat index) of every cell on its cheapest way to ``(gi, gj)``.
-
-    ``-9999`` at the source and where ``dist`` is ``inf``. Sets ``ambiguous[i, j]`` where two
-    neighbours at the same distance both give the cell its distance (SciPy's choice then
-    depends on its heap); returns how many cells are ambiguous.
-    """
-    n, m = cost.shape
-    amb = 0
-    for i in range(n):
-        for j in range(m):
-            pred[i, j] = -9999
-            ambiguous[i, j] = False
-            dv = dist[i, j]
-            if not dv < np.inf or (i == gi and j == gj):
-                continue
-            hv = 0.5 + 0.5 * cost[i, j]
-            best = np.inf
-            arg = -9999
-            tie = False
-            for d in range(8):
-                a = i + _DI[d]
-                b = j + _DJ[d]
-                if a < 0 or a >= n or b < 0 or b >= m:
-                    continue
-                du = dist[a, b]
-                if not du < dv:
-                    continue
-                # the edge a -> b of the opposite direction: same length, same two halves
-                w = ((0.5 + 0.5 * cost[a, b]) + hv) * step_res[7 - d]
-                if du + w == dv:
-                    if du < best:
-                        best = du
-                        arg = a * m + b
-                        tie = False
-                    elif du == best:
-                        tie = True
-            pred[i, j] = arg
-            if tie:
-                ambiguous[i, j] = True
-                amb += 1
-    return amb
+def descend(pred, tie, start, max_steps, out):  # pragma: no cover - compiled
+    """Follow the flat ``pred`` from flat cell ``start`` into ``out`` (flat cells, start
+    included) for at most ``max_steps`` steps; returns the count, negated when a cell of the
+    flat ``tie`` was left (its predecessor is SciPy's to tell)."""
+    p = start
+    out[0] = p
+    count = 1
+    crossed = False
+    for _ in range(max_steps):
+        q = pred[p]
+        if q < 0:
+            break
+        if tie[p]:
+            crossed = True
+        p = q
+        out[count] = p
+        count += 1
+    return -count if crossed else count

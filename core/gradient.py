@@ -28,7 +28,7 @@ from core.geometry import Pose
 from core.gradientconfig import GradientConfig
 from core.localgrid import LocalGrid, Window
 from core.steering import clearance_at, clearance_speed, heading_command, pull_string
-from core.wavefront import descent_direction, descent_path, intrinsic_cost, navigation_function
+from core.wavefront import Wavefront, descent_direction, intrinsic_cost
 
 _SQRT2 = math.sqrt(2.0)
 
@@ -206,30 +206,30 @@ class GradientPlanner:
         def enough(f, lim):
             return lim == math.inf or (math.isfinite(f[ri, rj]) and f[ri, rj] + 2 * step <= lim)
 
-        reused = same and self._cache[3] == goal_cell and enough(self._cache[4], self._cache[5])
+        reused = same and self._cache[3] == goal_cell and enough(self._cache[4].field,
+                                                                 self._cache[5])
         if reused:
-            fld, limit, pred = self._cache[4], self._cache[5], self._cache[6]
+            wave, limit = self._cache[4], self._cache[5]
         else:
             limit = math.inf
             if self._hint is not None and self._hint[0] == goal_key and \
                     math.isfinite(self._hint[1]):
                 limit = 1.25 * self._hint[1] + 1.0 + 2 * step
-            fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
-            if not enough(fld, limit):
+            wave = Wavefront(cost, goal_cell, win.resolution, limit)
+            if not enough(wave.field, limit):
                 limit = math.inf
-                fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
-            fld.setflags(write=False)
-            pred.setflags(write=False)
-        self._cache = (win.cell0, win.occ, cost, goal_cell, fld, limit, pred)
+                wave = Wavefront(cost, goal_cell, win.resolution, limit)
+        fld = wave.field
+        self._cache = (win.cell0, win.occ, cost, goal_cell, wave, limit)
         self._hint = (goal_key, float(fld[ri, rj]))
         reach = max(cfg.slow_distance, cfg.safe_distance) + 0.5
         clearance = clearance_at(win, pose.x, pose.y, reach)
         clearance = max(clearance - cfg.distance_margin, 0.0)
         at_robot = float(fld[ri, rj])
         exists = math.isfinite(at_robot) and math.isfinite(cost[goal_cell])
-        cells = descent_path(pred, (ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
+        cells = wave.path((ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
         if exists:
-            cells = self._commit(win, cost, fld, pred, cells, (ru, rv), goal_key)
+            cells = self._commit(win, cost, wave, cells, (ru, rv), goal_key)
         else:
             self._kept = None
         path = np.column_stack(((win.cell0[0] + cells[:, 0]) * win.resolution,
@@ -268,13 +268,14 @@ class GradientPlanner:
                 direction = math.atan2(dv[1], dv[0])
         return result(heading_command(direction, pose.theta, speed, cfg), direction)
 
-    def _commit(self, win: Window, cost: np.ndarray, fld: np.ndarray, pred: np.ndarray,
-                cells: np.ndarray, robot: tuple, goal_key) -> np.ndarray:
+    def _commit(self, win: Window, cost: np.ndarray, wave: Wavefront, cells: np.ndarray,
+                robot: tuple, goal_key) -> np.ndarray:
         """Keep last cycle's way while it is free and at most ``commitment`` costlier than the
         cheapest one: two nearly equal ways (left or right around someone) must not make the
         robot turn to and fro as the readings flicker. Where the old way no longer ends at the
         goal cell (a clipped goal moves with the robot) it is continued by the descent path."""
         cfg = self.config
+        fld = wave.field
         chosen = cells
         kept = self._kept
         if cfg.commitment > 0 and kept is not None and kept[0] == goal_key:
@@ -294,8 +295,8 @@ class GradientPlanner:
                     best = float(fld[cells[0, 0], cells[0, 1]])
                     if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
                         if end > 0.0:
-                            more = descent_path(pred, (int(tail[-1, 0]), int(tail[-1, 1])),
-                                                4 * (n + m))
+                            more = wave.path((int(tail[-1, 0]), int(tail[-1, 1])),
+                                             4 * (n + m))
                             tail = np.vstack((tail, more[1:]))
                         chosen = tail
         self._kept = (goal_key, chosen + np.asarray(win.cell0))

@@ -109,7 +109,7 @@ def cost_table(cell: float, config: GradientConfig) -> np.ndarray:
     that of every farther cell and of a window without obstacles). Read-only.
 
     >>> cost_table(0.1, GradientConfig())[[0, 7, 8, 49]].round(3).tolist()
-    [inf, inf, 3.898, 0.0]
+    [inf, inf, 3.765, 0.0]
     """
     reach = int(math.ceil((config.safe_distance + config.distance_margin) / cell)) + 2
     k = np.arange(reach * reach + 1)
@@ -216,29 +216,89 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
     >>> navigation_function(np.zeros((3, 4)), (0, 0)).round(3).tolist()[2]
     [2.0, 2.414, 2.828, 3.828]
     """
-    cost = np.ascontiguousarray(cost, dtype=float)
-    gi, gj = int(goal_cell[0]), int(goal_cell[1])
-    n, m = cost.shape
-    if not (0 <= gi < n and 0 <= gj < m):
-        raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
-    if limit < 0:
-        raise ValueError("limit must be >= 0")
-    work = _work(n * m)
-    step_res = _step_res(float(resolution))
-    dist = np.empty((n, m))
-    fk.wavefront(cost, gi, gj, step_res, float(limit), dist, work[0], work[1])
+    wave = Wavefront(cost, goal_cell, resolution, limit)
     if not return_predecessors:
-        return dist
-    pred = np.empty((n, m), dtype=np.int32)
-    ambiguous = np.empty((n, m), dtype=bool)
-    if fk.predecessors(cost, dist, gi, gj, step_res, pred, ambiguous):
-        # two neighbours at the same distance offer a cell its distance: SciPy's Fibonacci
-        # heap decides which one it keeps (rare: symmetric ways), so ask it
-        graph = grid_graph(cost.shape)
-        graph.set_weights(cost, resolution)
-        _, theirs = graph.distances(gi * m + gj, limit, True)
-        pred[ambiguous] = theirs[ambiguous]
-    return dist, pred
+        return wave.field
+    return wave.field, wave.resolved_predecessors()
+
+
+class Wavefront:
+    """The navigation function from a goal cell and the predecessors of its descent.
+
+    Computed by the compiled :func:`core.fieldkernels.wavefront`, bit-identical to Dijkstra's
+    algorithm of ``scipy.sparse.csgraph`` (distances and predecessors) except where two
+    neighbours at the same distance offer a cell its distance: which one SciPy keeps depends
+    on its Fibonacci heap. Such *tied* cells are rare (symmetric ways); a descent that passes
+    one (:meth:`path`) asks SciPy, once, for the predecessors of all of them.
+
+    Attributes
+    ----------
+    field : np.ndarray
+        ``(n, m)`` path costs to the goal (m), ``inf`` where there is none within ``limit``
+        (read-only).
+    ties : int
+        How many cells are tied.
+
+    >>> w = Wavefront(np.zeros((4, 3)), (0, 0), 1.0)
+    >>> w.path((3, 2)).tolist(), round(float(w.field[3, 2]), 3)
+    ([[3, 2], [2, 1], [1, 0], [0, 0]], 3.828)
+    """
+
+    def __init__(self, cost: np.ndarray, goal_cell: tuple[int, int], resolution: float = 1.0,
+                 limit: float = math.inf) -> None:
+        cost = np.ascontiguousarray(cost, dtype=float)
+        gi, gj = int(goal_cell[0]), int(goal_cell[1])
+        n, m = cost.shape
+        if not (0 <= gi < n and 0 <= gj < m):
+            raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
+        if not limit >= 0:
+            raise ValueError("limit must be >= 0")
+        work = _work(n * m)
+        self._args = (cost, gi * m + gj, float(resolution), float(limit))
+        self.field = np.empty((n, m))
+        self._pred = np.empty((n, m), dtype=np.int32)
+        self._tie = np.empty((n, m), dtype=bool)
+        self.ties = int(fk.wavefront(cost, gi, gj, _step_res(float(resolution)), float(limit),
+                                     self.field, self._pred, self._tie, work[0], work[1]))
+        self.field.setflags(write=False)
+        self._resolved = self.ties == 0
+
+    def resolved_predecessors(self) -> np.ndarray:
+        """``(n, m)`` int32 flat index (``i * m + j``) of the next cell towards the goal of
+        every cell; negative at the goal and where there is no way (read-only)."""
+        if not self._resolved:
+            cost, source, resolution, limit = self._args
+            graph = grid_graph(cost.shape)
+            graph.set_weights(cost, resolution)
+            _, theirs = graph.distances(source, limit, True)
+            tied = self._tie & np.isfinite(self.field)
+            self._pred.setflags(write=True)
+            self._pred[tied] = theirs[tied]
+            self._tie[...] = False
+            self._resolved = True
+        self._pred.setflags(write=False)
+        return self._pred
+
+    def path(self, start: tuple[int, int], max_steps: int = 100_000) -> np.ndarray:
+        """The cells ``(K, 2)`` of the cheapest way from ``start`` to the goal, both included
+        (:func:`descent_path` of the predecessors); just ``[start]`` without a way."""
+        n, m = self.field.shape
+        out = _path_work(max_steps + 1)
+        first = int(start[0]) * m + int(start[1])
+        k = fk.descend(self._pred.ravel(), self._tie.ravel(), first, max_steps, out)
+        if k < 0:
+            self.resolved_predecessors()
+            k = fk.descend(self._pred.ravel(), self._tie.ravel(), first, max_steps, out)
+        a = out[:k]
+        cells = np.empty((k, 2), dtype=np.int64)
+        np.floor_divide(a, m, out=cells[:, 0])
+        np.subtract(a, cells[:, 0] * m, out=cells[:, 1])
+        return cells
+
+
+@functools.lru_cache(maxsize=4)
+def _path_work(size: int) -> np.ndarray:
+    return np.empty(size, dtype=np.int64)
 
 
 @functools.lru_cache(maxsize=4)
