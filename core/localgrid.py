@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from core import gridkernels as gk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SONAR_ANGLES_DEG, SensorFrame
 from core.geometry import Pose
 from core.world import World
@@ -378,6 +379,9 @@ class LocalGrid:
             np.full(shape, np.inf)
         self._hit = np.full(shape, -np.inf)          # sonar echoes, contacts, added points
         self._seen = np.full(shape, -np.inf)         # laser returns
+        # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
+        step = 0.75 * res
+        self._laser_steps = np.arange(step, config.laser_clear_range + step, step)
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
         when the planner is handed the grid itself."""
@@ -405,30 +409,16 @@ class LocalGrid:
         """
         cfg = self.config
         r = np.asarray(ranges, dtype=float)
-        pts = laser_points(r, pose, cfg.laser_offset, cfg.laser_max_range)
-        # a return clears short of itself, no return (inf, >= max range) the whole range; a
-        # reading that says nothing (nan, <= 0) clears nothing
-        with np.errstate(invalid="ignore"):
-            reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range),
-                             r - cfg.laser_clear_margin, cfg.laser_clear_range)
-            reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
-        reach = np.clip(reach, 0.0, cfg.laser_clear_range)
-        # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
-        step = 0.75 * cfg.resolution
-        d = np.arange(step, cfg.laser_clear_range + step, step)
-        reach = reach[::2]
-        inside = d[None, :] <= reach[:, None]
-        if inside.any():
-            ang = pose.theta + LASER_ANGLES[::2]
-            c, sn = np.cos(ang), np.sin(ang)
-            ox = pose.x + cfg.laser_offset * math.cos(pose.theta)
-            oy = pose.y + cfg.laser_offset * math.sin(pose.theta)
-            passed = np.column_stack(((ox + c[:, None] * d[None, :])[inside],
-                                      (oy + sn[:, None] * d[None, :])[inside]))
-            ix, iy = _cells(passed, self._origin, cfg.resolution, self._seen.shape, self._pad)
-            self._seen[ix, iy] = -np.inf
-        ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
-        self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
+        if r.shape != LASER_ANGLES.shape:
+            raise ValueError(f"laser: expected {LASER_ANGLES.size} ranges, got shape {r.shape}")
+        # the loops are compiled (core.gridkernels); the trigonometry is NumPy's, as before
+        ok = np.isfinite(r) & (r < cfg.laser_max_range) & (r > 0)
+        ret = LASER_ANGLES[ok]
+        ang = pose.theta + LASER_ANGLES[::2]
+        gk.laser_scan(r, ok, np.cos(ret), np.sin(ret), np.cos(ang), np.sin(ang), pose.x, pose.y,
+                      math.cos(pose.theta), math.sin(pose.theta), cfg.laser_offset,
+                      cfg.laser_clear_margin, cfg.laser_clear_range, cfg.laser_max_range,
+                      self._laser_steps, cfg.resolution, self._pad, self._seen, float(time))
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Add 16 sonar ranges read at ``pose`` (map frame).
@@ -514,26 +504,15 @@ class LocalGrid:
     def _cut_window(self, ci: int, cj: int, n: int, time: float) -> Window:
         res = self.config.resolution
         i0, j0 = ci - n // 2, cj - n // 2
-        map_occ = _cut(self._map, i0, j0, n, True)
-        hit = _cut(self._hit, i0, j0, n, -np.inf)
-        seen = _cut(self._seen, i0, j0, n, -np.inf)
-        sensor = ((time - hit) < self.config.memory_s - _EPS) | \
-            ((time - seen) < self.config.laser_memory_s - _EPS)
-        occ = map_occ | sensor
+        map_occ = np.empty((n, n), dtype=bool)
+        sensor = np.empty((n, n), dtype=bool)
+        occ = np.empty((n, n), dtype=bool)
+        gk.cut_window(self._map, self._hit, self._seen, i0, j0, float(time),
+                      self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
+                      map_occ, sensor, occ)
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)
         return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,
                       origin=((i0 - self._pad - 0.5) * res, (j0 - self._pad - 0.5) * res),
                       resolution=res, cell0=(i0 - self._pad, j0 - self._pad), time=time)
 
-
-def _cut(a: np.ndarray, i0: int, j0: int, n: int, fill) -> np.ndarray:
-    """``a[i0:i0+n, j0:j0+n]`` as a new array, ``fill`` where it leaves ``a``."""
-    if 0 <= i0 and 0 <= j0 and i0 + n <= a.shape[0] and j0 + n <= a.shape[1]:
-        return a[i0:i0 + n, j0:j0 + n].copy()
-    out = np.full((n, n), fill, dtype=a.dtype)
-    si0, sj0 = max(i0, 0), max(j0, 0)
-    si1, sj1 = min(i0 + n, a.shape[0]), min(j0 + n, a.shape[1])
-    if si0 < si1 and sj0 < sj1:
-        out[si0 - i0:si1 - i0, sj0 - j0:sj1 - j0] = a[si0:si1, sj0:sj1]
-    return out

@@ -1,0 +1,107 @@
+"""Compiled kernels of the local grid (:mod:`core.localgrid`): laser insertion and window cut.
+
+A scan marks and clears a few thousand cells, a window is three 100 x 100 cuts: in NumPy
+these were some thirty small array operations a cycle, whose per-call overhead was most of
+their cost. The loops below (numba, ``cache=True``) do the same arithmetic, operation for
+operation (the trigonometry stays NumPy's, handed in), so their results are bit-identical.
+
+Cells are those of the grid's world lattice: point ``(x, y)`` is in cell
+``(floor(x / res + 0.5) + pad, floor(y / res + 0.5) + pad)``; points outside the arrays are
+dropped.
+
+>>> seen = np.full((4, 4), -np.inf)
+>>> mark_points(np.array([0.1, 9.0]), np.array([0.0, 0.0]), 0.1, 1, seen, 2.5)
+>>> seen[2, 1], int(np.isfinite(seen).sum())
+(2.5, 1)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def mark_points(px, py, res, pad, seen, time):  # pragma: no cover - compiled
+    """``seen[cell] = max(seen[cell], time)`` for the cell of every point ``(px[k], py[k])``."""
+    n, m = seen.shape
+    for k in range(px.shape[0]):
+        i = math.floor(px[k] / res + 0.5) + pad
+        j = math.floor(py[k] / res + 0.5) + pad
+        if 0 <= i < n and 0 <= j < m and not seen[i, j] >= time:
+            seen[i, j] = time
+
+
+@njit(cache=True, nogil=True)
+def laser_scan(ranges, ok, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear_range,
+               max_range, steps, res, pad, seen, time):  # pragma: no cover - compiled
+    """Insert one scan into ``seen``, as :meth:`core.localgrid.LocalGrid.add_laser` does.
+
+    ``ok`` marks the returns (finite, ``0 < r < max_range``), ``rx, ry`` the cosines and sines
+    of their beam angles (robot frame); ``bc, bs`` those of every other beam's world angle.
+    The robot is at ``(x, y)`` heading ``(c0, s0)``. First the cells every other beam passes
+    (``steps`` along it, up to its reach) forget their returns, then the returns are marked.
+    """
+    n, m = seen.shape
+    ox = x + offset * c0
+    oy = y + offset * s0
+    nsteps = steps.shape[0]
+    for b in range(bc.shape[0]):
+        r = ranges[2 * b]
+        # a return clears short of itself, no return (inf, >= max range) the whole range; a
+        # reading that says nothing (nan, <= 0) clears nothing
+        if math.isfinite(r) and r < max_range:
+            reach = r - clear_margin
+        else:
+            reach = clear_range
+        if math.isnan(r) or r <= 0:
+            reach = 0.0
+        reach = min(max(reach, 0.0), clear_range)
+        cb, sb = bc[b], bs[b]
+        for t in range(nsteps):
+            d = steps[t]
+            if not d <= reach:
+                break
+            i = math.floor((ox + cb * d) / res + 0.5) + pad
+            j = math.floor((oy + sb * d) / res + 0.5) + pad
+            if 0 <= i < n and 0 <= j < m:
+                seen[i, j] = -np.inf
+    k = 0
+    for b in range(ranges.shape[0]):
+        if not ok[b]:
+            continue
+        r = ranges[b]
+        px = offset + r * rx[k]
+        py = r * ry[k]
+        k += 1
+        wx = x + c0 * px - s0 * py
+        wy = y + s0 * px + c0 * py
+        i = math.floor(wx / res + 0.5) + pad
+        j = math.floor(wy / res + 0.5) + pad
+        if 0 <= i < n and 0 <= j < m and not seen[i, j] >= time:
+            seen[i, j] = time
+
+
+@njit(cache=True, nogil=True)
+def cut_window(grid_map, hit, seen, i0, j0, time, memory, laser_memory, map_occ, sensor,
+               occ):  # pragma: no cover - compiled
+    """The ``(n, n)`` window at ``(i0, j0)`` of the grid: ``map_occ``, ``sensor`` (a hit
+    younger than ``memory`` or a laser return younger than ``laser_memory``) and their union
+    ``occ``. Outside the grid nothing is occupied."""
+    n = occ.shape[0]
+    gn, gm = grid_map.shape
+    for a in range(n):
+        i = i0 + a
+        for b in range(n):
+            j = j0 + b
+            if 0 <= i < gn and 0 <= j < gm:
+                mo = grid_map[i, j]
+                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory
+            else:
+                mo = True
+                so = False
+            map_occ[a, b] = mo
+            sensor[a, b] = so
+            occ[a, b] = mo or so
