@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core import pathkernels as pk
 from core.frames import STOP, VelocityCommand
 from core.geometry import Pose
 from core.gradientconfig import GradientConfig
@@ -232,8 +233,7 @@ class GradientPlanner:
             cells = self._commit(win, cost, wave, cells, (ru, rv), goal_key)
         else:
             self._kept = None
-        path = np.column_stack(((win.cell0[0] + cells[:, 0]) * win.resolution,
-                                (win.cell0[1] + cells[:, 1]) * win.resolution))
+        path = (cells + np.asarray(win.cell0)) * win.resolution
         path.setflags(write=False)
 
         def result(cmd, direction=None):
@@ -279,26 +279,23 @@ class GradientPlanner:
         chosen = cells
         kept = self._kept
         if cfg.commitment > 0 and kept is not None and kept[0] == goal_key:
-            old = kept[1] - np.asarray(win.cell0)
             n, m = cost.shape
-            d2 = (old[:, 0] - robot[0]) ** 2 + (old[:, 1] - robot[1]) ** 2
-            k0 = int(np.argmin(d2))
-            tail = old[k0:]
-            if d2[k0] <= 2.0 and tail[:, 0].min() >= 0 and tail[:, 1].min() >= 0 and \
-                    tail[:, 0].max() < n and tail[:, 1].max() < m:
-                c = cost[tail[:, 0], tail[:, 1]]
+            # the way's point nearest the robot, and whether the way on from it is still free
+            # and ends on the field; its steps' costs (compiled, core.pathkernels)
+            terms = np.empty(kept[1].shape[0])
+            k0, d2, free = pk.old_way(kept[1], win.cell0[0], win.cell0[1], float(robot[0]),
+                                      float(robot[1]), cost, fld, terms)
+            if free:
+                tail = kept[1][k0:] - np.asarray(win.cell0)
                 end = fld[tail[-1, 0], tail[-1, 1]]
-                if np.isfinite(c).all() and math.isfinite(end):
-                    steps = np.hypot(*np.diff(tail, axis=0).T)
-                    along = float((steps * (1.0 + 0.5 * (c[:-1] + c[1:]))).sum())
-                    along += math.sqrt(d2[k0]) * (1.0 + float(c[0]))
-                    best = float(fld[cells[0, 0], cells[0, 1]])
-                    if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
-                        if end > 0.0:
-                            more = wave.path((int(tail[-1, 0]), int(tail[-1, 1])),
-                                             4 * (n + m))
-                            tail = np.vstack((tail, more[1:]))
-                        chosen = tail
+                along = float(terms[:tail.shape[0] - 1].sum())       # NumPy's own summation
+                along += math.sqrt(d2) * (1.0 + float(cost[tail[0, 0], tail[0, 1]]))
+                best = float(fld[cells[0, 0], cells[0, 1]])
+                if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
+                    if end > 0.0:
+                        more = wave.path((int(tail[-1, 0]), int(tail[-1, 1])), 4 * (n + m))
+                        tail = np.vstack((tail, more[1:]))
+                    chosen = tail
         self._kept = (goal_key, chosen + np.asarray(win.cell0))
         return chosen
 
@@ -306,14 +303,8 @@ class GradientPlanner:
     def _line_free(win: Window, cost: np.ndarray, a, b, zero: bool = False) -> bool:
         """Whether the cells on the straight line ``a``-``b`` (cell coordinates) are all finite
         (``zero``: all of cost zero); the line must stay inside the window."""
-        n, m = cost.shape
         length = math.hypot(b[0] - a[0], b[1] - a[1])
-        k = int(math.ceil(2.0 * length)) + 1
-        t = np.linspace(0.0, 1.0, k)
-        ii = np.rint(a[0] + t * (b[0] - a[0])).astype(np.int64)
-        jj = np.rint(a[1] + t * (b[1] - a[1])).astype(np.int64)
-        if ii.min() < 0 or jj.min() < 0 or ii.max() >= n or jj.max() >= m:
-            return False
-        c = cost[ii, jj]
-        return bool(np.all(c == 0.0)) if zero else bool(np.all(np.isfinite(c)))
+        k = int(math.ceil(2.0 * length)) + 1      # samples at linspace(0, 1, k)
+        return bool(pk.line_free(cost, float(a[0]), float(a[1]), float(b[0]), float(b[1]), k,
+                                 zero))
 

@@ -11,7 +11,7 @@ dropped.
 
 >>> seen = np.full((4, 4), -np.inf)
 >>> mark_points(np.array([0.1, 9.0]), np.array([0.0, 0.0]), 0.1, 1, seen, 2.5)
->>> seen[2, 1], int(np.isfinite(seen).sum())
+>>> float(seen[2, 1]), int(np.isfinite(seen).sum())
 (2.5, 1)
 """
 
@@ -105,3 +105,38 @@ def cut_window(grid_map, hit, seen, i0, j0, time, memory, laser_memory, map_occ,
             map_occ[a, b] = mo
             sensor[a, b] = so
             occ[a, b] = mo or so
+
+
+@njit(cache=True, nogil=True)
+def nearest_occupied(grid_map, hit, seen, i0, j0, n, time, memory, laser_memory, layer, cx0,
+                     cy0, res, x, y):  # pragma: no cover - compiled
+    """The least squared distance (m^2) from ``(x, y)`` to the square of an occupied cell of
+    the ``(n, n)`` window at ``(i0, j0)`` (world lattice cell ``(cx0, cy0)``), as
+    :meth:`core.localgrid.Window.nearest_obstacle` measures it; ``layer`` 0: all, 1: map,
+    2: sensor. ``inf`` when none is occupied."""
+    gn, gm = grid_map.shape
+    h = 0.5 * res
+    best = np.inf
+    for a in range(n):
+        i = i0 + a
+        for b in range(n):
+            j = j0 + b
+            if 0 <= i < gn and 0 <= j < gm:
+                mo = grid_map[i, j]
+                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory
+            else:
+                mo = True
+                so = False
+            if layer == 0:
+                o = mo or so
+            elif layer == 1:
+                o = mo
+            else:
+                o = so
+            if o:
+                dx = max(abs((cx0 + a) * res - x) - h, 0.0)
+                dy = max(abs((cy0 + b) * res - y) - h, 0.0)
+                d2 = dx * dx + dy * dy
+                if d2 < best:
+                    best = d2
+    return best

@@ -397,8 +397,8 @@ class LocalGrid:
         They last ``memory_s``; laser scans do not clear them.
         """
         pts = np.asarray(xy, dtype=float).reshape(-1, 2)
-        ix, iy = _cells(pts, self._origin, self.config.resolution, self._hit.shape, self._pad)
-        self._hit[ix, iy] = np.maximum(self._hit[ix, iy], time)
+        gk.mark_points(pts[:, 0], pts[:, 1], self.config.resolution, self._pad, self._hit,
+                       float(time))
 
     def add_laser(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Add a laser scan taken at ``pose`` (map frame) and simulated ``time``.
@@ -484,9 +484,17 @@ class LocalGrid:
         The blocked-waypoint test on the whole grid, not only the current window.
         """
         res = self.config.resolution
+        layer = {"all": 0, "map": 1, "sensor": 2}.get(which)
+        if layer is None:
+            raise ValueError(f"which must be 'all', 'map' or 'sensor', got {which!r}")
         k = int(math.ceil(radius / res)) + 1
-        win = self._cut_window(self._index(x), self._index(y), 2 * k + 1, self.time)
-        return win.circle_occupied(x, y, radius, which)
+        n = 2 * k + 1
+        i0, j0 = self._index(x) - n // 2, self._index(y) - n // 2
+        # Window.circle_occupied of the (n, n) window there, without cutting it
+        d2 = gk.nearest_occupied(self._map, self._hit, self._seen, i0, j0, n, float(self.time),
+                                 self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
+                                 layer, i0 - self._pad, j0 - self._pad, res, float(x), float(y))
+        return math.sqrt(d2) <= radius
 
     def window(self, centre: tuple[float, float], time: float) -> Window:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
@@ -504,9 +512,7 @@ class LocalGrid:
     def _cut_window(self, ci: int, cj: int, n: int, time: float) -> Window:
         res = self.config.resolution
         i0, j0 = ci - n // 2, cj - n // 2
-        map_occ = np.empty((n, n), dtype=bool)
-        sensor = np.empty((n, n), dtype=bool)
-        occ = np.empty((n, n), dtype=bool)
+        map_occ, sensor, occ = np.empty((3, n, n), dtype=bool)
         gk.cut_window(self._map, self._hit, self._seen, i0, j0, float(time),
                       self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
                       map_occ, sensor, occ)

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from core import pathkernels as pk
 from core.frames import VelocityCommand
 from core.geometry import wrap_angle
 from core.gradientconfig import GradientConfig
@@ -34,22 +35,10 @@ def pull_string(cost: np.ndarray, start: tuple[float, float], path: np.ndarray) 
     >>> pull_string(cost, (0.0, 0.0), np.array([[0, 0], [1, 1], [1, 2], [1, 3], [2, 4]]))
     3
     """
-    k = path.shape[0] - 1
-    if k < 1:
+    if path.shape[0] < 2:
         return 0
-    n, m = cost.shape
-    ends = path[1:].astype(float)
-    span = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).max()
-    t = np.linspace(0.0, 1.0, int(math.ceil(2.0 * span)) + 2)
-    su = start[0] + t[None, :] * (ends[:, 0:1] - start[0])
-    sv = start[1] + t[None, :] * (ends[:, 1:2] - start[1])
-    ii = np.clip(np.rint(su).astype(np.int64), 0, n - 1)
-    jj = np.clip(np.rint(sv).astype(np.int64), 0, m - 1)
-    seg = cost[ii, jj].max(axis=1)
-    way = np.maximum.accumulate(cost[path[:, 0], path[:, 1]])[1:]
-    ok = np.isfinite(seg) & (seg <= way + 1e-9)
-    hits = np.flatnonzero(ok)
-    return int(hits[-1]) + 1 if hits.size else 0
+    return int(pk.pull_string(np.ascontiguousarray(cost, dtype=float), float(start[0]),
+                              float(start[1]), np.ascontiguousarray(path, dtype=np.int64)))
 
 
 # --------------------------------------------------------------------------- commands
@@ -60,10 +49,10 @@ def clearance_at(win: Window, x: float, y: float, reach: float) -> float:
     u, v = win.to_cell(x, y)
     k = int(math.ceil(reach / win.resolution))
     i0, j0 = max(round(u) - k, 0), max(round(v) - k, 0)
-    ii, jj = np.nonzero(win.occ[i0:round(u) + k + 1, j0:round(v) + k + 1])
-    if ii.size == 0:
+    i1, j1 = min(max(round(u) + k + 1, 0), n), min(max(round(v) + k + 1, 0), m)
+    d2 = pk.nearest_occupied_d2(win.occ, i0, i1, j0, j1, float(u), float(v))
+    if d2 == math.inf:
         return math.inf
-    d2 = ((ii + i0 - u) ** 2 + (jj + j0 - v) ** 2).min()
     d = math.sqrt(float(d2)) * win.resolution
     return d if d <= reach else math.inf
 
