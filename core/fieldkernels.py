@@ -15,11 +15,12 @@ SciPy ones:
   and are scanned in any order. The distances a shortest-path algorithm computes in floating
   point are the unique solution of ``d[v] = min_u fl(d[u] + w(u, v))`` (positive weights,
   monotone rounding), whatever the order of the scan; so they are SciPy's, bit for bit.
-- :func:`predecessors` derives the predecessors from the distances: SciPy keeps for each node
-  the first neighbour, in the order of the scan (increasing distance), that gave its final
-  distance (a later equal offer does not replace it). Where two neighbours at the same
-  distance give it, only the heap's order among equals decides; such a node is *ambiguous*
-  and the caller asks SciPy for the answer.
+- its predecessors are kept during the scan: SciPy keeps for each node the first neighbour,
+  in the order of its scan (increasing distance), that gave its final distance (a later
+  equal offer does not replace it), i.e. the nearest such neighbour. Where two neighbours at
+  the same distance give it, only the heap's order among equals decides; such a node is
+  *tied* and the caller asks SciPy for the answer (:class:`core.wavefront.Wavefront`).
+- :func:`descend` follows the predecessors from a cell to the goal.
 
 Arrays are ``(n, m)`` indexed ``[i, j]``; node ``i * m + j`` is cell ``(i, j)``; the 8
 directions are :data:`core.wavefront.OFFSETS`. Weights are those of
@@ -122,25 +123,43 @@ def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pr
     and the predecessors SciPy keeps into ``pred`` (flat indices, int32; ``-9999`` at the
     source and where ``dist`` is ``inf``).
 
-    ``tie[i, j]`` (read only where ``dist`` is finite) is set where two neighbours at the same
-    distance both gave the cell its distance: SciPy's choice between them depends on its heap.
-    ``nodes`` and ``nxt`` are work arrays of at least ``8 * n * m + 1`` int64 (the entries of
-    the buckets' lists). Returns the number of tied cells.
+    ``tie[i, j]`` (read only where ``dist`` is finite, but at the source) is set where two
+    neighbours at the same distance both gave the cell its distance: SciPy's choice between
+    them depends on its heap. ``nodes`` and ``nxt`` are work arrays of at least
+    ``8 * n * m + 1`` int64 (the entries of the buckets' lists). Returns the number of tied
+    cells. The scan runs on a copy of the grid framed by forbidden cells (no bounds tests).
     """
     n, m = cost.shape
-    half = np.empty((n, m))
+    W = m + 2
+    N = (n + 2) * W
+    half = np.empty(N)
+    state = np.zeros(N, dtype=np.uint8)             # 1: scanned
+    dd = np.empty(N)
     hmin = np.inf
     hmax = 0.0
+    for p in range(W):
+        half[p] = np.inf
+        half[N - W + p] = np.inf
+        dd[p] = np.inf
+        dd[N - W + p] = np.inf
     for i in range(n):
+        row = (i + 1) * W
+        half[row] = np.inf
+        half[row + W - 1] = np.inf
+        dd[row] = np.inf
+        dd[row + W - 1] = np.inf
         for j in range(m):
             h = 0.5 + 0.5 * cost[i, j]
-            half[i, j] = h
-            dist[i, j] = np.inf
+            half[row + j + 1] = h
+            dd[row + j + 1] = np.inf
             pred[i, j] = -9999
             if h < np.inf and h > hmax:
                 hmax = h
             if h < hmin:
                 hmin = h
+    off = np.empty(8, dtype=np.int64)               # the OFFSETS in the framed grid
+    for d in range(8):
+        off[d] = _DI[d] * W + _DJ[d]
     smin = step_res[0]
     smax = step_res[0]
     for d in range(8):
@@ -150,13 +169,19 @@ def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pr
     width = 0.5 * (2.0 * hmin * smin) * (1.0 - 1e-9)
     if not (width > 0.0 and width < np.inf):
         width = 0.5 * smin
+    inv = 1.0 / width
     # every offer lands less than nb buckets after the one being scanned: a circular list
-    nb = int((2.0 * hmax * smax) / width) + 3
+    need = int((2.0 * hmax * smax) * inv) + 3
+    nb = 1
+    while nb < need:
+        nb *= 2
+    mask = nb - 1
     head = np.full(nb, -1, dtype=np.int64)
-    scanned = np.zeros((n, m), dtype=np.bool_)
-    source = gi * m + gj
-    dist[gi, gj] = 0.0
-    nodes[0] = gi * m + gj
+    src = (gi + 1) * W + gj + 1
+    dd[src] = 0.0
+    ppred = np.empty(N, dtype=np.int64)          # read only once offered
+    ptie = np.empty(N, dtype=np.bool_)
+    nodes[0] = src
     nxt[0] = -1
     head[0] = 0
     free = 1
@@ -164,53 +189,60 @@ def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pr
     ties = 0
     k = 0
     while pending > 0:
-        slot = k % nb
+        slot = k & mask
         e = head[slot]
         head[slot] = -1
         while e >= 0:
             pending -= 1
-            node = nodes[e]
+            u = nodes[e]
             e = nxt[e]
-            i = node // m
-            j = node - i * m
-            if scanned[i, j]:
+            if state[u] == 1:
                 continue
-            scanned[i, j] = True
-            if node != source and tie[i, j]:
+            state[u] = 1
+            if u != src and ptie[u]:
                 ties += 1
-            du = dist[i, j]
-            hu = half[i, j]
+            du = dd[u]
+            hu = half[u]
             if not hu < np.inf:
                 continue
             for d in range(8):
-                a = i + _DI[d]
-                b = j + _DJ[d]
-                if a < 0 or a >= n or b < 0 or b >= m or scanned[a, b]:
+                v = u + off[d]
+                if state[v] == 1:
                     continue
-                nv = du + (hu + half[a, b]) * step_res[d]
+                nv = du + (hu + half[v]) * step_res[d]
                 if not (nv <= limit and nv < np.inf):
                     continue
-                if nv < dist[a, b]:
-                    dist[a, b] = nv
-                    pred[a, b] = node
-                    tie[a, b] = False
-                    s = int(nv / width) % nb
-                    nodes[free] = a * m + b
+                dv = dd[v]
+                if nv < dv:
+                    dd[v] = nv
+                    ppred[v] = u
+                    ptie[v] = False
+                    s = int(nv * inv) & mask
+                    nodes[free] = v
                     nxt[free] = head[s]
                     head[s] = free
                     free += 1
                     pending += 1
-                elif nv == dist[a, b]:
+                elif nv == dv:
                     # SciPy keeps the first offer of the final distance in the order of its
                     # scan, which is by increasing distance: the nearest neighbour's
-                    q = pred[a, b]
-                    kept = dist[q // m, q - (q // m) * m]
+                    kept = dd[ppred[v]]
                     if du < kept:
-                        pred[a, b] = node
-                        tie[a, b] = False
+                        ppred[v] = u
+                        ptie[v] = False
                     elif du == kept:
-                        tie[a, b] = True
+                        ptie[v] = True
         k += 1
+    for i in range(n):
+        row = (i + 1) * W
+        for j in range(m):
+            p = row + j + 1
+            dist[i, j] = dd[p]
+            if state[p] == 1 and p != src:
+                q = ppred[p]
+                qi = q // W - 1
+                pred[i, j] = qi * m + (q - (qi + 1) * W - 1)
+                tie[i, j] = ptie[p]
     return ties
 
 
