@@ -3,7 +3,8 @@
 Prints:
 - the navigator's time per 100 ms cycle over the whole tour 2..10 (median, 99th percentile, max),
   as wall time and as CPU time of the thread (less disturbed by other processes),
-- the real-time factor of that tour headless, simulator included,
+- the real-time factor of that tour headless, simulator included (by wall time and by the
+  process's CPU time, which a machine shared with other work disturbs less), next to its goal,
 - success rate, mean and worst final error over nominal GoTo runs (every station, several seeds).
 
 - with ``--digest``: a SHA-256 of every navigator output (and simulator truth) over the tour
@@ -14,7 +15,8 @@ Prints:
   so two versions of the code compare on equal terms (run it with each on ``PYTHONPATH``,
   on a recording both can read); best and mean of ``--passes`` passes.
 
-Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--digest] [--replay FILE [--passes K]]``
+Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--digest]
+[--replay FILE [--passes K]]``
 """
 
 from __future__ import annotations
@@ -33,6 +35,8 @@ from robias_console.session import Session
 
 SCENARIOS = default_map_dir() / "scenarios"
 TOUR = list(range(2, 11))
+TOUR_GOALS = {"nominal": 300, "tour_mix": 200}
+"""Issue 15's goals for the tour's real-time factor, simulator included."""
 
 
 def timed_tour(scenario: str) -> None:
@@ -50,17 +54,19 @@ def timed_tour(scenario: str) -> None:
         return out
 
     nav.step = timed  # measure the navigator alone, inside the real session loop
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     results = [run_leg(session, s, max_time_s=600, on_error="resume") for s in TOUR]
-    wall = time.perf_counter() - t0
+    wall, spent = time.perf_counter() - t0, time.process_time() - c0
+    goal = TOUR_GOALS.get(scenario)
     print(f"tour 2..10 ({scenario}): {sum(r.ok for r in results)}/{len(results)} legs OK, "
-          f"{session.time:.0f} s simulated in {wall:.1f} s wall: "
-          f"{session.time / wall:.0f}x real time")
+          f"{session.time:.0f} s simulated in {wall:.1f} s wall, {spent:.2f} s CPU: "
+          f"{session.time / wall:.0f}x real time (wall), {session.time / spent:.0f}x (CPU)"
+          + (f"; goal >= {goal}x" if goal else ""))
     for what, values in (("wall", per_cycle), ("CPU", cpu)):
         ms = np.array(values) * 1e3
         print(f"  navigator per cycle over {ms.size} cycles ({what}): median "
-              f"{np.median(ms):.2f} ms, mean {ms.mean():.2f} ms, p99 {np.percentile(ms, 99):.2f} "
-              f"ms, max {ms.max():.2f} ms")
+              f"{np.median(ms):.3f} ms (goal <= 0.25), mean {ms.mean():.3f} ms, p99 "
+              f"{np.percentile(ms, 99):.3f} ms (goal <= 2), max {ms.max():.2f} ms")
 
 
 DIGEST_SCENARIOS = ("nominal", "tour_mix", "people", "obstacles", "corridor_blocked")
