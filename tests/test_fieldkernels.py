@@ -1,0 +1,95 @@
+"""The compiled fields (core/fieldkernels.py) are bit-identical to the SciPy computations they
+replace: the Euclidean distance transform, the intrinsic cost, Dijkstra's wavefront and its
+predecessors (issue 15: speed without a change of behaviour)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.ndimage import distance_transform_edt
+
+from core.gradientconfig import GradientConfig
+from core.wavefront import (
+    Wavefront,
+    cost_from_distance,
+    descent_path,
+    grid_graph,
+    intrinsic_cost,
+    navigation_function,
+    obstacle_distance,
+)
+
+RES = 0.1
+
+
+def scipy_distance(occ: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """obstacle_distance as it was: SciPy's distance transform."""
+    if not occ.any():
+        return np.full(occ.shape, np.inf)
+    d = distance_transform_edt(~occ) * RES
+    if margin:
+        d -= margin
+        np.maximum(d, 0.0, out=d)
+    return d
+
+
+def scipy_wavefront(cost: np.ndarray, goal: tuple[int, int], limit: float = np.inf):
+    """navigation_function as it was: scipy.sparse.csgraph.dijkstra on the grid graph."""
+    graph = grid_graph(cost.shape)
+    graph.set_weights(cost, RES)
+    return graph.distances(goal[0] * cost.shape[1] + goal[1], limit, True)
+
+
+def occupancies(count: int, seed: int):
+    """Random windows: scattered cells and wall pieces, some empty, some crowded."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        n, m = (int(v) for v in rng.integers(4, 70, 2))
+        occ = rng.random((n, m)) < rng.choice([0.0, 0.005, 0.03, 0.15, 0.4])
+        for _ in range(int(rng.integers(0, 4))):
+            i, j = int(rng.integers(0, n)), int(rng.integers(0, m))
+            occ[i, j:j + int(rng.integers(1, m))] = True
+        yield rng, occ
+
+
+def test_obstacle_distance_is_scipys_distance_transform_bit_for_bit():
+    for _, occ in occupancies(150, 1):
+        for margin in (0.0, 0.05):
+            assert np.array_equal(obstacle_distance(occ, RES, margin), scipy_distance(occ, margin))
+
+
+def test_intrinsic_cost_is_the_cost_of_scipys_distances_bit_for_bit():
+    for cfg in (GradientConfig(), GradientConfig(distance_margin=0.05, safe_distance=0.9)):
+        for _, occ in occupancies(150, 2):
+            ours = intrinsic_cost(occ, RES, cfg)
+            theirs = cost_from_distance(scipy_distance(occ, cfg.distance_margin), cfg)
+            assert np.array_equal(ours, theirs)
+
+
+@pytest.mark.parametrize("bounded", [False, True], ids=["whole", "limited"])
+def test_wavefront_field_and_predecessors_are_scipys_bit_for_bit(bounded):
+    for rng, occ in occupancies(120, 3):
+        cost = intrinsic_cost(occ, RES, GradientConfig())
+        free = np.argwhere(np.isfinite(cost))
+        goal = tuple(int(v) for v in free[rng.integers(len(free))]) if len(free) else (0, 0)
+        limit = float(rng.uniform(0.3, 6.0)) if bounded else np.inf
+        field, pred = navigation_function(cost, goal, RES, limit, return_predecessors=True)
+        their_field, their_pred = scipy_wavefront(cost, goal, limit)
+        assert np.array_equal(field, their_field)
+        way = np.isfinite(field)
+        assert np.array_equal(pred[way], their_pred[way])
+        assert (pred[~way] < 0).all()
+
+
+def test_a_descent_through_tied_cells_takes_scipys_predecessors():
+    """Behind a forbidden cell on the axis through the goal the ways around it on either side
+    cost the same, bit for bit: the cell behind it has two neighbours at the same distance
+    offering it, and which one SciPy keeps depends on its heap (here not the scan's first)."""
+    cost = np.zeros((7, 7))
+    cost[3, 1] = np.inf
+    wave = Wavefront(cost, (3, 3), RES)
+    assert wave.ties > 0
+    _, their_pred = scipy_wavefront(cost, (3, 3))
+    assert np.array_equal(wave.path((3, 0)), descent_path(their_pred, (3, 0)))
+    way = np.isfinite(wave.field)
+    assert np.array_equal(wave.resolved_predecessors()[way], their_pred[way])
