@@ -1,0 +1,168 @@
+"""The compiled local-grid and planner kernels (core/gridkernels.py, core/pathkernels.py) give
+the answers of the NumPy code they replace, bit for bit (issue 15). The former NumPy versions
+are kept here as the specification."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from core.frames import LASER_ANGLES
+from core.geometry import Pose
+from core.gradient import GradientPlanner
+from core.localgrid import GridConfig, LocalGrid, laser_points
+from core.steering import clearance_at, pull_string
+from core.world import parse_world
+from tests.scanhelpers import cast_scan
+
+WORLD = parse_world("width 8000\nheight 6000\n0 0 8000 0\n0 6000 8000 6000\n0 0 0 6000\n"
+                    "8000 0 8000 6000\n3000 0 3000 2500\n3000 3500 3000 6000\n"
+                    "5200 2000 6100 2000\n")
+
+
+def scan(pose: Pose) -> np.ndarray:
+    return cast_scan(pose.x, pose.y, pose.theta, WORLD.segments)
+
+
+def numpy_add_laser(grid: LocalGrid, ranges: np.ndarray, pose: Pose, time: float) -> None:
+    """LocalGrid.add_laser as it was, on the grid's laser memory."""
+    cfg = grid.config
+    r = np.asarray(ranges, dtype=float)
+    pts = laser_points(r, pose, cfg.laser_offset, cfg.laser_max_range)
+    with np.errstate(invalid="ignore"):
+        reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range),
+                         r - cfg.laser_clear_margin, cfg.laser_clear_range)
+        reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
+    reach = np.clip(reach, 0.0, cfg.laser_clear_range)
+    step = 0.75 * cfg.resolution
+    d = np.arange(step, cfg.laser_clear_range + step, step)
+    reach = reach[::2]
+    inside = d[None, :] <= reach[:, None]
+    seen, pad, res = grid._seen, grid._pad, cfg.resolution
+
+    def cells(p):
+        ix = np.floor(p[:, 0] / res + 0.5).astype(np.int64) + pad
+        iy = np.floor(p[:, 1] / res + 0.5).astype(np.int64) + pad
+        ok = (ix >= 0) & (ix < seen.shape[0]) & (iy >= 0) & (iy < seen.shape[1])
+        return ix[ok], iy[ok]
+
+    if inside.any():
+        ang = pose.theta + LASER_ANGLES[::2]
+        c, sn = np.cos(ang), np.sin(ang)
+        ox = pose.x + cfg.laser_offset * math.cos(pose.theta)
+        oy = pose.y + cfg.laser_offset * math.sin(pose.theta)
+        passed = np.column_stack(((ox + c[:, None] * d[None, :])[inside],
+                                  (oy + sn[:, None] * d[None, :])[inside]))
+        ix, iy = cells(passed)
+        seen[ix, iy] = -np.inf
+    ix, iy = cells(pts)
+    seen[ix, iy] = np.maximum(seen[ix, iy], time)
+
+
+def poses(count: int, seed: int):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        yield rng, Pose(float(rng.uniform(0.5, 7.5)), float(rng.uniform(0.5, 5.5)),
+                        float(rng.uniform(-math.pi, math.pi)))
+
+
+def test_laser_insertion_marks_and_clears_the_cells_the_numpy_code_did():
+    cfg = GridConfig(laser_offset=0.1)
+    ours, theirs = LocalGrid(WORLD, cfg), LocalGrid(WORLD, cfg)
+    for k, (rng, pose) in enumerate(poses(40, 5)):
+        ranges = scan(pose)
+        ranges[rng.random(ranges.size) < 0.05] = np.nan          # readings that say nothing
+        ranges[rng.random(ranges.size) < 0.05] = 0.0
+        ranges[rng.random(ranges.size) < 0.05] = np.inf           # no return
+        ours.add_laser(ranges, pose, 0.2 * k)
+        numpy_add_laser(theirs, ranges, pose, 0.2 * k)
+        assert np.array_equal(ours._seen, theirs._seen)
+
+
+def test_window_and_occupied_near_agree_with_a_cut_window():
+    grid = LocalGrid(WORLD, GridConfig(size_m=4.0))
+    layers_differ = 0
+    for k, (rng, pose) in enumerate(poses(30, 6)):
+        grid.add_laser(scan(pose), pose, 0.2 * k)
+        grid.add_points(rng.uniform(0.0, 8.0, (5, 2)), 0.2 * k)
+        grid.time = 0.2 * k
+        win = grid.window((pose.x, pose.y), grid.time)
+        seen_young = (grid.time - grid._seen) < grid.config.laser_memory_s - 1e-9
+        hit_young = (grid.time - grid._hit) < grid.config.memory_s - 1e-9
+        i0, j0 = win.cell0[0] + grid._pad, win.cell0[1] + grid._pad
+        n = win.shape[0]
+        assert np.array_equal(win.map_occ, grid._map[i0:i0 + n, j0:j0 + n])
+        assert np.array_equal(win.sensor_occ, (seen_young | hit_young)[i0:i0 + n, j0:j0 + n])
+        assert np.array_equal(win.occ, win.map_occ | win.sensor_occ)
+        for radius in (0.3, 0.7):
+            x, y = float(rng.uniform(-0.5, 8.5)), float(rng.uniform(-0.5, 6.5))
+            k_ = int(math.ceil(radius / grid.config.resolution)) + 1
+            small = grid._cut_window(grid._index(x), grid._index(y), 2 * k_ + 1, grid.time)
+            answers = {which: grid.occupied_near(x, y, radius, which)
+                       for which in ("all", "map", "sensor")}
+            assert answers == {which: small.circle_occupied(x, y, radius, which)
+                               for which in answers}
+            layers_differ += len(set(answers.values())) > 1
+    assert layers_differ > 0
+
+
+def numpy_line_free(cost, a, b, zero):
+    n, m = cost.shape
+    k = int(math.ceil(2.0 * math.hypot(b[0] - a[0], b[1] - a[1]))) + 1
+    t = np.linspace(0.0, 1.0, k)
+    ii = np.rint(a[0] + t * (b[0] - a[0])).astype(np.int64)
+    jj = np.rint(a[1] + t * (b[1] - a[1])).astype(np.int64)
+    if ii.min() < 0 or jj.min() < 0 or ii.max() >= n or jj.max() >= m:
+        return False
+    c = cost[ii, jj]
+    return bool(np.all(c == 0.0)) if zero else bool(np.all(np.isfinite(c)))
+
+
+def numpy_pull_string(cost, start, path):
+    k = path.shape[0] - 1
+    if k < 1:
+        return 0
+    n, m = cost.shape
+    ends = path[1:].astype(float)
+    span = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).max()
+    t = np.linspace(0.0, 1.0, int(math.ceil(2.0 * span)) + 2)
+    su = start[0] + t[None, :] * (ends[:, 0:1] - start[0])
+    sv = start[1] + t[None, :] * (ends[:, 1:2] - start[1])
+    ii = np.clip(np.rint(su).astype(np.int64), 0, n - 1)
+    jj = np.clip(np.rint(sv).astype(np.int64), 0, m - 1)
+    seg = cost[ii, jj].max(axis=1)
+    way = np.maximum.accumulate(cost[path[:, 0], path[:, 1]])[1:]
+    hits = np.flatnonzero(np.isfinite(seg) & (seg <= way + 1e-9))
+    return int(hits[-1]) + 1 if hits.size else 0
+
+
+def test_line_of_sight_pulled_string_and_clearance_answer_as_the_numpy_code_did():
+    grid = LocalGrid(WORLD, GridConfig(size_m=6.0))
+    planner = GradientPlanner()
+    agreed = {True: 0, False: 0}
+    for _, (rng, pose) in enumerate(poses(40, 7)):
+        grid.add_laser(scan(pose), pose, 0.0)
+        res = planner.update(grid, pose, (float(rng.uniform(0.5, 7.5)), 3.0))
+        cost, win = res.cost, res.window
+        u, v = win.to_cell(pose.x, pose.y)
+        for _ in range(10):
+            b = (float(rng.uniform(-5, 65)), float(rng.uniform(-5, 65)))
+            for zero in (False, True):
+                want = numpy_line_free(cost, (u, v), b, zero)
+                assert GradientPlanner._line_free(win, cost, (u, v), b, zero) == want
+                agreed[want] += 1
+        cells = np.rint((res.path - np.asarray(win.centre(0, 0))) / win.resolution)
+        cells = cells.astype(np.int64)[:16]
+        assert pull_string(cost, (u, v), cells) == numpy_pull_string(cost, (u, v), cells)
+        for reach in (0.5, 1.5):
+            n = win.shape[0]
+            k = int(math.ceil(reach / win.resolution))
+            i0, j0 = max(round(u) - k, 0), max(round(v) - k, 0)
+            ii, jj = np.nonzero(win.occ[i0:round(u) + k + 1, j0:round(v) + k + 1])
+            want = math.inf
+            if ii.size:
+                d = math.sqrt(float(((ii + i0 - u) ** 2 + (jj + j0 - v) ** 2).min()))
+                want = d * win.resolution if d * win.resolution <= reach else math.inf
+            assert clearance_at(win, pose.x, pose.y, reach) == want, n
+    assert agreed[True] and agreed[False]
