@@ -265,3 +265,80 @@ def descend(pred, tie, start, max_steps, out):  # pragma: no cover - compiled
         out[count] = p
         count += 1
     return -count if crossed else count
+
+
+@njit(cache=True, nogil=True)
+def _mark(dirty, a0, a1, b0, b1):  # pragma: no cover - compiled
+    n, m = dirty.shape
+    for a in range(max(a0, 0), min(a1, n)):
+        for b in range(max(b0, 0), min(b1, m)):
+            dirty[a, b] = True
+
+
+@njit(cache=True, nogil=True)
+def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # pragma: no cover
+    """The intrinsic cost of ``occ`` into ``cost`` from the last window's: ``prev_occ`` and
+    ``prev_cost`` of the window ``(di, dj)`` cells back (new cell ``(a, b)`` was
+    ``(a + di, b + dj)``), recomputing only where something changed within reach.
+
+    ``table`` is :func:`core.wavefront.cost_table`'s: ``R * R + 1`` costs, the last one that
+    of every cell ``R`` or more cells from its nearest obstacle; so a cell's cost depends only
+    on the cells within ``R - 1`` of it (each axis). Cells within that of a changed cell, of
+    the cells that entered the window or of those that left it are recomputed, exactly (the
+    squared distance capped at ``R * R``), the others keep their last cost. Returns False,
+    leaving ``cost`` undefined, when more than ``max_changed`` cells of the overlap changed.
+    """
+    n, m = occ.shape
+    big_r = int(np.sqrt(table.shape[0] - 1.0) + 0.5)
+    cap = big_r * big_r
+    r = big_r - 1
+    dirty = np.zeros((n, m), dtype=np.bool_)
+    # the cells that left the window (just past one side) and those that came in (the other)
+    if di > 0:
+        _mark(dirty, 0, r, 0, m)
+        _mark(dirty, n - di - r, n, 0, m)
+    elif di < 0:
+        _mark(dirty, n - r, n, 0, m)
+        _mark(dirty, 0, -di + r, 0, m)
+    if dj > 0:
+        _mark(dirty, 0, n, 0, r)
+        _mark(dirty, 0, n, m - dj - r, m)
+    elif dj < 0:
+        _mark(dirty, 0, n, m - r, m)
+        _mark(dirty, 0, n, 0, -dj + r)
+    changed = 0
+    for a in range(max(0, -di), min(n, n - di)):
+        for b in range(max(0, -dj), min(m, m - dj)):
+            if occ[a, b] != prev_occ[a + di, b + dj]:
+                changed += 1
+                if changed > max_changed:
+                    return False
+                _mark(dirty, a - r, a + r + 1, b - r, b + r + 1)
+    # horizontal distance (along j) to the row's nearest occupied cell, capped at big_r
+    g = np.empty((n, m), dtype=np.int64)
+    for a in range(n):
+        last = -big_r
+        for b in range(m):
+            if occ[a, b]:
+                last = b
+            g[a, b] = min(b - last, big_r)
+        last = m + big_r
+        for b in range(m - 1, -1, -1):
+            if occ[a, b]:
+                last = b
+            if last - b < g[a, b]:
+                g[a, b] = last - b
+    for a in range(n):
+        for b in range(m):
+            if not dirty[a, b]:
+                cost[a, b] = prev_cost[a + di, b + dj]
+                continue
+            best = cap
+            for q in range(max(a - r, 0), min(a + r + 1, n)):
+                gq = g[q, b]
+                if gq < big_r:
+                    s = (q - a) * (q - a) + gq * gq
+                    if s < best:
+                        best = s
+            cost[a, b] = table[best]
+    return True

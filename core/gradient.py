@@ -29,7 +29,7 @@ from core.geometry import Pose
 from core.gradientconfig import GradientConfig
 from core.localgrid import LocalGrid, Window
 from core.steering import clearance_at, clearance_speed, heading_command, pull_string
-from core.wavefront import Wavefront, descent_direction, intrinsic_cost
+from core.wavefront import Wavefront, descent_direction, intrinsic_cost, updated_cost
 
 _SQRT2 = math.sqrt(2.0)
 
@@ -125,7 +125,12 @@ class GradientPlanner:
         if c is not None and c[0] == win.cell0 and c[1].shape == win.occ.shape and \
                 np.array_equal(c[1], win.occ):
             return c[2], True
-        cost = intrinsic_cost(win.occ, win.resolution, self.config)
+        cost = None
+        if c is not None:      # the last window's cost, redone only near what changed
+            shift = (win.cell0[0] - c[0][0], win.cell0[1] - c[0][1])
+            cost = updated_cost(c[1], c[2], shift, win.occ, win.resolution, self.config)
+        if cost is None:
+            cost = intrinsic_cost(win.occ, win.resolution, self.config)
         cost.setflags(write=False)
         return cost, False
 

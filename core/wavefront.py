@@ -100,6 +100,36 @@ def intrinsic_cost(occ: np.ndarray, cell: float,
     return cost
 
 
+def updated_cost(prev_occ: np.ndarray, prev_cost: np.ndarray, shift: tuple[int, int],
+                 occ: np.ndarray, cell: float, config: GradientConfig,
+                 max_changed: int = 32) -> np.ndarray | None:
+    """:func:`intrinsic_cost` of ``occ``, bit for bit, from that of the last window.
+
+    ``prev_occ`` and ``prev_cost`` are the occupancy and cost of the last window, ``shift``
+    the lattice cells from it to this one (``cell0`` now less ``cell0`` then). Only the cells
+    near what changed are recomputed (:func:`core.fieldkernels.cost_update`). ``None`` when
+    the windows differ in shape, lie far apart or more than ``max_changed`` cells changed:
+    then the whole transform is cheaper.
+
+    >>> occ = np.zeros((40, 40), dtype=bool); occ[20, 5:30] = True
+    >>> cfg = GradientConfig()
+    >>> before = intrinsic_cost(occ, 0.1, cfg)
+    >>> now = occ.copy(); now[3, 3] = True
+    >>> bool(np.array_equal(updated_cost(occ, before, (0, 0), now, 0.1, cfg),
+    ...                     intrinsic_cost(now, 0.1, cfg)))
+    True
+    """
+    n, m = occ.shape
+    di, dj = int(shift[0]), int(shift[1])
+    if prev_occ.shape != occ.shape or abs(di) > n // 4 or abs(dj) > m // 4:
+        return None
+    cost = np.empty((n, m))
+    if not fk.cost_update(prev_occ, prev_cost, di, dj, np.ascontiguousarray(occ, dtype=bool),
+                          cost_table(float(cell), config), int(max_changed), cost):
+        return None
+    return cost
+
+
 @functools.lru_cache(maxsize=16)
 def cost_table(cell: float, config: GradientConfig) -> np.ndarray:
     """The intrinsic cost of a cell ``k`` squared cells from its nearest obstacle, ``[k]``.

@@ -17,6 +17,7 @@ from core.wavefront import (
     intrinsic_cost,
     navigation_function,
     obstacle_distance,
+    updated_cost,
 )
 
 RES = 0.1
@@ -93,3 +94,31 @@ def test_a_descent_through_tied_cells_takes_scipys_predecessors():
     assert np.array_equal(wave.path((3, 0)), descent_path(their_pred, (3, 0)))
     way = np.isfinite(wave.field)
     assert np.array_equal(wave.resolved_predecessors()[way], their_pred[way])
+
+
+def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit():
+    """Windows cut from a floor as a robot moves (shifts of a cell or two) while a few cells
+    change: the incremental cost equals the transform of the whole window."""
+    rng = np.random.default_rng(4)
+    floor = rng.random((140, 140)) < 0.01
+    floor[70, 10:120] = True
+    floor[20:90, 50] = True
+    cfg = GradientConfig()
+    n = 60
+    i0, j0 = 30, 30
+    occ = floor[i0:i0 + n, j0:j0 + n].copy()
+    cost = intrinsic_cost(occ, RES, cfg)
+    updated = 0
+    for _ in range(60):
+        di, dj = (int(v) for v in rng.integers(-2, 3, 2))
+        i0, j0 = i0 + di, j0 + dj
+        for _ in range(int(rng.integers(0, 4))):          # someone walks, a reading flickers
+            floor[rng.integers(0, 140), rng.integers(0, 140)] ^= True
+        now = floor[i0:i0 + n, j0:j0 + n].copy()
+        new = updated_cost(occ, cost, (di, dj), now, RES, cfg)
+        whole = intrinsic_cost(now, RES, cfg)
+        if new is not None:
+            updated += 1
+            assert np.array_equal(new, whole)
+        occ, cost = now, whole
+    assert updated > 50
