@@ -108,32 +108,16 @@ def cut_window(grid_map, hit, seen, i0, j0, time, memory, laser_memory, map_occ,
 
 
 @njit(cache=True, nogil=True)
-def nearest_occupied(grid_map, hit, seen, i0, j0, n, time, memory, laser_memory, layer, cx0,
-                     cy0, res, x, y):  # pragma: no cover - compiled
-    """The least squared distance (m^2) from ``(x, y)`` to the square of an occupied cell of
-    the ``(n, n)`` window at ``(i0, j0)`` (world lattice cell ``(cx0, cy0)``), as
-    :meth:`core.localgrid.Window.nearest_obstacle` measures it; ``layer`` 0: all, 1: map,
-    2: sensor. ``inf`` when none is occupied."""
-    gn, gm = grid_map.shape
+def nearest_square_d2(layer, cx0, cy0, res, x, y):  # pragma: no cover - compiled
+    """The least squared distance (m^2) from ``(x, y)`` to the square of a ``True`` cell of
+    ``layer``, a window whose cell ``(0, 0)`` is world lattice cell ``(cx0, cy0)``, as
+    :meth:`core.localgrid.Window.nearest_obstacle` measures it; ``inf`` when none is."""
+    n, m = layer.shape
     h = 0.5 * res
     best = np.inf
     for a in range(n):
-        i = i0 + a
-        for b in range(n):
-            j = j0 + b
-            if 0 <= i < gn and 0 <= j < gm:
-                mo = grid_map[i, j]
-                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory
-            else:
-                mo = True
-                so = False
-            if layer == 0:
-                o = mo or so
-            elif layer == 1:
-                o = mo
-            else:
-                o = so
-            if o:
+        for b in range(m):
+            if layer[a, b]:
                 dx = max(abs((cx0 + a) * res - x) - h, 0.0)
                 dy = max(abs((cy0 + b) * res - y) - h, 0.0)
                 d2 = dx * dx + dy * dy

@@ -190,15 +190,9 @@ class Window:
 
         ``inf`` when no cell of the chosen layer is occupied in the window.
         """
-        ii, jj = np.nonzero(self._layer(which))
-        if ii.size == 0:
-            return math.inf
-        h = 0.5 * self.resolution
-        cx = (self.cell0[0] + ii) * self.resolution
-        cy = (self.cell0[1] + jj) * self.resolution
-        dx = np.maximum(np.abs(cx - x) - h, 0.0)
-        dy = np.maximum(np.abs(cy - y) - h, 0.0)
-        return float(np.sqrt((dx * dx + dy * dy).min()))
+        d2 = gk.nearest_square_d2(self._layer(which), self.cell0[0], self.cell0[1],
+                                  self.resolution, float(x), float(y))
+        return math.sqrt(d2)
 
     def circle_occupied(self, x: float, y: float, radius: float, which: str = "all") -> bool:
         """Whether any occupied cell touches the circle of ``radius`` (m) around ``(x, y)``.
@@ -484,17 +478,9 @@ class LocalGrid:
         The blocked-waypoint test on the whole grid, not only the current window.
         """
         res = self.config.resolution
-        layer = {"all": 0, "map": 1, "sensor": 2}.get(which)
-        if layer is None:
-            raise ValueError(f"which must be 'all', 'map' or 'sensor', got {which!r}")
         k = int(math.ceil(radius / res)) + 1
-        n = 2 * k + 1
-        i0, j0 = self._index(x) - n // 2, self._index(y) - n // 2
-        # Window.circle_occupied of the (n, n) window there, without cutting it
-        d2 = gk.nearest_occupied(self._map, self._hit, self._seen, i0, j0, n, float(self.time),
-                                 self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
-                                 layer, i0 - self._pad, j0 - self._pad, res, float(x), float(y))
-        return math.sqrt(d2) <= radius
+        win = self._cut_window(self._index(x), self._index(y), 2 * k + 1, self.time)
+        return win.circle_occupied(x, y, radius, which)
 
     def window(self, centre: tuple[float, float], time: float) -> Window:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.

@@ -80,7 +80,18 @@ def test_laser_insertion_marks_and_clears_the_cells_the_numpy_code_did():
         assert np.array_equal(ours._seen, theirs._seen)
 
 
-def test_window_and_occupied_near_agree_with_a_cut_window():
+def numpy_nearest_obstacle(win, layer: np.ndarray, x: float, y: float) -> float:
+    """Window.nearest_obstacle as it was."""
+    ii, jj = np.nonzero(layer)
+    if ii.size == 0:
+        return math.inf
+    h = 0.5 * win.resolution
+    dx = np.maximum(np.abs((win.cell0[0] + ii) * win.resolution - x) - h, 0.0)
+    dy = np.maximum(np.abs((win.cell0[1] + jj) * win.resolution - y) - h, 0.0)
+    return float(np.sqrt((dx * dx + dy * dy).min()))
+
+
+def test_window_cut_and_nearest_obstacle_agree_with_the_numpy_code():
     grid = LocalGrid(WORLD, GridConfig(size_m=4.0))
     layers_differ = 0
     for k, (rng, pose) in enumerate(poses(30, 6)):
@@ -95,15 +106,15 @@ def test_window_and_occupied_near_agree_with_a_cut_window():
         assert np.array_equal(win.map_occ, grid._map[i0:i0 + n, j0:j0 + n])
         assert np.array_equal(win.sensor_occ, (seen_young | hit_young)[i0:i0 + n, j0:j0 + n])
         assert np.array_equal(win.occ, win.map_occ | win.sensor_occ)
-        for radius in (0.3, 0.7):
+        for _ in range(3):
             x, y = float(rng.uniform(-0.5, 8.5)), float(rng.uniform(-0.5, 6.5))
-            k_ = int(math.ceil(radius / grid.config.resolution)) + 1
-            small = grid._cut_window(grid._index(x), grid._index(y), 2 * k_ + 1, grid.time)
-            answers = {which: grid.occupied_near(x, y, radius, which)
-                       for which in ("all", "map", "sensor")}
-            assert answers == {which: small.circle_occupied(x, y, radius, which)
-                               for which in answers}
-            layers_differ += len(set(answers.values())) > 1
+            small = grid._cut_window(grid._index(x), grid._index(y), 15, grid.time)
+            near = {}
+            for which, layer in (("all", small.occ), ("map", small.map_occ),
+                                 ("sensor", small.sensor_occ)):
+                near[which] = small.nearest_obstacle(x, y, which)
+                assert near[which] == numpy_nearest_obstacle(small, layer, x, y)
+            layers_differ += len(set(near.values())) > 1
     assert layers_differ > 0
 
 
