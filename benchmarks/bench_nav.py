@@ -15,7 +15,7 @@ Prints:
   so two versions of the code compare on equal terms (run it with each on ``PYTHONPATH``,
   on a recording both can read); best and mean of ``--passes`` passes.
 
-Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick] [--digest]
+Usage: ``python benchmarks/bench_nav.py [--seeds N] [--quick | --tours] [--digest]
 [--replay FILE [--passes K]]``
 """
 
@@ -145,6 +145,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds for the nominal runs")
     ap.add_argument("--quick", action="store_true", help="only the nominal tour timing")
+    ap.add_argument("--tours", action="store_true",
+                    help="only the timings of the nominal and tour_mix tours (no GoTo runs)")
     ap.add_argument("--digest", action="store_true",
                     help="only the bit-identity digests of the closed-loop tours")
     ap.add_argument("--replay", type=Path, metavar="FILE",
@@ -168,7 +170,8 @@ def main() -> None:
     timed_tour("nominal")
     if not args.quick:
         timed_tour("tour_mix")
-        nominal_quality(args.seeds)
+        if not args.tours:
+            nominal_quality(args.seeds)
 
 
 if __name__ == "__main__":
