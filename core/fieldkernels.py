@@ -118,45 +118,45 @@ def cost_of_squared(sq, table, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pragma: no cover
-    """Cheapest path costs from cell ``(gi, gj)`` into ``dist`` (``inf``: none within ``limit``),
-    and the predecessors SciPy keeps into ``pred`` (flat indices, int32; ``-9999`` at the
-    source and where ``dist`` is ``inf``).
+def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # pragma: no cover
+    """Cheapest path costs from cell ``(gi, gj)``, and the predecessors SciPy keeps.
 
-    ``tie[i, j]`` (read only where ``dist`` is finite, but at the source) is set where two
+    The costs go to ``dd``, ``(n + 2) * (m + 2)`` float64: the grid framed by a border of
+    forbidden cells (row-major; ``dd.reshape(n + 2, m + 2)[1:-1, 1:-1]`` is the field, ``inf``
+    where there is no way within ``limit``; the frame is left undefined). The predecessors go
+    to ``pred`` (``(n, m)`` flat indices ``i * m + j``, int32; ``-9999`` at the source and
+    where there is no way).
+
+    ``tie[i, j]`` (read only where there is a way, but at the source) is set where two
     neighbours at the same distance both gave the cell its distance: SciPy's choice between
     them depends on its heap. ``nodes`` and ``nxt`` are work arrays of at least
     ``8 * n * m + 1`` int64 (the entries of the buckets' lists). Returns the number of tied
-    cells. The scan runs on a copy of the grid framed by forbidden cells (no bounds tests).
+    cells. The scan runs on the framed grid (no bounds tests).
     """
     n, m = cost.shape
     W = m + 2
     N = (n + 2) * W
     half = np.empty(N)
     state = np.zeros(N, dtype=np.uint8)             # 1: scanned
-    dd = np.empty(N)
-    hmin = np.inf
-    hmax = 0.0
     for p in range(W):
         half[p] = np.inf
         half[N - W + p] = np.inf
-        dd[p] = np.inf
-        dd[N - W + p] = np.inf
     for i in range(n):
         row = (i + 1) * W
         half[row] = np.inf
         half[row + W - 1] = np.inf
-        dd[row] = np.inf
-        dd[row + W - 1] = np.inf
         for j in range(m):
-            h = 0.5 + 0.5 * cost[i, j]
-            half[row + j + 1] = h
+            half[row + j + 1] = 0.5 + 0.5 * cost[i, j]
             dd[row + j + 1] = np.inf
-            pred[i, j] = -9999
-            if h < np.inf and h > hmax:
-                hmax = h
-            if h < hmin:
-                hmin = h
+    pred[:, :] = -9999
+    hmin = np.inf
+    hmax = 0.0
+    for p in range(N):
+        h = half[p]
+        if h < hmin:
+            hmin = h
+        if h > hmax and h < np.inf:
+            hmax = h
     off = np.empty(8, dtype=np.int64)               # the OFFSETS in the framed grid
     for d in range(8):
         off[d] = _DI[d] * W + _DJ[d]
@@ -181,6 +181,8 @@ def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pr
     dd[src] = 0.0
     ppred = np.empty(N, dtype=np.int64)          # read only once offered
     ptie = np.empty(N, dtype=np.bool_)
+    order = np.empty(N, dtype=np.int64)          # the scanned cells but the source
+    scans = 0
     nodes[0] = src
     nxt[0] = -1
     head[0] = 0
@@ -199,8 +201,11 @@ def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pr
             if state[u] == 1:
                 continue
             state[u] = 1
-            if u != src and ptie[u]:
-                ties += 1
+            if u != src:
+                order[scans] = u
+                scans += 1
+                if ptie[u]:
+                    ties += 1
             du = dd[u]
             hu = half[u]
             if not hu < np.inf:
@@ -233,16 +238,13 @@ def wavefront(cost, gi, gj, step_res, limit, dist, pred, tie, nodes, nxt):  # pr
                     elif du == kept:
                         ptie[v] = True
         k += 1
-    for i in range(n):
-        row = (i + 1) * W
-        for j in range(m):
-            p = row + j + 1
-            dist[i, j] = dd[p]
-            if state[p] == 1 and p != src:
-                q = ppred[p]
-                qi = q // W - 1
-                pred[i, j] = qi * m + (q - (qi + 1) * W - 1)
-                tie[i, j] = ptie[p]
+    for e in range(scans):
+        p = order[e]
+        q = ppred[p]
+        qi = q // W - 1
+        pi = p // W - 1
+        pred[pi, p - (pi + 1) * W - 1] = qi * m + (q - (qi + 1) * W - 1)
+        tie[pi, p - (pi + 1) * W - 1] = ptie[p]
     return ties
 
 

@@ -285,11 +285,12 @@ class Wavefront:
             raise ValueError("limit must be >= 0")
         work = _work(n * m)
         self._args = (cost, gi * m + gj, float(resolution), float(limit))
-        self.field = np.empty((n, m))
+        framed = np.empty((n + 2) * (m + 2))       # the kernel's grid has a border
         self._pred = np.empty((n, m), dtype=np.int32)
         self._tie = np.empty((n, m), dtype=bool)
         self.ties = int(fk.wavefront(cost, gi, gj, _step_res(float(resolution)), float(limit),
-                                     self.field, self._pred, self._tie, work[0], work[1]))
+                                     framed, self._pred, self._tie, work[0], work[1]))
+        self.field = framed.reshape(n + 2, m + 2)[1:-1, 1:-1]
         self.field.setflags(write=False)
         self._resolved = self.ties == 0
 
