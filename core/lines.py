@@ -48,6 +48,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from core import linekernels as lk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import wrap_angle
 
@@ -217,21 +218,12 @@ def _blocks(valid_idx: np.ndarray, pts: np.ndarray, gap: float) -> list[tuple[in
 
 def _split_index(pts: np.ndarray, i: int, j: int, alpha: float, d: float, sigma: float,
                  params: LineParams) -> int | None:
-    """Where to split the run ``i .. j`` (an interior position), or None when it is a line."""
-    inner = pts[i + 1:j]
-    dist = np.abs(inner[:, 0] * math.cos(alpha) + inner[:, 1] * math.sin(alpha) - d)
-    k = int(np.argmax(dist))
-    if sigma <= params.sigma_max and dist[k] <= params.split_distance:
-        return None
-    k += i + 1
-    m = params.min_points
-    if k - i >= m and j - k >= m:
-        return k
-    # one piece would be too small to keep: use the chord (iterative end-point fit)
-    (x0, y0), (x1, y1) = pts[i], pts[j]
-    ex, ey = x1 - x0, y1 - y0
-    chord = np.abs((inner[:, 0] - x0) * ey - (inner[:, 1] - y0) * ex)
-    return i + 1 + int(np.argmax(chord))
+    """Where to split the run ``i .. j`` (an interior position), or None when it is a line.
+
+    Compiled: :func:`core.linekernels.split_index`."""
+    k = lk.split_index(pts, i, j, math.cos(alpha), math.sin(alpha), d, sigma, params.sigma_max,
+                       params.split_distance, params.min_points)
+    return None if k < 0 else int(k)
 
 
 def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,

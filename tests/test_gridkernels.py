@@ -177,3 +177,36 @@ def test_line_of_sight_pulled_string_and_clearance_answer_as_the_numpy_code_did(
                 want = d * win.resolution if d * win.resolution <= reach else math.inf
             assert clearance_at(win, pose.x, pose.y, reach) == want, n
     assert agreed[True] and agreed[False]
+
+
+def numpy_split_index(pts, i, j, alpha, d, sigma, params):
+    """core.lines._split_index as it was."""
+    inner = pts[i + 1:j]
+    dist = np.abs(inner[:, 0] * math.cos(alpha) + inner[:, 1] * math.sin(alpha) - d)
+    k = int(np.argmax(dist))
+    if sigma <= params.sigma_max and dist[k] <= params.split_distance:
+        return None
+    k += i + 1
+    m = params.min_points
+    if k - i >= m and j - k >= m:
+        return k
+    (x0, y0), (x1, y1) = pts[i], pts[j]
+    ex, ey = x1 - x0, y1 - y0
+    chord = np.abs((inner[:, 0] - x0) * ey - (inner[:, 1] - y0) * ex)
+    return i + 1 + int(np.argmax(chord))
+
+
+def test_line_split_points_are_the_numpy_codes():
+    from core.lines import DEFAULT_LINE_PARAMS, _Moments, _split_index
+
+    rng = np.random.default_rng(8)
+    kinds = set()
+    for _ in range(300):
+        pts = np.cumsum(rng.normal(0.0, 0.05, (int(rng.integers(3, 60)), 2)), axis=0)
+        pts[:, 0] += np.linspace(0.0, 2.0, pts.shape[0])
+        i, j = 0, pts.shape[0] - 1
+        alpha, d, sigma = _Moments(pts).fit(i, j)
+        want = numpy_split_index(pts, i, j, alpha, d, sigma, DEFAULT_LINE_PARAMS)
+        assert _split_index(pts, i, j, alpha, d, sigma, DEFAULT_LINE_PARAMS) == want
+        kinds.add(want is None)
+    assert kinds == {True, False}
