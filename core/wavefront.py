@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -299,9 +300,10 @@ class Wavefront:
         every cell; negative at the goal and where there is no way (read-only)."""
         if not self._resolved:
             cost, source, resolution, limit = self._args
-            graph = grid_graph(cost.shape)
-            graph.set_weights(cost, resolution)
-            _, theirs = graph.distances(source, limit, True)
+            with _GRAPH_LOCK:                  # the cached graph's weights are shared
+                graph = grid_graph(cost.shape)
+                graph.set_weights(cost, resolution)
+                _, theirs = graph.distances(source, limit, True)
             tied = self._tie & np.isfinite(self.field)
             self._pred.setflags(write=True)
             self._pred[tied] = theirs[tied]
@@ -327,15 +329,28 @@ class Wavefront:
         return cells
 
 
-@functools.lru_cache(maxsize=4)
+_GRAPH_LOCK = threading.Lock()
+_SCRATCH = threading.local()
+"""Work arrays reused from call to call, one set per thread: the kernels release the GIL, and
+a Dask worker may run several sessions in threads of one process."""
+
+
+def _scratch(name: str, size: int) -> np.ndarray:
+    arrays = _SCRATCH.__dict__.setdefault("arrays", {})
+    a = arrays.get(name)
+    if a is None or a.shape[-1] < size:
+        a = arrays[name] = np.empty((2, size), dtype=np.int64)
+    return a
+
+
 def _path_work(size: int) -> np.ndarray:
-    return np.empty(size, dtype=np.int64)
+    """This thread's work array for a descent of up to ``size`` cells."""
+    return _scratch("path", size)[0]
 
 
-@functools.lru_cache(maxsize=4)
 def _work(cells: int) -> np.ndarray:
-    """The wavefront's work arrays (bucket entries) for a grid of ``cells`` cells."""
-    return np.empty((2, 8 * cells + 1), dtype=np.int64)
+    """This thread's work arrays (bucket entries) for a grid of ``cells`` cells."""
+    return _scratch("wave", 8 * cells + 1)
 
 
 @functools.lru_cache(maxsize=8)

@@ -122,3 +122,19 @@ def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit
             assert np.array_equal(new, whole)
         occ, cost = now, whole
     assert updated > 50
+
+
+def test_wavefronts_in_threads_at_once_are_each_the_one_alone():
+    """The kernels release the GIL and reuse work arrays: each thread has its own."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    cases = []
+    for rng, occ in occupancies(24, 9):
+        cost = intrinsic_cost(occ, RES, GradientConfig())
+        free = np.argwhere(np.isfinite(cost))
+        if len(free):
+            cases.append((cost, tuple(int(v) for v in free[rng.integers(len(free))])))
+    alone = [Wavefront(c, g, RES).field for c, g in cases]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(lambda cg: Wavefront(cg[0], cg[1], RES).field, cases * 8))
+    assert all(np.array_equal(f, alone[k % len(cases)]) for k, f in enumerate(together))
