@@ -17,6 +17,11 @@ import math
 
 import pymunk
 
+try:  # chipmunk's own functions, as pymunk calls them (see ``advance``)
+    from pymunk._chipmunk_cffi import lib as _cp
+except ImportError:  # pragma: no cover - another pymunk layout: the public API only
+    _cp = None
+
 from core.frames import BUMPER_COUNT, CYCLE_S
 from core.geometry import Pose, wrap_angle
 from core.robot import ROBOT_RADIUS  # the contact radius (m), defined once in core
@@ -118,3 +123,52 @@ class Robot:
         a = self.body.angle
         self.control.velocity = (self.v * math.cos(a), self.v * math.sin(a))
         self.control.angular_velocity = self.w
+
+    def advance(self, dt: float, substeps: int = SUBSTEPS) -> None:
+        """``substeps`` physics steps of ``dt`` (s), each after :meth:`drive`.
+
+        The same as ``drive(); space.step(dt)`` per substep, call for call, but through
+        chipmunk's functions directly (as pymunk's ``Space.step`` and the body properties call
+        them), without pymunk's per-call Python layers; when the space has work pending for
+        pymunk's layer (bodies or shapes added or removed since the last step, post-step
+        callbacks) that substep goes through ``Space.step`` itself.
+        """
+        space = self.space
+        if _cp is None or space.threaded:  # pragma: no cover - fallback
+            for _ in range(substeps):
+                self.drive()
+                space.step(dt)
+            return
+        body, control, sp = self.body._body, self.control._body, space._space
+        v, w = self.v, self.w
+        for _ in range(substeps):
+            a = _cp.cpBodyGetAngle(body)
+            _cp.cpBodySetVelocity(control, (v * math.cos(a), v * math.sin(a)))
+            _cp.cpBodySetAngularVelocity(control, w)
+            if (space._bodies_to_check or space._removed_shapes or space._add_later
+                    or space._remove_later or space._post_step_callbacks):
+                space.step(dt)
+                continue
+            space._locked = True
+            try:
+                _cp.cpSpaceStep(sp, dt)
+            finally:
+                space._locked = False
+            if space._add_later or space._remove_later or space._post_step_callbacks:
+                _after_step(space)  # a callback asked for changes: as Space.step does them
+
+
+def _after_step(space: pymunk.Space) -> None:
+    """The end of pymunk's ``Space.step``: the additions, removals and post-step callbacks
+    that callbacks asked for while the space was locked."""
+    space.add(*space._add_later)
+    space._add_later.clear()
+    removed = set()
+    while space._remove_later:
+        obj, _ = space._remove_later.popitem()
+        if obj not in removed:
+            removed.add(obj)
+            space._remove(obj)
+    for key in space._post_step_callbacks:
+        space._post_step_callbacks[key](space)
+    space._post_step_callbacks.clear()

@@ -282,10 +282,7 @@ class Simulator:
         self.robot.command(float(command.v), float(command.w))
         for p in self.people:
             p.plan(t0, CYCLE_S, (before.x, before.y))
-        dt = CYCLE_S / SUBSTEPS
-        for _ in range(SUBSTEPS):
-            self.robot.drive()
-            self.space.step(dt)
+        self.robot.advance(CYCLE_S / SUBSTEPS, SUBSTEPS)
         for p in self.people:
             p.commit()
         after = self.robot.pose
