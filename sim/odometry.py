@@ -15,7 +15,8 @@ Examples
 --------
 >>> import numpy as np
 >>> from core.geometry import Pose
->>> from sim.scenario import OdometryParams
+>>> from sim.draws import NormalDraws
+from sim.scenario import OdometryParams
 >>> odo = Odometry(Pose(0, 0, 0), OdometryParams(0.01, 0.0, 0.0), np.random.default_rng(0))
 >>> odo.update(1.0, 0.0).x
 1.01
@@ -28,6 +29,7 @@ import math
 import numpy as np
 
 from core.geometry import Pose, wrap_angle
+from sim.draws import NormalDraws
 from sim.scenario import OdometryParams
 
 
@@ -45,6 +47,7 @@ class Odometry:
     def __init__(self, start: Pose, params: OdometryParams, rng: np.random.Generator):
         self.params = params
         self.rng = rng
+        self._draws = NormalDraws(rng, block=4096)
         self.x, self.y, self.theta = start.x, start.y, start.theta
         self.last_motion = (0.0, 0.0)
 
@@ -55,7 +58,7 @@ class Odometry:
     def update(self, ds: float, dth: float) -> Pose:
         """Integrate one step of true motion (m, rad) and return the new odometric pose."""
         p = self.params
-        n1, n2 = (float(v) for v in self.rng.standard_normal(2))
+        n1, n2 = self._draws.floats(2)  # rng.standard_normal(2), drawn ahead in blocks
         ds_o = ds * (1.0 + p.scale_error) + p.noise * abs(ds) * n1
         dth_o = (dth * (1.0 + p.scale_error) + p.heading_drift * ds
                  + p.noise * (abs(dth) + abs(ds)) * n2)

@@ -182,22 +182,33 @@ def finish_ranges(r, noise, sigma, rel, scaled, lo, hi):  # pragma: no cover - c
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_hi, circ_hi,
+def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_hi, circ_hi,
                  split, noise, sigma, rel, lo, hi, max_range):  # pragma: no cover - compiled
-    """The whole sonar reading after the angles' cosines and sines (see ``sim.sensors``).
+    """The whole sonar reading from the pose ``(x, y, th)`` (see ``sim.sensors``).
 
-    Transducer ``k`` sits at ``(x + ring ca[k], y + ring sa[k])``; its cone is the rays
-    ``k * per .. k * per + per - 1`` of ``cr, sr``; its range is the shortest of them, made
-    a noisy reading by :func:`finish_ranges`. With ``split``, the first half of the
-    transducers (the low row) sees ``segs_lo, circ_lo`` and the second half
-    ``segs_hi, circ_hi``; otherwise all see the low row's geometry.
+    Transducer ``k`` points at ``th + sonar_ang[k]`` and sits at ``ring`` (m) from the centre
+    that way; its cone is the rays at ``th + sonar_ang[k] + cone[j]``; its range is the
+    shortest of them, made a noisy reading by :func:`finish_ranges` with the standard normal
+    ``noise[k]``. With ``split``, the first half of the transducers (the low row) sees
+    ``segs_lo, circ_lo`` and the second half ``segs_hi, circ_hi``; otherwise all see the low
+    row's geometry. The angles, cosines and sines are NumPy's arithmetic element for element
+    (``ang = th + sonar_ang``, ``rays = ang[:, None] + cone[None, :]``, libm's ``cos`` and
+    ``sin``), so the reading is bit-identical to computing them with NumPy.
     """
-    n = ca.shape[0]
+    n = sonar_ang.shape[0]
+    per = cone.shape[0]
     ox = np.empty(n)
     oy = np.empty(n)
+    cr = np.empty(n * per)
+    sr = np.empty(n * per)
     for k in range(n):
-        ox[k] = x + ring * ca[k]
-        oy[k] = y + ring * sa[k]
+        a = th + sonar_ang[k]
+        ox[k] = x + ring * math.cos(a)
+        oy[k] = y + ring * math.sin(a)
+        for j in range(per):
+            r = a + cone[j]
+            cr[k * per + j] = math.cos(r)
+            sr[k * per + j] = math.sin(r)
     out = np.empty(n)
     half = n // 2 if split else n
     dummy = cr[:0]
@@ -219,20 +230,34 @@ def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_h
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def laser_kernel(x, y, c, s, margin, ca, sa, ang, segs, extra, circles, noise,
+def laser_kernel(x, y, th, beams, draws, angle_sigma, range_sigma, margin, segs, extra, circles,
                  max_range):  # pragma: no cover - compiled
-    """The whole laser scan after the beams' cosines and sines (see ``sim.sensors``).
+    """The whole laser scan from the pose ``(x, y, th)`` (see ``sim.sensors``).
 
-    One origin ``(x, y)``; segments more than ``margin`` behind the heading ``(c, s)`` are
-    skipped, the rays culled by angle (``ang`` ascending), then ``noise`` (m) added and the
-    ranges rounded by :func:`finish_ranges`.
+    Beam ``i`` points at ``th + beams[i] + angle_sigma * draws[i]`` (``beams`` ascending);
+    its range gets the noise ``range_sigma * draws[n + i]`` (m, ``n`` beams; ``draws`` holds
+    ``2 n`` standard normal numbers). Segments more than ``margin`` behind the heading are
+    skipped, the rays culled by angle, the ranges rounded by :func:`finish_ranges`. The
+    angles, cosines and sines are NumPy's arithmetic element for element (libm's ``cos``
+    and ``sin``), so the scan is bit-identical to computing them with NumPy.
     """
+    n = beams.shape[0]
+    ang = np.empty(n)
+    ca = np.empty(n)
+    sa = np.empty(n)
+    noise = np.empty(n)
+    for i in range(n):
+        a = (th + beams[i]) + angle_sigma * draws[i]
+        ang[i] = a
+        ca[i] = math.cos(a)
+        sa[i] = math.sin(a)
+        noise[i] = range_sigma * draws[n + i]
     ox = np.empty(1)
     oy = np.empty(1)
     ox[0] = x
     oy[0] = y
-    r = _cast_kernel(ox, oy, ca.shape[0], ca, sa, ang, True, segs, extra, circles, max_range,
-                     c, s, margin, True)
+    r = _cast_kernel(ox, oy, n, ca, sa, ang, True, segs, extra, circles, max_range,
+                     math.cos(th), math.sin(th), margin, True)
     return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
 
 
@@ -399,11 +424,13 @@ def _warm_up() -> None:
     seg = np.array([[1.0, -1.0, 1.0, 1.0]])
     cast_from(one, one, 1, np.ones(1), one, seg, None, None, 8.0, front=(1.0, 0.0, 0.05),
               angles=one)
-    laser_kernel(0.0, 0.0, 1.0, 0.0, 0.05, np.ones(1), one, one.copy(), seg, _EMPTY_SEGS,
-                 _EMPTY_CIRCLES, one, 8.0)
-    sonar_kernel(0.0, 0.0, 0.2, np.ones(2), np.zeros(2), np.ones(2), np.zeros(2), 1, seg,
-                 _EMPTY_SEGS, _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, np.zeros(2),
-                 0.02, 0.01, 0.15, 5.0, 5.0)
+    draws = np.zeros(2)
+    draws.setflags(write=False)  # the sensors pass read-only views of their draws
+    laser_kernel(0.0, 0.0, 0.0, one, draws, 0.0, 0.0, 0.05, seg, _EMPTY_SEGS, _EMPTY_CIRCLES,
+                 8.0)
+    sonar_kernel(0.0, 0.0, 0.0, 0.2, np.zeros(2), np.zeros(1), seg, _EMPTY_SEGS,
+                 _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, draws, 0.02, 0.01, 0.15,
+                 5.0, 5.0)
 
 
 _warm_up()

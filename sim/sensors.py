@@ -18,8 +18,6 @@ visible to one row only.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from core.frames import (
@@ -35,6 +33,7 @@ from core.frames import (
 )
 from core.geometry import Pose
 from sim.contents import SensorGeometry
+from sim.draws import NormalDraws
 from sim.raycast import SegmentGrid, as_rows, laser_kernel, sonar_kernel
 from sim.scenario import SensorParams
 
@@ -43,24 +42,33 @@ _CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
 _BEHIND_MARGIN = 0.05
 
 
+def _draws(held: NormalDraws | None, rng: np.random.Generator) -> NormalDraws:
+    """The block draws of ``rng`` (new ones when the generator changed)."""
+    return held if held is not None and held.rng is rng else NormalDraws(rng)
+
+
 class Laser:
     """The laser model over the laser-visible world segments (``grid``)."""
 
     def __init__(self, grid: SegmentGrid, params: SensorParams):
         self.grid = grid
         self.params = params
+        self._draws: NormalDraws | None = None
 
     def scan(self, pose: Pose, dyn: SensorGeometry, rng: np.random.Generator) -> np.ndarray:
-        """361 ranges (m, ``inf`` = no return) from the true ``pose``."""
-        x, y, th = pose.x, pose.y, pose.theta
-        c, s = math.cos(th), math.sin(th)
-        segs = self.grid.candidates(x, y, LASER_MAX_RANGE)
-        ang = th + LASER_ANGLES + self.params.laser_angle_sigma * rng.standard_normal(
-            LASER_ANGLES.shape[0])
-        noise = self.params.laser_range_sigma * rng.standard_normal(LASER_ANGLES.shape[0])
-        return laser_kernel(x, y, c, s, _BEHIND_MARGIN, np.cos(ang), np.sin(ang), ang, segs,
+        """361 ranges (m, ``inf`` = no return) from the true ``pose``.
+
+        Draws from ``rng`` the beams' angle errors, then their range errors (361 standard
+        normal numbers each), taken from blocks (:class:`sim.draws.NormalDraws`).
+        """
+        x, y = pose.x, pose.y
+        self._draws = d = _draws(self._draws, rng)
+        p = self.params
+        return laser_kernel(x, y, pose.theta, LASER_ANGLES, d.take(2 * LASER_ANGLES.shape[0]),
+                            p.laser_angle_sigma, p.laser_range_sigma, _BEHIND_MARGIN,
+                            self.grid.candidates(x, y, LASER_MAX_RANGE),
                             as_rows(dyn.segments["laser"], 4), as_rows(dyn.circles["laser"], 3),
-                            noise, LASER_MAX_RANGE)
+                            LASER_MAX_RANGE)
 
 
 class Sonar:
@@ -69,21 +77,19 @@ class Sonar:
     def __init__(self, grid: SegmentGrid, params: SensorParams):
         self.grid = grid
         self.params = params
+        self._draws: NormalDraws | None = None
 
     def ranges(self, pose: Pose, dyn: SensorGeometry, rng: np.random.Generator) -> np.ndarray:
-        """16 ranges (m, ``inf`` = no echo) from the true ``pose``."""
-        x, y, th = pose.x, pose.y, pose.theta
-        base = self.grid.candidates(x, y, SONAR_MAX_RANGE + SONAR_RING)
-        ang = th + _SONAR_ANG
-        rays = (ang[:, None] + _CONE[None, :]).ravel()
+        """16 ranges (m, ``inf`` = no echo) from the true ``pose``; 16 draws from ``rng``."""
+        x, y = pose.x, pose.y
         same = dyn.rows_same
         if same is None:
             same = (np.array_equal(dyn.segments["low"], dyn.segments["high"])
                     and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
-        noise = rng.standard_normal(SONAR_COUNT)
-        return sonar_kernel(x, y, SONAR_RING, np.cos(ang), np.sin(ang), np.cos(rays),
-                            np.sin(rays), SONAR_CONE_RAYS, base, as_rows(dyn.segments["low"], 4),
-                            as_rows(dyn.circles["low"], 3), as_rows(dyn.segments["high"], 4),
-                            as_rows(dyn.circles["high"], 3), not same, noise,
-                            self.params.sonar_range_sigma, 0.01, SONAR_MIN_RANGE,
-                            SONAR_MAX_RANGE, SONAR_MAX_RANGE)
+        self._draws = d = _draws(self._draws, rng)
+        return sonar_kernel(x, y, pose.theta, SONAR_RING, _SONAR_ANG, _CONE,
+                            self.grid.candidates(x, y, SONAR_MAX_RANGE + SONAR_RING),
+                            as_rows(dyn.segments["low"], 4), as_rows(dyn.circles["low"], 3),
+                            as_rows(dyn.segments["high"], 4), as_rows(dyn.circles["high"], 3),
+                            not same, d.take(SONAR_COUNT), self.params.sonar_range_sigma, 0.01,
+                            SONAR_MIN_RANGE, SONAR_MAX_RANGE, SONAR_MAX_RANGE)
