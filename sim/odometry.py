@@ -35,9 +35,15 @@ from sim.scenario import OdometryParams
 
 def body_motion(p0: Pose, p1: Pose) -> tuple[float, float]:
     """Forward distance (m, along the mid heading) and turn (rad) from pose ``p0`` to ``p1``."""
-    dth = wrap_angle(p1.theta - p0.theta)
-    mid = p0.theta + 0.5 * dth
-    ds = (p1.x - p0.x) * math.cos(mid) + (p1.y - p0.y) * math.sin(mid)
+    return motion_between(p0.x, p0.y, p0.theta, p1.x, p1.y, p1.theta)
+
+
+def motion_between(x0: float, y0: float, th0: float, x1: float, y1: float,
+                   th1: float) -> tuple[float, float]:
+    """:func:`body_motion` of the poses ``(x0, y0, th0)`` and ``(x1, y1, th1)`` (m, rad)."""
+    dth = wrap_angle(th1 - th0)
+    mid = th0 + 0.5 * dth
+    ds = (x1 - x0) * math.cos(mid) + (y1 - y0) * math.sin(mid)
     return ds, dth
 
 

@@ -261,6 +261,31 @@ def laser_kernel(x, y, th, beams, draws, angle_sigma, range_sigma, margin, segs,
     return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def sense_kernel(x, y, th, beams, laser_draws, angle_sigma, range_sigma, margin, laser_segs,
+                 laser_extra, laser_circles, laser_range, sonar_ang, cone, ring, sonar_segs,
+                 segs_lo, circ_lo, segs_hi, circ_hi, split, sonar_draws, sonar_sigma, sonar_min,
+                 sonar_range):  # pragma: no cover - compiled
+    """One cycle's laser scan and sonar reading from ``(x, y, th)``, in one call.
+
+    :func:`laser_kernel` when ``laser_draws`` is not empty (else an empty scan), then
+    :func:`sonar_kernel` when ``sonar_draws`` is not empty (else an empty reading); the
+    arguments are theirs. One compiled call a cycle instead of two saves the dispatch.
+    """
+    if laser_draws.shape[0]:
+        scan = laser_kernel(x, y, th, beams, laser_draws, angle_sigma, range_sigma, margin,
+                            laser_segs, laser_extra, laser_circles, laser_range)
+    else:
+        scan = np.empty(0)
+    if sonar_draws.shape[0]:
+        sonar = sonar_kernel(x, y, th, ring, sonar_ang, cone, sonar_segs, segs_lo, circ_lo,
+                             segs_hi, circ_hi, split, sonar_draws, sonar_sigma, 0.01, sonar_min,
+                             sonar_range, sonar_range)
+    else:
+        sonar = np.empty(0)
+    return scan, sonar
+
+
 def as_rows(a, width: int) -> np.ndarray:
     """``a`` as a C-contiguous float64 ``(N, width)`` array (``None`` or empty: shared empty)."""
     if a is None or not len(a):
@@ -431,6 +456,9 @@ def _warm_up() -> None:
     sonar_kernel(0.0, 0.0, 0.0, 0.2, np.zeros(2), np.zeros(1), seg, _EMPTY_SEGS,
                  _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, draws, 0.02, 0.01, 0.15,
                  5.0, 5.0)
+    sense_kernel(0.0, 0.0, 0.0, one, draws, 0.0, 0.0, 0.05, seg, _EMPTY_SEGS, _EMPTY_CIRCLES,
+                 8.0, np.zeros(2), np.zeros(1), 0.2, seg, _EMPTY_SEGS, _EMPTY_CIRCLES,
+                 _EMPTY_SEGS, _EMPTY_CIRCLES, True, draws, 0.02, 0.15, 5.0)
 
 
 _warm_up()

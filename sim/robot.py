@@ -92,6 +92,15 @@ class Robot:
         x, y = self.body.position
         return Pose(float(x), float(y), wrap_angle(float(self.body.angle)))
 
+    def xyt(self) -> tuple[float, float, float]:
+        """The true pose as plain floats ``(x, y, theta)``: the fields of :attr:`pose`."""
+        if _cp is None:  # pragma: no cover - fallback
+            p = self.pose
+            return p.x, p.y, p.theta
+        b = self.body._body
+        v = _cp.cpBodyGetPosition(b)
+        return v.x, v.y, wrap_angle(_cp.cpBodyGetAngle(b))
+
     def _begin(self, arb: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         self.contacts += 1
 

@@ -46,7 +46,7 @@ from sim.contents import (
     obstacle_shape,
     sensor_geometry,
 )
-from sim.odometry import Odometry, body_motion
+from sim.odometry import Odometry, motion_between
 from sim.raycast import SegmentGrid
 from sim.robot import COLLISION_DOOR, SUBSTEPS, Robot
 from sim.scenario import (
@@ -58,7 +58,7 @@ from sim.scenario import (
     ScenarioError,
     same_door,
 )
-from sim.sensors import Laser, Sonar
+from sim.sensors import Laser, Sonar, sense
 
 
 def start_pose(scenario: Scenario, waypoints: Waypoints, world: World) -> Pose:
@@ -276,40 +276,45 @@ class Simulator:
 
     def step(self, command: VelocityCommand) -> SensorFrame:
         """Advance one 100 ms cycle under ``command`` and return the robot's report."""
-        t0 = self.cycle * CYCLE_S
-        self._apply_events(t0)
-        before = self.robot.pose
-        self.robot.command(float(command.v), float(command.w))
-        for p in self.people:
-            p.plan(t0, CYCLE_S, (before.x, before.y))
-        self.robot.advance(CYCLE_S / SUBSTEPS, SUBSTEPS)
-        for p in self.people:
+        cycle = self.cycle
+        t0 = cycle * CYCLE_S
+        if self._pending_close or self._next_event < len(self._events):
+            self._apply_events(t0)
+        robot = self.robot
+        x0, y0, th0 = robot.xyt()
+        robot.command(float(command.v), float(command.w))
+        people = self.people
+        for p in people:
+            p.plan(t0, CYCLE_S, (x0, y0))
+        robot.advance(CYCLE_S / SUBSTEPS, SUBSTEPS)
+        for p in people:
             p.commit()
-        after = self.robot.pose
-        ds, dth = body_motion(before, after)
-        odom = self.odometry.update(ds, dth)
-        ds_o, dth_o = self.odometry.last_motion
+        x, y, th = robot.xyt()
+        ds, dth = motion_between(x0, y0, th0, x, y, th)
+        odometry = self.odometry
+        odom = odometry.update(ds, dth)
+        ds_o, dth_o = odometry.last_motion
         self._last_odom = odom
 
-        cycle = self.cycle
-        self.cycle += 1
+        self.cycle = cycle + 1
         t1 = self.cycle * CYCLE_S
         faults = self.scenario.faults
         laser_ok = faults.laser_off_at is None or t1 < faults.laser_off_at - 1e-9
         sonar_ok = faults.sonar_off_at is None or t1 < faults.sonar_off_at - 1e-9
-        geom = self._geometry() if (laser_ok or sonar_ok) else None
-        scan = None
-        if laser_ok and cycle % self._laser_every == 0:
-            ranges = self.laser.scan(after, geom, self._rng_laser)
-            ranges.setflags(write=False)
-            scan = LaserScan(ranges=ranges, stamp=t1, pose=odom)
-        sonar = None
-        if sonar_ok:
-            sonar = self.sonar.ranges(after, geom, self._rng_sonar)
-            sonar.setflags(write=False)
+        scan = sonar = None
+        laser_due = laser_ok and cycle % self._laser_every == 0
+        if laser_due or sonar_ok:
+            ranges, sonar = sense(self.laser, self.sonar, x, y, th, self._geometry(),
+                                  self._rng_laser if laser_due else None,
+                                  self._rng_sonar if sonar_ok else None)
+            if ranges is not None:
+                ranges.setflags(write=False)
+                scan = LaserScan(ranges=ranges, stamp=t1, pose=odom)
+            if sonar is not None:
+                sonar.setflags(write=False)
         return SensorFrame(cycle=cycle, time=t1, odometry=odom,
                            velocity=(ds_o / CYCLE_S, dth_o / CYCLE_S), laser=scan,
-                           laser_ok=laser_ok, sonar=sonar, bumpers=tuple(self.robot.bumpers))
+                           laser_ok=laser_ok, sonar=sonar, bumpers=tuple(robot.bumpers))
 
     def truth(self) -> Truth:
         """Ground truth now: true pose, contacts, doors, obstacles, people."""
