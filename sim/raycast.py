@@ -34,16 +34,21 @@ _LO = -1e-9
 
 _TWO_PI = 2.0 * math.pi
 _NEAR = 1e-3  # m: a segment this close to an origin is tested against every ray
+_BEHIND = 0.05  # m: a sonar transducer skips segments this far behind it
+_NONE = np.zeros(0)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_range, front_c,
-                 front_s, front_margin, front):  # pragma: no cover - compiled
+                 front_s, front_margin, front, each_c, each_s):  # pragma: no cover - compiled
     """The cast: ray ``i`` starts at origin ``i // per``; ``best[i]`` is its first hit.
 
     ``seg_a`` and ``seg_b`` are two segment sets (static candidates and moving ones), looked
     at as one. With ``front``, segments with both ends more than ``front_margin`` behind the
-    direction ``(front_c, front_s)`` from origin 0 are skipped. With ``cull``, ``ang`` holds
+    direction ``(front_c, front_s)`` from origin 0 are skipped; with ``each_c, each_s`` not
+    empty, the same test is made for every origin ``g`` with the direction
+    ``(each_c[g], each_s[g])`` (for rays within 90 deg of it: such a segment cannot be hit by
+    them, so skipping it changes no result). With ``cull``, ``ang`` holds
     the rays' angles (rad, ``dx = cos(ang)``): where a group's angles ascend, each segment is
     tested only against the rays within the angle it subtends from the group's origin (plus
     a margin far wider than the ``u`` tolerance and the rounding); the others cannot hit it.
@@ -62,6 +67,7 @@ def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_rang
             f1 = (s[0] - x0) * front_c + (s[1] - y0) * front_s
             f2 = (s[2] - x0) * front_c + (s[3] - y0) * front_s
             keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
+    each = each_c.shape[0] > 0
     for g in range(ox.shape[0]):
         x0 = ox[g]
         y0 = oy[g]
@@ -69,6 +75,14 @@ def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_rang
         r1 = min(r0 + per, n)
         if r1 <= r0:
             continue
+        if each:
+            ec = each_c[g]
+            es = each_s[g]
+            for j in range(ns):
+                s = seg_a[j] if j < na else seg_b[j - na]
+                f1 = (s[0] - x0) * ec + (s[1] - y0) * es
+                f2 = (s[2] - x0) * ec + (s[3] - y0) * es
+                keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
         ordered = cull
         if cull:
             for i in range(r0 + 1, r1):
@@ -199,12 +213,16 @@ def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_h
     per = cone.shape[0]
     ox = np.empty(n)
     oy = np.empty(n)
+    ac = np.empty(n)
+    as_ = np.empty(n)
     cr = np.empty(n * per)
     sr = np.empty(n * per)
     for k in range(n):
         a = th + sonar_ang[k]
-        ox[k] = x + ring * math.cos(a)
-        oy[k] = y + ring * math.sin(a)
+        ac[k] = math.cos(a)
+        as_[k] = math.sin(a)
+        ox[k] = x + ring * ac[k]
+        oy[k] = y + ring * as_[k]
         for j in range(per):
             r = a + cone[j]
             cr[k * per + j] = math.cos(r)
@@ -212,6 +230,10 @@ def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_h
     out = np.empty(n)
     half = n // 2 if split else n
     dummy = cr[:0]
+    narrow = True  # cones narrower than 80 deg each side: segments behind cannot echo
+    for j in range(per):
+        if not abs(cone[j]) < 1.4:
+            narrow = False
     for g in range(2 if split else 1):
         k0 = 0 if g == 0 else half
         k1 = half if g == 0 else n
@@ -219,7 +241,8 @@ def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_h
         circ = circ_lo if g == 0 else circ_hi
         r = _cast_kernel(ox[k0:k1], oy[k0:k1], per, cr[k0 * per:k1 * per],
                          sr[k0 * per:k1 * per], dummy, False, base, segs, circ, max_range,
-                         1.0, 0.0, 0.0, False)
+                         1.0, 0.0, _BEHIND, False, ac[k0:k1] if narrow else dummy,
+                         as_[k0:k1] if narrow else dummy)
         for k in range(k0, k1):
             m = np.inf
             for i in range((k - k0) * per, (k - k0 + 1) * per):
@@ -257,7 +280,7 @@ def laser_kernel(x, y, th, beams, draws, angle_sigma, range_sigma, margin, segs,
     ox[0] = x
     oy[0] = y
     r = _cast_kernel(ox, oy, n, ca, sa, ang, True, segs, extra, circles, max_range,
-                     math.cos(th), math.sin(th), margin, True)
+                     math.cos(th), math.sin(th), margin, True, ox[:0], ox[:0])
     return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
 
 
@@ -341,7 +364,7 @@ def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: flo
                         np.ascontiguousarray(dy, dtype=np.float64), ang, cull,
                         as_rows(segments, 4), as_rows(extra, 4), as_rows(circles, 3),
                         float(max_range),
-                        float(fc), float(fs), float(fm), front is not None)
+                        float(fc), float(fs), float(fm), front is not None, _NONE, _NONE)
 
 
 def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray:
@@ -412,6 +435,8 @@ class SegmentGrid:
         self._lo = np.stack([np.minimum(s[:, 0], s[:, 2]), np.minimum(s[:, 1], s[:, 3])], axis=1)
         self._hi = np.stack([np.maximum(s[:, 0], s[:, 2]), np.maximum(s[:, 1], s[:, 3])], axis=1)
         self._tables: dict[float, list[np.ndarray]] = {}
+        self._last_key: tuple[int, float] | None = None
+        self._last = self.segments
 
     def _table(self, reach: float) -> list[np.ndarray]:
         table = self._tables.get(reach)
@@ -439,7 +464,12 @@ class SegmentGrid:
             return self.segments  # outside the grid: no culling guarantee, check everything
         i = min(int(x // self.cell), self.nx - 1)
         j = min(int(y // self.cell), self.ny - 1)
-        return self._table(float(reach))[i * self.ny + j]
+        key = (i * self.ny + j, reach)
+        if key == self._last_key:  # the robot mostly stays in its cell from cycle to cycle
+            return self._last
+        self._last_key = key
+        self._last = self._table(float(reach))[key[0]]
+        return self._last
 
 
 def _warm_up() -> None:

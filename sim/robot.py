@@ -140,7 +140,7 @@ class Robot:
         chipmunk's functions directly (as pymunk's ``Space.step`` and the body properties call
         them), without pymunk's per-call Python layers; when the space has work pending for
         pymunk's layer (bodies or shapes added or removed since the last step, post-step
-        callbacks) that substep goes through ``Space.step`` itself.
+        callbacks) the substeps go through ``Space.step`` itself.
         """
         space = self.space
         if _cp is None or space.threaded:  # pragma: no cover - fallback
@@ -148,23 +148,28 @@ class Robot:
                 self.drive()
                 space.step(dt)
             return
+        if (space._bodies_to_check or space._removed_shapes or space._add_later
+                or space._remove_later or space._post_step_callbacks):
+            for _ in range(substeps):  # pymunk's layer has work to do first
+                self.drive()
+                space.step(dt)
+            return
         body, control, sp = self.body._body, self.control._body, space._space
         v, w = self.v, self.w
-        for _ in range(substeps):
-            a = _cp.cpBodyGetAngle(body)
-            _cp.cpBodySetVelocity(control, (v * math.cos(a), v * math.sin(a)))
-            _cp.cpBodySetAngularVelocity(control, w)
-            if (space._bodies_to_check or space._removed_shapes or space._add_later
-                    or space._remove_later or space._post_step_callbacks):
-                space.step(dt)
-                continue
-            space._locked = True
-            try:
+        cos, sin = math.cos, math.sin
+        space._locked = True
+        try:
+            for _ in range(substeps):
+                a = _cp.cpBodyGetAngle(body)
+                _cp.cpBodySetVelocity(control, (v * cos(a), v * sin(a)))
+                _cp.cpBodySetAngularVelocity(control, w)
                 _cp.cpSpaceStep(sp, dt)
-            finally:
-                space._locked = False
-            if space._add_later or space._remove_later or space._post_step_callbacks:
-                _after_step(space)  # a callback asked for changes: as Space.step does them
+                if space._add_later or space._remove_later or space._post_step_callbacks:
+                    space._locked = False  # a callback asked for changes: as Space.step does
+                    _after_step(space)
+                    space._locked = True
+        finally:
+            space._locked = False
 
 
 def _after_step(space: pymunk.Space) -> None:

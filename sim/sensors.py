@@ -42,6 +42,7 @@ _CONE = np.linspace(-SONAR_HALF_ANGLE, SONAR_HALF_ANGLE, SONAR_CONE_RAYS)
 _BEHIND_MARGIN = 0.05
 _NO_DRAWS = np.empty(0)
 _NO_DRAWS.setflags(write=False)  # the same array type as the draws' read-only views
+_NO_SEGS = as_rows(None, 4)
 
 
 def _draws(held: NormalDraws | None, rng: np.random.Generator) -> NormalDraws:
@@ -104,34 +105,42 @@ def _rows_same(dyn: SensorGeometry) -> bool:
                 and np.array_equal(dyn.circles["low"], dyn.circles["high"]))
 
 
-def sense(laser: Laser, sonar: Sonar, x: float, y: float, th: float, dyn: SensorGeometry,
+def sense_geometry(dyn: SensorGeometry) -> tuple:
+    """The moving geometry as :func:`sense` takes it: ``(laser segments, laser circles,
+    low-row segments, low-row circles, high-row segments, high-row circles, split)``, arrays
+    ready for the kernel, ``split`` when the two sonar rows see different geometry."""
+    seg, circ = dyn.segments, dyn.circles
+    return (as_rows(seg["laser"], 4), as_rows(circ["laser"], 3), as_rows(seg["low"], 4),
+            as_rows(circ["low"], 3), as_rows(seg["high"], 4), as_rows(circ["high"], 3),
+            not _rows_same(dyn))
+
+
+def sense(laser: Laser, sonar: Sonar, x: float, y: float, th: float, geom: tuple,
           laser_rng: np.random.Generator | None,
           sonar_rng: np.random.Generator | None) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The laser scan (when ``laser_rng`` is given) and the sonar reading (when ``sonar_rng``
     is) from the true pose ``(x, y, th)`` (m, rad), in one compiled call.
 
-    The same ranges, bit for bit, and the same draws as ``laser.scan`` then
-    ``sonar.ranges`` at that pose; ``None`` for a sensor not read.
+    ``geom`` is :func:`sense_geometry` of the moving geometry. The same ranges, bit for bit,
+    and the same draws as ``laser.scan`` then ``sonar.ranges`` at that pose; ``None`` for a
+    sensor not read.
     """
     if laser_rng is not None:
         laser._draws = ld = _draws(laser._draws, laser_rng)
         l_draws = ld.take(2 * LASER_ANGLES.shape[0])
         l_segs = laser.grid.candidates(x, y, LASER_MAX_RANGE)
     else:
-        l_draws, l_segs = _NO_DRAWS, as_rows(None, 4)
+        l_draws, l_segs = _NO_DRAWS, _NO_SEGS
     if sonar_rng is not None:
         sonar._draws = sd = _draws(sonar._draws, sonar_rng)
         s_draws = sd.take(SONAR_COUNT)
         s_segs = sonar.grid.candidates(x, y, SONAR_MAX_RANGE + SONAR_RING)
-        split = not _rows_same(dyn)
     else:
-        s_draws, s_segs, split = _NO_DRAWS, as_rows(None, 4), False
-    lp, sp = laser.params, sonar.params
-    seg, circ = dyn.segments, dyn.circles
+        s_draws, s_segs = _NO_DRAWS, _NO_SEGS
+    l_seg, l_circ, lo_seg, lo_circ, hi_seg, hi_circ, split = geom
     scan, ring = sense_kernel(
-        x, y, th, LASER_ANGLES, l_draws, lp.laser_angle_sigma, lp.laser_range_sigma,
-        _BEHIND_MARGIN, l_segs, as_rows(seg["laser"], 4), as_rows(circ["laser"], 3),
-        LASER_MAX_RANGE, _SONAR_ANG, _CONE, SONAR_RING, s_segs, as_rows(seg["low"], 4),
-        as_rows(circ["low"], 3), as_rows(seg["high"], 4), as_rows(circ["high"], 3), split,
-        s_draws, sp.sonar_range_sigma, SONAR_MIN_RANGE, SONAR_MAX_RANGE)
+        x, y, th, LASER_ANGLES, l_draws, laser.params.laser_angle_sigma,
+        laser.params.laser_range_sigma, _BEHIND_MARGIN, l_segs, l_seg, l_circ, LASER_MAX_RANGE,
+        _SONAR_ANG, _CONE, SONAR_RING, s_segs, lo_seg, lo_circ, hi_seg, hi_circ, split, s_draws,
+        sonar.params.sonar_range_sigma, SONAR_MIN_RANGE, SONAR_MAX_RANGE)
     return (scan if laser_rng is not None else None), (ring if sonar_rng is not None else None)

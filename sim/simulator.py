@@ -58,7 +58,7 @@ from sim.scenario import (
     ScenarioError,
     same_door,
 )
-from sim.sensors import Laser, Sonar, sense
+from sim.sensors import Laser, Sonar, sense, sense_geometry
 
 
 def start_pose(scenario: Scenario, waypoints: Waypoints, world: World) -> Pose:
@@ -148,6 +148,7 @@ class Simulator:
         self.sonar = Sonar(sonar_grid, scenario.sensors)
         self._laser_every = max(1, round(scenario.sensors.laser_period / CYCLE_S))
         self._static_geom: SensorGeometry | None = None
+        self._sense_static: tuple | None = None
         self._last_odom = self.odometry.pose
 
     # ------------------------------------------------------------------ doors and obstacles
@@ -274,6 +275,24 @@ class Simulator:
                                            for k, v in g.circles.items()},
                               g.rows_same)  # people: seen by both rows alike
 
+    def _sense_geometry(self) -> tuple:
+        """:func:`sim.sensors.sense_geometry` of :meth:`_geometry`, the static part kept."""
+        if self._static_geom is None:
+            self._static_geom = sensor_geometry(list(self.doors.values()),
+                                                list(self.obstacles.values()))
+        g = self._static_geom
+        if self._sense_static is None or self._sense_static[0] is not g:
+            self._sense_static = (g, sense_geometry(g))
+        kg = self._sense_static[1]
+        if not self.people:
+            return kg
+        pc = np.array([(*p.position, p.spec.radius) for p in self.people], dtype=float)
+        l_seg, l_circ, lo_seg, lo_circ, hi_seg, hi_circ, split = kg
+        # people: seen by both rows alike, after the static circles (as _geometry stacks them)
+        return (l_seg, np.vstack([l_circ, pc]) if len(l_circ) else pc, lo_seg,
+                np.vstack([lo_circ, pc]) if len(lo_circ) else pc, hi_seg,
+                np.vstack([hi_circ, pc]) if len(hi_circ) else pc, split)
+
     def step(self, command: VelocityCommand) -> SensorFrame:
         """Advance one 100 ms cycle under ``command`` and return the robot's report."""
         cycle = self.cycle
@@ -304,7 +323,7 @@ class Simulator:
         scan = sonar = None
         laser_due = laser_ok and cycle % self._laser_every == 0
         if laser_due or sonar_ok:
-            ranges, sonar = sense(self.laser, self.sonar, x, y, th, self._geometry(),
+            ranges, sonar = sense(self.laser, self.sonar, x, y, th, self._sense_geometry(),
                                   self._rng_laser if laser_due else None,
                                   self._rng_sonar if sonar_ok else None)
             if ranges is not None:
