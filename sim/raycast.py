@@ -40,7 +40,8 @@ _NONE = np.zeros(0)
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_range, front_c,
-                 front_s, front_margin, front, each_c, each_s):  # pragma: no cover - compiled
+                 front_s, front_margin, front, each_c, each_s,
+                 wedge):  # pragma: no cover - compiled
     """The cast: ray ``i`` starts at origin ``i // per``; ``best[i]`` is its first hit.
 
     ``seg_a`` and ``seg_b`` are two segment sets (static candidates and moving ones), looked
@@ -48,7 +49,10 @@ def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_rang
     direction ``(front_c, front_s)`` from origin 0 are skipped; with ``each_c, each_s`` not
     empty, the same test is made for every origin ``g`` with the direction
     ``(each_c[g], each_s[g])`` (for rays within 90 deg of it: such a segment cannot be hit by
-    them, so skipping it changes no result). With ``cull``, ``ang`` holds
+    them, so skipping it changes no result); with ``wedge`` too, where each origin's rays
+    ascend in angle over less than 180 deg, so are segments with both ends more than
+    ``front_margin`` beyond the line of its leftmost ray, or both beyond its rightmost's:
+    they lie outside the wedge its rays sweep. With ``cull``, ``ang`` holds
     the rays' angles (rad, ``dx = cos(ang)``): where a group's angles ascend, each segment is
     tested only against the rays within the angle it subtends from the group's origin (plus
     a margin far wider than the ``u`` tolerance and the rounding); the others cannot hit it.
@@ -78,11 +82,23 @@ def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_rang
         if each:
             ec = each_c[g]
             es = each_s[g]
+            # the group's outermost rays (first: rightmost, last: leftmost)
+            rcx, rcy, lcx, lcy = dx[r0], dy[r0], dx[r1 - 1], dy[r1 - 1]
             for j in range(ns):
                 s = seg_a[j] if j < na else seg_b[j - na]
-                f1 = (s[0] - x0) * ec + (s[1] - y0) * es
-                f2 = (s[2] - x0) * ec + (s[3] - y0) * es
-                keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
+                ax = s[0] - x0
+                ay = s[1] - y0
+                bx = s[2] - x0
+                by = s[3] - y0
+                k = (ax * ec + ay * es > -front_margin) or (bx * ec + by * es > -front_margin)
+                if k and wedge:
+                    # both ends beyond the leftmost ray's line, or both beyond the rightmost's
+                    m = front_margin
+                    if lcx * ay - lcy * ax > m and lcx * by - lcy * bx > m:
+                        k = False
+                    elif rcx * ay - rcy * ax < -m and rcx * by - rcy * bx < -m:
+                        k = False
+                keep[j] = k
         ordered = cull
         if cull:
             for i in range(r0 + 1, r1):
@@ -231,9 +247,12 @@ def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_h
     half = n // 2 if split else n
     dummy = cr[:0]
     narrow = True  # cones narrower than 80 deg each side: segments behind cannot echo
+    ordered = True  # and ascending: those outside the wedge of a cone cannot either
     for j in range(per):
         if not abs(cone[j]) < 1.4:
             narrow = False
+        if j > 0 and not cone[j] > cone[j - 1]:
+            ordered = False
     for g in range(2 if split else 1):
         k0 = 0 if g == 0 else half
         k1 = half if g == 0 else n
@@ -242,7 +261,7 @@ def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_h
         r = _cast_kernel(ox[k0:k1], oy[k0:k1], per, cr[k0 * per:k1 * per],
                          sr[k0 * per:k1 * per], dummy, False, base, segs, circ, max_range,
                          1.0, 0.0, _BEHIND, False, ac[k0:k1] if narrow else dummy,
-                         as_[k0:k1] if narrow else dummy)
+                         as_[k0:k1] if narrow else dummy, narrow and ordered)
         for k in range(k0, k1):
             m = np.inf
             for i in range((k - k0) * per, (k - k0 + 1) * per):
@@ -280,7 +299,7 @@ def laser_kernel(x, y, th, beams, draws, angle_sigma, range_sigma, margin, segs,
     ox[0] = x
     oy[0] = y
     r = _cast_kernel(ox, oy, n, ca, sa, ang, True, segs, extra, circles, max_range,
-                     math.cos(th), math.sin(th), margin, True, ox[:0], ox[:0])
+                     math.cos(th), math.sin(th), margin, True, ox[:0], ox[:0], False)
     return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
 
 
@@ -364,7 +383,8 @@ def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: flo
                         np.ascontiguousarray(dy, dtype=np.float64), ang, cull,
                         as_rows(segments, 4), as_rows(extra, 4), as_rows(circles, 3),
                         float(max_range),
-                        float(fc), float(fs), float(fm), front is not None, _NONE, _NONE)
+                        float(fc), float(fs), float(fm), front is not None, _NONE, _NONE,
+                        False)
 
 
 def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray:
