@@ -27,7 +27,13 @@ from core.interpoints import Orientation, Waypoints
 from core.robot import ROBOT_RADIUS
 from core.world import World
 from sim.raycast import box_segments
-from sim.robot import COLLISION_OBSTACLE, COLLISION_PERSON, COLLISION_WALL
+from sim.robot import (
+    COLLISION_OBSTACLE,
+    COLLISION_PERSON,
+    COLLISION_WALL,
+    set_position,
+    set_velocity,
+)
 from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec
 
 WALL_RADIUS = 0.005
@@ -122,7 +128,7 @@ class Person:
         when a robot stands in their way.
         """
         here = self.position
-        self.body.position = here
+        set_position(self.body, here)
         s_next = self.s
         if time + 1e-9 >= self.spec.start_time:
             s_next = self.s + self._direction * self.spec.speed * dt
@@ -139,7 +145,7 @@ class Person:
                 self._waited = 0.0
         else:
             self._waited = 0.0
-        self.body.velocity = ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt)
+        set_velocity(self.body, ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt))
         self._s_next = s_next
         self._next_pos = nxt
 
@@ -147,8 +153,8 @@ class Person:
         """After the physics step: the person is where it planned to be."""
         self.s = self._s_next
         self._pos = self._next_pos
-        self.body.velocity = (0.0, 0.0)
-        self.body.position = self._pos
+        set_velocity(self.body, (0.0, 0.0))
+        set_position(self.body, self._pos)
 
 
 def add_walls(space: pymunk.Space, world: World) -> None:

@@ -5,9 +5,10 @@ and its (rays x segments) temporaries cost more than the arithmetic (see
 ``benchmarks/bench_sim.py``).
 
 Static world geometry is bucketed once per world in a :class:`SegmentGrid` (square cells,
-1 m by default). For every cell and every casting range the grid keeps the indices of the
-segments that may lie within that range of any point of the cell, so a cast only looks at
-nearby geometry. Moving geometry (doors, boxes, people) is few and handed in per cast.
+1 m by default). For every cell and every casting range the grid keeps the segments that may
+lie within that range of any point of the cell (found the first time a cast starts in the
+cell), so a cast only looks at nearby geometry. Moving geometry (doors, boxes, people) is
+few and handed in per cast.
 
 All coordinates are metres, angles radians.
 
@@ -454,26 +455,25 @@ class SegmentGrid:
         s = self.segments
         self._lo = np.stack([np.minimum(s[:, 0], s[:, 2]), np.minimum(s[:, 1], s[:, 3])], axis=1)
         self._hi = np.stack([np.maximum(s[:, 0], s[:, 2]), np.maximum(s[:, 1], s[:, 3])], axis=1)
-        self._tables: dict[float, list[np.ndarray]] = {}
+        self._tables: dict[float, list[np.ndarray | None]] = {}
         self._last_key: tuple[int, float] | None = None
         self._last = self.segments
 
-    def _table(self, reach: float) -> list[np.ndarray]:
+    def _cell(self, k: int, reach: float) -> np.ndarray:
+        """The candidates of cell ``k`` (``i * ny + j``) for ``reach``, found on first use."""
         table = self._tables.get(reach)
         if table is None:
+            table = self._tables[reach] = [None] * (self.nx * self.ny)
+        segs = table[k]
+        if segs is None:
             c = self.cell
-            ix, iy = np.meshgrid(np.arange(self.nx), np.arange(self.ny), indexing="ij")
-            x0 = (ix.ravel() * c)[:, None]
-            y0 = (iy.ravel() * c)[:, None]
-            # gap between each cell and each segment's bounding box, per axis
-            gx = np.maximum(np.maximum(self._lo[None, :, 0] - (x0 + c), x0 - self._hi[None, :, 0]),
-                            0.0)
-            gy = np.maximum(np.maximum(self._lo[None, :, 1] - (y0 + c), y0 - self._hi[None, :, 1]),
-                            0.0)
-            near = gx * gx + gy * gy <= reach * reach
-            table = [self.segments[row] for row in near]
-            self._tables[reach] = table
-        return table
+            i, j = divmod(k, self.ny)
+            x0, y0 = i * c, j * c
+            # gap between the cell and each segment's bounding box, per axis
+            gx = np.maximum(np.maximum(self._lo[:, 0] - (x0 + c), x0 - self._hi[:, 0]), 0.0)
+            gy = np.maximum(np.maximum(self._lo[:, 1] - (y0 + c), y0 - self._hi[:, 1]), 0.0)
+            segs = table[k] = self.segments[gx * gx + gy * gy <= reach * reach]
+        return segs
 
     def candidates(self, x: float, y: float, reach: float) -> np.ndarray:
         """Segments (rows of ``segments``) that may lie within ``reach`` metres of ``(x, y)``.
@@ -488,7 +488,7 @@ class SegmentGrid:
         if key == self._last_key:  # the robot mostly stays in its cell from cycle to cycle
             return self._last
         self._last_key = key
-        self._last = self._table(float(reach))[key[0]]
+        self._last = self._cell(key[0], float(reach))
         return self._last
 
 

@@ -40,6 +40,22 @@ COLLISION_OBSTACLE = 4
 COLLISION_PERSON = 5
 
 
+def set_position(body: pymunk.Body, xy: tuple[float, float]) -> None:
+    """``body.position = xy``, by chipmunk's setter directly (as pymunk calls it)."""
+    if _cp is None:  # pragma: no cover - fallback
+        body.position = xy
+    else:
+        _cp.cpBodySetPosition(body._body, xy)
+
+
+def set_velocity(body: pymunk.Body, v: tuple[float, float]) -> None:
+    """``body.velocity = v``, by chipmunk's setter directly (as pymunk calls it)."""
+    if _cp is None:  # pragma: no cover - fallback
+        body.velocity = v
+    else:
+        _cp.cpBodySetVelocity(body._body, v)
+
+
 def bumper_index(phi: float) -> int:
     """The bumper (0..9) hit by a contact at bearing ``phi`` (rad) from the robot heading.
 
