@@ -149,6 +149,7 @@ class Simulator:
         self._laser_every = max(1, round(scenario.sensors.laser_period / CYCLE_S))
         self._static_geom: SensorGeometry | None = None
         self._sense_static: tuple | None = None
+        self._truth_parts: tuple | None = None
         self._last_odom = self.odometry.pose
 
     # ------------------------------------------------------------------ doors and obstacles
@@ -336,16 +337,29 @@ class Simulator:
                            laser_ok=laser_ok, sonar=sonar, bumpers=tuple(robot.bumpers))
 
     def truth(self) -> Truth:
-        """Ground truth now: true pose, contacts, doors, obstacles, people."""
+        """Ground truth now: true pose, contacts, doors, obstacles, people.
+
+        The doors' and obstacles' parts are built again only after they changed (read them,
+        do not change them: successive truths may share them).
+        """
+        if self._static_geom is None:
+            self._geometry()
+        parts = self._truth_parts
+        if parts is None or parts[0] is not self._static_geom:
+            parts = self._truth_parts = (
+                self._static_geom,
+                {c: d.open for c, d in self.doors.items()},
+                {c: d.box for c, d in self.doors.items()},
+                tuple(TrueObstacle(o.id, o.kind, o.geometry, o.spec.laser, o.spec.sonar,
+                                   o.spec.name) for o in self.obstacles.values()))
         return Truth(
             time=self.time,
             pose=self.robot.pose,
             bumpers=tuple(self.robot.bumpers),
             contacts=self.robot.contacts,
-            doors={c: d.open for c, d in self.doors.items()},
-            door_boxes={c: d.box for c, d in self.doors.items()},
-            obstacles=tuple(TrueObstacle(o.id, o.kind, o.geometry, o.spec.laser, o.spec.sonar,
-                                         o.spec.name) for o in self.obstacles.values()),
+            doors=parts[1],
+            door_boxes=parts[2],
+            obstacles=parts[3],
             people=tuple((*p.position, p.spec.radius) for p in self.people),
             odometry=self._last_odom,
         )
