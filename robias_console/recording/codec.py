@@ -45,6 +45,11 @@ def real(x: float) -> float:
 
 def unreal(v: object) -> float:
     """A float read from a message; refuses anything that is not a number."""
+    t = type(v)
+    if t is float:  # what JSON gives for nearly every number: the cheap test first
+        return v  # type: ignore[return-value]
+    if t is int:
+        return float(v)  # type: ignore[arg-type]
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ValueError(f"expected a number, got {v!r}")
     return float(v)
@@ -83,10 +88,23 @@ def finite(msg: dict) -> dict:
                 return v
             found[path] = _nonfinite_name(v)
             return 0.0
+        # a path is made only for what may hold a non-finite float (most values are plain)
         if t is dict:
-            return {k: walk(x, f"{path}/{_escape(k)}") for k, x in v.items()}
+            out_d = {}
+            for k, x in v.items():
+                tx = type(x)
+                out_d[k] = x if (tx is not dict and tx is not list and
+                                 (tx is not float or math.isfinite(x))) \
+                    else walk(x, f"{path}/{_escape(k)}")
+            return out_d
         if t is list:
-            return [walk(x, f"{path}/{i}") for i, x in enumerate(v)]
+            out_l = []
+            for i, x in enumerate(v):
+                tx = type(x)
+                out_l.append(x if (tx is not dict and tx is not list and
+                                   (tx is not float or math.isfinite(x)))
+                             else walk(x, f"{path}/{i}"))
+            return out_l
         return v
 
     out = walk(msg, "")
@@ -95,12 +113,20 @@ def finite(msg: dict) -> dict:
     return out
 
 
+_ENCODE = json.JSONEncoder(separators=(",", ":"), allow_nan=True, ensure_ascii=False).encode
+
+
 def message_bytes(msg: dict) -> bytes:
-    """The bytes of a JSON message as recorded: :func:`dumps` of :func:`finite`."""
-    try:
-        return dumps(msg)
-    except ValueError:  # a non-finite float somewhere
-        return dumps(finite(msg))
+    """The bytes of a JSON message as recorded: :func:`dumps` of :func:`finite`.
+
+    One encoding that lets non-finite floats through as ``Infinity``/``NaN``: where neither
+    word occurs, that is :func:`dumps` byte for byte (``allow_nan`` changes nothing else);
+    otherwise (a non-finite float, or the word in a text) the message is made finite first.
+    """
+    text = _ENCODE(msg)
+    if "Infinity" not in text and "NaN" not in text:
+        return text.encode()
+    return dumps(finite(msg))
 
 
 def restore(msg: dict) -> dict:

@@ -1,0 +1,44 @@
+"""The recorded bytes of a JSON message: one encoding, the same bytes as before it."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+from robias_console.recording import codec
+
+
+def _reference(msg: dict) -> bytes:
+    """The recording's definition: strict JSON, or strict JSON of the finite copy."""
+    try:
+        return codec.dumps(msg)
+    except ValueError:
+        return codec.dumps(codec.finite(msg))
+
+
+_words = st.sampled_from(["NaN", "Infinity", "-Infinity", "inf", "x/y~z", "é", ""])
+_scalars = (st.none() | st.booleans() | st.integers(-10**6, 10**6)
+            | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=8) | _words)
+_values = st.recursive(_scalars, lambda kids: st.lists(kids, max_size=5)
+                       | st.dictionaries(st.text(max_size=4) | _words, kids, max_size=5),
+                       max_leaves=30)
+
+
+@given(st.dictionaries(st.text(max_size=5) | _words, _values, max_size=6))
+def test_message_bytes_are_the_strict_encoding_or_its_finite_copy(msg):
+    assert codec.message_bytes(msg) == _reference(msg)
+
+
+def test_a_text_naming_nan_is_kept_as_it_is():
+    msg = {"text": "NaN and Infinity", "v": 1.5}
+    assert json.loads(codec.message_bytes(msg)) == msg
+
+
+def test_non_finite_floats_are_marked_and_restored():
+    msg = {"sonar": [1.5, math.inf, 2.0], "deep": {"a/b": [-math.inf]}}
+    out = codec.loads_message(codec.message_bytes(msg))
+    assert out["sonar"][1] == math.inf and out["deep"]["a/b"][0] == -math.inf
+    assert out["sonar"][0] == 1.5
