@@ -3,8 +3,10 @@
     python benchmarks/bench_replay.py [--minutes M]
 
 Prints, for every ``recordings/*.mcap``: cycles, read time, check time (best of 3), the check
-speed in multiples of real time (wall clock and CPU time), and the CPU time per cycle spent in
-the replayed session's step (the navigator, fed the recorded frame) and in the comparison;
+speed in multiples of real time (wall clock and CPU time; goal: at least 500x, judged on CPU
+time, the steadier figure on a loaded machine), and the CPU time per cycle spent in the
+replayed session's step (the navigator, fed the recorded frame) and in the comparison, and
+the CPU time of reading the file and of setting the session up (everything but the navigator);
 then the bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
 M simulated minutes, default 5) with the compressed share of each channel.
 """
@@ -28,6 +30,9 @@ from robias_console.recording.reader import read_recording
 from robias_console.recording.writer import Recorder
 from robias_console.session import Session
 
+GOAL_X = 500.0
+"""Replay check speed goal, multiples of real time."""
+
 ROOT = Path(__file__).resolve().parent.parent / "recordings"
 
 
@@ -48,9 +53,9 @@ def split(rec) -> tuple[float, float]:
 
 
 def bench_check(path: Path) -> None:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec = read_recording(path)
-    t_read = time.perf_counter() - t0
+    t_read, c_read = time.perf_counter() - t0, time.process_time() - c0
     times, cpu = [], []
     for _ in range(3):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -63,12 +68,24 @@ def bench_check(path: Path) -> None:
             return
     t_check, c_check = min(times), min(cpu)
     t_nav, t_cmp = min(split(rec) for _ in range(3))
-    sim_s = len(rec.cycles) * CYCLE_S
-    print(f"  {path.name:30s} {len(rec.cycles):5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
+    c_setup = min(_setup_cpu(rec) for _ in range(3))
+    n = len(rec.cycles)
+    sim_s = n * CYCLE_S
+    verdict = "met" if sim_s / c_check >= GOAL_X else "NOT met"
+    print(f"  {path.name:30s} {n:5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
           f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
-          f"(CPU {sim_s / c_check:4.0f}x; read+check {sim_s / (t_read + t_check):4.0f}x; "
-          f"CPU split: session step {1e3 * t_nav / len(rec.cycles):.2f} ms/cycle, "
-          f"comparison {1e6 * t_cmp / len(rec.cycles):.0f} us/cycle)")
+          f"(CPU {sim_s / c_check:4.0f}x, goal {GOAL_X:.0f}x: {verdict}; read+check "
+          f"{sim_s / (t_read + t_check):4.0f}x)")
+    print(f"  {'':30s} CPU per cycle: navigator (session step) {1e3 * t_nav / n:.3f} ms, "
+          f"comparison {1e6 * t_cmp / n:.0f} us, reading the file {1e6 * c_read / n:.0f} us; "
+          f"session setup {1e3 * c_setup:.0f} ms once")
+
+
+def _setup_cpu(rec) -> float:
+    """CPU seconds of making the replayed session (parsing its files, the navigator's maps)."""
+    c0 = time.process_time()
+    replay_session(rec, simulate=False)
+    return time.process_time() - c0
 
 
 def channel_shares(path: Path) -> list[tuple[str, int]]:
@@ -115,7 +132,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--minutes", type=float, default=5.0)
     args = ap.parse_args(argv)
     files = sorted(ROOT.glob("*.mcap"))
-    print("replay check speed (best of 3; goal >= 100x real time)")
+    print(f"replay check speed (best of 3; goal >= {GOAL_X:.0f}x real time, CPU)")
     for p in files:
         bench_check(p)
     print("bytes per minute of recording")

@@ -22,14 +22,27 @@ import struct
 import zlib
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
+from io import BytesIO
 from pathlib import Path
 
 import numpy as np
 from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan as FgLaserScan
 from google.protobuf.message import DecodeError
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
-from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import CRCValidationError, StreamReader
+from mcap.opcode import Opcode
+from mcap.records import (
+    Attachment,
+    Channel,
+    Chunk,
+    DataEnd,
+    Footer,
+    Header,
+    Message,
+    Metadata,
+    Schema,
+)
+from mcap.stream_reader import CRCValidationError, StreamReader, get_chunk_data_stream
 
 from core.events import Outcome
 from robias_console.record import CycleRecord, SessionMeta
@@ -123,9 +136,13 @@ def _records(path: Path, state: dict, data_only: bool = False):
             raise RecordingError(f"{path}: not an MCAP file (it does not start with the MCAP "
                                  "magic bytes)")
         f.seek(0)
-        reader = StreamReader(f, validate_crcs=True, record_size_limit=1 << 30)
+        reader = StreamReader(f, validate_crcs=True, record_size_limit=1 << 30,
+                              emit_chunks=True)
         try:
             for record in reader.records:
+                if isinstance(record, Chunk):
+                    yield from _chunk_records(record)
+                    continue
                 yield record
                 if data_only and isinstance(record, DataEnd):
                     state["data_only"] = True
@@ -139,6 +156,41 @@ def _records(path: Path, state: dict, data_only: bool = False):
             state["problem"] = f"truncated: the file ends inside a record ({what})"
         except Exception as exc:  # zstandard.ZstdError and other decompressor errors
             state["problem"] = f"truncated or damaged chunk: {type(exc).__name__}: {exc}"
+
+
+_RECORD_HEAD = struct.Struct("<BQ")
+_MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
+
+
+def _chunk_records(chunk: Chunk) -> list:
+    """The records in ``chunk``, as mcap's ``breakup_chunk`` gives them (CRC checked).
+
+    Messages, nearly every record of a recording, are cut out of the decompressed bytes
+    directly (mcap reads them field by field through a stream); channels and schemas are
+    read by mcap; other records are skipped, as mcap skips them.
+    """
+    stream, size = get_chunk_data_stream(chunk, validate_crc=True)
+    data = stream.read(size)
+    records: list = []
+    i = 0
+    head, msg_head = _RECORD_HEAD.unpack_from, _MESSAGE_HEAD.unpack_from
+    while i < size:
+        opcode, length = head(data, i)
+        start, end = i + 9, i + 9 + length
+        if end > size:
+            raise EOFError(f"a chunk record of {length} bytes runs past the chunk's end")
+        if opcode == Opcode.MESSAGE:
+            if length < 22:
+                raise ValueError(f"a message record of {length} bytes (at least 22 expected)")
+            channel_id, sequence, log_time, publish_time = msg_head(data, start)
+            records.append(Message(channel_id=channel_id, log_time=log_time,
+                                   data=data[start + 22:end], publish_time=publish_time,
+                                   sequence=sequence))
+        elif opcode in (Opcode.CHANNEL, Opcode.SCHEMA):
+            sub = ReadDataStream(BytesIO(data[start:end]))
+            records.append(Channel.read(sub) if opcode == Opcode.CHANNEL else Schema.read(sub))
+        i = end
+    return records
 
 
 def read_recording(path: Path) -> Recording:
