@@ -156,6 +156,9 @@ def main() -> None:
                 best[name] = r
     print(f"corridor drive, {args.steps} steps of 0.1 s at {SPEED} m/s, 361-beam laser every "
           f"step, {len(WALLS)} wall segments (best of {args.runs})")
+    print("  per step: ours = pymunk physics (4 substeps, contacts, bumpers), odometry with "
+          "noise, a noisy 361-beam scan and a noisy 16-sonar reading; IR-SIM = its "
+          "kinematics, collision check and a noiseless 361-beam lidar scan")
     rates = {}
     for name, r in best.items():
         if isinstance(r, str):
