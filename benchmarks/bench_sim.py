@@ -106,9 +106,7 @@ def main() -> None:
 
     def physics() -> None:
         bare.robot.command(0.0, 0.2)
-        for _ in range(4):
-            bare.robot.drive()
-            bare.space.step(0.025)
+        bare.robot.advance(0.025, 4)  # as Simulator.step runs the substeps
 
     t_phys = per_call(physics, reps)
     print(f"one physics step (4 substeps): {t_phys * 1e3:.3f} ms CPU")
