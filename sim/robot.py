@@ -17,14 +17,23 @@ import math
 
 import pymunk
 
-try:  # chipmunk's own functions, as pymunk calls them (see ``advance``)
-    from pymunk._chipmunk_cffi import lib as _cp
-except ImportError:  # pragma: no cover - another pymunk layout: the public API only
-    _cp = None
-
 from core.frames import BUMPER_COUNT, CYCLE_S
 from core.geometry import Pose, wrap_angle
 from core.robot import ROBOT_RADIUS  # the contact radius (m), defined once in core
+
+try:  # chipmunk's own functions, as pymunk calls them (see ``Robot.advance``)
+    from pymunk._chipmunk_cffi import lib as _cp
+except ImportError:  # pragma: no cover - another pymunk layout: the public API only
+    _cp = None
+_PENDING = ("_bodies_to_check", "_removed_shapes", "_add_later", "_remove_later",
+            "_post_step_callbacks")
+"""pymunk's ``Space`` bookkeeping that ``Space.step`` handles around chipmunk's step."""
+if _cp is not None:  # the direct path needs pymunk's layout as this module knows it
+    _probe = pymunk.Space()
+    if not (all(hasattr(_probe, a) for a in (*_PENDING, "_locked", "_space"))
+            and hasattr(pymunk.Body(), "_body")):  # pragma: no cover - another pymunk
+        _cp = None
+    del _probe
 
 ROBOT_MASS = 30.0
 MAX_V = 0.8
