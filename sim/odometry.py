@@ -15,8 +15,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from core.geometry import Pose
->>> from sim.draws import NormalDraws
-from sim.scenario import OdometryParams
+>>> from sim.scenario import OdometryParams
 >>> odo = Odometry(Pose(0, 0, 0), OdometryParams(0.01, 0.0, 0.0), np.random.default_rng(0))
 >>> odo.update(1.0, 0.0).x
 1.01
