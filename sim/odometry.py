@@ -28,14 +28,21 @@ import math
 import numpy as np
 
 from core.geometry import Pose, wrap_angle
+from sim.draws import NormalDraws
 from sim.scenario import OdometryParams
 
 
 def body_motion(p0: Pose, p1: Pose) -> tuple[float, float]:
     """Forward distance (m, along the mid heading) and turn (rad) from pose ``p0`` to ``p1``."""
-    dth = wrap_angle(p1.theta - p0.theta)
-    mid = p0.theta + 0.5 * dth
-    ds = (p1.x - p0.x) * math.cos(mid) + (p1.y - p0.y) * math.sin(mid)
+    return motion_between(p0.x, p0.y, p0.theta, p1.x, p1.y, p1.theta)
+
+
+def motion_between(x0: float, y0: float, th0: float, x1: float, y1: float,
+                   th1: float) -> tuple[float, float]:
+    """:func:`body_motion` of the poses ``(x0, y0, th0)`` and ``(x1, y1, th1)`` (m, rad)."""
+    dth = wrap_angle(th1 - th0)
+    mid = th0 + 0.5 * dth
+    ds = (x1 - x0) * math.cos(mid) + (y1 - y0) * math.sin(mid)
     return ds, dth
 
 
@@ -45,6 +52,7 @@ class Odometry:
     def __init__(self, start: Pose, params: OdometryParams, rng: np.random.Generator):
         self.params = params
         self.rng = rng
+        self._draws = NormalDraws(rng, block=4096)
         self.x, self.y, self.theta = start.x, start.y, start.theta
         self.last_motion = (0.0, 0.0)
 
@@ -55,7 +63,7 @@ class Odometry:
     def update(self, ds: float, dth: float) -> Pose:
         """Integrate one step of true motion (m, rad) and return the new odometric pose."""
         p = self.params
-        n1, n2 = (float(v) for v in self.rng.standard_normal(2))
+        n1, n2 = self._draws.floats(2)  # rng.standard_normal(2), drawn ahead in blocks
         ds_o = ds * (1.0 + p.scale_error) + p.noise * abs(ds) * n1
         dth_o = (dth * (1.0 + p.scale_error) + p.heading_drift * ds
                  + p.noise * (abs(dth) + abs(ds)) * n2)

@@ -1,0 +1,346 @@
+"""Compiled kernels of the gradient method's fields (:mod:`core.wavefront`): the squared
+distance transform, the wavefront and its predecessors.
+
+NumPy's and SciPy's per-call overhead and the Fibonacci heap of
+``scipy.sparse.csgraph.dijkstra`` made these the largest part of a navigator cycle; the loops
+below are compiled by numba (``cache=True``: compiled once per machine, loaded in a few
+milliseconds afterwards). They are exact, so their results are bit-identical to the former
+SciPy ones:
+
+- :func:`squared_edt` is the exact squared Euclidean distance transform (Felzenszwalb and
+  Huttenlocher's lower envelope of parabolas, in integers), the squared distances SciPy's
+  ``distance_transform_edt`` takes the root of.
+- :func:`wavefront` is Dijkstra's algorithm over the 8-connected grid with Dial's buckets:
+  every bucket is narrower than the lightest edge, so the nodes of the lowest bucket are final
+  and are scanned in any order. The distances a shortest-path algorithm computes in floating
+  point are the unique solution of ``d[v] = min_u fl(d[u] + w(u, v))`` (positive weights,
+  monotone rounding), whatever the order of the scan; so they are SciPy's, bit for bit.
+- its predecessors are kept during the scan: SciPy keeps for each node the first neighbour,
+  in the order of its scan (increasing distance), that gave its final distance (a later
+  equal offer does not replace it), i.e. the nearest such neighbour. Where two neighbours at
+  the same distance give it, only the heap's order among equals decides; such a node is
+  *tied* and the caller asks SciPy for the answer (:class:`core.wavefront.Wavefront`).
+- :func:`descend` follows the predecessors from a cell to the goal.
+
+Arrays are ``(n, m)`` indexed ``[i, j]``; node ``i * m + j`` is cell ``(i, j)``; the 8
+directions are :data:`core.wavefront.OFFSETS`. Weights are those of
+:meth:`core.wavefront.GridGraph.set_weights`, operation for operation: with
+``half = 0.5 + 0.5 * cost``, the edge ``a -> b`` of direction ``d`` weighs
+``(half[a] + half[b]) * step_res[d]`` (``inf`` when either cell is forbidden).
+
+>>> occ = np.zeros((1, 5), dtype=np.bool_); occ[0, 0] = True
+>>> sq = np.empty((1, 5), dtype=np.int64); squared_edt(occ, sq)
+>>> sq.tolist()
+[[0, 1, 4, 9, 16]]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+NO_OBSTACLE = np.int64(1) << 62
+"""Squared distance reported where a window holds no occupied cell at all."""
+
+_DI = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
+_DJ = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+
+
+@njit(cache=True, nogil=True)
+def squared_edt(occ, out):  # pragma: no cover - compiled
+    """``out[i, j]``: the squared distance (cells) from ``(i, j)`` to the nearest ``True`` of
+    ``occ``, ``NO_OBSTACLE`` everywhere when ``occ`` has none. Exact (integers)."""
+    n, m = occ.shape
+    big = NO_OBSTACLE
+    # along j: distance to the nearest occupied cell of the row (big: none)
+    g = np.empty((n, m), dtype=np.int64)
+    for i in range(n):
+        last = -1
+        for j in range(m):
+            if occ[i, j]:
+                last = j
+            g[i, j] = j - last if last >= 0 else big
+        last = -1
+        for j in range(m - 1, -1, -1):
+            if occ[i, j]:
+                last = j
+            if last >= 0 and last - j < g[i, j]:
+                g[i, j] = last - j
+    # along i: lower envelope of the parabolas (i - q)^2 + g[q, j]^2 of the rows that have one
+    v = np.empty(n, dtype=np.int64)
+    z = np.empty(n + 1, dtype=np.float64)
+    f = np.empty(n, dtype=np.int64)
+    for j in range(m):
+        k = -1
+        for q in range(n):
+            if g[q, j] >= big:
+                continue
+            fq = g[q, j] * g[q, j]
+            f[q] = fq
+            if k < 0:
+                k = 0
+                v[0] = q
+                z[0] = -np.inf
+                z[1] = np.inf
+                continue
+            p = v[k]
+            s = ((fq + q * q) - (f[p] + p * p)) / (2.0 * (q - p))
+            while s <= z[k]:                  # z[0] = -inf: k never falls below 0
+                k -= 1
+                p = v[k]
+                s = ((fq + q * q) - (f[p] + p * p)) / (2.0 * (q - p))
+            k += 1
+            v[k] = q
+            z[k] = s
+            z[k + 1] = np.inf
+        if k < 0:
+            for i in range(n):
+                out[i, j] = big
+            continue
+        k = 0
+        for i in range(n):
+            while z[k + 1] < i:
+                k += 1
+            p = v[k]
+            out[i, j] = (i - p) * (i - p) + f[p]
+
+
+@njit(cache=True, nogil=True)
+def cost_of_squared(sq, table, out):  # pragma: no cover - compiled
+    """``out = table[sq]`` where ``sq < table.size``, else the table's last value."""
+    n, m = sq.shape
+    k = table.shape[0]
+    far = table[k - 1]
+    for i in range(n):
+        for j in range(m):
+            s = sq[i, j]
+            out[i, j] = table[s] if s < k else far
+
+
+@njit(cache=True, nogil=True)
+def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # pragma: no cover
+    """Cheapest path costs from cell ``(gi, gj)``, and the predecessors SciPy keeps.
+
+    The costs go to ``dd``, ``(n + 2) * (m + 2)`` float64: the grid framed by a border of
+    forbidden cells (row-major; ``dd.reshape(n + 2, m + 2)[1:-1, 1:-1]`` is the field, ``inf``
+    where there is no way within ``limit``; the frame is left undefined). The predecessors go
+    to ``pred`` (``(n, m)`` flat indices ``i * m + j``, int32; ``-9999`` at the source and
+    where there is no way).
+
+    ``tie[i, j]`` (read only where there is a way, but at the source) is set where two
+    neighbours at the same distance both gave the cell its distance: SciPy's choice between
+    them depends on its heap. ``nodes`` and ``nxt`` are work arrays of at least
+    ``8 * n * m + 1`` int64 (the entries of the buckets' lists). Returns the number of tied
+    cells. The scan runs on the framed grid (no bounds tests).
+    """
+    n, m = cost.shape
+    W = m + 2
+    N = (n + 2) * W
+    half = np.empty(N)
+    state = np.zeros(N, dtype=np.uint8)             # 1: scanned
+    for p in range(W):
+        half[p] = np.inf
+        half[N - W + p] = np.inf
+    for i in range(n):
+        row = (i + 1) * W
+        half[row] = np.inf
+        half[row + W - 1] = np.inf
+        for j in range(m):
+            half[row + j + 1] = 0.5 + 0.5 * cost[i, j]
+            dd[row + j + 1] = np.inf
+    pred[:, :] = -9999
+    hmin = np.inf
+    hmax = 0.0
+    for p in range(N):
+        h = half[p]
+        if h < hmin:
+            hmin = h
+        if h > hmax and h < np.inf:
+            hmax = h
+    off = np.empty(8, dtype=np.int64)               # the OFFSETS in the framed grid
+    for d in range(8):
+        off[d] = _DI[d] * W + _DJ[d]
+    smin = step_res[0]
+    smax = step_res[0]
+    for d in range(8):
+        smin = min(smin, step_res[d])
+        smax = max(smax, step_res[d])
+    # buckets half as wide as the lightest edge: a scanned node never improves its own bucket
+    width = 0.5 * (2.0 * hmin * smin) * (1.0 - 1e-9)
+    if not (width > 0.0 and width < np.inf):
+        width = 0.5 * smin
+    inv = 1.0 / width
+    # every offer lands less than nb buckets after the one being scanned: a circular list
+    need = int((2.0 * hmax * smax) * inv) + 3
+    nb = 1
+    while nb < need:
+        nb *= 2
+    mask = nb - 1
+    head = np.full(nb, -1, dtype=np.int64)
+    src = (gi + 1) * W + gj + 1
+    dd[src] = 0.0
+    ppred = np.empty(N, dtype=np.int64)          # read only once offered
+    ptie = np.empty(N, dtype=np.bool_)
+    order = np.empty(N, dtype=np.int64)          # the scanned cells but the source
+    scans = 0
+    nodes[0] = src
+    nxt[0] = -1
+    head[0] = 0
+    free = 1
+    pending = 1
+    ties = 0
+    k = 0
+    while pending > 0:
+        slot = k & mask
+        e = head[slot]
+        head[slot] = -1
+        while e >= 0:
+            pending -= 1
+            u = nodes[e]
+            e = nxt[e]
+            if state[u] == 1:
+                continue
+            state[u] = 1
+            if u != src:
+                order[scans] = u
+                scans += 1
+                if ptie[u]:
+                    ties += 1
+            du = dd[u]
+            hu = half[u]
+            if not hu < np.inf:
+                continue
+            for d in range(8):
+                v = u + off[d]
+                if state[v] == 1:
+                    continue
+                nv = du + (hu + half[v]) * step_res[d]
+                if not (nv <= limit and nv < np.inf):
+                    continue
+                dv = dd[v]
+                if nv < dv:
+                    dd[v] = nv
+                    ppred[v] = u
+                    ptie[v] = False
+                    s = int(nv * inv) & mask
+                    nodes[free] = v
+                    nxt[free] = head[s]
+                    head[s] = free
+                    free += 1
+                    pending += 1
+                elif nv == dv:
+                    # SciPy keeps the first offer of the final distance in the order of its
+                    # scan, which is by increasing distance: the nearest neighbour's
+                    kept = dd[ppred[v]]
+                    if du < kept:
+                        ppred[v] = u
+                        ptie[v] = False
+                    elif du == kept:
+                        ptie[v] = True
+        k += 1
+    for e in range(scans):
+        p = order[e]
+        q = ppred[p]
+        qi = q // W - 1
+        pi = p // W - 1
+        pred[pi, p - (pi + 1) * W - 1] = qi * m + (q - (qi + 1) * W - 1)
+        tie[pi, p - (pi + 1) * W - 1] = ptie[p]
+    return ties
+
+
+@njit(cache=True, nogil=True)
+def descend(pred, tie, start, max_steps, out):  # pragma: no cover - compiled
+    """Follow the flat ``pred`` from flat cell ``start`` into ``out`` (flat cells, start
+    included) for at most ``max_steps`` steps; returns the count, negated when a cell of the
+    flat ``tie`` was left (its predecessor is SciPy's to tell)."""
+    p = start
+    out[0] = p
+    count = 1
+    crossed = False
+    for _ in range(max_steps):
+        q = pred[p]
+        if q < 0:
+            break
+        if tie[p]:
+            crossed = True
+        p = q
+        out[count] = p
+        count += 1
+    return -count if crossed else count
+
+
+@njit(cache=True, nogil=True)
+def _mark(dirty, a0, a1, b0, b1):  # pragma: no cover - compiled
+    n, m = dirty.shape
+    for a in range(max(a0, 0), min(a1, n)):
+        for b in range(max(b0, 0), min(b1, m)):
+            dirty[a, b] = True
+
+
+@njit(cache=True, nogil=True)
+def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # pragma: no cover
+    """The intrinsic cost of ``occ`` into ``cost`` from the last window's: ``prev_occ`` and
+    ``prev_cost`` of the window ``(di, dj)`` cells back (new cell ``(a, b)`` was
+    ``(a + di, b + dj)``), recomputing only where something changed within reach.
+
+    ``table`` is :func:`core.wavefront.cost_table`'s: ``R * R + 1`` costs, the last one that
+    of every cell ``R`` or more cells from its nearest obstacle; so a cell's cost depends only
+    on the cells within ``R - 1`` of it (each axis). Cells within that of a changed cell, of
+    the cells that entered the window or of those that left it are recomputed, exactly (the
+    squared distance capped at ``R * R``), the others keep their last cost. Returns False,
+    leaving ``cost`` undefined, when more than ``max_changed`` cells of the overlap changed.
+    """
+    n, m = occ.shape
+    big_r = int(np.sqrt(table.shape[0] - 1.0) + 0.5)
+    cap = big_r * big_r
+    r = big_r - 1
+    dirty = np.zeros((n, m), dtype=np.bool_)
+    # the cells that left the window (just past one side) and those that came in (the other)
+    if di > 0:
+        _mark(dirty, 0, r, 0, m)
+        _mark(dirty, n - di - r, n, 0, m)
+    elif di < 0:
+        _mark(dirty, n - r, n, 0, m)
+        _mark(dirty, 0, -di + r, 0, m)
+    if dj > 0:
+        _mark(dirty, 0, n, 0, r)
+        _mark(dirty, 0, n, m - dj - r, m)
+    elif dj < 0:
+        _mark(dirty, 0, n, m - r, m)
+        _mark(dirty, 0, n, 0, -dj + r)
+    changed = 0
+    for a in range(max(0, -di), min(n, n - di)):
+        for b in range(max(0, -dj), min(m, m - dj)):
+            if occ[a, b] != prev_occ[a + di, b + dj]:
+                changed += 1
+                if changed > max_changed:
+                    return False
+                _mark(dirty, a - r, a + r + 1, b - r, b + r + 1)
+    # horizontal distance (along j) to the row's nearest occupied cell, capped at big_r
+    g = np.empty((n, m), dtype=np.int64)
+    for a in range(n):
+        last = -big_r
+        for b in range(m):
+            if occ[a, b]:
+                last = b
+            g[a, b] = min(b - last, big_r)
+        last = m + big_r
+        for b in range(m - 1, -1, -1):
+            if occ[a, b]:
+                last = b
+            if last - b < g[a, b]:
+                g[a, b] = last - b
+    for a in range(n):
+        for b in range(m):
+            if not dirty[a, b]:
+                cost[a, b] = prev_cost[a + di, b + dj]
+                continue
+            best = cap
+            for q in range(max(a - r, 0), min(a + r + 1, n)):
+                gq = g[q, b]
+                if gq < big_r:
+                    s = (q - a) * (q - a) + gq * gq
+                    if s < best:
+                        best = s
+            cost[a, b] = table[best]
+    return True
