@@ -11,6 +11,15 @@ from
 - a door gap in a corridor wall seen ahead while driving by (the one feature that fixes the
   position along a corridor), and the opening measured in a door check.
 
+The estimate keeps its own uncertainty (:mod:`core.uncertainty`): a bound per axis that the
+odometry error model grows with every step driven or turned and a fix shrinks in the
+components it determines (it starts at ``start_uncertainty_m``/``start_uncertainty_deg``).
+Every fix is gated by it: one that would move the estimate by more than the bound (plus
+``fix_tolerance_m``/``fix_tolerance_deg``) is a wrong match -- a flat obstacle taken for the
+wall, another corner -- and is rejected with a ``badfix`` event. A door opening is taken
+as far off as the bound along its wall allows: a start pose off along the corridor is found
+at the first door or corner.
+
 Units: metres, radians, seconds.
 
 Examples
@@ -38,8 +47,9 @@ from core.frames import SensorFrame
 from core.geometry import IDENTITY, Pose, compose, inverse, wrap_angle
 from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
-from core.localization import localize, localize_any
+from core.localization import LocalizationResult, localize, localize_any
 from core.navconfig import NavConfig
+from core.uncertainty import OdometryErrorModel, Uncertainty
 from core.world import World
 
 Emit = Callable[..., None]
@@ -59,6 +69,8 @@ class Estimate:
         Its sensor memory is cleared when a fix moves the estimate by more than 3 cm.
     emit : callable
         ``emit(kind, text, **data)`` reports an event (``fix``, ``nofix``, ``badfix``).
+        A fix's or a rejected fix's data hold ``uncertainty``: the bound before it, ``[x mm,
+        y mm, theta deg]``.
 
     Attributes
     ----------
@@ -68,6 +80,8 @@ class Estimate:
         The fix taken in the current cycle.
     localized_once : bool
         Whether any fix was taken yet (the start pose is known).
+    uncertainty : Uncertainty
+        How far off the estimate can be, per axis (m, m, rad).
     """
 
     def __init__(self, world: World, config: NavConfig, grid: LocalGrid, emit: Emit) -> None:
@@ -88,6 +102,15 @@ class Estimate:
         self.waypoints: Waypoints | None = None
         self._gaps: dict[tuple[float, float], DoorGap] = {}
         self._doors_passed: set[tuple[float, float]] = set()
+        self.model = OdometryErrorModel(config.odometry_scale_error,
+                                        math.radians(config.odometry_drift_deg_per_m))
+        self.uncertainty = self.start_uncertainty = Uncertainty(
+            config.start_uncertainty_m, config.start_uncertainty_m,
+            math.radians(config.start_uncertainty_deg))
+        self._accuracy = Uncertainty(config.fix_accuracy_m, config.fix_accuracy_m,
+                                     math.radians(config.fix_accuracy_deg))
+        self._tolerance = Uncertainty(config.fix_tolerance_m, config.fix_tolerance_m,
+                                      math.radians(config.fix_tolerance_deg))
 
     def load(self, waypoints: Waypoints, gaps: dict[tuple[int, int], DoorGap]) -> None:
         """Use these waypoints (corners, points) and door gaps (by edge, as
@@ -113,8 +136,18 @@ class Estimate:
             self.odometry = frame.odometry
             self.started = True
         self.since_fix_m += frame.odometry.distance_to(self.odometry)
+        self._grow(self.odometry, frame.odometry)
         self.odometry = frame.odometry
         return first
+
+    def _grow(self, p0: Pose, p1: Pose) -> None:
+        """Widen the uncertainty by the odometry's step from ``p0`` to ``p1``."""
+        dth = wrap_angle(p1.theta - p0.theta)
+        mid = p0.theta + 0.5 * dth
+        ds = (p1.x - p0.x) * math.cos(mid) + (p1.y - p0.y) * math.sin(mid)
+        # the estimate's heading is the odometry's plus the correction's rotation
+        self.uncertainty = self.uncertainty.grown(ds, dth, mid + self.correction.theta,
+                                                  self.model)
 
     # ------------------------------------------------------------------ at a waypoint
     def request(self, point: Point) -> None:
@@ -149,29 +182,58 @@ class Estimate:
                     dth > self.config.fix_gate_deg:
                 self._emit("badfix", f"localization at {point.number} rejected: it would "
                            f"correct {dist:.2f} m, {dth:.0f} deg", point=point.number)
-            else:
-                self.apply(corrected, scan.pose, point, result.method)
+            elif self.consistent(estimate, corrected, result.fixed, point, result.method):
+                self.apply(corrected, scan.pose, point, result.method, result.fixed)
         self.pending = None
 
-    def apply(self, corrected: Pose, odometry_at_scan: Pose, point: Point, method: str) -> None:
+    def refusal(self, before: Pose, corrected: Pose, fixed: tuple[str, ...]) -> str:
+        """Why moving the estimate from ``before`` to ``corrected`` in the components
+        ``fixed`` is more than its uncertainty allows (empty when it is not)."""
+        correction = (corrected.x - before.x, corrected.y - before.y,
+                      wrap_angle(corrected.theta - before.theta))
+        return self.uncertainty.refuses(fixed, correction, self._tolerance)
+
+    def consistent(self, before: Pose, corrected: Pose, fixed: tuple[str, ...], point: Point,
+                   method: str) -> bool:
+        """Whether the fix ``before -> corrected`` agrees with the estimate's uncertainty; a
+        fix that does not is a wrong match, rejected with a ``badfix`` event."""
+        why = self.refusal(before, corrected, fixed)
+        if why:
+            self._emit("badfix", f"localization at {point.number} by {method} rejected as a "
+                       f"wrong match: it would move {why}", point=point.number, method=method,
+                       uncertainty=self.uncertainty.as_list())
+        return not why
+
+    def apply(self, corrected: Pose, odometry_at_scan: Pose, point: Point, method: str,
+              fixed: tuple[str, ...] = ("x", "y", "theta")) -> None:
         """Take a fix: the robot was at ``corrected`` when the odometry read
-        ``odometry_at_scan``; ``point`` and ``method`` name it in the event."""
+        ``odometry_at_scan``; ``point`` and ``method`` name it in the event; ``fixed`` are the
+        components it determines (their uncertainty becomes ``fix_accuracy_*``)."""
         before = self.at(odometry_at_scan)
         self.correction = compose(corrected, inverse(odometry_at_scan))
         self.fix = LocalizationFix(self._cycle, point.number, method, before, corrected)
         self.localized_once = True
         self.since_fix_m = 0.0
+        uncertainty = self.uncertainty.as_list()
+        self.uncertainty = self.uncertainty.after_fix(fixed, self._accuracy)
         if before.distance_to(corrected) > 0.03:
             self.grid.clear_sensors()  # what was seen before was placed with the old estimate
         self._emit("fix", f"localized at {point.number} by {method}: corrected "
                    f"{before.distance_to(corrected):.3f} m, "
                    f"{math.degrees(abs(wrap_angle(corrected.theta - before.theta))):.1f} deg",
-                   point=point.number, method=method)
+                   point=point.number, method=method, uncertainty=uncertainty)
 
     def door_fix(self, at_scan: Pose, odometry_at_scan: Pose, gap: DoorGap, offset: float,
-                 point: Point, method: str = "door") -> None:
-        """Correct along the wall of ``gap`` by a door opening measured ``offset`` (m) off."""
-        self.apply(shifted_along(at_scan, gap, offset), odometry_at_scan, point, method)
+                 point: Point, method: str = "door", fixed: tuple[str, ...] = ()) -> bool:
+        """Correct along the wall of ``gap`` by a door opening measured ``offset`` (m) off,
+        when the uncertainty allows it (else a ``badfix`` event); ``at_scan`` may already be
+        corrected in the components ``fixed`` (a wall seen with the door). True when taken."""
+        fixed = tuple(dict.fromkeys(fixed + (_along(gap),)))
+        corrected = shifted_along(at_scan, gap, offset)
+        if not self.consistent(self.at(odometry_at_scan), corrected, fixed, point, method):
+            return False
+        self.apply(corrected, odometry_at_scan, point, method, fixed)
+        return True
 
     # ------------------------------------------------------------------ on the way
     def on_the_way(self, frame: SensorFrame, last_point: int) -> None:
@@ -189,11 +251,19 @@ class Estimate:
         long legs must not let the estimate drift."""
         scan = frame.laser
         at_scan = self.at(scan.pose)
-        result = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
+        result = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world,
+                              accept=self._agrees)
         self.since_fix_m = 0.0  # tried: wait another stretch whatever came of it
         if result is None or result.rejected:
             return
-        self.apply(result.pose, scan.pose, self.waypoints.points[last_point], result.method)
+        point = self.waypoints.points[last_point]
+        if self.consistent(at_scan, result.pose, result.fixed, point, result.method):
+            self.apply(result.pose, scan.pose, point, result.method, result.fixed)
+
+    def _agrees(self, result: LocalizationResult) -> bool:
+        """Whether a fix found anywhere is within the uncertainty (``localize_any`` then
+        takes it, else goes on to the next feature in view)."""
+        return not self.refusal(result.estimate, result.pose, result.fixed)
 
     def _passing_door_fix(self, frame: SensorFrame, last_point: int) -> None:
         """Fix the coordinate along a wall from a door opening seen ahead while driving by.
@@ -216,15 +286,21 @@ class Estimate:
                     along * heading > 0.0 and abs(heading) > 0.9):
                 continue
             # heading errors shift far wall points along the wall: fix heading first
-            method = "door"
-            first = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world)
+            method, fixed = "door", ()
+            first = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world,
+                                 accept=self._agrees)
             if first is not None and not first.rejected and \
-                    first.method != "corner":
-                at_scan, method = first.pose, f"{first.method}+door"
+                    first.method != "corner" and self._agrees(first):
+                at_scan, method, fixed = first.pose, f"{first.method}+door", first.fixed
             opening = measure_opening(scan.ranges, at_scan, gap, width_tol=0.15)
-            if opening is None or abs(opening.offset) > self.config.door_fix_gate_m:
+            if opening is None:
                 continue
-            self._doors_passed.add(key)
+            self._doors_passed.add(key)   # taken or rejected: once per door
             self.door_fix(at_scan, scan.pose, gap, opening.offset,
-                          self.waypoints.points[last_point], method)
+                          self.waypoints.points[last_point], method, fixed)
             return
+
+
+def _along(gap: DoorGap) -> str:
+    """The pose component a door opening fixes: the coordinate along its wall."""
+    return "x" if gap.door.orientation is Orientation.HORIZONTAL else "y"

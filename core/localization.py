@@ -44,7 +44,7 @@ stands at (1.1, 0.9):
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -441,7 +441,9 @@ def _map_walls(estimate: Pose, world: World, angles: np.ndarray,
 
 def localize_any(ranges: np.ndarray, estimate: Pose, corners: Sequence[Corner],
                  world: World | None = None, params: LocalizationParams = DEFAULT_PARAMS,
-                 angles: np.ndarray = LASER_ANGLES) -> LocalizationResult | None:
+                 angles: np.ndarray = LASER_ANGLES,
+                 accept: Callable[[LocalizationResult], bool] | None = None
+                 ) -> LocalizationResult | None:
     """Localize wherever the robot is: any corner in view, else a corridor or wall of the map.
 
     For the rule "localize again when detours make the distance since the last fix much longer
@@ -451,7 +453,9 @@ def localize_any(ranges: np.ndarray, estimate: Pose, corners: Sequence[Corner],
     predicts in view (axis-parallel, laser-visible segments), most-seen first.
 
     Returns the first accepted fix; when none is accepted the first rejected one (the estimate
-    is far off); None when nothing matched.
+    is far off); None when nothing matched. ``accept``, when given, must also accept a fix
+    (the estimate's uncertainty gate): a fix it refuses counts as rejected and the next
+    feature in view is tried.
 
     Examples
     --------
@@ -475,7 +479,7 @@ def localize_any(ranges: np.ndarray, estimate: Pose, corners: Sequence[Corner],
     cand = _choose(_corner_candidates(lines, estimate, corners, params, fov), params)
     if cand is not None:
         results.append(_result(cand, "corner", ("x", "y", "theta"), estimate, lines, pts, params))
-        if results[-1].accepted:
+        if results[-1].accepted and (accept is None or accept(results[-1])):
             return results[-1]
     if world is not None:
         walls = _map_walls(estimate, world, angles, params)
@@ -497,7 +501,7 @@ def localize_any(ranges: np.ndarray, estimate: Pose, corners: Sequence[Corner],
             if cand is None:
                 continue
             res = _result(cand, method, _fixed(orientation), estimate, lines, pts, params)
-            if res.accepted:
+            if res.accepted and (accept is None or accept(res)):
                 return res
             results.append(res)
     return results[0] if results else None

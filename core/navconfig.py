@@ -40,7 +40,15 @@ class NavConfig:
     escape_distance: float = 0.45        # creep away from an obstacle this close ...
     escape_speed: float = 0.08           # ... at this speed, when no path is left
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
-    door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
+    # the estimate's uncertainty (core.uncertainty), which gates every fix
+    odometry_scale_error: float = 0.03   # the odometry error model: distance and turn error
+    odometry_drift_deg_per_m: float = 1.5    # ... and heading drift per metre driven
+    start_uncertainty_m: float = 0.3     # the start pose is known to this in x and y ...
+    start_uncertainty_deg: float = 10.0  # ... and to this in heading
+    fix_accuracy_m: float = 0.03         # a fix knows the components it fixes to this ...
+    fix_accuracy_deg: float = 1.0
+    fix_tolerance_m: float = 0.05        # a fix may err this much beyond the uncertainty
+    fix_tolerance_deg: float = 2.0
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
 
     def to_dict(self) -> dict:

@@ -375,8 +375,7 @@ class Navigator:
         self._event(kind, text, **data)
         if verdict is DoorVerdict.CLOSED:
             return self._alternative(Situation.DOOR_CLOSED)
-        if verdict is DoorVerdict.OPEN and cfg.localization and \
-                abs(opening.offset) <= cfg.door_fix_gate_m:
+        if verdict is DoorVerdict.OPEN and cfg.localization:   # as far as the uncertainty allows
             self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
                               self.waypoints.points[door.a])
         self._set(NavState.FOLLOWING)
