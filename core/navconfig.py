@@ -40,9 +40,10 @@ class NavConfig:
     escape_distance: float = 0.45        # creep away from an obstacle this close ...
     escape_speed: float = 0.08           # ... at this speed, when no path is left
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
-    # the estimate's uncertainty (core.uncertainty), which gates every fix
-    odometry_scale_error: float = 0.03   # the odometry error model: distance and turn error
-    odometry_drift_deg_per_m: float = 1.5    # ... and heading drift per metre driven
+    # the estimate's uncertainty (core.uncertainty), which gates every fix; the odometry error
+    # model is the worst odometry to cope with (the campaign's is 3 % and 1.5 deg/m at most)
+    odometry_scale_error: float = 0.05   # the odometry error model: distance and turn error
+    odometry_drift_deg_per_m: float = 2.5    # ... and heading drift per metre driven
     start_uncertainty_m: float = 0.3     # the start pose is known to this in x and y ...
     start_uncertainty_deg: float = 10.0  # ... and to this in heading
     fix_accuracy_m: float = 0.03         # a fix knows the components it fixes to this ...

@@ -54,13 +54,13 @@ class OdometryErrorModel:
     Attributes
     ----------
     scale_error : float
-        Fraction by which a distance and a turn may be off (0.03: 3 %).
+        Fraction by which a distance and a turn may be off (0.05: 5 %).
     drift_per_m : float
         Heading drift (rad) per metre driven.
     """
 
-    scale_error: float = 0.03
-    drift_per_m: float = math.radians(1.5)
+    scale_error: float = 0.05
+    drift_per_m: float = math.radians(2.5)
 
 
 @dataclass(frozen=True, slots=True)

@@ -62,8 +62,9 @@ def test_the_uncertainty_starts_at_the_start_uncertainty_and_grows_with_distance
     one = est.uncertainty
     _drive(est, [Pose(1.0 + 0.1 * k, 2.0, 0.0) for k in range(11)])  # another metre
     two = est.uncertainty
-    assert math.isclose(one.x, 0.02 + 0.03 * 1.0)                   # 3 % along the way
-    assert math.isclose(one.theta, math.radians(1.0 + 1.5))         # 1.5 deg per metre
+    cfg = NavConfig()                   # the error model: a scale error, a drift per metre
+    assert math.isclose(one.x, 0.02 + cfg.odometry_scale_error * 1.0)
+    assert math.isclose(one.theta, math.radians(1.0 + cfg.odometry_drift_deg_per_m * 1.0))
     assert 0.02 < one.y < two.y and one.x < two.x and one.theta < two.theta
     assert two.y - one.y > one.y - 0.02                             # the heading bound builds up
 
@@ -74,7 +75,8 @@ def test_turning_on_the_spot_grows_only_the_heading_uncertainty():
     _drive(est, [Pose(1.0, 2.0, math.radians(10.0 * k)) for k in range(10)])   # 90 deg
     after = est.uncertainty
     assert (after.x, after.y) == (before.x, before.y)
-    assert math.isclose(after.theta, math.radians(1.0) + 0.03 * math.radians(90.0))
+    scale = NavConfig().odometry_scale_error
+    assert math.isclose(after.theta, math.radians(1.0) + scale * math.radians(90.0))
 
 
 def test_a_fix_shrinks_the_uncertainty_of_the_components_it_fixes_only():
