@@ -69,7 +69,7 @@ class Estimate:
         Its sensor memory is cleared when a fix moves the estimate by more than 3 cm.
     emit : callable
         ``emit(kind, text, **data)`` reports an event (``fix``, ``nofix``, ``badfix``).
-        A fix's or a rejected fix's data hold ``uncertainty``: the bound before it, ``[x mm,
+        A fix rejected as a wrong match has ``uncertainty`` in its data: the bound, ``[x mm,
         y mm, theta deg]``.
 
     Attributes
@@ -214,14 +214,13 @@ class Estimate:
         self.fix = LocalizationFix(self._cycle, point.number, method, before, corrected)
         self.localized_once = True
         self.since_fix_m = 0.0
-        uncertainty = self.uncertainty.as_list()
         self.uncertainty = self.uncertainty.after_fix(fixed, self._accuracy)
         if before.distance_to(corrected) > 0.03:
             self.grid.clear_sensors()  # what was seen before was placed with the old estimate
         self._emit("fix", f"localized at {point.number} by {method}: corrected "
                    f"{before.distance_to(corrected):.3f} m, "
                    f"{math.degrees(abs(wrap_angle(corrected.theta - before.theta))):.1f} deg",
-                   point=point.number, method=method, uncertainty=uncertainty)
+                   point=point.number, method=method)
 
     def door_fix(self, at_scan: Pose, odometry_at_scan: Pose, gap: DoorGap, offset: float,
                  point: Point, method: str = "door", fixed: tuple[str, ...] = ()) -> bool:
