@@ -63,7 +63,8 @@ class Estimate:
     ----------
     world : World
     config : NavConfig
-        ``localization``, the gates ``fix_gate_m``/``fix_gate_deg``/``door_fix_gate_m``,
+        ``localization``, the outer gates ``fix_gate_m``/``fix_gate_deg``, the uncertainty's
+        ``odometry_*``, ``start_uncertainty_*``, ``fix_accuracy_*`` and ``fix_tolerance_*``,
         ``scan_wait_s`` and ``relocalize_every_m``.
     grid : LocalGrid
         Its sensor memory is cleared when a fix moves the estimate by more than 3 cm.
@@ -104,7 +105,7 @@ class Estimate:
         self._doors_passed: set[tuple[float, float]] = set()
         self.model = OdometryErrorModel(config.odometry_scale_error,
                                         math.radians(config.odometry_drift_deg_per_m))
-        self.uncertainty = self.start_uncertainty = Uncertainty(
+        self.uncertainty = Uncertainty(
             config.start_uncertainty_m, config.start_uncertainty_m,
             math.radians(config.start_uncertainty_deg))
         self._accuracy = Uncertainty(config.fix_accuracy_m, config.fix_accuracy_m,
