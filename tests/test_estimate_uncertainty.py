@@ -20,6 +20,7 @@ from core.interpoints import (
     parse_interpoints,
 )
 from core.localgrid import LocalGrid
+from core.localization import localize_any
 from core.navconfig import NavConfig
 from core.uncertainty import OdometryErrorModel, Uncertainty
 from core.world import parse_world
@@ -122,3 +123,16 @@ def test_the_bound_grows_linearly_with_a_systematic_scale_error():
     for _ in range(100):
         u = u.grown(0.1, 0.0, 0.0, model)
     assert math.isclose(u.x, 0.3) and u.y == 0.0 and u.theta == 0.0
+
+
+def test_localize_anywhere_goes_on_to_the_next_feature_when_the_gate_refuses_one():
+    world = parse_world("width 10000\nheight 4000\n0 1000 10000 1000\n0 3400 10000 3400")
+    a = LASER_ANGLES
+    with np.errstate(divide="ignore"):     # really at y = 2.15 in the corridor, estimate 2.2
+        r = np.where(np.sin(a) > 0, 1.25 / np.sin(a), -1.15 / np.sin(a))
+    r[np.abs(np.sin(a)) < 0.3] = np.inf
+    first = localize_any(r, Pose(5.0, 2.2, 0.0), [], world)
+    other = localize_any(r, Pose(5.0, 2.2, 0.0), [], world,
+                         accept=lambda res: res.method != "corridor")
+    assert first.method == "corridor" and other.method == "wall"
+    assert math.isclose(other.pose.y, 2.15, abs_tol=1e-3)
