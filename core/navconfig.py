@@ -48,7 +48,7 @@ class NavConfig:
     start_uncertainty_deg: float = 10.0  # ... and to this in heading
     fix_accuracy_m: float = 0.03         # a fix knows the components it fixes to this ...
     fix_accuracy_deg: float = 1.0
-    fix_tolerance_m: float = 0.05        # a fix may err this much beyond the uncertainty
+    fix_tolerance_m: float = 0.10        # a fix may err this much beyond the uncertainty
     fix_tolerance_deg: float = 2.0
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
 
