@@ -23,18 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core import pathkernels as pk
 from core.frames import STOP, VelocityCommand
 from core.geometry import Pose
 from core.gradientconfig import GradientConfig
 from core.localgrid import LocalGrid, Window
 from core.steering import clearance_at, clearance_speed, heading_command, pull_string
-from core.wavefront import (
-    cost_from_distance,
-    descent_direction,
-    descent_path,
-    navigation_function,
-    obstacle_distance,
-)
+from core.wavefront import Wavefront, descent_direction, intrinsic_cost, updated_cost
 
 _SQRT2 = math.sqrt(2.0)
 
@@ -125,16 +120,19 @@ class GradientPlanner:
 
     # .................................................................... fields
     def _costs(self, win: Window):
-        """(distance, cost, same) of a window; reused when cells and occupancy are unchanged."""
+        """(cost, same) of a window; reused when cells and occupancy are unchanged."""
         c = self._cache
         if c is not None and c[0] == win.cell0 and c[1].shape == win.occ.shape and \
                 np.array_equal(c[1], win.occ):
-            return c[2], c[3], True
-        dist = obstacle_distance(win.occ, win.resolution, self.config.distance_margin)
-        cost = cost_from_distance(dist, self.config)
-        dist.setflags(write=False)
+            return c[2], True
+        cost = None
+        if c is not None:      # the last window's cost, redone only near what changed
+            shift = (win.cell0[0] - c[0][0], win.cell0[1] - c[0][1])
+            cost = updated_cost(c[1], c[2], shift, win.occ, win.resolution, self.config)
+        if cost is None:
+            cost = intrinsic_cost(win.occ, win.resolution, self.config)
         cost.setflags(write=False)
-        return dist, cost, False
+        return cost, False
 
     def _goal(self, win: Window, pose: Pose, goal_xy, cost: np.ndarray):
         """The goal cell and point used, whether clipped, whether the goal itself is forbidden.
@@ -202,7 +200,7 @@ class GradientPlanner:
         ri, rj = round(ru), round(rv)
         if not (0 <= ri < n and 0 <= rj < m):
             raise ValueError(f"the robot at ({pose.x:.2f}, {pose.y:.2f}) is outside the window")
-        dist, cost, same = self._costs(win)
+        cost, same = self._costs(win)
         goal_cell, goal_used, clipped, blocked = self._goal(win, pose, goal_xy, cost)
         # The wavefront only needs to reach a little past the robot: bound it by last cycle's
         # cost at the robot (same goal) and check the bound afterwards. The cells the gradient
@@ -214,34 +212,33 @@ class GradientPlanner:
         def enough(f, lim):
             return lim == math.inf or (math.isfinite(f[ri, rj]) and f[ri, rj] + 2 * step <= lim)
 
-        reused = same and self._cache[4] == goal_cell and enough(self._cache[5], self._cache[6])
+        reused = same and self._cache[3] == goal_cell and enough(self._cache[4].field,
+                                                                 self._cache[5])
         if reused:
-            fld, limit, pred = self._cache[5], self._cache[6], self._cache[7]
+            wave, limit = self._cache[4], self._cache[5]
         else:
             limit = math.inf
             if self._hint is not None and self._hint[0] == goal_key and \
                     math.isfinite(self._hint[1]):
                 limit = 1.25 * self._hint[1] + 1.0 + 2 * step
-            fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
-            if not enough(fld, limit):
+            wave = Wavefront(cost, goal_cell, win.resolution, limit)
+            if not enough(wave.field, limit):
                 limit = math.inf
-                fld, pred = navigation_function(cost, goal_cell, win.resolution, limit, True)
-            fld.setflags(write=False)
-            pred.setflags(write=False)
-        self._cache = (win.cell0, win.occ, dist, cost, goal_cell, fld, limit, pred)
+                wave = Wavefront(cost, goal_cell, win.resolution, limit)
+        fld = wave.field
+        self._cache = (win.cell0, win.occ, cost, goal_cell, wave, limit)
         self._hint = (goal_key, float(fld[ri, rj]))
         reach = max(cfg.slow_distance, cfg.safe_distance) + 0.5
         clearance = clearance_at(win, pose.x, pose.y, reach)
         clearance = max(clearance - cfg.distance_margin, 0.0)
         at_robot = float(fld[ri, rj])
         exists = math.isfinite(at_robot) and math.isfinite(cost[goal_cell])
-        cells = descent_path(pred, (ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
+        cells = wave.path((ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
         if exists:
-            cells = self._commit(win, cost, fld, pred, cells, (ru, rv), goal_key)
+            cells = self._commit(win, cost, wave, cells, (ru, rv), goal_key)
         else:
             self._kept = None
-        path = np.column_stack(((win.cell0[0] + cells[:, 0]) * win.resolution,
-                                (win.cell0[1] + cells[:, 1]) * win.resolution))
+        path = (cells + np.asarray(win.cell0)) * win.resolution
         path.setflags(write=False)
 
         def result(cmd, direction=None):
@@ -276,36 +273,34 @@ class GradientPlanner:
                 direction = math.atan2(dv[1], dv[0])
         return result(heading_command(direction, pose.theta, speed, cfg), direction)
 
-    def _commit(self, win: Window, cost: np.ndarray, fld: np.ndarray, pred: np.ndarray,
-                cells: np.ndarray, robot: tuple, goal_key) -> np.ndarray:
+    def _commit(self, win: Window, cost: np.ndarray, wave: Wavefront, cells: np.ndarray,
+                robot: tuple, goal_key) -> np.ndarray:
         """Keep last cycle's way while it is free and at most ``commitment`` costlier than the
         cheapest one: two nearly equal ways (left or right around someone) must not make the
         robot turn to and fro as the readings flicker. Where the old way no longer ends at the
         goal cell (a clipped goal moves with the robot) it is continued by the descent path."""
         cfg = self.config
+        fld = wave.field
         chosen = cells
         kept = self._kept
         if cfg.commitment > 0 and kept is not None and kept[0] == goal_key:
-            old = kept[1] - np.asarray(win.cell0)
             n, m = cost.shape
-            d2 = (old[:, 0] - robot[0]) ** 2 + (old[:, 1] - robot[1]) ** 2
-            k0 = int(np.argmin(d2))
-            tail = old[k0:]
-            if d2[k0] <= 2.0 and tail[:, 0].min() >= 0 and tail[:, 1].min() >= 0 and \
-                    tail[:, 0].max() < n and tail[:, 1].max() < m:
-                c = cost[tail[:, 0], tail[:, 1]]
+            # the way's point nearest the robot, and whether the way on from it is still free
+            # and ends on the field; its steps' costs (compiled, core.pathkernels)
+            terms = np.empty(kept[1].shape[0])
+            k0, d2, free = pk.old_way(kept[1], win.cell0[0], win.cell0[1], float(robot[0]),
+                                      float(robot[1]), cost, fld, terms)
+            if free:
+                tail = kept[1][k0:] - np.asarray(win.cell0)
                 end = fld[tail[-1, 0], tail[-1, 1]]
-                if np.isfinite(c).all() and math.isfinite(end):
-                    steps = np.hypot(*np.diff(tail, axis=0).T)
-                    along = float((steps * (1.0 + 0.5 * (c[:-1] + c[1:]))).sum())
-                    along += math.sqrt(d2[k0]) * (1.0 + float(c[0]))
-                    best = float(fld[cells[0, 0], cells[0, 1]])
-                    if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
-                        if end > 0.0:
-                            more = descent_path(pred, (int(tail[-1, 0]), int(tail[-1, 1])),
-                                                4 * (n + m))
-                            tail = np.vstack((tail, more[1:]))
-                        chosen = tail
+                along = float(terms[:tail.shape[0] - 1].sum())       # NumPy's own summation
+                along += math.sqrt(d2) * (1.0 + float(cost[tail[0, 0], tail[0, 1]]))
+                best = float(fld[cells[0, 0], cells[0, 1]])
+                if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
+                    if end > 0.0:
+                        more = wave.path((int(tail[-1, 0]), int(tail[-1, 1])), 4 * (n + m))
+                        tail = np.vstack((tail, more[1:]))
+                    chosen = tail
         self._kept = (goal_key, chosen + np.asarray(win.cell0))
         return chosen
 
@@ -313,14 +308,8 @@ class GradientPlanner:
     def _line_free(win: Window, cost: np.ndarray, a, b, zero: bool = False) -> bool:
         """Whether the cells on the straight line ``a``-``b`` (cell coordinates) are all finite
         (``zero``: all of cost zero); the line must stay inside the window."""
-        n, m = cost.shape
         length = math.hypot(b[0] - a[0], b[1] - a[1])
-        k = int(math.ceil(2.0 * length)) + 1
-        t = np.linspace(0.0, 1.0, k)
-        ii = np.rint(a[0] + t * (b[0] - a[0])).astype(np.int64)
-        jj = np.rint(a[1] + t * (b[1] - a[1])).astype(np.int64)
-        if ii.min() < 0 or jj.min() < 0 or ii.max() >= n or jj.max() >= m:
-            return False
-        c = cost[ii, jj]
-        return bool(np.all(c == 0.0)) if zero else bool(np.all(np.isfinite(c)))
+        k = int(math.ceil(2.0 * length)) + 1      # samples at linspace(0, 1, k)
+        return bool(pk.line_free(cost, float(a[0]), float(a[1]), float(b[0]), float(b[1]), k,
+                                 zero))
 

@@ -21,6 +21,20 @@ from core.frames import BUMPER_COUNT, CYCLE_S
 from core.geometry import Pose, wrap_angle
 from core.robot import ROBOT_RADIUS  # the contact radius (m), defined once in core
 
+try:  # chipmunk's own functions, as pymunk calls them (see ``Robot.advance``)
+    from pymunk._chipmunk_cffi import lib as _cp
+except ImportError:  # pragma: no cover - another pymunk layout: the public API only
+    _cp = None
+_PENDING = ("_bodies_to_check", "_removed_shapes", "_add_later", "_remove_later",
+            "_post_step_callbacks")
+"""pymunk's ``Space`` bookkeeping that ``Space.step`` handles around chipmunk's step."""
+if _cp is not None:  # the direct path needs pymunk's layout as this module knows it
+    _probe = pymunk.Space()
+    if not (all(hasattr(_probe, a) for a in (*_PENDING, "_locked", "_space"))
+            and hasattr(pymunk.Body(), "_body")):  # pragma: no cover - another pymunk
+        _cp = None
+    del _probe
+
 ROBOT_MASS = 30.0
 MAX_V = 0.8
 MAX_W = math.radians(100.0)
@@ -33,6 +47,22 @@ COLLISION_WALL = 2
 COLLISION_DOOR = 3
 COLLISION_OBSTACLE = 4
 COLLISION_PERSON = 5
+
+
+def set_position(body: pymunk.Body, xy: tuple[float, float]) -> None:
+    """``body.position = xy``, by chipmunk's setter directly (as pymunk calls it)."""
+    if _cp is None:  # pragma: no cover - fallback
+        body.position = xy
+    else:
+        _cp.cpBodySetPosition(body._body, xy)
+
+
+def set_velocity(body: pymunk.Body, v: tuple[float, float]) -> None:
+    """``body.velocity = v``, by chipmunk's setter directly (as pymunk calls it)."""
+    if _cp is None:  # pragma: no cover - fallback
+        body.velocity = v
+    else:
+        _cp.cpBodySetVelocity(body._body, v)
 
 
 def bumper_index(phi: float) -> int:
@@ -87,6 +117,15 @@ class Robot:
         x, y = self.body.position
         return Pose(float(x), float(y), wrap_angle(float(self.body.angle)))
 
+    def xyt(self) -> tuple[float, float, float]:
+        """The true pose as plain floats ``(x, y, theta)``: the fields of :attr:`pose`."""
+        if _cp is None:  # pragma: no cover - fallback
+            p = self.pose
+            return p.x, p.y, p.theta
+        b = self.body._body
+        v = _cp.cpBodyGetPosition(b)
+        return v.x, v.y, wrap_angle(_cp.cpBodyGetAngle(b))
+
     def _begin(self, arb: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         self.contacts += 1
 
@@ -118,3 +157,57 @@ class Robot:
         a = self.body.angle
         self.control.velocity = (self.v * math.cos(a), self.v * math.sin(a))
         self.control.angular_velocity = self.w
+
+    def advance(self, dt: float, substeps: int = SUBSTEPS) -> None:
+        """``substeps`` physics steps of ``dt`` (s), each after :meth:`drive`.
+
+        The same as ``drive(); space.step(dt)`` per substep, call for call, but through
+        chipmunk's functions directly (as pymunk's ``Space.step`` and the body properties call
+        them), without pymunk's per-call Python layers; when the space has work pending for
+        pymunk's layer (bodies or shapes added or removed since the last step, post-step
+        callbacks) the substeps go through ``Space.step`` itself.
+        """
+        space = self.space
+        if _cp is None or space.threaded:  # pragma: no cover - fallback
+            for _ in range(substeps):
+                self.drive()
+                space.step(dt)
+            return
+        if (space._bodies_to_check or space._removed_shapes or space._add_later
+                or space._remove_later or space._post_step_callbacks):
+            for _ in range(substeps):  # pymunk's layer has work to do first
+                self.drive()
+                space.step(dt)
+            return
+        body, control, sp = self.body._body, self.control._body, space._space
+        v, w = self.v, self.w
+        cos, sin = math.cos, math.sin
+        space._locked = True
+        try:
+            for _ in range(substeps):
+                a = _cp.cpBodyGetAngle(body)
+                _cp.cpBodySetVelocity(control, (v * cos(a), v * sin(a)))
+                _cp.cpBodySetAngularVelocity(control, w)
+                _cp.cpSpaceStep(sp, dt)
+                if space._add_later or space._remove_later or space._post_step_callbacks:
+                    space._locked = False  # a callback asked for changes: as Space.step does
+                    _after_step(space)
+                    space._locked = True
+        finally:
+            space._locked = False
+
+
+def _after_step(space: pymunk.Space) -> None:
+    """The end of pymunk's ``Space.step``: the additions, removals and post-step callbacks
+    that callbacks asked for while the space was locked."""
+    space.add(*space._add_later)
+    space._add_later.clear()
+    removed = set()
+    while space._remove_later:
+        obj, _ = space._remove_later.popitem()
+        if obj not in removed:
+            removed.add(obj)
+            space._remove(obj)
+    for key in space._post_step_callbacks:
+        space._post_step_callbacks[key](space)
+    space._post_step_callbacks.clear()
