@@ -76,6 +76,75 @@ def door_blocked_fraction(
     return float(np.count_nonzero(blocked)) / float(np.count_nonzero(through))
 
 
+def door_shut(
+    ranges: np.ndarray, pose: Pose, gap: DoorGap, *, band: float = 0.15, shrink: float = 0.15,
+    max_range: float = 3.5, min_beams: int = 8, fraction: float = 0.8,
+) -> bool | None:
+    """Whether the door leaf is seen shut in its gap: the beams through the opening end on
+    the door's line.
+
+    Unlike :func:`door_blocked_fraction` (anything short of the opening counts), a beam counts
+    here only when its end point lies within ``band`` (m) of the door's centre line, as on a
+    closed leaf; a person or a trolley in the doorway, whose front is before the line, is not
+    a shut door. Watched while the robot drives a door edge, after the check said open.
+
+    Parameters
+    ----------
+    ranges : ndarray
+        Laser ranges (m) at ``core.frames.LASER_ANGLES``, ``inf`` for no return.
+    pose : Pose
+        The estimated pose at which the scan was taken (world frame).
+    gap : DoorGap
+        The door's opening; its outer ``shrink`` fraction on each side is ignored (the jambs).
+    max_range : float
+        Only beams that reach the door line within this distance (m) are counted.
+    min_beams : int
+        Fewer beams through the opening than this: the door is not in view (``None``).
+    fraction : float
+        The door is shut when at least this fraction of those beams end on its line.
+
+    Returns
+    -------
+    bool or None
+        ``None`` when the door is not in view, else whether it is shut.
+
+    Examples
+    --------
+    >>> from core.interpoints import Door, Orientation
+    >>> gap = DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0)
+    >>> pose = Pose(2.5, 1.8, np.pi / 2)
+    >>> with np.errstate(divide="ignore"):
+    ...     leaf = 1.2 / np.sin(LASER_ANGLES + pose.theta)      # the line y = 3.0
+    >>> door_shut(np.where(leaf > 0, leaf, np.inf), pose, gap)
+    True
+    >>> door_shut(np.where(leaf > 0, leaf - 0.4, np.inf), pose, gap)   # someone in the way
+    False
+    """
+    (ax, ay), (bx, by) = gap.endpoints
+    ax, ay, bx, by = (ax + (bx - ax) * shrink, ay + (by - ay) * shrink,
+                      bx - (bx - ax) * shrink, by - (by - ay) * shrink)
+    ang = LASER_ANGLES + pose.theta
+    dx, dy = np.cos(ang), np.sin(ang)
+    sx, sy = bx - ax, by - ay
+    qx, qy = ax - pose.x, ay - pose.y
+    den = dx * sy - dy * sx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qx * sy - qy * sx) / den
+        u = (qx * dy - qy * dx) / den
+    through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0)
+    n = int(np.count_nonzero(through))
+    if n < min_beams:
+        return None
+    r = ranges[through]
+    ok = np.isfinite(r)
+    ends = np.where(ok, pose.x + r * dx[through], np.nan), np.where(ok, pose.y + r * dy[through],
+                                                                    np.nan)
+    across = ends[1] - gap.door.y if gap.door.orientation is Orientation.HORIZONTAL \
+        else ends[0] - gap.door.x
+    on_line = np.count_nonzero(np.abs(np.nan_to_num(across, nan=np.inf)) <= band)
+    return bool(on_line >= fraction * n)
+
+
 @dataclass(frozen=True, slots=True)
 class Opening:
     """A door opening measured in a scan: its centre and width along the wall (m).
