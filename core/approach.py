@@ -2,10 +2,13 @@
 
 Once the robot is within ``approach_radius`` of the station, the gradient method hands over:
 the robot drives straight at the station point (forwards or backwards, whichever needs the
-smaller turn) until it is within ``tolerance``, or ``max_s`` has passed, and then turns on
-the spot to the station's final heading. The navigator localizes between the passes
-(:class:`core.events.NavState` ``VERIFYING``) and drives again when the fix moved the
-estimate by more than the tolerances.
+smaller turn) until it is within ``aim`` of it -- or within ``tolerance`` with the point
+beside it (driving on would not bring it closer) -- or ``max_s`` has passed, and then turns on
+the spot to the station's final heading, to within ``heading_aim``. Aiming well inside the
+tolerances leaves room for what the next fix finds. The navigator localizes after each pass
+(:class:`core.events.NavState` ``VERIFYING``) and, when the corrected estimate is off the
+station by more than ``tolerance`` or ``heading_tolerance`` (:meth:`FinalApproach.off`),
+drives or turns again.
 
 Units: metres, radians, seconds.
 
@@ -14,7 +17,9 @@ Examples
 >>> from core.geometry import Pose
 >>> a = FinalApproach(tolerance=0.02, heading_tolerance=math.radians(1.0))
 >>> a.start(0.0)
->>> a.in_position(Pose(0.99, 2.0, 0.0), (1.0, 2.0), 0.5)
+>>> a.in_position(Pose(0.99, 2.0, 0.0), (1.0, 2.0), 0.5)          # 1 cm ahead: on
+False
+>>> a.in_position(Pose(0.995, 2.0, 0.0), (1.0, 2.0), 0.5)
 True
 >>> a.drive_command(Pose(0.5, 2.0, 0.0), (1.0, 2.0)).v         # straight on, at most 0.15
 0.15
@@ -60,6 +65,10 @@ class FinalApproach:
         Highest turn rate (rad/s).
     max_s : float
         Give the drive this long (s), then turn anyway.
+    aim : float
+        The drive stops this close to the point (m).
+    heading_aim : float
+        The turn stops this close to the heading (rad).
     """
 
     tolerance: float = 0.03
@@ -67,6 +76,8 @@ class FinalApproach:
     speed: float = 0.15
     turn_speed: float = 0.8
     max_s: float = 40.0
+    aim: float = 0.008
+    heading_aim: float = math.radians(0.6)
     since: float = 0.0
     passes: int = 0
 
@@ -80,9 +91,14 @@ class FinalApproach:
         self.since = time
 
     def in_position(self, pose: Pose, goal_xy: tuple[float, float], time: float) -> bool:
-        """Close enough to ``goal_xy`` (m), or the time for the drive is up."""
-        d = math.hypot(goal_xy[0] - pose.x, goal_xy[1] - pose.y)
-        return d <= self.tolerance or time - self.since > self.max_s
+        """Within ``aim`` of ``goal_xy`` (m); or within ``tolerance`` with the point beside
+        the robot (less than ``aim`` ahead or behind: driving straight brings it no closer);
+        or the time for the drive is up."""
+        dx, dy = goal_xy[0] - pose.x, goal_xy[1] - pose.y
+        d = math.hypot(dx, dy)
+        ahead = dx * math.cos(pose.theta) + dy * math.sin(pose.theta)
+        return d <= self.aim or (d <= self.tolerance and abs(ahead) <= self.aim) or \
+            time - self.since > self.max_s
 
     def drive_command(self, pose: Pose, goal_xy: tuple[float, float]) -> VelocityCommand:
         """Straight at ``goal_xy``, forwards or backwards, whichever needs the smaller turn;
@@ -100,15 +116,25 @@ class FinalApproach:
         return VelocityCommand(v, w)
 
     def turn_command(self, pose: Pose, heading: float) -> VelocityCommand | None:
-        """Turn towards ``heading`` (rad); None once it is within ``heading_tolerance``
-        (which counts as one more pass)."""
+        """Turn towards ``heading`` (rad); None once it is within ``heading_aim`` (which
+        counts as one more pass)."""
         err = wrap_angle(heading - pose.theta)
-        if abs(err) > self.heading_tolerance:
+        if abs(err) > self.heading_aim:
             return turn_command(err, self.turn_speed)
         self.passes += 1
         return None
 
-    def moved(self, before: Pose, after: Pose) -> bool:
-        """Whether a fix from ``before`` to ``after`` is beyond the tolerances: drive again."""
-        return (before.distance_to(after) > self.tolerance
-                or abs(wrap_angle(after.theta - before.theta)) > self.heading_tolerance)
+    def off(self, pose: Pose, goal_xy: tuple[float, float], heading: float
+            ) -> tuple[float, float] | None:
+        """How far ``pose`` is off the station -- ``(metres, radians)`` -- when beyond
+        ``tolerance`` or ``heading_tolerance``; None when within both.
+
+        >>> a = FinalApproach(tolerance=0.03, heading_tolerance=math.radians(1.5))
+        >>> a.off(Pose(1.01, 2.0, 0.01), (1.0, 2.0), 0.0) is None
+        True
+        >>> [round(v, 2) for v in a.off(Pose(1.0, 2.12, 0.2), (1.0, 2.0), 0.0)]
+        [0.12, 0.2]
+        """
+        d = math.hypot(goal_xy[0] - pose.x, goal_xy[1] - pose.y)
+        dth = abs(wrap_angle(heading - pose.theta))
+        return None if d <= self.tolerance and dth <= self.heading_tolerance else (d, dth)

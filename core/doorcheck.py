@@ -78,7 +78,8 @@ def door_blocked_fraction(
 
 def door_shut(
     ranges: np.ndarray, pose: Pose, gap: DoorGap, *, band: float = 0.15, shrink: float = 0.15,
-    max_range: float = 3.5, min_beams: int = 8, fraction: float = 0.8,
+    max_range: float = 3.5, min_beams: int = 8, fraction: float = 0.8, before: float = 0.3,
+    incidence: float = math.radians(20.0),
 ) -> bool | None:
     """Whether the door leaf is seen shut in its gap: the beams through the opening end on
     the door's line.
@@ -87,6 +88,9 @@ def door_shut(
     here only when its end point lies within ``band`` (m) of the door's centre line, as on a
     closed leaf; a person or a trolley in the doorway, whose front is before the line, is not
     a shut door. Watched while the robot drives a door edge, after the check said open.
+    A robot within ``before`` (m) of the door line stands in the doorway (no door closes onto
+    it, and the jambs beside it are on the line): not in view. So are beams that cross the
+    line at less than ``incidence`` (rad): they graze the wall.
 
     Parameters
     ----------
@@ -120,6 +124,9 @@ def door_shut(
     >>> door_shut(np.where(leaf > 0, leaf - 0.4, np.inf), pose, gap)   # someone in the way
     False
     """
+    horizontal = gap.door.orientation is Orientation.HORIZONTAL
+    if abs(pose.y - gap.door.y if horizontal else pose.x - gap.door.x) < before:
+        return None
     (ax, ay), (bx, by) = gap.endpoints
     ax, ay, bx, by = (ax + (bx - ax) * shrink, ay + (by - ay) * shrink,
                       bx - (bx - ax) * shrink, by - (by - ay) * shrink)
@@ -131,7 +138,9 @@ def door_shut(
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qx * sy - qy * sx) / den
         u = (qx * dy - qy * dx) / den
-    through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0)
+    steep = np.abs(dy if horizontal else dx) >= math.sin(incidence)
+    through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0) & \
+        steep
     n = int(np.count_nonzero(through))
     if n < min_beams:
         return None
@@ -139,8 +148,7 @@ def door_shut(
     ok = np.isfinite(r)
     ends = np.where(ok, pose.x + r * dx[through], np.nan), np.where(ok, pose.y + r * dy[through],
                                                                     np.nan)
-    across = ends[1] - gap.door.y if gap.door.orientation is Orientation.HORIZONTAL \
-        else ends[0] - gap.door.x
+    across = ends[1] - gap.door.y if horizontal else ends[0] - gap.door.x
     on_line = np.count_nonzero(np.abs(np.nan_to_num(across, nan=np.inf)) <= band)
     return bool(on_line >= fraction * n)
 

@@ -58,6 +58,7 @@ class Reason(StrEnum):
     DOOR_CLOSED = "door closed"
     WAY_BLOCKED = "way blocked"
     TARGET_BLOCKED = "target blocked"
+    NOT_AT_STATION = "not at the station"
     LOST = "lost"
     SENSOR_MISSING = "sensor missing"
     INVALID_TARGET = "invalid target"
@@ -70,6 +71,7 @@ VISITOR_MESSAGES: dict[Reason, str] = {
     Reason.DOOR_CLOSED: "Door closed, please open it",
     Reason.WAY_BLOCKED: "Way blocked, I can't go on",
     Reason.TARGET_BLOCKED: "Someone is standing where I must go, please make room",
+    Reason.NOT_AT_STATION: "I could not find my exact place, please call the operator",
     Reason.LOST: "I am lost, please call the operator",
     Reason.SENSOR_MISSING: "One of my sensors is not working, please call the operator",
     Reason.INVALID_TARGET: "I don't know that station",

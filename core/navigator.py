@@ -37,7 +37,7 @@ from core.following import Follower, Leg, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
 from core.geometry import Pose
 from core.gradient import GradientPlanner
-from core.interpoints import Point, Waypoints
+from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
@@ -80,6 +80,7 @@ class Navigator:
         self._door: DoorCheck | None = None
         self._recheck: tuple[Situation, float] | None = None  # trouble waiting for a re-look
         self._rechecked = False            # the door of this leg was looked at again
+        self._misses = 0                   # verification scans at the station without a fix
         self._backoff_v = 0.0
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
@@ -369,13 +370,18 @@ class Navigator:
         return self.gaps.get((a, b))
 
     def _door_seen_shut(self, frame: SensorFrame) -> bool | None:
-        """On a door leg: whether this frame's scan sees the leaf shut in the gap (None: no
-        door leg, no scan, or the door not in view)."""
+        """On a door leg, not through the door yet: whether this frame's scan sees the leaf
+        shut in the gap (None: no door leg, no scan, through, or the door not in view)."""
         gap = self._door_leg()
         scan = frame.laser
         if gap is None or scan is None:
             return None
-        return door_shut(scan.ranges, self.est.at(scan.pose), gap)
+        at, start = self.est.at(scan.pose), self.waypoints.points[self.follower.last_point]
+        if gap.door.orientation is Orientation.HORIZONTAL:
+            through = (at.y - gap.door.y) * (start.y - gap.door.y) <= 0.0
+        else:
+            through = (at.x - gap.door.x) * (start.x - gap.door.x) <= 0.0
+        return None if through else door_shut(scan.ranges, at, gap)
 
     def _door_closed_late(self) -> VelocityCommand:
         f = self.follower
@@ -450,29 +456,49 @@ class Navigator:
         return self.approach.drive_command(est, (goal.x, goal.y))
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
-        """TURNING: turn to the station's final heading; then verify or done."""
+        """TURNING: turn to the station's final heading; then verify (or done when the station
+        has no localization info: the estimate is all there is)."""
         goal = self._goal()
         command = self.approach.turn_command(self.estimate, goal.final_angle)
         if command is not None:
             return command
-        if self.config.localization and goal.localization is not None and \
-                self.approach.passes <= self.config.final_passes:
+        if self.config.localization and goal.localization is not None:
+            self._misses = 0
             self.est.request(goal)
             self._set(NavState.VERIFYING)
             return STOP
         return self._finish(Reason.REACHED)
 
     def _verifying(self, frame: SensorFrame) -> VelocityCommand:
-        """VERIFYING: localize at the station; a fix that moved the estimate means drive again."""
+        """VERIFYING: localize at the station; OK only when the corrected estimate is within
+        the tolerances of the station, else drive or turn again (``final_passes`` in all),
+        else ERROR "not at the station". Without a fix nothing is verified: another scan is
+        tried ``verify_tries`` times in all."""
         if self.est.pending is not None:
             return STOP
-        fix = self.est.fix
-        if fix is not None and self.approach.moved(fix.before, fix.after) and \
-                self.approach.passes < self.config.final_passes:
+        goal, est = self._goal(), self.estimate
+        if self.est.fix is None:
+            self._misses += 1
+            if self._misses < self.config.verify_tries:
+                self.est.request(goal)
+                return STOP
+            self._event("unverified", f"station {goal.number}: no localization after "
+                        f"{self._misses} scans, the position is not verified")
+            return self._fail(Reason.NOT_AT_STATION)
+        off = self.approach.off(est, (goal.x, goal.y), goal.final_angle)
+        if off is None:
+            return self._finish(Reason.REACHED)
+        text = f"{off[0]:.2f} m / {math.degrees(off[1]):.1f} deg off"
+        if self.approach.passes < self.config.final_passes:
+            self._event("verify", f"station {goal.number}: {text}, correcting again",
+                        off_m=off[0], off_deg=math.degrees(off[1]))
             self.approach.start(self._time)
-            self._set(NavState.CORRECTING)
+            drive = math.hypot(goal.x - est.x, goal.y - est.y) > self.approach.tolerance
+            self._set(NavState.CORRECTING if drive else NavState.TURNING)
             return STOP
-        return self._finish(Reason.REACHED)
+        self._event("unverified", f"not at the station {goal.number}: {text} after "
+                    f"{self.approach.passes} passes", off_m=off[0], off_deg=math.degrees(off[1]))
+        return self._fail(Reason.NOT_AT_STATION)
 
     # ------------------------------------------------------------------ helpers
     def _goal(self) -> Point:
