@@ -35,13 +35,15 @@ from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
 from core.following import Follower, Leg, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
-from core.geometry import Pose
+from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
 from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
+from core.localization import localize_any
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
+from core.stationfix import completing_fix
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -480,11 +482,13 @@ class Navigator:
         if self.est.fix is None:
             self._misses += 1
             if self._misses < self.config.verify_tries:
+                self._any_fix(frame, goal)  # e.g. a wall for the heading: then look again
                 self.est.request(goal)
                 return STOP
             self._event("unverified", f"station {goal.number}: no localization after "
                         f"{self._misses} scans, the position is not verified")
             return self._fail(Reason.NOT_AT_STATION)
+        est = self._complete_fix(frame, goal)
         off = self.approach.off(est, (goal.x, goal.y), goal.final_angle)
         if off is None:
             return self._finish(Reason.REACHED)
@@ -499,6 +503,31 @@ class Navigator:
         self._event("unverified", f"not at the station {goal.number}: {text} after "
                     f"{self.approach.passes} passes", off_m=off[0], off_deg=math.degrees(off[1]))
         return self._fail(Reason.NOT_AT_STATION)
+
+    def _any_fix(self, frame: SensorFrame, goal: Point) -> None:
+        """No fix from the station's own feature: take what the map offers in this scan (a
+        turn on the spot may have left the heading too far off to find the feature)."""
+        scan = frame.laser
+        if scan is None:
+            return
+        at = self.est.at(scan.pose)
+        found = localize_any(scan.ranges, at, self.waypoints.corners, self.world)
+        if found is not None and found.accepted and \
+                at.distance_to(found.pose) <= self.config.fix_gate_m and \
+                abs(math.degrees(wrap_angle(found.pose.theta - at.theta))) <= \
+                self.config.fix_gate_deg:
+            self.est.apply(found.pose, scan.pose, goal, found.method)
+
+    def _complete_fix(self, frame: SensorFrame, goal: Point) -> Pose:
+        """After the station's own WALL or CORRIDOR fix: the coordinate it leaves open, from
+        the same scan (:mod:`core.stationfix`); the estimate then."""
+        scan = frame.laser
+        if scan is not None:
+            found = completing_fix(scan.ranges, self.est.at(scan.pose), goal, self.world,
+                                   self.waypoints.corners)
+            if found is not None:
+                self.est.apply(found.pose, scan.pose, goal, found.method)
+        return self.estimate
 
     # ------------------------------------------------------------------ helpers
     def _goal(self) -> Point:
