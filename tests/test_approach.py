@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from core.approach import FinalApproach, turn_command
 from core.frames import VelocityCommand
 from core.geometry import Pose, wrap_angle
@@ -69,3 +71,26 @@ def test_each_reached_heading_counts_one_pass():
 
 def test_turning_is_never_slower_than_a_tenth_of_a_radian_per_second():
     assert turn_command(0.001, 0.8).w == 0.1 and turn_command(-0.001, 0.8).w == -0.1
+
+
+def test_the_drive_stops_within_its_aim_well_inside_the_tolerance():
+    goal, heading = (4.0, 3.0), math.radians(90.0)
+    a = FinalApproach(tolerance=0.03, aim=0.008)
+    end, arrived = approach(Pose(3.6, 2.9, math.radians(10.0)), goal, heading, 600, a)
+    assert arrived
+    assert math.dist((end.x, end.y), goal) <= 0.012  # the aim and one slow cycle at most
+
+
+def test_a_station_beside_the_robot_within_the_tolerance_is_in_position():
+    a = FinalApproach(tolerance=0.03, aim=0.008)
+    a.start(0.0)
+    assert a.in_position(Pose(1.0, 2.02, 0.0), (1.0, 2.0), 1.0)      # abeam, 2 cm: stop
+    assert not a.in_position(Pose(0.98, 2.0, 0.0), (1.0, 2.0), 1.0)  # 2 cm ahead: drive on
+
+
+def test_off_is_none_only_within_both_tolerances():
+    a = FinalApproach(tolerance=0.03, heading_tolerance=math.radians(1.5))
+    assert a.off(Pose(1.02, 2.0, math.radians(1.0)), (1.0, 2.0), 0.0) is None
+    d, dth = a.off(Pose(1.0, 2.0, math.radians(12.0)), (1.0, 2.0), 0.0)
+    assert d == 0.0 and math.degrees(dth) == pytest.approx(12.0)
+    assert a.off(Pose(1.05, 2.0, 0.0), (1.0, 2.0), 0.0)[0] == pytest.approx(0.05)
