@@ -80,8 +80,6 @@ class Navigator:
         self._since = 0.0                  # when the state was entered (s)
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
-        self._recheck: tuple[Situation, float] | None = None  # trouble waiting for a re-look
-        self._rechecked = False            # the door of this leg was looked at again
         self._misses = 0                   # verification scans at the station without a fix
         self._backoff_v = 0.0
         self._pending: list[tuple[str, object]] = []
@@ -327,7 +325,7 @@ class Navigator:
             self._event("bump", f"bumper contact ({f.bumps}): backing off",
                         bumpers=[i for i, b in enumerate(frame.bumpers) if b])
             if blocked:
-                return self._trouble(frame, Situation.WAY_BLOCKED)
+                return self._alternative(Situation.WAY_BLOCKED)
             self._set(NavState.BACKING_OFF)
             return VelocityCommand(self._backoff_v, 0.0)
         goal = self._goal()
@@ -339,7 +337,7 @@ class Navigator:
             return self._reached_intermediate(goal)
         if verdict.situation is not None:
             self._event(*verdict.event)
-            return self._trouble(frame, verdict.situation, verdict.distance_to_target)
+            return self._alternative(verdict.situation, verdict.distance_to_target)
         return verdict.command
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
@@ -357,7 +355,6 @@ class Navigator:
     def _enter_door_check(self) -> None:
         a, b = self.follower.last_point, self.follower.next_point
         self._door = DoorCheck(a, b, self.gaps.get((a, b)))
-        self._recheck, self._rechecked = None, False
         self.est.request(self.waypoints.points[a])
         self._event("door", f"door ahead between {a} and {b}: checking it")
         self._after_fix(NavState.FACING_DOOR)
@@ -392,24 +389,6 @@ class Navigator:
                     "closed (it closed after the check)", door=[gap.door.x, gap.door.y])
         return self._alternative(Situation.DOOR_CLOSED)
 
-    def _trouble(self, frame: SensorFrame, situation: Situation,
-                 distance_to_target: float = math.inf) -> VelocityCommand:
-        """The leg cannot go on: on a door leg first make sure the door is not shut (a look
-        at it, once per leg, when the scan does not show it), then the alternative."""
-        if self._door_leg() is not None:
-            shut = self._door_seen_shut(frame)
-            if shut:
-                return self._door_closed_late()
-            if shut is None and not self._rechecked:
-                self._recheck, self._rechecked = (situation, distance_to_target), True
-                f = self.follower
-                self._door = DoorCheck(f.last_point, f.next_point, self._door_leg())
-                self._event("door", f"{situation.value}: looking at the door between "
-                            f"{f.last_point} and {f.next_point} again")
-                self._set(NavState.FACING_DOOR)
-                return STOP
-        return self._alternative(situation, distance_to_target)
-
     def _facing_door(self, frame: SensorFrame) -> VelocityCommand:
         """FACING_DOOR: turn on the spot towards the door's centre."""
         if self._door.gap is None:  # no gap in the world at that DOOR: nothing to check
@@ -431,9 +410,6 @@ class Navigator:
         self._event(kind, text, **data)
         if verdict is DoorVerdict.CLOSED:
             return self._alternative(Situation.DOOR_CLOSED)
-        if self._recheck is not None:  # the door is open: the trouble was something else
-            (situation, distance), self._recheck = self._recheck, None
-            return self._alternative(situation, distance)
         if verdict is DoorVerdict.OPEN and cfg.localization and \
                 abs(opening.offset) <= cfg.door_fix_gate_m:
             self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
