@@ -43,7 +43,7 @@ from core.localization import localize_any
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
-from core.stationfix import completing_fix
+from core.stationfix import completing_fix, left_open, open_axis
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -454,17 +454,17 @@ class Navigator:
         tried ``verify_tries`` times in all."""
         if self.est.pending is not None:
             return STOP
-        goal, est = self._goal(), self.estimate
+        goal = self._goal()
+        axis = open_axis(goal) if self.est.fix is not None else self._any_fix(frame, goal)
         if self.est.fix is None:
             self._misses += 1
             if self._misses < self.config.verify_tries:
-                self._any_fix(frame, goal)  # e.g. a wall for the heading: then look again
                 self.est.request(goal)
                 return STOP
             self._event("unverified", f"station {goal.number}: no localization after "
                         f"{self._misses} scans, the position is not verified")
             return self._fail(Reason.NOT_AT_STATION)
-        est = self._complete_fix(frame, goal)
+        est = self._complete_fix(frame, goal, axis)
         off = self.approach.off(est, (goal.x, goal.y), goal.final_angle)
         if off is None:
             return self._finish(Reason.REACHED)
@@ -480,12 +480,13 @@ class Navigator:
                     f"{self.approach.passes} passes", off_m=off[0], off_deg=math.degrees(off[1]))
         return self._fail(Reason.NOT_AT_STATION)
 
-    def _any_fix(self, frame: SensorFrame, goal: Point) -> None:
-        """No fix from the station's own feature: take what the map offers in this scan (a
-        turn on the spot may have left the heading too far off to find the feature)."""
+    def _any_fix(self, frame: SensorFrame, goal: Point) -> str | None:
+        """No fix from the station's own feature (a chair in the way, or a turn on the spot
+        left the heading too far off to find it): take what the map offers in this scan. It
+        verifies what it fixes; returns the coordinate it leaves open."""
         scan = frame.laser
         if scan is None:
-            return
+            return None
         at = self.est.at(scan.pose)
         found = localize_any(scan.ranges, at, self.waypoints.corners, self.world)
         if found is not None and found.accepted and \
@@ -493,13 +494,15 @@ class Navigator:
                 abs(math.degrees(wrap_angle(found.pose.theta - at.theta))) <= \
                 self.config.fix_gate_deg:
             self.est.apply(found.pose, scan.pose, goal, found.method)
+            return left_open(found.fixed)
+        return None
 
-    def _complete_fix(self, frame: SensorFrame, goal: Point) -> Pose:
-        """After the station's own WALL or CORRIDOR fix: the coordinate it leaves open, from
-        the same scan (:mod:`core.stationfix`); the estimate then."""
+    def _complete_fix(self, frame: SensorFrame, goal: Point, axis: str | None) -> Pose:
+        """After a WALL or CORRIDOR fix at the station: the coordinate ``axis`` it leaves
+        open, from the same scan (:mod:`core.stationfix`); the estimate then."""
         scan = frame.laser
         if scan is not None:
-            found = completing_fix(scan.ranges, self.est.at(scan.pose), goal, self.world,
+            found = completing_fix(scan.ranges, self.est.at(scan.pose), axis, self.world,
                                    self.waypoints.corners)
             if found is not None:
                 self.est.apply(found.pose, scan.pose, goal, found.method)

@@ -25,10 +25,10 @@ robot believes x = 3.0, the scan puts it at x = 2.94.
 >>> with np.errstate(divide="ignore"):
 ...     r = np.where(c > 0.2, 2.06 / c, np.inf)        # the wall x = 5 seen ahead
 >>> info = Localization(LocalizationKind.WALL, Orientation.HORIZONTAL, coord=0.0)
->>> station = Point(2, 3.0, 1.0, 0.0, info)
->>> fix = completing_fix(r, Pose(3.0, 1.0, 0.0), station, world, [])
->>> fix.method, round(fix.pose.x, 3), fix.pose.y
-('wall across', 2.94, 1.0)
+>>> axis = open_axis(Point(2, 3.0, 1.0, 0.0, info))
+>>> fix = completing_fix(r, Pose(3.0, 1.0, 0.0), axis, world, [])
+>>> axis, fix.method, round(fix.pose.x, 3), fix.pose.y
+('x', 'wall across', 2.94, 1.0)
 """
 
 from __future__ import annotations
@@ -75,6 +75,17 @@ def open_axis(point: Point) -> str | None:
     return "x" if info.orientation is Orientation.HORIZONTAL else "y"
 
 
+def left_open(fixed: Sequence[str]) -> str | None:
+    """The coordinate a fix that determines ``fixed`` (e.g. ``("y", "theta")``) leaves open,
+    or None when it fixes both.
+
+    >>> left_open(("y", "theta")), left_open(("x", "y", "theta"))
+    ('x', None)
+    """
+    missing = [a for a in ("x", "y") if a not in fixed]
+    return missing[0] if len(missing) == 1 else None
+
+
 def _walls_across(world: World, estimate: Pose, axis: str) -> list[float]:
     """Coordinates of the laser-visible map walls that fix ``axis``, lie ahead of the laser
     (it sees forwards) and are long enough to be seen as a wall, nearest first."""
@@ -100,12 +111,11 @@ def _walls_across(world: World, estimate: Pose, axis: str) -> list[float]:
     return out[:MAX_WALLS]
 
 
-def completing_fix(ranges: np.ndarray, estimate: Pose, point: Point, world: World,
+def completing_fix(ranges: np.ndarray, estimate: Pose, axis: str | None, world: World,
                    corners: Sequence[Corner], gate: float = GATE_M) -> CompletingFix | None:
-    """The open coordinate of ``point``'s own fix, measured in the scan ``ranges`` taken at
-    ``estimate`` (already corrected by the station's own fix), or None when nothing in view
-    fixes it within ``gate`` (m)."""
-    axis = open_axis(point)
+    """The coordinate ``axis`` (``"x"`` or ``"y"``) a fix left open, measured in the scan
+    ``ranges`` taken at ``estimate`` (already corrected by that fix), or None when nothing in
+    view fixes it within ``gate`` (m) -- or ``axis`` is None."""
     if axis is None:
         return None
     value = None
@@ -116,7 +126,7 @@ def completing_fix(ranges: np.ndarray, estimate: Pose, point: Point, world: Worl
         best = None
         orientation = Orientation.VERTICAL if axis == "x" else Orientation.HORIZONTAL
         for coord in _walls_across(world, estimate, axis):
-            across = Point(point.number, point.x, point.y, point.final_angle,
+            across = Point(0, estimate.x, estimate.y, estimate.theta,
                            Localization(LocalizationKind.WALL, orientation, coord=coord))
             res = localize(ranges, estimate, across, corners)
             if res is not None and res.accepted and (best is None or res.support > best.support):
