@@ -81,6 +81,7 @@ class Navigator:
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
         self._misses = 0                   # verification scans at the station without a fix
+        self._confirmed = False            # a big verification fix was looked at again
         self._backoff_v = 0.0
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
@@ -441,7 +442,7 @@ class Navigator:
         if command is not None:
             return command
         if self.config.localization and goal.localization is not None:
-            self._misses = 0
+            self._misses, self._confirmed = 0, False
             self.est.request(goal)
             self._set(NavState.VERIFYING)
             return STOP
@@ -451,7 +452,9 @@ class Navigator:
         """VERIFYING: localize at the station; OK only when the corrected estimate is within
         the tolerances of the station, else drive or turn again (``final_passes`` in all),
         else ERROR "not at the station". Without a fix nothing is verified: another scan is
-        tried ``verify_tries`` times in all."""
+        tried ``verify_tries`` times in all. A fix that moves the standing robot's estimate
+        beyond the tolerances is looked at again once (a wrong match happens: another corner)
+        before the robot drives on it."""
         if self.est.pending is not None:
             return STOP
         goal = self._goal()
@@ -464,7 +467,15 @@ class Navigator:
             self._event("unverified", f"station {goal.number}: no localization after "
                         f"{self._misses} scans, the position is not verified")
             return self._fail(Reason.NOT_AT_STATION)
+        before = self.est.fix.before
         est = self._complete_fix(frame, goal, axis)
+        jump = self.approach.off(est, (before.x, before.y), before.theta)
+        if jump is not None and not self._confirmed:
+            self._confirmed = True
+            self._event("verify", f"station {goal.number}: the fix moved the estimate "
+                        f"{jump[0]:.2f} m / {math.degrees(jump[1]):.1f} deg: looking again")
+            self.est.request(goal)
+            return STOP
         off = self.approach.off(est, (goal.x, goal.y), goal.final_angle)
         if off is None:
             return self._finish(Reason.REACHED)
