@@ -25,7 +25,7 @@ class NavConfig:
     approach_speed: float = 0.15
     approach_max_s: float = 40.0         # give the exact approach this long, then turn
     turn_speed: float = 0.8              # rad/s
-    final_passes: int = 3                # passes at a station, then "not at the station"
+    final_passes: int = 5                # passes at a station, then "not at the station"
     verify_tries: int = 3                # scans tried for the fix that verifies the station
     no_path_s: float = 6.0
     progress_window_s: float = 25.0

@@ -81,7 +81,7 @@ class Navigator:
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
         self._misses = 0                   # verification scans at the station without a fix
-        self._confirmed = False            # a big verification fix was looked at again
+        self._looks: list[Pose] = []       # estimates after big verification fixes, standing
         self._backoff_v = 0.0
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
@@ -442,7 +442,7 @@ class Navigator:
         if command is not None:
             return command
         if self.config.localization and goal.localization is not None:
-            self._misses, self._confirmed = 0, False
+            self._misses, self._looks = 0, []
             self.est.request(goal)
             self._set(NavState.VERIFYING)
             return STOP
@@ -453,8 +453,9 @@ class Navigator:
         the tolerances of the station, else drive or turn again (``final_passes`` in all),
         else ERROR "not at the station". Without a fix nothing is verified: another scan is
         tried ``verify_tries`` times in all. A fix that moves the standing robot's estimate
-        beyond the tolerances is looked at again once (a wrong match happens: another corner)
-        before the robot drives on it."""
+        beyond the tolerances is not acted on alone (a wrong match happens: another corner):
+        the robot looks again until a fix agrees with an earlier one, ``verify_tries`` looks
+        at most, then takes the last."""
         if self.est.pending is not None:
             return STOP
         goal = self._goal()
@@ -470,8 +471,9 @@ class Navigator:
         before = self.est.fix.before
         est = self._complete_fix(frame, goal, axis)
         jump = self.approach.off(est, (before.x, before.y), before.theta)
-        if jump is not None and not self._confirmed:
-            self._confirmed = True
+        agreed = any(self.approach.off(est, (p.x, p.y), p.theta) is None for p in self._looks)
+        if jump is not None and not agreed and len(self._looks) < self.config.verify_tries:
+            self._looks.append(est)
             self._event("verify", f"station {goal.number}: the fix moved the estimate "
                         f"{jump[0]:.2f} m / {math.degrees(jump[1]):.1f} deg: looking again")
             self.est.request(goal)
