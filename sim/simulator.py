@@ -46,7 +46,7 @@ from sim.contents import (
     obstacle_shape,
     sensor_geometry,
 )
-from sim.odometry import Odometry, body_motion
+from sim.odometry import Odometry, motion_between
 from sim.raycast import SegmentGrid
 from sim.robot import COLLISION_DOOR, SUBSTEPS, Robot
 from sim.scenario import (
@@ -58,7 +58,7 @@ from sim.scenario import (
     ScenarioError,
     same_door,
 )
-from sim.sensors import Laser, Sonar
+from sim.sensors import Laser, Sonar, sense, sense_geometry
 
 
 def start_pose(scenario: Scenario, waypoints: Waypoints, world: World) -> Pose:
@@ -148,6 +148,8 @@ class Simulator:
         self.sonar = Sonar(sonar_grid, scenario.sensors)
         self._laser_every = max(1, round(scenario.sensors.laser_period / CYCLE_S))
         self._static_geom: SensorGeometry | None = None
+        self._sense_static: tuple | None = None
+        self._truth_parts: tuple | None = None
         self._last_odom = self.odometry.pose
 
     # ------------------------------------------------------------------ doors and obstacles
@@ -274,57 +276,90 @@ class Simulator:
                                            for k, v in g.circles.items()},
                               g.rows_same)  # people: seen by both rows alike
 
+    def _sense_geometry(self) -> tuple:
+        """:func:`sim.sensors.sense_geometry` of :meth:`_geometry`, the static part kept."""
+        if self._static_geom is None:
+            self._static_geom = sensor_geometry(list(self.doors.values()),
+                                                list(self.obstacles.values()))
+        g = self._static_geom
+        if self._sense_static is None or self._sense_static[0] is not g:
+            self._sense_static = (g, sense_geometry(g))
+        kg = self._sense_static[1]
+        if not self.people:
+            return kg
+        pc = np.array([(*p.position, p.spec.radius) for p in self.people], dtype=float)
+        l_seg, l_circ, lo_seg, lo_circ, hi_seg, hi_circ, split = kg
+        # people: seen by both rows alike, after the static circles (as _geometry stacks them)
+        return (l_seg, np.vstack([l_circ, pc]) if len(l_circ) else pc, lo_seg,
+                np.vstack([lo_circ, pc]) if len(lo_circ) else pc, hi_seg,
+                np.vstack([hi_circ, pc]) if len(hi_circ) else pc, split)
+
     def step(self, command: VelocityCommand) -> SensorFrame:
         """Advance one 100 ms cycle under ``command`` and return the robot's report."""
-        t0 = self.cycle * CYCLE_S
-        self._apply_events(t0)
-        before = self.robot.pose
-        self.robot.command(float(command.v), float(command.w))
-        for p in self.people:
-            p.plan(t0, CYCLE_S, (before.x, before.y))
-        dt = CYCLE_S / SUBSTEPS
-        for _ in range(SUBSTEPS):
-            self.robot.drive()
-            self.space.step(dt)
-        for p in self.people:
+        cycle = self.cycle
+        t0 = cycle * CYCLE_S
+        if self._pending_close or self._next_event < len(self._events):
+            self._apply_events(t0)
+        robot = self.robot
+        x0, y0, th0 = robot.xyt()
+        robot.command(float(command.v), float(command.w))
+        people = self.people
+        for p in people:
+            p.plan(t0, CYCLE_S, (x0, y0))
+        robot.advance(CYCLE_S / SUBSTEPS, SUBSTEPS)
+        for p in people:
             p.commit()
-        after = self.robot.pose
-        ds, dth = body_motion(before, after)
-        odom = self.odometry.update(ds, dth)
-        ds_o, dth_o = self.odometry.last_motion
+        x, y, th = robot.xyt()
+        ds, dth = motion_between(x0, y0, th0, x, y, th)
+        odometry = self.odometry
+        odom = odometry.update(ds, dth)
+        ds_o, dth_o = odometry.last_motion
         self._last_odom = odom
 
-        cycle = self.cycle
-        self.cycle += 1
+        self.cycle = cycle + 1
         t1 = self.cycle * CYCLE_S
         faults = self.scenario.faults
         laser_ok = faults.laser_off_at is None or t1 < faults.laser_off_at - 1e-9
         sonar_ok = faults.sonar_off_at is None or t1 < faults.sonar_off_at - 1e-9
-        geom = self._geometry() if (laser_ok or sonar_ok) else None
-        scan = None
-        if laser_ok and cycle % self._laser_every == 0:
-            ranges = self.laser.scan(after, geom, self._rng_laser)
-            ranges.setflags(write=False)
-            scan = LaserScan(ranges=ranges, stamp=t1, pose=odom)
-        sonar = None
-        if sonar_ok:
-            sonar = self.sonar.ranges(after, geom, self._rng_sonar)
-            sonar.setflags(write=False)
+        scan = sonar = None
+        laser_due = laser_ok and cycle % self._laser_every == 0
+        if laser_due or sonar_ok:
+            ranges, sonar = sense(self.laser, self.sonar, x, y, th, self._sense_geometry(),
+                                  self._rng_laser if laser_due else None,
+                                  self._rng_sonar if sonar_ok else None)
+            if ranges is not None:
+                ranges.setflags(write=False)
+                scan = LaserScan(ranges=ranges, stamp=t1, pose=odom)
+            if sonar is not None:
+                sonar.setflags(write=False)
         return SensorFrame(cycle=cycle, time=t1, odometry=odom,
                            velocity=(ds_o / CYCLE_S, dth_o / CYCLE_S), laser=scan,
-                           laser_ok=laser_ok, sonar=sonar, bumpers=tuple(self.robot.bumpers))
+                           laser_ok=laser_ok, sonar=sonar, bumpers=tuple(robot.bumpers))
 
     def truth(self) -> Truth:
-        """Ground truth now: true pose, contacts, doors, obstacles, people."""
+        """Ground truth now: true pose, contacts, doors, obstacles, people.
+
+        The doors' and obstacles' parts are built again only after they changed (read them,
+        do not change them: successive truths may share them).
+        """
+        if self._static_geom is None:
+            self._geometry()
+        parts = self._truth_parts
+        if parts is None or parts[0] is not self._static_geom:
+            parts = self._truth_parts = (
+                self._static_geom,
+                {c: d.open for c, d in self.doors.items()},
+                {c: d.box for c, d in self.doors.items()},
+                tuple(TrueObstacle(o.id, o.kind, o.geometry, o.spec.laser, o.spec.sonar,
+                                   o.spec.name) for o in self.obstacles.values()))
         return Truth(
             time=self.time,
             pose=self.robot.pose,
             bumpers=tuple(self.robot.bumpers),
             contacts=self.robot.contacts,
-            doors={c: d.open for c, d in self.doors.items()},
-            door_boxes={c: d.box for c, d in self.doors.items()},
-            obstacles=tuple(TrueObstacle(o.id, o.kind, o.geometry, o.spec.laser, o.spec.sonar,
-                                         o.spec.name) for o in self.obstacles.values()),
+            doors=parts[1],
+            door_boxes=parts[2],
+            obstacles=parts[3],
             people=tuple((*p.position, p.spec.radius) for p in self.people),
             odometry=self._last_odom,
         )
