@@ -30,21 +30,23 @@ import networkx as nx
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.doorcheck import DoorCheck, DoorVerdict
+from core.doorcheck import DoorCheck, DoorVerdict, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
 from core.following import Follower, Leg, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
-from core.geometry import Pose
+from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
-from core.interpoints import Point, Waypoints
+from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
+from core.localization import localize_any
 from core.movers import MotionMap, passerby_speed
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
 from core.robot import ROBOT_RADIUS
+from core.stationfix import completing_fix, left_open, open_axis
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -82,6 +84,8 @@ class Navigator:
         self._since = 0.0                  # when the state was entered (s)
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
+        self._misses = 0                   # verification scans at the station without a fix
+        self._looks: list[Pose] = []       # estimates after big verification fixes, standing
         self._backoff_v = 0.0
         self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
         self._waited = 0.0                 # seconds waited for passers-by on this leg
@@ -329,6 +333,8 @@ class Navigator:
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
+        if self._door_seen_shut(frame):
+            return self._door_closed_late()
         if frame.bumped:
             if self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_near):
                 # someone walked into the robot: stand for them, do not mark them as a wall
@@ -475,6 +481,36 @@ class Navigator:
         self._event("door", f"door ahead between {a} and {b}: checking it")
         self._after_fix(NavState.FACING_DOOR)
 
+    # -- a door that closes after the check said open (DESIGN 6.5: still "door closed")
+    def _door_leg(self) -> DoorGap | None:
+        """The gap of the door the leg being driven passes (its check said open), or None."""
+        f = self.follower
+        a, b = f.last_point, f.next_point
+        if a is None or b is None or not self._is_door_edge(a, b):
+            return None
+        return self.gaps.get((a, b))
+
+    def _door_seen_shut(self, frame: SensorFrame) -> bool | None:
+        """On a door leg, not through the door yet: whether this frame's scan sees the leaf
+        shut in the gap (None: no door leg, no scan, through, or the door not in view)."""
+        gap = self._door_leg()
+        scan = frame.laser
+        if gap is None or scan is None:
+            return None
+        at, start = self.est.at(scan.pose), self.waypoints.points[self.follower.last_point]
+        if gap.door.orientation is Orientation.HORIZONTAL:
+            through = (at.y - gap.door.y) * (start.y - gap.door.y) <= 0.0
+        else:
+            through = (at.x - gap.door.x) * (start.x - gap.door.x) <= 0.0
+        return None if through else door_shut(scan.ranges, at, gap)
+
+    def _door_closed_late(self) -> VelocityCommand:
+        f = self.follower
+        gap = self._door_leg()
+        self._event("doorclosed", f"the door between {f.last_point} and {f.next_point} is "
+                    "closed (it closed after the check)", door=[gap.door.x, gap.door.y])
+        return self._alternative(Situation.DOOR_CLOSED)
+
     def _facing_door(self, frame: SensorFrame) -> VelocityCommand:
         """FACING_DOOR: turn on the spot towards the door's centre."""
         if self._door.gap is None:  # no gap in the world at that DOOR: nothing to check
@@ -519,29 +555,94 @@ class Navigator:
         return self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
-        """TURNING: turn to the station's final heading; then verify or done."""
+        """TURNING: turn to the station's final heading; then verify (or done when the station
+        has no localization info: the estimate is all there is)."""
         goal = self._goal()
         command = self.approach.turn_command(self.estimate, goal.final_angle)
         if command is not None:
             return command
-        if self.config.localization and goal.localization is not None and \
-                self.approach.passes <= self.config.final_passes:
+        if self.config.localization and goal.localization is not None:
+            self._misses, self._looks = 0, []
             self.est.request(goal)
             self._set(NavState.VERIFYING)
             return STOP
         return self._finish(Reason.REACHED)
 
     def _verifying(self, frame: SensorFrame) -> VelocityCommand:
-        """VERIFYING: localize at the station; a fix that moved the estimate means drive again."""
+        """VERIFYING: localize at the station; OK only when the corrected estimate is within
+        the tolerances of the station, else drive or turn again (``final_passes`` in all),
+        else ERROR "not at the station". Without a fix nothing is verified: another scan is
+        tried ``verify_tries`` times in all. A fix that moves the standing robot's estimate
+        beyond the tolerances is not acted on alone (a wrong match happens: another corner):
+        the robot looks again until a fix agrees with an earlier one, ``verify_tries`` looks
+        at most, then takes the last."""
         if self.est.pending is not None:
             return STOP
-        fix = self.est.fix
-        if fix is not None and self.approach.moved(fix.before, fix.after) and \
-                self.approach.passes < self.config.final_passes:
-            self.approach.start(self._time)
-            self._set(NavState.CORRECTING)
+        goal = self._goal()
+        axis = open_axis(goal) if self.est.fix is not None else self._any_fix(frame, goal)
+        if self.est.fix is None:
+            self._misses += 1
+            if self._misses < self.config.verify_tries:
+                self.est.request(goal)
+                return STOP
+            self._event("unverified", f"station {goal.number}: no localization after "
+                        f"{self._misses} scans, the position is not verified")
+            return self._fail(Reason.NOT_AT_STATION)
+        before = self.est.fix.before
+        est = self._complete_fix(frame, goal, axis)
+        jump = self.approach.off(est, (before.x, before.y), before.theta)
+        agreed = any(self.approach.off(est, (p.x, p.y), p.theta) is None for p in self._looks)
+        if jump is not None and not agreed and len(self._looks) < self.config.verify_tries:
+            self._looks.append(est)
+            self._event("verify", f"station {goal.number}: the fix moved the estimate "
+                        f"{jump[0]:.2f} m / {math.degrees(jump[1]):.1f} deg: looking again")
+            self.est.request(goal)
             return STOP
-        return self._finish(Reason.REACHED)
+        off = self.approach.off(est, (goal.x, goal.y), goal.final_angle)
+        if off is None:
+            return self._finish(Reason.REACHED)
+        text = f"{off[0]:.2f} m / {math.degrees(off[1]):.1f} deg off"
+        if self.approach.passes < self.config.final_passes:
+            self._event("verify", f"station {goal.number}: {text}, correcting again",
+                        off_m=off[0], off_deg=math.degrees(off[1]))
+            self.approach.start(self._time)
+            drive = math.hypot(goal.x - est.x, goal.y - est.y) > self.approach.tolerance
+            self._set(NavState.CORRECTING if drive else NavState.TURNING)
+            return STOP
+        self._event("unverified", f"not at the station {goal.number}: {text} after "
+                    f"{self.approach.passes} passes", off_m=off[0], off_deg=math.degrees(off[1]))
+        return self._fail(Reason.NOT_AT_STATION)
+
+    def _any_fix(self, frame: SensorFrame, goal: Point) -> str | None:
+        """No fix from the station's own feature (a chair in the way, or a turn on the spot
+        left the heading too far off to find it): take what the map offers in this scan. It
+        verifies what it fixes; returns the coordinate it leaves open."""
+        scan = frame.laser
+        if scan is None:
+            return None
+        at = self.est.at(scan.pose)
+        found = localize_any(scan.ranges, at, self.waypoints.corners, self.world)
+        if found is not None and found.accepted and \
+                at.distance_to(found.pose) <= self.config.fix_gate_m and \
+                abs(math.degrees(wrap_angle(found.pose.theta - at.theta))) <= \
+                self.config.fix_gate_deg and \
+                self.est.consistent(at, found.pose, found.fixed, goal, found.method):
+            self.est.apply(found.pose, scan.pose, goal, found.method, found.fixed)
+            return left_open(found.fixed)
+        return None
+
+    def _complete_fix(self, frame: SensorFrame, goal: Point, axis: str | None) -> Pose:
+        """After a WALL or CORRIDOR fix at the station: the coordinate ``axis`` it leaves
+        open, from the same scan (:mod:`core.stationfix`); the estimate then."""
+        scan = frame.laser
+        if scan is not None:
+            found = completing_fix(scan.ranges, self.est.at(scan.pose), axis, self.world,
+                                   self.waypoints.corners)
+            at = self.est.at(scan.pose)
+            if found is not None and \
+                    self.est.consistent(at, found.pose, (axis,), goal, found.method):
+                self.est.apply(found.pose, scan.pose, goal, found.method, (axis,))
+        return self.estimate
 
     # ------------------------------------------------------------------ helpers
     def _goal(self) -> Point:
