@@ -28,12 +28,13 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from core import fieldkernels as fk
 from core.gradientconfig import GradientConfig
 
 OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
@@ -53,10 +54,12 @@ def obstacle_distance(occ: np.ndarray, resolution: float, margin: float = 0.0) -
     >>> obstacle_distance(occ, 0.1).round(3).tolist()
     [[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]]
     """
-    occ = np.asarray(occ, dtype=bool)
+    occ = np.ascontiguousarray(occ, dtype=bool)
     if not occ.any():
         return np.full(occ.shape, np.inf)
-    d = distance_transform_edt(~occ)
+    sq = np.empty(occ.shape, dtype=np.int64)
+    fk.squared_edt(occ, sq)            # exact: the squares SciPy's distance_transform_edt roots
+    d = np.sqrt(sq.astype(float))
     d *= resolution
     if margin:
         d -= margin
@@ -85,10 +88,73 @@ def intrinsic_cost(occ: np.ndarray, cell: float,
                    config: GradientConfig | None = None) -> np.ndarray:
     """Intrinsic cost of each cell of the occupancy ``occ`` with cells of side ``cell`` (m).
 
-    ``cost_from_distance(obstacle_distance(occ, cell, config.distance_margin), config)``.
+    ``cost_from_distance(obstacle_distance(occ, cell, config.distance_margin), config)``, bit
+    for bit, but computed from the squared distances in cells through a table of the costs
+    of the few squared distances below the safe distance (:func:`cost_table`).
     """
     cfg = config or GradientConfig()
-    return cost_from_distance(obstacle_distance(occ, cell, cfg.distance_margin), cfg)
+    occ = np.ascontiguousarray(occ, dtype=bool)
+    sq = np.empty(occ.shape, dtype=np.int64)
+    fk.squared_edt(occ, sq)
+    cost = np.empty(occ.shape)
+    fk.cost_of_squared(sq, cost_table(float(cell), cfg), cost)
+    return cost
+
+
+def updated_cost(prev_occ: np.ndarray, prev_cost: np.ndarray, shift: tuple[int, int],
+                 occ: np.ndarray, cell: float, config: GradientConfig,
+                 max_changed: int = 32) -> np.ndarray | None:
+    """:func:`intrinsic_cost` of ``occ``, bit for bit, from that of the last window.
+
+    ``prev_occ`` and ``prev_cost`` are the occupancy and cost of the last window, ``shift``
+    the lattice cells from it to this one (``cell0`` now less ``cell0`` then). Only the cells
+    near what changed are recomputed (:func:`core.fieldkernels.cost_update`). ``None`` when
+    the windows differ in shape, lie far apart or more than ``max_changed`` cells changed:
+    then the whole transform is cheaper.
+
+    >>> occ = np.zeros((40, 40), dtype=bool); occ[20, 5:30] = True
+    >>> cfg = GradientConfig()
+    >>> before = intrinsic_cost(occ, 0.1, cfg)
+    >>> now = occ.copy(); now[3, 3] = True
+    >>> bool(np.array_equal(updated_cost(occ, before, (0, 0), now, 0.1, cfg),
+    ...                     intrinsic_cost(now, 0.1, cfg)))
+    True
+    """
+    n, m = occ.shape
+    di, dj = int(shift[0]), int(shift[1])
+    if prev_occ.shape != occ.shape or abs(di) > n // 4 or abs(dj) > m // 4:
+        return None
+    cost = np.empty((n, m))
+    if not fk.cost_update(prev_occ, prev_cost, di, dj, np.ascontiguousarray(occ, dtype=bool),
+                          cost_table(float(cell), config), int(max_changed), cost):
+        return None
+    return cost
+
+
+@functools.lru_cache(maxsize=16)
+def cost_table(cell: float, config: GradientConfig) -> np.ndarray:
+    """The intrinsic cost of a cell ``k`` squared cells from its nearest obstacle, ``[k]``.
+
+    Computed by :func:`obstacle_distance`'s and :func:`cost_from_distance`'s own arithmetic on
+    ``sqrt(k)``, for every ``k`` up to the first one past ``safe_distance`` (whose cost, 0, is
+    that of every farther cell and of a window without obstacles). Read-only.
+
+    >>> cost_table(0.1, GradientConfig())[[0, 7, 8, 49]].round(3).tolist()
+    [inf, inf, 3.765, 0.0]
+    """
+    reach = int(math.ceil((config.safe_distance + config.distance_margin) / cell)) + 2
+    k = np.arange(reach * reach + 1)
+    d = np.sqrt(k.astype(float))
+    d *= cell
+    if config.distance_margin:
+        d -= config.distance_margin
+        np.maximum(d, 0.0, out=d)
+    table = cost_from_distance(d, config)
+    far = cost_from_distance(np.array([np.inf]), config)[0]
+    if table[-1] != far:
+        raise ValueError("cost_table: the cost does not vanish at the safe distance")
+    table.setflags(write=False)
+    return table
 
 
 # --------------------------------------------------------------------------- navigation function
@@ -119,7 +185,7 @@ class GridGraph:
             raise RuntimeError("GridGraph: the CSR data array was copied")  # pragma: no cover
         self._planes = np.full((8, n, m), np.inf)      # weights per direction, contiguous
 
-    def set_weights(self, cost: np.ndarray, resolution: float) -> None:
+    def set_weights(self, cost: np.ndarray, resolution: float) -> None:  # SciPy's weights
         """Edge weights ``L * resolution * (1 + (cost[a] + cost[b]) / 2)`` from the cell costs."""
         half = 0.5 + 0.5 * np.asarray(cost, dtype=float)
         for (src, dst, d), step in zip(self._slices, _STEP, strict=True):
@@ -181,14 +247,118 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
     >>> navigation_function(np.zeros((3, 4)), (0, 0)).round(3).tolist()[2]
     [2.0, 2.414, 2.828, 3.828]
     """
-    cost = np.asarray(cost, dtype=float)
-    gi, gj = int(goal_cell[0]), int(goal_cell[1])
-    n, m = cost.shape
-    if not (0 <= gi < n and 0 <= gj < m):
-        raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
-    graph = grid_graph(cost.shape)
-    graph.set_weights(cost, resolution)
-    return graph.distances(gi * m + gj, limit, return_predecessors)
+    wave = Wavefront(cost, goal_cell, resolution, limit)
+    if not return_predecessors:
+        return wave.field
+    return wave.field, wave.resolved_predecessors()
+
+
+class Wavefront:
+    """The navigation function from a goal cell and the predecessors of its descent.
+
+    Computed by the compiled :func:`core.fieldkernels.wavefront`, bit-identical to Dijkstra's
+    algorithm of ``scipy.sparse.csgraph`` (distances and predecessors) except where two
+    neighbours at the same distance offer a cell its distance: which one SciPy keeps depends
+    on its Fibonacci heap. Such *tied* cells are rare (symmetric ways); a descent that passes
+    one (:meth:`path`) asks SciPy, once, for the predecessors of all of them.
+
+    Attributes
+    ----------
+    field : np.ndarray
+        ``(n, m)`` path costs to the goal (m), ``inf`` where there is none within ``limit``
+        (read-only).
+    ties : int
+        How many cells are tied.
+
+    >>> w = Wavefront(np.zeros((4, 3)), (0, 0), 1.0)
+    >>> w.path((3, 2)).tolist(), round(float(w.field[3, 2]), 3)
+    ([[3, 2], [2, 1], [1, 0], [0, 0]], 3.828)
+    """
+
+    def __init__(self, cost: np.ndarray, goal_cell: tuple[int, int], resolution: float = 1.0,
+                 limit: float = math.inf) -> None:
+        cost = np.ascontiguousarray(cost, dtype=float)
+        gi, gj = int(goal_cell[0]), int(goal_cell[1])
+        n, m = cost.shape
+        if not (0 <= gi < n and 0 <= gj < m):
+            raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
+        if not limit >= 0:
+            raise ValueError("limit must be >= 0")
+        work = _work(n * m)
+        self._args = (cost, gi * m + gj, float(resolution), float(limit))
+        framed = np.empty((n + 2) * (m + 2))       # the kernel's grid has a border
+        self._pred = np.empty((n, m), dtype=np.int32)
+        self._tie = np.empty((n, m), dtype=bool)
+        self.ties = int(fk.wavefront(cost, gi, gj, _step_res(float(resolution)), float(limit),
+                                     framed, self._pred, self._tie, work[0], work[1]))
+        self.field = framed.reshape(n + 2, m + 2)[1:-1, 1:-1]
+        self.field.setflags(write=False)
+        self._resolved = self.ties == 0
+
+    def resolved_predecessors(self) -> np.ndarray:
+        """``(n, m)`` int32 flat index (``i * m + j``) of the next cell towards the goal of
+        every cell; negative at the goal and where there is no way (read-only)."""
+        if not self._resolved:
+            cost, source, resolution, limit = self._args
+            with _GRAPH_LOCK:                  # the cached graph's weights are shared
+                graph = grid_graph(cost.shape)
+                graph.set_weights(cost, resolution)
+                _, theirs = graph.distances(source, limit, True)
+            tied = self._tie & np.isfinite(self.field)
+            self._pred.setflags(write=True)
+            self._pred[tied] = theirs[tied]
+            self._tie[...] = False
+            self._resolved = True
+        self._pred.setflags(write=False)
+        return self._pred
+
+    def path(self, start: tuple[int, int], max_steps: int = 100_000) -> np.ndarray:
+        """The cells ``(K, 2)`` of the cheapest way from ``start`` to the goal, both included
+        (:func:`descent_path` of the predecessors); just ``[start]`` without a way."""
+        n, m = self.field.shape
+        out = _path_work(max_steps + 1)
+        first = int(start[0]) * m + int(start[1])
+        k = fk.descend(self._pred.ravel(), self._tie.ravel(), first, max_steps, out)
+        if k < 0:
+            self.resolved_predecessors()
+            k = fk.descend(self._pred.ravel(), self._tie.ravel(), first, max_steps, out)
+        a = out[:k]
+        cells = np.empty((k, 2), dtype=np.int64)
+        np.floor_divide(a, m, out=cells[:, 0])
+        np.subtract(a, cells[:, 0] * m, out=cells[:, 1])
+        return cells
+
+
+_GRAPH_LOCK = threading.Lock()
+_SCRATCH = threading.local()
+"""Work arrays reused from call to call, one set per thread: the kernels release the GIL, and
+a Dask worker may run several sessions in threads of one process."""
+
+
+def _scratch(name: str, size: int) -> np.ndarray:
+    arrays = _SCRATCH.__dict__.setdefault("arrays", {})
+    a = arrays.get(name)
+    if a is None or a.shape[-1] < size:
+        a = arrays[name] = np.empty((2, size), dtype=np.int64)
+    return a
+
+
+def _path_work(size: int) -> np.ndarray:
+    """This thread's work array for a descent of up to ``size`` cells."""
+    return _scratch("path", size)[0]
+
+
+def _work(cells: int) -> np.ndarray:
+    """This thread's work arrays (bucket entries) for a grid of ``cells`` cells."""
+    return _scratch("wave", 8 * cells + 1)
+
+
+@functools.lru_cache(maxsize=8)
+def _step_res(resolution: float) -> np.ndarray:
+    """The lengths of the 8 steps in metres, as :meth:`GridGraph.set_weights` computes them."""
+    out = np.array([step * resolution for step in _STEP])
+    out.setflags(write=False)
+    return out
 
 
 # --------------------------------------------------------------------------- gradient

@@ -7,9 +7,11 @@ as geometry for the sensors.
   finds the gap in the world's walls around the centre; a closed door is a static box filling it,
   seen by laser and sonar; an open door is no shape at all.
 - Obstacles: boxes and circles, static, each with its own sensor visibility.
-- People: kinematic circles walking a polyline at their speed; a person waits while the
-  next step would walk into the robot, so the robot can touch people but is not shoved
-  through walls by them.
+- People: kinematic circles walking a polyline at their speed. A person who gives way (the
+  default) waits while the next step would bring it within ``PERSONAL_DISTANCE`` of the robot;
+  one who does not (``yields = false``) walks on until it presses ``PRESS_DEPTH`` into the
+  robot's contact circle (a contact, the bumpers feel it) and stands there, touching it (it
+  does not push the robot on). Either turns back after ``PATIENCE_S`` of standing.
 
 All metres, radians, seconds.
 """
@@ -27,7 +29,13 @@ from core.interpoints import Orientation, Waypoints
 from core.robot import ROBOT_RADIUS
 from core.world import World
 from sim.raycast import box_segments
-from sim.robot import COLLISION_OBSTACLE, COLLISION_PERSON, COLLISION_WALL
+from sim.robot import (
+    COLLISION_OBSTACLE,
+    COLLISION_PERSON,
+    COLLISION_WALL,
+    set_position,
+    set_velocity,
+)
 from sim.scenario import SONAR_ROWS, ObstacleSpec, PersonSpec
 
 WALL_RADIUS = 0.005
@@ -36,6 +44,8 @@ PERSONAL_DISTANCE = 0.3
 """Gap (m) a walking person keeps between itself and the robot."""
 PATIENCE_S = 3.0
 """How long (s) a person waits for the robot before turning back along its path."""
+PRESS_DEPTH = 0.02
+"""How far (m) a person who does not give way walks into the robot's contact circle."""
 
 
 def door_orientations(waypoints: Waypoints) -> dict[tuple[float, float], Orientation]:
@@ -116,22 +126,38 @@ class Person:
     def plan(self, time: float, dt: float, robot_xy: tuple[float, float]) -> None:
         """Set the body's velocity for the step ``[time, time + dt]``.
 
-        The person stands before ``start_time`` and at the end of a non-loop path. It keeps a
-        personal distance from the robot: it waits while walking on would bring it closer than
-        that, and after ``PATIENCE_S`` of waiting it turns back along its path, as people do
-        when a robot stands in their way.
+        The person stands before ``start_time`` and at the end of a non-loop path. One who
+        gives way keeps a personal distance from the robot: it waits while walking on would
+        bring it closer than that. One who does not walks on as far as it can without
+        pressing deeper than ``PRESS_DEPTH`` into the robot (the step, or a half or a quarter
+        of it); once touching, it takes no step closer. After ``PATIENCE_S`` of waiting either
+        turns back along its path, as people do when a robot stands in their way.
         """
         here = self.position
-        self.body.position = here
+        set_position(self.body, here)
         s_next = self.s
         if time + 1e-9 >= self.spec.start_time:
             s_next = self.s + self._direction * self.spec.speed * dt
             if not self.spec.loop:
                 s_next = min(max(s_next, 0.0), self.length)
         nxt = self.point_at(s_next)
-        keep = self.spec.radius + ROBOT_RADIUS + PERSONAL_DISTANCE
-        d_next = math.hypot(nxt[0] - robot_xy[0], nxt[1] - robot_xy[1])
-        if d_next < keep and d_next < math.hypot(here[0] - robot_xy[0], here[1] - robot_xy[1]):
+        rx, ry = robot_xy
+        d_here = math.hypot(here[0] - rx, here[1] - ry)
+        yields = self.spec.yields
+        touch = self.spec.radius + ROBOT_RADIUS
+        # one who does not give way walks into the robot, then stands: it does not push it on
+        keep = touch + PERSONAL_DISTANCE if yields else \
+            (math.inf if d_here <= touch + PRESS_DEPTH else touch - PRESS_DEPTH)
+        blocked = False
+        for k in range(1 if yields else 3):  # the step, then (walking on) a half, a quarter
+            d_next = math.hypot(nxt[0] - rx, nxt[1] - ry)
+            blocked = d_next < keep and d_next < d_here
+            if not blocked:
+                break
+            if k < (0 if yields else 2):
+                s_next = 0.5 * (self.s + s_next)
+                nxt = self.point_at(s_next)
+        if blocked:
             s_next, nxt = self.s, here  # would walk into the robot: wait
             self._waited += dt
             if self._waited >= PATIENCE_S - 1e-9:
@@ -139,7 +165,7 @@ class Person:
                 self._waited = 0.0
         else:
             self._waited = 0.0
-        self.body.velocity = ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt)
+        set_velocity(self.body, ((nxt[0] - here[0]) / dt, (nxt[1] - here[1]) / dt))
         self._s_next = s_next
         self._next_pos = nxt
 
@@ -147,8 +173,8 @@ class Person:
         """After the physics step: the person is where it planned to be."""
         self.s = self._s_next
         self._pos = self._next_pos
-        self.body.velocity = (0.0, 0.0)
-        self.body.position = self._pos
+        set_velocity(self.body, (0.0, 0.0))
+        set_position(self.body, self._pos)
 
 
 def add_walls(space: pymunk.Space, world: World) -> None:

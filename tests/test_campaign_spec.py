@@ -36,11 +36,13 @@ def parse(text: str):
 
 def test_nightly_has_the_families_of_issue_11_of_at_least_50_seeds_touring_every_station():
     c = load_spec(NIGHTLY, FILES, MAP)
-    assert {"nominal", "people", "obstacles", "chairs", "odometry", "start_offset", "doors",
-            "door_after_check", "door_after_check_alt"} <= {f.name for f in c.families}
+    assert {"nominal", "people", "people_rude", "obstacles", "chairs", "odometry",
+            "start_offset", "doors", "door_after_check", "door_after_check_alt"} <= {
+        f.name for f in c.families}
     assert all(len(f.seeds) >= 50 for f in c.families)
     assert all(f.tour and sorted(f.stations) == list(range(2, 11)) for f in c.families)
     fam = {f.name: f for f in c.families}
+    assert fam["people"].people.yields == 1.0 and fam["people_rude"].people.yields == 0.0
     assert fam["odometry"].odometry.values == (("scale_error", (-0.03, 0.03)),
                                                ("heading_drift_deg_per_m", (-1.5, 1.5)))
     assert fam["start_offset"].start_offset.theta == pytest.approx(
