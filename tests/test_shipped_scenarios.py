@@ -68,22 +68,12 @@ CONTACTS_EXPECTED = {("table_top", 2)}
 PATH_CHECKED = ("nominal", "obstacles", "people", "waypoint_occupied", "table_top")
 """Scenarios whose OK legs drive the planned way (nothing closes, nothing walls it off)."""
 
-FAILING: dict[tuple[str, str, int], str] = {
-    ("ends", "obstacles", 2): "issue 11: no progress past the chair trolley on 43-2 "
-    "(1.1 m free beside it; sonar marks), rule c removes the edge: way blocked",
-    ("precise", "obstacles", 2): "issue 11: the leg ends way blocked (chair trolley, 43-2)",
-    ("precise", "obstacles", 7): "issue 11: OK 5.7 cm from station 7",
-    ("path", "obstacles", 2): "issue 11: the leg ends way blocked (chair trolley, 43-2)",
-    ("precise", "people", 3): "issue 11: OK 5.3 cm from station 3",
-    ("precise", "people", 7): "issue 11: OK 6.0 cm from station 7",
-    ("precise", "prozesslabor_east_door_closed", 7): "issue 11: OK 5.6 cm from station 7",
-    ("precise", "waypoint_occupied", 4): "issue 11: OK 5.1 cm from station 4",
-    ("precise", "tour_mix", 7): "issue 11: OK 5.9 cm from station 7",
-    ("ends", "tour_mix", 10): "issue 11: the visitor walking in Prozesslabor 2 makes point "
-    "42 'occupied', then no progress on 42-44, rule c removes the edge: way blocked",
-    ("precise", "tour_mix", 10): "issue 11: the leg ends way blocked (a passer-by at 42)",
-}
-"""Legs that fail today: (test, scenario, station) -> what fails."""
+FAILING: dict[tuple[str, str, int], str] = {}
+"""Legs that fail today: (test, scenario, station) -> what fails, e.g.
+``("ends", "obstacles", 2): "issue 11: ... way blocked"`` (each a strict xfail). Empty since
+the issue 11 fixes were merged (before them: obstacles 2 and tour_mix 10 ended way blocked,
+and OK legs at obstacles 7, people 3 and 7, prozesslabor_east_door_closed 7,
+waypoint_occupied 4 and tour_mix 7 ended 5.1 to 6.0 cm from the station)."""
 
 
 KINDS: dict[str, list[tuple[str, int]]] = {}
