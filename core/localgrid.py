@@ -5,8 +5,10 @@ the known map -- every segment of the world, including the table tops the sensor
 is rasterised once per world and simply cut out each cycle. Laser and sonar obstacles are
 written into the same lattice as the simulated time they were seen ("hit time"):
 
-- a sonar echo (and a bumper contact) stays for a short memory (``GridConfig.memory_s``): the
-  sonar is fast and coarse, and what it sees is seen again next cycle;
+- a sonar echo is marked only where the map and the laser do not explain it, and fades unless
+  re-confirmed (:mod:`core.sonarmodel`): the sonar is fast and coarse, and what it sees is
+  seen again next cycle;
+- a bumper contact or an added point stays for a short memory (``GridConfig.memory_s``);
 - a laser return stays until a later scan sees through its cell (its beam passes the cell and
   hits something farther away), or ``laser_memory_s`` at most. The laser is slow and looks
   ahead only: a person who walked up beside or behind the robot must not vanish from the grid
@@ -40,12 +42,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SONAR_ANGLES_DEG, SensorFrame
+from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SensorFrame
 from core.geometry import Pose
+from core.sonarmodel import SonarLayer, sonar_arcs
 from core.world import World
 
 _EPS = 1e-9
-_CONE_SAMPLES = 9
 _BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
                                        -108.0, -144.0, 180.0, 144.0, 108.0]))
 
@@ -61,8 +63,8 @@ class GridConfig:
     resolution : float
         Cell side (m).
     memory_s : float
-        How long a sonar echo or added point stays in the grid after it was seen (s). A reading
-        taken at ``t`` is used at time ``now`` while ``now - t < memory_s``.
+        How long an added point stays in the grid after it was seen (s). A point added at
+        ``t`` is used at time ``now`` while ``now - t < memory_s``.
     laser_memory_s : float
         How long a laser return stays when no later scan sees through its cell (s).
     laser_clear_range : float
@@ -84,11 +86,26 @@ class GridConfig:
     sonar_ring_radius : float
         Distance of the transducers from the robot centre (m); ranges are measured from them.
     sonar_cone_half_angle_deg : float
-        Half the opening of the sonar cone (deg), for the map test.
+        Half the opening of the sonar cone (deg), for the map and laser tests: a reading whose
+        cone arc passes through or beside (one cell) a live laser return is that return's
+        obstacle, already in the grid, and is dropped.
+    sonar_cone_samples : int
+        Points sampled along the cone's arc for those tests.
     sonar_half_angle_deg : float
         Half the arc marked at the range of an unexplained reading (deg).
     sonar_arc_samples : int
         Points sampled along each arc (odd, so the axis is one of them).
+    sonar_free_memory_s : float
+        Cells a laser beam crossed this recently (s) are not marked by a sonar arc (unless the
+        laser saw the whole arc free: then the echo is of something it cannot see).
+    sonar_clear_margin : float
+        A sonar cone erases the marks inside it (``sonar_half_angle_deg`` either side of its
+        axis) up to this short (m) of its echo.
+    sonar_half_life_s : float
+        A sonar mark's evidence halves in this time (s); one echo lasts one half-life.
+    sonar_confirm_cap : float
+        Most evidence a cell gathers (echoes); a cell echoed every cycle stays
+        ``sonar_half_life_s * log2(2 * sonar_confirm_cap)`` after the last echo.
     contact_memory_s : float
         How long a bumper contact stays an obstacle (s): what the bumpers feel may be
         invisible to every other sensor.
@@ -112,6 +129,11 @@ class GridConfig:
     sonar_cone_half_angle_deg: float = 15.0
     sonar_half_angle_deg: float = 7.5
     sonar_arc_samples: int = 9
+    sonar_cone_samples: int = 9
+    sonar_free_memory_s: float = 0.5
+    sonar_clear_margin: float = 0.15
+    sonar_half_life_s: float = 0.5
+    sonar_confirm_cap: float = 8.0
     contact_memory_s: float = 30.0
     bumper_reach: float = 0.33
     contact_width: float = 0.5
@@ -119,8 +141,11 @@ class GridConfig:
     def __post_init__(self) -> None:
         if not (self.resolution > 0 and self.size_m >= 2 * self.resolution):
             raise ValueError("GridConfig: resolution must be > 0 and size_m at least two cells")
-        if self.memory_s < 0 or self.sonar_box_m < 0 or self.sonar_arc_samples < 1:
+        if self.memory_s < 0 or self.sonar_box_m < 0 or self.sonar_arc_samples < 1 or \
+                self.sonar_cone_samples < 1:
             raise ValueError("GridConfig: memory_s, sonar_box_m must be >= 0, arc samples >= 1")
+        if not (self.sonar_half_life_s > 0 and self.sonar_confirm_cap >= 1):
+            raise ValueError("GridConfig: sonar_half_life_s must be > 0, sonar_confirm_cap >= 1")
 
     @property
     def cells(self) -> int:
@@ -290,9 +315,6 @@ def laser_points(ranges: np.ndarray, pose: Pose, offset: float = 0.0,
     return _to_world(pose, offset + r * np.cos(ang), r * np.sin(ang))
 
 
-_SONAR_RAD = np.radians(np.asarray(SONAR_ANGLES_DEG, dtype=float))
-
-
 def sonar_points(ranges: np.ndarray, pose: Pose, config: GridConfig = GridConfig()) -> np.ndarray:
     """World coordinates ``(K, 2)`` of the sonar arcs of the readings inside the sonar box.
 
@@ -306,29 +328,9 @@ def sonar_points(ranges: np.ndarray, pose: Pose, config: GridConfig = GridConfig
     >>> pts.round(6).tolist()
     [[0.0, 1.2]]
     """
-    arcs = _sonar_arcs(ranges, pose, config, config.sonar_half_angle_deg,
-                       config.sonar_arc_samples)
+    arcs = sonar_arcs(ranges, pose, config.sonar_ring_radius, config.sonar_box_m,
+                      config.sonar_half_angle_deg, config.sonar_arc_samples)
     return arcs.reshape(-1, 2)
-
-
-def _sonar_arcs(ranges: np.ndarray, pose: Pose, config: GridConfig, half_angle_deg: float,
-                samples: int) -> np.ndarray:
-    """``(K, samples, 2)`` world points of the arcs of the K readings inside the sonar box."""
-    r = np.asarray(ranges, dtype=float)
-    if r.shape != _SONAR_RAD.shape:
-        raise ValueError(f"sonar: expected {_SONAR_RAD.size} ranges, got shape {r.shape}")
-    ok = np.isfinite(r) & (r > 0) & (r < config.sonar_box_m)
-    r, ax = r[ok], _SONAR_RAD[ok]
-    if samples == 1:
-        spread = np.zeros(1)
-    else:
-        h = math.radians(half_angle_deg)
-        spread = np.linspace(-h, h, samples)
-    ang = ax[:, None] + spread[None, :]
-    rr = np.broadcast_to(r[:, None], ang.shape)
-    px = config.sonar_ring_radius * np.cos(ax)[:, None] + rr * np.cos(ang)
-    py = config.sonar_ring_radius * np.sin(ax)[:, None] + rr * np.sin(ang)
-    return _to_world(pose, px.ravel(), py.ravel()).reshape(r.size, samples, 2)
 
 
 def _to_world(pose: Pose, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -351,8 +353,9 @@ class LocalGrid:
     -----
     Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or a whole frame with
     :meth:`update`) in the map frame, i.e. with the *pose estimate*, then cut the cycle's
-    :meth:`window`. The state is the map raster and two hit-times per cell (laser; sonar and
-    contacts); the same calls give bit-identical windows.
+    :meth:`window`. The state is the map raster and four times per cell (laser return, laser
+    beam passing, sonar mark's end, contact or point); the same calls give bit-identical
+    windows.
     """
 
     def __init__(self, world: World, config: GridConfig = GridConfig()) -> None:
@@ -376,8 +379,10 @@ class LocalGrid:
         self._map = occ
         self._map_dist = distance_transform_edt(~occ) * res if occ.any() else \
             np.full(shape, np.inf)
-        self._hit = np.full(shape, -np.inf)          # sonar echoes, contacts, added points
+        self._hit = np.full(shape, -np.inf)          # contacts, added points
         self._seen = np.full(shape, -np.inf)         # laser returns
+        self._free = np.full(shape, -np.inf)         # laser beams passed through
+        self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
         when the planner is handed the grid itself."""
@@ -386,6 +391,8 @@ class LocalGrid:
         """Forget every sensor obstacle (e.g. after a large pose correction)."""
         self._hit.fill(-np.inf)
         self._seen.fill(-np.inf)
+        self._free.fill(-np.inf)
+        self._sonar.clear()
 
     def add_points(self, xy: np.ndarray, time: float) -> None:
         """Mark world points ``(K, 2)`` (m) as seen occupied at simulated ``time`` (s).
@@ -427,30 +434,18 @@ class LocalGrid:
                                       (oy + sn[:, None] * d[None, :])[inside]))
             ix, iy = _cells(passed, self._origin, cfg.resolution, self._seen.shape, self._pad)
             self._seen[ix, iy] = -np.inf
+            self._free[ix, iy] = time
         ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
         self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
+        self._free[ix, iy] = -np.inf
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
-        """Add 16 sonar ranges read at ``pose`` (map frame).
+        """Add 16 sonar ranges read at ``pose`` (map frame) at simulated ``time`` (s).
 
-        Only readings inside the sonar box count, and only those the map does not explain: a
-        reading is dropped when its whole cone's arc (``sonar_cone_half_angle_deg``) passes
-        within ``sonar_map_gate`` of a map wall -- the echo may well be that wall.
+        Only readings inside the sonar box count, and only where the map and the laser do not
+        explain them (:class:`core.sonarmodel.SonarLayer`); the marks fade unless echoed again.
         """
-        cfg = self.config
-        cone = _sonar_arcs(ranges, pose, cfg, cfg.sonar_cone_half_angle_deg, _CONE_SAMPLES)
-        if cone.shape[0] == 0:
-            return
-        # explained by the map: some point of the reading's whole cone arc is near a wall
-        gi = np.floor(cone[..., 0] / cfg.resolution + 0.5).astype(np.int64) + self._pad
-        gj = np.floor(cone[..., 1] / cfg.resolution + 0.5).astype(np.int64) + self._pad
-        gi = np.clip(gi, 0, self._map.shape[0] - 1)
-        gj = np.clip(gj, 0, self._map.shape[1] - 1)
-        explained = (self._map_dist[gi, gj] <= cfg.sonar_map_gate).any(axis=1)
-        if explained.all():
-            return
-        marks = _sonar_arcs(ranges, pose, cfg, cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
-        self.add_points(marks[~explained].reshape(-1, 2), time)
+        self._sonar.add(ranges, pose, time, self.config, self._map_dist, self._seen, self._free)
 
     def update(self, frame: SensorFrame, estimate_at: Callable[[Pose], Pose]) -> None:
         """Add a frame's readings and advance :attr:`time` to ``frame.time``.
@@ -502,8 +497,9 @@ class LocalGrid:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
 
         Sensor cells are the laser returns of the last ``laser_memory_s`` that no later scan
-        saw through, and the sonar echoes and points of the last ``memory_s`` (contacts are
-        dated ahead so that they last ``contact_memory_s``).
+        saw through, the sonar marks whose evidence has not faded (:mod:`core.sonarmodel`), and
+        the points of the last ``memory_s`` (contacts are dated ahead so that they last
+        ``contact_memory_s``).
         """
         return self._cut_window(self._index(centre[0]), self._index(centre[1]),
                                 self.config.cells, time)
@@ -517,8 +513,9 @@ class LocalGrid:
         map_occ = _cut(self._map, i0, j0, n, True)
         hit = _cut(self._hit, i0, j0, n, -np.inf)
         seen = _cut(self._seen, i0, j0, n, -np.inf)
+        sonar = _cut(self._sonar.until, i0, j0, n, -np.inf)
         sensor = ((time - hit) < self.config.memory_s - _EPS) | \
-            ((time - seen) < self.config.laser_memory_s - _EPS)
+            ((time - seen) < self.config.laser_memory_s - _EPS) | (sonar > time + _EPS)
         occ = map_occ | sensor
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)

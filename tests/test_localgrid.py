@@ -183,14 +183,25 @@ def test_sonar_echo_explained_by_a_map_wall_is_dropped():
 
 
 # ------------------------------------------------------------------------------- memory
-def test_sonar_echoes_last_for_the_memory_then_vanish():
+def test_a_single_sonar_echo_fades_after_one_half_life():
     ranges = no_sonar()
     ranges[3] = 1.0
-    grid = LocalGrid(world(), GridConfig(memory_s=1.0))
+    grid = LocalGrid(world(), GridConfig(sonar_half_life_s=0.5))
     grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.2)
     assert grid.window((5.0, 5.0), 0.2).sensor_occ.any()
-    assert grid.window((5.0, 5.0), 1.1).sensor_occ.any()
-    assert not grid.window((5.0, 5.0), 1.2).sensor_occ.any()
+    assert grid.window((5.0, 5.0), 0.65).sensor_occ.any()
+    assert not grid.window((5.0, 5.0), 0.75).sensor_occ.any()
+
+
+def test_a_sonar_echo_confirmed_every_cycle_lasts_longer_but_not_for_ever():
+    ranges = no_sonar()
+    ranges[3] = 1.0
+    grid = LocalGrid(world(), GridConfig(sonar_half_life_s=0.5, sonar_confirm_cap=8.0))
+    for k in range(20):
+        grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.1 * k)
+    last = 1.9
+    assert grid.window((5.0, 5.0), last + 1.5).sensor_occ.any()       # 3 half-lives
+    assert not grid.window((5.0, 5.0), last + 2.05).sensor_occ.any()  # log2(2 * 8) = 4 at most
 
 
 def test_laser_return_stays_while_no_scan_sees_through_it():
@@ -248,12 +259,10 @@ def test_a_scan_clears_only_short_of_its_returns_and_within_its_range():
     assert lattice(5.0, 5.0) in occupied_world_cells(far.window((5.0, 5.0), 0.1), "sensor_occ")
 
 
-def test_a_newer_reading_renews_the_memory():
-    ranges = no_sonar()
-    ranges[3] = 1.0
+def test_a_newer_point_renews_the_memory():
     grid = LocalGrid(world(), GridConfig(memory_s=1.0))
-    grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.0)
-    grid.add_sonar(ranges, Pose(5.0, 5.0, 0.0), 0.8)
+    grid.add_points(np.array([[6.0, 5.0]]), 0.0)
+    grid.add_points(np.array([[6.0, 5.0]]), 0.8)
     assert grid.window((5.0, 5.0), 1.5).sensor_occ.any()
 
 

@@ -1,0 +1,225 @@
+"""The sonar model of the local grid: what a sonar echo supports, and how long it is believed.
+
+A sonar cone says only "something is at range ``r`` somewhere in this arc". The map and the
+laser, which see through the same arc, say where it is *not*, so a reading is written into
+the grid (:class:`SonarLayer`) in three steps:
+
+1. **explained by the map**: some point of the cone's whole arc passes within
+   ``sonar_map_gate`` of a map wall -- the echo may well be that wall; dropped;
+2. **explained by the laser**: some point of the cone's whole arc lies within
+   ``sonar_laser_gate`` of a live laser return -- the laser has already put that obstacle in
+   the grid, where it is, not smeared over the arc; dropped. This is what keeps a chair a
+   chair and not a wall across the way;
+3. **the laser saw free**: of the marked arc (``sonar_half_angle_deg``), the cells a laser
+   beam crossed in the last ``sonar_free_memory_s`` are not marked. When the laser saw the
+   *whole* arc free, the echo comes from something the laser cannot see (a bench under its
+   plane, a table top above it): then the whole arc is marked -- there the sonar is the only
+   sensor that matters.
+
+Marks fade unless re-confirmed: every cell holds an evidence level, one echo adds 1 (at most
+``sonar_confirm_cap``), and it halves every ``sonar_half_life_s``; a cell is occupied while
+its level is at least 1/2. A single echo lasts one half-life, an echo repeated every cycle
+``half_life * log2(2 * cap)``. The level is stored as the time it falls below 1/2 (the "until"
+time), so cutting a window is one comparison per cell. And a cone that reaches *past* a mark
+says that nothing is there (:func:`cone_interior`): the mark is erased. A mark therefore
+lasts while the robot looks away from it (it must not turn back and forth because what it
+saw vanished as it turned), and no longer than the next look through it. The two rows of
+transducers sit at the same angles but see different heights, so a cell is erased only up to
+the *shorter* of the readings at its angle: the high row's long reading over a low bench
+must not erase what the low row sees. Everything is in metres, radians and
+seconds; arrays are indexed ``[ix, iy]`` on the world lattice of :mod:`core.localgrid`.
+
+Examples
+--------
+>>> import numpy as np
+>>> until = np.full((3, 3), -np.inf)
+>>> confirm(until, np.array([1]), np.array([1]), 0.0, half_life=0.25, cap=4.0)
+>>> float(until[1, 1])                       # one echo lasts one half-life
+0.25
+>>> confirm(until, np.array([1]), np.array([1]), 0.1, half_life=0.25, cap=4.0)
+>>> round(float(until[1, 1]), 3)             # a second one 0.1 s later: about 0.5 s more
+0.553
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from core.frames import SONAR_ANGLES_DEG
+from core.geometry import Pose
+
+SONAR_RAD = np.radians(np.asarray(SONAR_ANGLES_DEG, dtype=float))
+"""Axis of each of the 16 transducers in the robot frame (rad)."""
+
+_NEIGHBOURS = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)])
+
+
+def sonar_arcs(ranges: np.ndarray, pose: Pose, ring_radius: float, box_m: float,
+               half_angle_deg: float, samples: int) -> np.ndarray:
+    """``(K, samples, 2)`` world points (m) of the arcs of the K readings shorter than ``box_m``.
+
+    Transducer ``k`` sits on a ring of ``ring_radius`` at ``SONAR_ANGLES_DEG[k]`` and measures
+    along that direction; the arc of a reading ``r`` has radius ``r`` around the transducer and
+    spans ``half_angle_deg`` either side of the axis (``samples`` points, the axis among them
+    when odd).
+
+    >>> arcs = sonar_arcs(np.array([1.0] + [np.inf] * 15), Pose(0.0, 0.0, 0.0), 0.2, 1.5,
+    ...                   15.0, 3)
+    >>> arcs.shape, arcs[0, 1].round(6).tolist()
+    ((1, 3, 2), [0.0, 1.2])
+    """
+    r = np.asarray(ranges, dtype=float)
+    if r.shape != SONAR_RAD.shape:
+        raise ValueError(f"sonar: expected {SONAR_RAD.size} ranges, got shape {r.shape}")
+    ok = np.isfinite(r) & (r > 0) & (r < box_m)
+    r, ax = r[ok], SONAR_RAD[ok]
+    if samples == 1:
+        spread = np.zeros(1)
+    else:
+        h = math.radians(half_angle_deg)
+        spread = np.linspace(-h, h, samples)
+    ang = ax[:, None] + spread[None, :]
+    rr = np.broadcast_to(r[:, None], ang.shape)
+    px = ring_radius * np.cos(ax)[:, None] + rr * np.cos(ang)
+    py = ring_radius * np.sin(ax)[:, None] + rr * np.sin(ang)
+    wx, wy = pose.to_world(px.ravel(), py.ravel())
+    return np.column_stack((wx, wy)).reshape(r.size, samples, 2)
+
+
+def cone_interior(ranges: np.ndarray, pose: Pose, ring_radius: float, box_m: float,
+                  margin: float, half_angle_deg: float, samples: int,
+                  step: float) -> np.ndarray:
+    """``(K, 2)`` world points (m) inside the cones, short of their echoes: seen empty.
+
+    For each transducer axis the shortest reading of the transducers on it (``inf`` for none)
+    is taken; the points every ``step`` (m) from the transducer out to that range less
+    ``margin`` -- or to ``box_m`` less ``margin`` when it is longer -- on ``samples`` rays
+    spanning ``half_angle_deg`` either side of the axis. Readings that say nothing (``nan``,
+    ``<= 0``) erase nothing on their axis.
+
+    >>> pts = cone_interior(np.array([1.0] + [np.inf] * 15), Pose(0.0, 0.0, 0.0), 0.2, 1.5,
+    ...                     0.15, 7.5, 1, 0.25)
+    >>> left = pts[(pts[:, 0] < 0.01) & (pts[:, 1] > 0)]   # +90 deg: 0.25, 0.5, 0.75 m out
+    >>> left.round(2).tolist()
+    [[0.0, 0.45], [0.0, 0.7], [0.0, 0.95]]
+    """
+    r = np.asarray(ranges, dtype=float)
+    if r.shape != SONAR_RAD.shape:
+        raise ValueError(f"sonar: expected {SONAR_RAD.size} ranges, got shape {r.shape}")
+    axes, which = np.unique(SONAR_RAD, return_inverse=True)
+    bad = np.isnan(r) | (r <= 0)
+    reach = np.full(axes.size, np.inf)
+    np.minimum.at(reach, which, np.where(bad, 0.0, r))
+    reach = np.minimum(reach, box_m) - margin
+    d = np.arange(step, box_m, step)
+    spread = np.zeros(1) if samples == 1 else \
+        np.linspace(-math.radians(half_angle_deg), math.radians(half_angle_deg), samples)
+    inside = np.broadcast_to(d[None, None, :] <= reach[:, None, None],
+                             (axes.size, spread.size, d.size))
+    if not inside.any():
+        return np.zeros((0, 2))
+    ang = axes[:, None, None] + spread[None, :, None]
+    px = ring_radius * np.cos(axes)[:, None, None] + d[None, None, :] * np.cos(ang)
+    py = ring_radius * np.sin(axes)[:, None, None] + d[None, None, :] * np.sin(ang)
+    px, py = np.broadcast_to(px, inside.shape)[inside], np.broadcast_to(py, inside.shape)[inside]
+    wx, wy = pose.to_world(px, py)
+    return np.column_stack((wx, wy))
+
+
+def lattice_index(points: np.ndarray, resolution: float, pad: int,
+                  shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Cell indices of world points ``(..., 2)`` in a padded lattice array, clipped into it."""
+    gi = np.floor(points[..., 0] / resolution + 0.5).astype(np.int64) + pad
+    gj = np.floor(points[..., 1] / resolution + 0.5).astype(np.int64) + pad
+    return np.clip(gi, 0, shape[0] - 1), np.clip(gj, 0, shape[1] - 1)
+
+
+def neighbourhood(a: np.ndarray, gi: np.ndarray, gj: np.ndarray) -> np.ndarray:
+    """The values of ``a`` at each cell ``(gi, gj)`` and its 8 neighbours (a last axis of 9).
+
+    >>> m = np.zeros((4, 4)); m[2, 2] = 7.0
+    >>> neighbourhood(m, np.array([1, 0]), np.array([1, 0])).max(axis=-1).tolist()
+    [7.0, 0.0]
+    """
+    ni = np.clip(gi[..., None] + _NEIGHBOURS[:, 0], 0, a.shape[0] - 1)
+    nj = np.clip(gj[..., None] + _NEIGHBOURS[:, 1], 0, a.shape[1] - 1)
+    return a[ni, nj]
+
+
+def confirm(until: np.ndarray, gi: np.ndarray, gj: np.ndarray, time: float, half_life: float,
+            cap: float) -> None:
+    """Add one echo at simulated ``time`` (s) to cells ``(gi, gj)`` of the "until" array.
+
+    The level of a cell at ``t`` is ``0.5 * 2 ** ((until - t) / half_life)`` (0 for ``-inf``);
+    the echo adds 1 (a cell named twice in one call counts once), capped at ``cap``, and the
+    new "until" is when that level has halved down to 1/2 again.
+    """
+    if gi.size == 0:
+        return
+    flat = np.unique(gi * until.shape[1] + gj)
+    ci, cj = np.divmod(flat, until.shape[1])
+    with np.errstate(over="ignore"):
+        level = 0.5 * np.exp2((until[ci, cj] - time) / half_life)
+    level = np.minimum(np.where(level >= 0.5, level, 0.0) + 1.0, cap)
+    until[ci, cj] = time + half_life * np.log2(2.0 * level)
+
+
+class SonarLayer:
+    """The sonar marks of one lattice: an "until" time per cell (see :func:`confirm`).
+
+    Parameters
+    ----------
+    shape : tuple[int, int]
+        The padded world lattice of the local grid.
+    resolution : float
+        Cell side (m).
+    pad : int
+        Cells of padding below and left of the world's cell ``(0, 0)``.
+    """
+
+    def __init__(self, shape: tuple[int, int], resolution: float, pad: int) -> None:
+        self.until = np.full(shape, -np.inf)
+        self.resolution = resolution
+        self.pad = pad
+
+    def clear(self) -> None:
+        self.until.fill(-np.inf)
+
+    def add(self, ranges: np.ndarray, pose: Pose, time: float, config, map_dist: np.ndarray,
+            laser_seen: np.ndarray, laser_free: np.ndarray) -> np.ndarray:
+        """Add 16 sonar ranges read at ``pose`` (map frame) at simulated ``time`` (s).
+
+        ``config`` is the grid's :class:`core.localgrid.GridConfig`; ``map_dist`` the distance
+        (m) of every lattice cell to the nearest map wall; ``laser_seen`` and ``laser_free``
+        the times (s) of every cell's last laser return (live for ``laser_memory_s``) and of
+        the last beam that crossed it (free for ``sonar_free_memory_s``). Returns the
+        ``(K, 2)`` world points marked.
+        """
+        cfg = config
+        shape = self.until.shape
+        empty = cone_interior(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
+                              cfg.sonar_clear_margin, cfg.sonar_half_angle_deg,
+                              cfg.sonar_arc_samples, 0.75 * self.resolution)
+        ei, ej = lattice_index(empty, self.resolution, self.pad, shape)
+        self.until[ei, ej] = -np.inf
+        cone = sonar_arcs(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
+                          cfg.sonar_cone_half_angle_deg, cfg.sonar_cone_samples)
+        if cone.shape[0] == 0:
+            return np.zeros((0, 2))
+        ci, cj = lattice_index(cone, self.resolution, self.pad, shape)
+        explained = (map_dist[ci, cj] <= cfg.sonar_map_gate).any(axis=1)
+        seen = neighbourhood(laser_seen, ci, cj)
+        explained |= ((time - seen) < cfg.laser_memory_s).any(axis=(1, 2))
+        if explained.all():
+            return np.zeros((0, 2))
+        marks = sonar_arcs(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
+                           cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)[~explained]
+        mi, mj = lattice_index(marks, self.resolution, self.pad, shape)
+        free = (time - laser_free[mi, mj]) < cfg.sonar_free_memory_s
+        # an arc the laser saw wholly free is of something the laser cannot see: mark it all
+        keep = ~free | free.all(axis=1, keepdims=True)
+        confirm(self.until, mi[keep], mj[keep], time, cfg.sonar_half_life_s,
+                cfg.sonar_confirm_cap)
+        return marks[keep]
