@@ -43,6 +43,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -88,19 +89,38 @@ def sonar_arcs(ranges: np.ndarray, pose: Pose, ring_radius: float, box_m: float,
     return np.column_stack((wx, wy)).reshape(r.size, samples, 2)
 
 
+_AXES, _AXIS_OF = np.unique(SONAR_RAD, return_inverse=True)   # the transducer axes, shared
+
+
+@functools.lru_cache(maxsize=8)
+def _interior_table(ring_radius: float, box_m: float, half_angle_deg: float,
+                    step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Robot-frame points ``(A, S, D)`` x and y on every axis' rays (``step`` apart along and
+    across at ``box_m``), and their distances ``(D,)`` from the transducer."""
+    d = np.arange(step, box_m, step)
+    h = math.radians(half_angle_deg)
+    rays = max(int(math.ceil(2.0 * h * box_m / step)) + 1, 1)
+    spread = np.zeros(1) if rays == 1 else np.linspace(-h, h, rays)
+    ang = _AXES[:, None, None] + spread[None, :, None]
+    px = ring_radius * np.cos(_AXES)[:, None, None] + d[None, None, :] * np.cos(ang)
+    py = ring_radius * np.sin(_AXES)[:, None, None] + d[None, None, :] * np.sin(ang)
+    for a in (px, py, d):
+        a.setflags(write=False)
+    return px, py, d
+
+
 def cone_interior(ranges: np.ndarray, pose: Pose, ring_radius: float, box_m: float,
-                  margin: float, half_angle_deg: float, samples: int,
-                  step: float) -> np.ndarray:
+                  margin: float, half_angle_deg: float, step: float) -> np.ndarray:
     """``(K, 2)`` world points (m) inside the cones, short of their echoes: seen empty.
 
     For each transducer axis the shortest reading of the transducers on it (``inf`` for none)
     is taken; the points every ``step`` (m) from the transducer out to that range less
-    ``margin`` -- or to ``box_m`` less ``margin`` when it is longer -- on ``samples`` rays
-    spanning ``half_angle_deg`` either side of the axis. Readings that say nothing (``nan``,
-    ``<= 0``) erase nothing on their axis.
+    ``margin`` -- or to ``box_m`` less ``margin`` when it is longer -- on rays spanning
+    ``half_angle_deg`` either side of the axis, at most ``step`` apart at ``box_m``. Readings
+    that say nothing (``nan``, ``<= 0``) erase nothing on their axis.
 
     >>> pts = cone_interior(np.array([1.0] + [np.inf] * 15), Pose(0.0, 0.0, 0.0), 0.2, 1.5,
-    ...                     0.15, 7.5, 1, 0.25)
+    ...                     0.15, 0.0, 0.25)
     >>> left = pts[(pts[:, 0] < 0.01) & (pts[:, 1] > 0)]   # +90 deg: 0.25, 0.5, 0.75 m out
     >>> left.round(2).tolist()
     [[0.0, 0.45], [0.0, 0.7], [0.0, 0.95]]
@@ -108,24 +128,24 @@ def cone_interior(ranges: np.ndarray, pose: Pose, ring_radius: float, box_m: flo
     r = np.asarray(ranges, dtype=float)
     if r.shape != SONAR_RAD.shape:
         raise ValueError(f"sonar: expected {SONAR_RAD.size} ranges, got shape {r.shape}")
-    axes, which = np.unique(SONAR_RAD, return_inverse=True)
-    bad = np.isnan(r) | (r <= 0)
-    reach = np.full(axes.size, np.inf)
-    np.minimum.at(reach, which, np.where(bad, 0.0, r))
+    px, py, d = _interior_table(ring_radius, box_m, half_angle_deg, step)
+    reach = np.full(_AXES.size, np.inf)
+    np.minimum.at(reach, _AXIS_OF, np.where(np.isnan(r) | (r <= 0), 0.0, r))
     reach = np.minimum(reach, box_m) - margin
-    d = np.arange(step, box_m, step)
-    spread = np.zeros(1) if samples == 1 else \
-        np.linspace(-math.radians(half_angle_deg), math.radians(half_angle_deg), samples)
-    inside = np.broadcast_to(d[None, None, :] <= reach[:, None, None],
-                             (axes.size, spread.size, d.size))
-    if not inside.any():
-        return np.zeros((0, 2))
-    ang = axes[:, None, None] + spread[None, :, None]
-    px = ring_radius * np.cos(axes)[:, None, None] + d[None, None, :] * np.cos(ang)
-    py = ring_radius * np.sin(axes)[:, None, None] + d[None, None, :] * np.sin(ang)
-    px, py = np.broadcast_to(px, inside.shape)[inside], np.broadcast_to(py, inside.shape)[inside]
-    wx, wy = pose.to_world(px, py)
+    inside = np.broadcast_to((d[None, :] <= reach[:, None])[:, None, :], px.shape)
+    wx, wy = pose.to_world(px[inside], py[inside])
     return np.column_stack((wx, wy))
+
+
+@functools.lru_cache(maxsize=8)
+def _spreads(cone_half_deg: float, cone_samples: int, mark_half_deg: float,
+             mark_samples: int) -> np.ndarray:
+    """Angles (rad) off the axis of the cone's test points, then of the marked arc's."""
+    def one(half, n):
+        return np.zeros(1) if n == 1 else np.linspace(-math.radians(half), math.radians(half), n)
+    out = np.concatenate((one(cone_half_deg, cone_samples), one(mark_half_deg, mark_samples)))
+    out.setflags(write=False)
+    return out
 
 
 def lattice_index(points: np.ndarray, resolution: float, pad: int,
@@ -181,11 +201,14 @@ class SonarLayer:
 
     def __init__(self, shape: tuple[int, int], resolution: float, pad: int) -> None:
         self.until = np.full(shape, -np.inf)
+        self.last_until = -np.inf
+        """The latest "until" ever written: no mark is live from then on."""
         self.resolution = resolution
         self.pad = pad
 
     def clear(self) -> None:
         self.until.fill(-np.inf)
+        self.last_until = -np.inf
 
     def add(self, ranges: np.ndarray, pose: Pose, time: float, config, map_dist: np.ndarray,
             laser_seen: np.ndarray, laser_free: np.ndarray) -> np.ndarray:
@@ -199,27 +222,41 @@ class SonarLayer:
         """
         cfg = config
         shape = self.until.shape
-        empty = cone_interior(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
-                              cfg.sonar_clear_margin, cfg.sonar_half_angle_deg,
-                              cfg.sonar_arc_samples, 0.75 * self.resolution)
-        ei, ej = lattice_index(empty, self.resolution, self.pad, shape)
-        self.until[ei, ej] = -np.inf
-        cone = sonar_arcs(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
-                          cfg.sonar_cone_half_angle_deg, cfg.sonar_cone_samples)
-        if cone.shape[0] == 0:
+        r = np.asarray(ranges, dtype=float)
+        if r.shape != SONAR_RAD.shape:
+            raise ValueError(f"sonar: expected {SONAR_RAD.size} ranges, got shape {r.shape}")
+        if time < self.last_until:  # some mark may still be live: the cones erase theirs
+            empty = cone_interior(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
+                                  cfg.sonar_clear_margin, cfg.sonar_half_angle_deg,
+                                  0.75 * self.resolution)
+            ei, ej = lattice_index(empty, self.resolution, self.pad, shape)
+            self.until[ei, ej] = -np.inf
+        ok = (r > 0) & (r < cfg.sonar_box_m)            # False for nan and inf
+        if not ok.any():
             return np.zeros((0, 2))
+        # the cone's whole arc (for the tests) and the marked part of it, in one go
+        spread = _spreads(cfg.sonar_cone_half_angle_deg, cfg.sonar_cone_samples,
+                          cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
+        ax = SONAR_RAD[ok]
+        ang = ax[:, None] + spread[None, :]
+        px = cfg.sonar_ring_radius * np.cos(ax)[:, None] + r[ok][:, None] * np.cos(ang)
+        py = cfg.sonar_ring_radius * np.sin(ax)[:, None] + r[ok][:, None] * np.sin(ang)
+        wx, wy = pose.to_world(px, py)
+        both = np.stack((wx, wy), axis=-1)
+        cone, marks = both[:, :cfg.sonar_cone_samples], both[:, cfg.sonar_cone_samples:]
         ci, cj = lattice_index(cone, self.resolution, self.pad, shape)
         explained = (map_dist[ci, cj] <= cfg.sonar_map_gate).any(axis=1)
         seen = neighbourhood(laser_seen, ci, cj)
         explained |= ((time - seen) < cfg.laser_memory_s).any(axis=(1, 2))
         if explained.all():
             return np.zeros((0, 2))
-        marks = sonar_arcs(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
-                           cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)[~explained]
+        marks = marks[~explained]
         mi, mj = lattice_index(marks, self.resolution, self.pad, shape)
         free = (time - laser_free[mi, mj]) < cfg.sonar_free_memory_s
         # an arc the laser saw wholly free is of something the laser cannot see: mark it all
         keep = ~free | free.all(axis=1, keepdims=True)
-        confirm(self.until, mi[keep], mj[keep], time, cfg.sonar_half_life_s,
-                cfg.sonar_confirm_cap)
+        mi, mj = mi[keep], mj[keep]
+        confirm(self.until, mi, mj, time, cfg.sonar_half_life_s, cfg.sonar_confirm_cap)
+        if mi.size:
+            self.last_until = max(self.last_until, float(self.until[mi, mj].max()))
         return marks[keep]
