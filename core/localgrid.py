@@ -353,9 +353,9 @@ class LocalGrid:
     -----
     Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or a whole frame with
     :meth:`update`) in the map frame, i.e. with the *pose estimate*, then cut the cycle's
-    :meth:`window`. The state is the map raster and four times per cell (laser return, laser
-    beam passing, sonar mark's end, contact or point); the same calls give bit-identical
-    windows.
+    :meth:`window`. The state is the map raster, three times per cell (laser return, sonar
+    mark's end, contact or point) and the last laser scans (for the sonar); the same calls
+    give bit-identical windows.
     """
 
     def __init__(self, world: World, config: GridConfig = GridConfig()) -> None:
@@ -381,7 +381,6 @@ class LocalGrid:
             np.full(shape, np.inf)
         self._hit = np.full(shape, -np.inf)          # contacts, added points
         self._seen = np.full(shape, -np.inf)         # laser returns
-        self._free = np.full(shape, -np.inf)         # laser beams passed through
         self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
@@ -391,7 +390,6 @@ class LocalGrid:
         """Forget every sensor obstacle (e.g. after a large pose correction)."""
         self._hit.fill(-np.inf)
         self._seen.fill(-np.inf)
-        self._free.fill(-np.inf)
         self._sonar.clear()
 
     def add_points(self, xy: np.ndarray, time: float) -> None:
@@ -434,10 +432,9 @@ class LocalGrid:
                                       (oy + sn[:, None] * d[None, :])[inside]))
             ix, iy = _cells(passed, self._origin, cfg.resolution, self._seen.shape, self._pad)
             self._seen[ix, iy] = -np.inf
-            self._free[ix, iy] = time
         ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
         self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
-        self._free[ix, iy] = -np.inf
+        self._sonar.note_laser(r, pose, time, cfg)
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Add 16 sonar ranges read at ``pose`` (map frame) at simulated ``time`` (s).
@@ -445,7 +442,7 @@ class LocalGrid:
         Only readings inside the sonar box count, and only where the map and the laser do not
         explain them (:class:`core.sonarmodel.SonarLayer`); the marks fade unless echoed again.
         """
-        self._sonar.add(ranges, pose, time, self.config, self._map_dist, self._seen, self._free)
+        self._sonar.add(ranges, pose, time, self.config, self._map_dist, self._seen)
 
     def update(self, frame: SensorFrame, estimate_at: Callable[[Pose], Pose]) -> None:
         """Add a frame's readings and advance :attr:`time` to ``frame.time``.

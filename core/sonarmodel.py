@@ -10,8 +10,9 @@ the grid (:class:`SonarLayer`) in three steps:
    ``sonar_laser_gate`` of a live laser return -- the laser has already put that obstacle in
    the grid, where it is, not smeared over the arc; dropped. This is what keeps a chair a
    chair and not a wall across the way;
-3. **the laser saw free**: of the marked arc (``sonar_half_angle_deg``), the cells a laser
-   beam crossed in the last ``sonar_free_memory_s`` are not marked. When the laser saw the
+3. **the laser saw free**: of the marked arc (``sonar_half_angle_deg``), the points a laser
+   beam passed (short of its return by ``laser_clear_margin``) in the scans of the last
+   ``sonar_free_memory_s`` are not marked (:func:`laser_saw_free`). When the laser saw the
    *whole* arc free, the echo comes from something the laser cannot see (a bench under its
    plane, a table top above it): then the whole arc is marked -- there the sonar is the only
    sensor that matters.
@@ -43,12 +44,13 @@ Examples
 
 from __future__ import annotations
 
+import collections
 import functools
 import math
 
 import numpy as np
 
-from core.frames import SONAR_ANGLES_DEG
+from core.frames import LASER_ANGLES, SONAR_ANGLES_DEG
 from core.geometry import Pose
 
 SONAR_RAD = np.radians(np.asarray(SONAR_ANGLES_DEG, dtype=float))
@@ -107,6 +109,41 @@ def _interior_table(ring_radius: float, box_m: float, half_angle_deg: float,
     for a in (px, py, d):
         a.setflags(write=False)
     return px, py, d
+
+
+def laser_saw_free(points: np.ndarray, scans, time: float, memory_s: float, config
+                   ) -> np.ndarray:
+    """Whether a beam of one of ``scans`` passed each world point ``(..., 2)`` (m).
+
+    ``scans`` holds ``(ranges, x, y, theta, stamp)`` of recent laser scans (the laser's own
+    position and heading, m and rad); those older than ``memory_s`` at ``time`` are ignored.
+    The beam nearest in bearing to a point passed it when the point lies short of the beam's
+    return by ``laser_clear_margin`` -- or within ``laser_clear_range`` for a beam without a
+    return; a beam that says nothing (``nan``, ``<= 0``) passes nothing.
+
+    >>> from core.localgrid import GridConfig
+    >>> r = np.full(361, np.inf); r[180] = 2.0          # straight ahead: a return at 2 m
+    >>> pts = np.array([[1.0, 0.0], [1.9, 0.0], [0.0, -1.0], [-1.0, 0.0]])
+    >>> laser_saw_free(pts, [(r, 0.0, 0.0, 0.0, 0.0)], 0.1, 0.5, GridConfig()).tolist()
+    [True, False, True, False]
+    """
+    free = np.zeros(points.shape[:-1], dtype=bool)
+    n = LASER_ANGLES.size
+    step = (LASER_ANGLES[-1] - LASER_ANGLES[0]) / (n - 1)
+    for ranges, ox, oy, theta, stamp in scans:
+        if not time - stamp < memory_s:
+            continue
+        dx, dy = points[..., 0] - ox, points[..., 1] - oy
+        bearing = np.mod(np.arctan2(dy, dx) - theta + math.pi, 2.0 * math.pi) - math.pi
+        k = np.rint((bearing - LASER_ANGLES[0]) / step).astype(np.int64)
+        valid = (k >= 0) & (k < n)
+        r = ranges[np.clip(k, 0, n - 1)]
+        with np.errstate(invalid="ignore"):
+            reach = np.where(np.isfinite(r) & (r < config.laser_max_range),
+                             r - config.laser_clear_margin, config.laser_clear_range)
+            reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
+        free |= valid & (np.hypot(dx, dy) <= np.minimum(reach, config.laser_clear_range))
+    return free
 
 
 def cone_interior(ranges: np.ndarray, pose: Pose, ring_radius: float, box_m: float,
@@ -203,22 +240,32 @@ class SonarLayer:
         self.until = np.full(shape, -np.inf)
         self.last_until = -np.inf
         """The latest "until" ever written: no mark is live from then on."""
+        self.scans: collections.deque = collections.deque(maxlen=4)
+        """The last laser scans ``(ranges, x, y, theta, stamp)`` (see :meth:`note_laser`)."""
         self.resolution = resolution
         self.pad = pad
 
     def clear(self) -> None:
         self.until.fill(-np.inf)
         self.last_until = -np.inf
+        self.scans.clear()
+
+    def note_laser(self, ranges: np.ndarray, pose: Pose, time: float, config) -> None:
+        """Keep a laser scan taken at ``pose`` (map frame) at ``time`` (s): the last few tell
+        which points of a sonar arc the laser saw free (:func:`laser_saw_free`)."""
+        ox = pose.x + config.laser_offset * math.cos(pose.theta)
+        oy = pose.y + config.laser_offset * math.sin(pose.theta)
+        self.scans.append((np.array(ranges, dtype=float), ox, oy, pose.theta, float(time)))
 
     def add(self, ranges: np.ndarray, pose: Pose, time: float, config, map_dist: np.ndarray,
-            laser_seen: np.ndarray, laser_free: np.ndarray) -> np.ndarray:
+            laser_seen: np.ndarray) -> np.ndarray:
         """Add 16 sonar ranges read at ``pose`` (map frame) at simulated ``time`` (s).
 
         ``config`` is the grid's :class:`core.localgrid.GridConfig`; ``map_dist`` the distance
-        (m) of every lattice cell to the nearest map wall; ``laser_seen`` and ``laser_free``
-        the times (s) of every cell's last laser return (live for ``laser_memory_s``) and of
-        the last beam that crossed it (free for ``sonar_free_memory_s``). Returns the
-        ``(K, 2)`` world points marked.
+        (m) of every lattice cell to the nearest map wall; ``laser_seen`` the time (s) of every
+        cell's last laser return (live for ``laser_memory_s``); the scans noted with
+        :meth:`note_laser` say where the laser saw free. Returns the ``(K, 2)`` world points
+        marked.
         """
         cfg = config
         shape = self.until.shape
@@ -252,7 +299,7 @@ class SonarLayer:
             return np.zeros((0, 2))
         marks = marks[~explained]
         mi, mj = lattice_index(marks, self.resolution, self.pad, shape)
-        free = (time - laser_free[mi, mj]) < cfg.sonar_free_memory_s
+        free = laser_saw_free(marks, self.scans, time, cfg.sonar_free_memory_s, cfg)
         # an arc the laser saw wholly free is of something the laser cannot see: mark it all
         keep = ~free | free.all(axis=1, keepdims=True)
         mi, mj = mi[keep], mj[keep]
