@@ -261,8 +261,10 @@ class Follower:
             return Verdict(Leg.APPROACH, STOP, d, n)
         if not final and d < cfg.reach_radius:
             return Verdict(Leg.REACHED, STOP, d, n)
+        # a sensor cell holds a return anywhere in it: measured to its square, a chair 0.45 m
+        # off would be in the 0.35 m circle; half a cell less measures about to its centre
         seen = d < cfg.clearance_check_range and grid.occupied_near(
-            goal.x, goal.y, cfg.clearance_radius, "sensor")
+            goal.x, goal.y, cfg.clearance_radius - 0.5 * grid.config.resolution, "sensor")
         if self.occupancy.occupied(seen, time):
             return Verdict(Leg.OCCUPIED, STOP, d, n)
         result = gradient.update(grid, est, (goal.x, goal.y))

@@ -36,3 +36,8 @@ def test_a_box_only_the_sonar_sees_is_driven_around_without_touching_it():
     result = goto(2, DATA / "sonar_only_box.toml", 22)
     assert result.ok, result.reason
     assert result.bumper_contacts == 0
+
+
+def test_a_chair_just_outside_the_clearance_circle_of_station_5_does_not_block_the_target():
+    result = goto(5, DATA / "chair_beyond_station_5.toml", 13)
+    assert result.ok, result.reason                       # its laser cell's square reached in
