@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from core import gridkernels as gk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SensorFrame
 from core.geometry import Pose
 from core.sonarmodel import SonarLayer, sonar_arcs
@@ -214,15 +215,9 @@ class Window:
 
         ``inf`` when no cell of the chosen layer is occupied in the window.
         """
-        ii, jj = np.nonzero(self._layer(which))
-        if ii.size == 0:
-            return math.inf
-        h = 0.5 * self.resolution
-        cx = (self.cell0[0] + ii) * self.resolution
-        cy = (self.cell0[1] + jj) * self.resolution
-        dx = np.maximum(np.abs(cx - x) - h, 0.0)
-        dy = np.maximum(np.abs(cy - y) - h, 0.0)
-        return float(np.sqrt((dx * dx + dy * dy).min()))
+        d2 = gk.nearest_square_d2(self._layer(which), self.cell0[0], self.cell0[1],
+                                  self.resolution, float(x), float(y))
+        return math.sqrt(d2)
 
     def circle_occupied(self, x: float, y: float, radius: float, which: str = "all") -> bool:
         """Whether any occupied cell touches the circle of ``radius`` (m) around ``(x, y)``.
@@ -382,6 +377,9 @@ class LocalGrid:
         self._hit = np.full(shape, -np.inf)          # contacts, added points
         self._seen = np.full(shape, -np.inf)         # laser returns
         self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
+        # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
+        step = 0.75 * res
+        self._laser_steps = np.arange(step, config.laser_clear_range + step, step)
         self.time = 0.0
         """Simulated time (s) of the last :meth:`update`: the time :meth:`window` is cut at
         when the planner is handed the grid itself."""
@@ -398,8 +396,8 @@ class LocalGrid:
         They last ``memory_s``; laser scans do not clear them.
         """
         pts = np.asarray(xy, dtype=float).reshape(-1, 2)
-        ix, iy = _cells(pts, self._origin, self.config.resolution, self._hit.shape, self._pad)
-        self._hit[ix, iy] = np.maximum(self._hit[ix, iy], time)
+        gk.mark_points(pts[:, 0], pts[:, 1], self.config.resolution, self._pad, self._hit,
+                       float(time))
 
     def add_laser(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Add a laser scan taken at ``pose`` (map frame) and simulated ``time``.
@@ -410,30 +408,16 @@ class LocalGrid:
         """
         cfg = self.config
         r = np.asarray(ranges, dtype=float)
-        pts = laser_points(r, pose, cfg.laser_offset, cfg.laser_max_range)
-        # a return clears short of itself, no return (inf, >= max range) the whole range; a
-        # reading that says nothing (nan, <= 0) clears nothing
-        with np.errstate(invalid="ignore"):
-            reach = np.where(np.isfinite(r) & (r < cfg.laser_max_range),
-                             r - cfg.laser_clear_margin, cfg.laser_clear_range)
-            reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
-        reach = np.clip(reach, 0.0, cfg.laser_clear_range)
-        # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
-        step = 0.75 * cfg.resolution
-        d = np.arange(step, cfg.laser_clear_range + step, step)
-        reach = reach[::2]
-        inside = d[None, :] <= reach[:, None]
-        if inside.any():
-            ang = pose.theta + LASER_ANGLES[::2]
-            c, sn = np.cos(ang), np.sin(ang)
-            ox = pose.x + cfg.laser_offset * math.cos(pose.theta)
-            oy = pose.y + cfg.laser_offset * math.sin(pose.theta)
-            passed = np.column_stack(((ox + c[:, None] * d[None, :])[inside],
-                                      (oy + sn[:, None] * d[None, :])[inside]))
-            ix, iy = _cells(passed, self._origin, cfg.resolution, self._seen.shape, self._pad)
-            self._seen[ix, iy] = -np.inf
-        ix, iy = _cells(pts, self._origin, cfg.resolution, self._seen.shape, self._pad)
-        self._seen[ix, iy] = np.maximum(self._seen[ix, iy], time)
+        if r.shape != LASER_ANGLES.shape:
+            raise ValueError(f"laser: expected {LASER_ANGLES.size} ranges, got shape {r.shape}")
+        # the loops are compiled (core.gridkernels); the trigonometry is NumPy's, as before
+        ok = np.isfinite(r) & (r < cfg.laser_max_range) & (r > 0)
+        ret = LASER_ANGLES[ok]
+        ang = pose.theta + LASER_ANGLES[::2]
+        gk.laser_scan(r, ok, np.cos(ret), np.sin(ret), np.cos(ang), np.sin(ang), pose.x, pose.y,
+                      math.cos(pose.theta), math.sin(pose.theta), cfg.laser_offset,
+                      cfg.laser_clear_margin, cfg.laser_clear_range, cfg.laser_max_range,
+                      self._laser_steps, cfg.resolution, self._pad, self._seen, float(time))
         self._sonar.note_laser(r, pose, time, cfg)
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
@@ -507,13 +491,13 @@ class LocalGrid:
     def _cut_window(self, ci: int, cj: int, n: int, time: float) -> Window:
         res = self.config.resolution
         i0, j0 = ci - n // 2, cj - n // 2
-        map_occ = _cut(self._map, i0, j0, n, True)
-        hit = _cut(self._hit, i0, j0, n, -np.inf)
-        seen = _cut(self._seen, i0, j0, n, -np.inf)
-        sonar = _cut(self._sonar.until, i0, j0, n, -np.inf)
-        sensor = ((time - hit) < self.config.memory_s - _EPS) | \
-            ((time - seen) < self.config.laser_memory_s - _EPS) | (sonar > time + _EPS)
-        occ = map_occ | sensor
+        map_occ, sensor, occ = np.empty((3, n, n), dtype=bool)
+        gk.cut_window(self._map, self._hit, self._seen, i0, j0, float(time),
+                      self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
+                      map_occ, sensor, occ)
+        sonar = _cut(self._sonar.until, i0, j0, n, -np.inf) > time + _EPS
+        sensor |= sonar
+        occ |= sonar
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)
         return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,

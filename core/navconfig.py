@@ -25,7 +25,8 @@ class NavConfig:
     approach_speed: float = 0.15
     approach_max_s: float = 40.0         # give the exact approach this long, then turn
     turn_speed: float = 0.8              # rad/s
-    final_passes: int = 3
+    final_passes: int = 5                # passes at a station, then "not at the station"
+    verify_tries: int = 3                # scans tried for the fix that verifies the station
     no_path_s: float = 6.0
     progress_window_s: float = 25.0
     progress_min_m: float = 0.3
@@ -40,8 +41,26 @@ class NavConfig:
     escape_distance: float = 0.45        # creep away from an obstacle this close ...
     escape_speed: float = 0.08           # ... at this speed, when no path is left
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
-    door_fix_gate_m: float = 0.3         # largest along-wall correction taken from a door
+    # the estimate's uncertainty (core.uncertainty), which gates every fix; the odometry error
+    # model is the worst odometry to cope with (the campaign's is 3 % and 1.5 deg/m at most)
+    odometry_scale_error: float = 0.05   # the odometry error model: distance and turn error
+    odometry_drift_deg_per_m: float = 2.5    # ... and heading drift per metre driven
+    start_uncertainty_m: float = 0.3     # the start pose is known to this in x and y ...
+    start_uncertainty_deg: float = 10.0  # ... and to this in heading
+    fix_accuracy_m: float = 0.03         # a fix knows the components it fixes to this ...
+    fix_accuracy_deg: float = 1.0
+    fix_tolerance_m: float = 0.10        # a fix may err this much beyond the uncertainty
+    fix_tolerance_deg: float = 2.0
     scan_wait_s: float = 1.0             # give up waiting for a usable scan after this
+    # passers-by (core/movers.py): what came where the laser saw nothing a moment before
+    passerby_wait_s: float = 20.0        # wait for them this long per leg before rules a, c, d
+    passerby_clear_s: float = 1.0        # ... until the way has been clear this long
+    passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the
+                                         # occupied point's circle is the trouble
+    passerby_recent_s: float = 2.0       # slow down for what moved within this (s) ...
+    passerby_slow_gap: float = 1.5       # ... closer than this (m) ahead of the robot's edge
+    passerby_stop_gap: float = 0.45      # ... and stand closer than this (m)
+    passerby_lane: float = 0.35          # ahead: within the robot's radius + this (m) of its line
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -11,6 +11,7 @@ gives the cycle's command and makes the transitions; each transition is an event
     Ready/Done --GoTo--> Planning --> Localizing (the start) --> Following
     Following --> Localizing? --> Facing door --> Checking door --> Following   (a DOOR edge)
     Following <--> Backing off                                                  (a bump)
+    Following --> Waiting --> Following | Alternative          (someone passing is in the way)
     Following --> Localizing? --> Correcting --> Turning --> Verifying? --> Correcting | Done
     Following | Checking door --> Alternative --> Following | Localizing | Wait for resume
     Wait for resume --Resume(true)--> Planning;  --Resume(false) or Stop--> Ready
@@ -29,19 +30,23 @@ import networkx as nx
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.doorcheck import DoorCheck, DoorVerdict
+from core.doorcheck import DoorCheck, DoorVerdict, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
 from core.following import Follower, Leg, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
-from core.geometry import Pose
+from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
-from core.interpoints import Point, Waypoints
+from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
+from core.localization import localize_any
+from core.movers import MotionMap, passerby_speed
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
+from core.robot import ROBOT_RADIUS
+from core.stationfix import completing_fix, left_open, open_axis
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -68,6 +73,7 @@ class Navigator:
         self.world = world
         self.config = cfg = config or NavConfig()
         self.grid = LocalGrid(world)
+        self.movers = MotionMap(world)
         self.gradient = GradientPlanner()
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
@@ -78,7 +84,12 @@ class Navigator:
         self._since = 0.0                  # when the state was entered (s)
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
+        self._misses = 0                   # verification scans at the station without a fix
+        self._looks: list[Pose] = []       # estimates after big verification fixes, standing
         self._backoff_v = 0.0
+        self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
+        self._waited = 0.0                 # seconds waited for passers-by on this leg
+        self._clear_since: float | None = None
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
         self._outcome: Outcome | None = None
@@ -143,6 +154,9 @@ class Navigator:
             self._command(kind, arg, frame)
         self._pending.clear()
         self.grid.update(frame, self.est.at)
+        if frame.laser is not None and frame.laser_ok:
+            self.movers.update(frame.laser.ranges, self.est.at(frame.laser.pose),
+                               frame.laser.stamp)
         command = STOP
         if self.state in _WAITING:
             pass
@@ -153,6 +167,9 @@ class Navigator:
             if self.est.pending is not None:
                 self.est.take(frame)
             command = HANDLERS[self.state](self, frame)
+        fix = self.est.fix
+        if fix is not None and fix.correction_m > 0.03:
+            self.movers.shifted()  # what was seen was placed with the old estimate
         f = self.follower
         return NavOutput(command=command, state=self.state, estimate=self.estimate,
                          target=self.target, waypoint=f.next_point if f.sequence else None,
@@ -190,6 +207,7 @@ class Navigator:
             self.target = station
             self._work = self.graph
             self.follower.bumps = 0
+            self._waited = 0.0
             self._event("goto", f"GoTo({station})", station=station)
             if frame.missing:
                 self._event("sensor", f"the {frame.missing} is missing: cannot start")
@@ -204,6 +222,7 @@ class Navigator:
                 self._event("resume", "Resume(true): continuing")
                 self._work = self.graph
                 self.follower.bumps = 0
+                self._waited = 0.0
                 self._plan()
             else:
                 self._event("resume", "Resume(false): the tour ends here")
@@ -314,7 +333,12 @@ class Navigator:
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
+        if self._door_seen_shut(frame):
+            return self._door_closed_late()
         if frame.bumped:
+            if self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_near):
+                # someone walked into the robot: stand for them, do not mark them as a wall
+                return self._enter_waiting(Situation.WAY_BLOCKED, "someone is pressing on me")
             self.grid.mark_contact(self.estimate, frame.bumpers)
             blocked, self._backoff_v = f.bumped(frame.bumpers, self._time)
             self._event("bump", f"bumper contact ({f.bumps}): backing off",
@@ -331,12 +355,115 @@ class Navigator:
         if verdict.leg is Leg.REACHED:
             return self._reached_intermediate(goal)
         if verdict.situation is not None:
+            if self._passerby_in(verdict.situation, goal):
+                return self._enter_waiting(verdict.situation, verdict.event[1],
+                                           verdict.distance_to_target)
             self._event(*verdict.event)
             return self._alternative(verdict.situation, verdict.distance_to_target)
-        return verdict.command
+        command = self._passerby_guard(verdict.command)
+        if command.v == 0.0 and verdict.command.v > 0.0:
+            return self._enter_waiting(None, "someone is crossing my way")
+        return command
+
+    # ------------------------------------------------------------------ passers-by
+    def _wait_left(self) -> float:
+        """The wait before the rules left on this leg (s); less than ``passerby_clear_s``
+        is none."""
+        left = self.config.passerby_wait_s - self._waited
+        return left if left > self.config.passerby_clear_s else 0.0
+
+    def _passerby_near_robot(self, radius: float) -> bool:
+        est = self.estimate
+        return self._wait_left() > 0.0 and self.movers.near(est.x, est.y, radius, self._time)
+
+    def _passerby_in(self, situation: Situation, goal: Point) -> bool:
+        """Whether to wait (there is wait left on this leg) before the rules: for an occupied
+        point whose rule edits the graph or ends the GoTo (a, d: a door point, the target) --
+        someone standing still looks like a chair to the laser, only time tells them apart --
+        and for no path or no progress when someone who came (a mover) is near the robot."""
+        if self._wait_left() <= 0.0:
+            return False
+        if situation is Situation.POINT_OCCUPIED:
+            f = self.follower
+            seq, i = f.sequence, f.index
+            return f.final or self._is_door_edge(seq[i - 1], seq[i]) or (
+                i + 1 < len(seq) and self._is_door_edge(seq[i], seq[i + 1]))
+        return self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_slow_gap)
+
+    def _passerby_guard(self, command: VelocityCommand) -> VelocityCommand:
+        """Slow down for what moved close ahead (:func:`core.movers.passerby_speed`)."""
+        if command.v <= 0.0:
+            return command
+        cfg = self.config
+        v = passerby_speed(self.movers.movers(self._time, cfg.passerby_recent_s), self.estimate,
+                           ROBOT_RADIUS, cfg.passerby_stop_gap, cfg.passerby_slow_gap,
+                           cfg.passerby_lane, command.v)
+        return command if v >= command.v else VelocityCommand(v, command.w)
+
+    def _enter_waiting(self, situation: Situation | None, why: str,
+                       distance_to_target: float = math.inf) -> VelocityCommand:
+        """WAITING: stand for someone passing. ``situation`` is the trouble whose rules wait
+        (``passerby_wait_s`` per leg at most, shared by its waits); ``None``: someone is in
+        the way ahead (each such wait ``passerby_wait_s`` at most, then follow on: the leg's
+        checkers, whose clocks run on, decide)."""
+        self._wait_for = (situation, distance_to_target)
+        self._clear_since = None
+        limit = self.config.passerby_wait_s if situation is None else self._wait_left()
+        self._event("passerby", f"{why}: waiting up to {limit:.0f} s for them to pass",
+                    situation=situation.value if situation else "in the way",
+                    wait_s=round(limit, 1))
+        self._set(NavState.WAITING)
+        return STOP
+
+    def _waiting(self, frame: SensorFrame) -> VelocityCommand:
+        """WAITING: stand until the way has been clear for ``passerby_clear_s`` (then follow
+        on, the graph as it was), or the wait is used up (then the rules a..d for what
+        stays, or -- someone in the way -- follow on)."""
+        cfg, f = self.config, self.follower
+        situation, distance = self._wait_for
+        waited = self._time - self._since
+        goal = self._goal()
+        if situation is Situation.POINT_OCCUPIED:
+            clear = not self.grid.occupied_near(goal.x, goal.y, cfg.clearance_radius, "sensor")
+        else:
+            est = self.estimate
+            clear = not frame.bumped and passerby_speed(
+                self.movers.movers(self._time, cfg.passerby_recent_s), est, ROBOT_RADIUS,
+                cfg.passerby_stop_gap, cfg.passerby_slow_gap, cfg.passerby_lane, 1.0) > 0.0 \
+                and (situation is None or
+                     self.gradient.update(self.grid, est, (goal.x, goal.y)).path_exists)
+        if not clear:
+            self._clear_since = None
+        elif self._clear_since is None:
+            self._clear_since = self._time
+        if clear and self._time - self._clear_since >= cfg.passerby_clear_s - 1e-9:
+            self._event("passed", f"the way is clear after {waited:.1f} s: going on",
+                        waited_s=round(waited, 1))
+            if situation is not None:
+                self._waited += waited
+                f.reset_leg(self._time)
+            self._set(NavState.FOLLOWING)
+            return STOP
+        limit = cfg.passerby_wait_s if situation is None else self._wait_left()
+        if waited < limit - 1e-9:
+            return STOP
+        self._event("waited", f"still in the way after {waited:.1f} s: it stays",
+                    waited_s=round(waited, 1))
+        if situation is None:
+            self._set(NavState.FOLLOWING)
+            return STOP
+        self._waited += waited
+        if situation is Situation.POINT_OCCUPIED:
+            est = self.estimate
+            distance = math.hypot(goal.x - est.x, goal.y - est.y)
+            self._event("occupied", f"point {goal.number} is occupied")
+        else:
+            self._event("blocked", f"no free way towards {goal.number}")
+        return self._alternative(situation, distance)
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
+        self._waited = 0.0  # a new leg: its own wait for passers-by
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)
         f.advance(self._time)
         if self._is_door_edge(goal.number, f.next_point):
@@ -353,6 +480,36 @@ class Navigator:
         self.est.request(self.waypoints.points[a])
         self._event("door", f"door ahead between {a} and {b}: checking it")
         self._after_fix(NavState.FACING_DOOR)
+
+    # -- a door that closes after the check said open (DESIGN 6.5: still "door closed")
+    def _door_leg(self) -> DoorGap | None:
+        """The gap of the door the leg being driven passes (its check said open), or None."""
+        f = self.follower
+        a, b = f.last_point, f.next_point
+        if a is None or b is None or not self._is_door_edge(a, b):
+            return None
+        return self.gaps.get((a, b))
+
+    def _door_seen_shut(self, frame: SensorFrame) -> bool | None:
+        """On a door leg, not through the door yet: whether this frame's scan sees the leaf
+        shut in the gap (None: no door leg, no scan, through, or the door not in view)."""
+        gap = self._door_leg()
+        scan = frame.laser
+        if gap is None or scan is None:
+            return None
+        at, start = self.est.at(scan.pose), self.waypoints.points[self.follower.last_point]
+        if gap.door.orientation is Orientation.HORIZONTAL:
+            through = (at.y - gap.door.y) * (start.y - gap.door.y) <= 0.0
+        else:
+            through = (at.x - gap.door.x) * (start.x - gap.door.x) <= 0.0
+        return None if through else door_shut(scan.ranges, at, gap)
+
+    def _door_closed_late(self) -> VelocityCommand:
+        f = self.follower
+        gap = self._door_leg()
+        self._event("doorclosed", f"the door between {f.last_point} and {f.next_point} is "
+                    "closed (it closed after the check)", door=[gap.door.x, gap.door.y])
+        return self._alternative(Situation.DOOR_CLOSED)
 
     def _facing_door(self, frame: SensorFrame) -> VelocityCommand:
         """FACING_DOOR: turn on the spot towards the door's centre."""
@@ -375,8 +532,7 @@ class Navigator:
         self._event(kind, text, **data)
         if verdict is DoorVerdict.CLOSED:
             return self._alternative(Situation.DOOR_CLOSED)
-        if verdict is DoorVerdict.OPEN and cfg.localization and \
-                abs(opening.offset) <= cfg.door_fix_gate_m:
+        if verdict is DoorVerdict.OPEN and cfg.localization:   # as far as the uncertainty allows
             self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
                               self.waypoints.points[door.a])
         self._set(NavState.FOLLOWING)
@@ -396,32 +552,97 @@ class Navigator:
         if frame.bumped:
             self._event("bump", "bumper contact at the station")
             return self._fail(Reason.TARGET_BLOCKED)
-        return self.approach.drive_command(est, (goal.x, goal.y))
+        return self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
-        """TURNING: turn to the station's final heading; then verify or done."""
+        """TURNING: turn to the station's final heading; then verify (or done when the station
+        has no localization info: the estimate is all there is)."""
         goal = self._goal()
         command = self.approach.turn_command(self.estimate, goal.final_angle)
         if command is not None:
             return command
-        if self.config.localization and goal.localization is not None and \
-                self.approach.passes <= self.config.final_passes:
+        if self.config.localization and goal.localization is not None:
+            self._misses, self._looks = 0, []
             self.est.request(goal)
             self._set(NavState.VERIFYING)
             return STOP
         return self._finish(Reason.REACHED)
 
     def _verifying(self, frame: SensorFrame) -> VelocityCommand:
-        """VERIFYING: localize at the station; a fix that moved the estimate means drive again."""
+        """VERIFYING: localize at the station; OK only when the corrected estimate is within
+        the tolerances of the station, else drive or turn again (``final_passes`` in all),
+        else ERROR "not at the station". Without a fix nothing is verified: another scan is
+        tried ``verify_tries`` times in all. A fix that moves the standing robot's estimate
+        beyond the tolerances is not acted on alone (a wrong match happens: another corner):
+        the robot looks again until a fix agrees with an earlier one, ``verify_tries`` looks
+        at most, then takes the last."""
         if self.est.pending is not None:
             return STOP
-        fix = self.est.fix
-        if fix is not None and self.approach.moved(fix.before, fix.after) and \
-                self.approach.passes < self.config.final_passes:
-            self.approach.start(self._time)
-            self._set(NavState.CORRECTING)
+        goal = self._goal()
+        axis = open_axis(goal) if self.est.fix is not None else self._any_fix(frame, goal)
+        if self.est.fix is None:
+            self._misses += 1
+            if self._misses < self.config.verify_tries:
+                self.est.request(goal)
+                return STOP
+            self._event("unverified", f"station {goal.number}: no localization after "
+                        f"{self._misses} scans, the position is not verified")
+            return self._fail(Reason.NOT_AT_STATION)
+        before = self.est.fix.before
+        est = self._complete_fix(frame, goal, axis)
+        jump = self.approach.off(est, (before.x, before.y), before.theta)
+        agreed = any(self.approach.off(est, (p.x, p.y), p.theta) is None for p in self._looks)
+        if jump is not None and not agreed and len(self._looks) < self.config.verify_tries:
+            self._looks.append(est)
+            self._event("verify", f"station {goal.number}: the fix moved the estimate "
+                        f"{jump[0]:.2f} m / {math.degrees(jump[1]):.1f} deg: looking again")
+            self.est.request(goal)
             return STOP
-        return self._finish(Reason.REACHED)
+        off = self.approach.off(est, (goal.x, goal.y), goal.final_angle)
+        if off is None:
+            return self._finish(Reason.REACHED)
+        text = f"{off[0]:.2f} m / {math.degrees(off[1]):.1f} deg off"
+        if self.approach.passes < self.config.final_passes:
+            self._event("verify", f"station {goal.number}: {text}, correcting again",
+                        off_m=off[0], off_deg=math.degrees(off[1]))
+            self.approach.start(self._time)
+            drive = math.hypot(goal.x - est.x, goal.y - est.y) > self.approach.tolerance
+            self._set(NavState.CORRECTING if drive else NavState.TURNING)
+            return STOP
+        self._event("unverified", f"not at the station {goal.number}: {text} after "
+                    f"{self.approach.passes} passes", off_m=off[0], off_deg=math.degrees(off[1]))
+        return self._fail(Reason.NOT_AT_STATION)
+
+    def _any_fix(self, frame: SensorFrame, goal: Point) -> str | None:
+        """No fix from the station's own feature (a chair in the way, or a turn on the spot
+        left the heading too far off to find it): take what the map offers in this scan. It
+        verifies what it fixes; returns the coordinate it leaves open."""
+        scan = frame.laser
+        if scan is None:
+            return None
+        at = self.est.at(scan.pose)
+        found = localize_any(scan.ranges, at, self.waypoints.corners, self.world)
+        if found is not None and found.accepted and \
+                at.distance_to(found.pose) <= self.config.fix_gate_m and \
+                abs(math.degrees(wrap_angle(found.pose.theta - at.theta))) <= \
+                self.config.fix_gate_deg and \
+                self.est.consistent(at, found.pose, found.fixed, goal, found.method):
+            self.est.apply(found.pose, scan.pose, goal, found.method, found.fixed)
+            return left_open(found.fixed)
+        return None
+
+    def _complete_fix(self, frame: SensorFrame, goal: Point, axis: str | None) -> Pose:
+        """After a WALL or CORRIDOR fix at the station: the coordinate ``axis`` it leaves
+        open, from the same scan (:mod:`core.stationfix`); the estimate then."""
+        scan = frame.laser
+        if scan is not None:
+            found = completing_fix(scan.ranges, self.est.at(scan.pose), axis, self.world,
+                                   self.waypoints.corners)
+            at = self.est.at(scan.pose)
+            if found is not None and \
+                    self.est.consistent(at, found.pose, (axis,), goal, found.method):
+                self.est.apply(found.pose, scan.pose, goal, found.method, (axis,))
+        return self.estimate
 
     # ------------------------------------------------------------------ helpers
     def _goal(self) -> Point:
@@ -438,6 +659,7 @@ HANDLERS: dict[NavState, Handler] = {
     NavState.LOCALIZING: Navigator._localizing,
     NavState.FOLLOWING: Navigator._following,
     NavState.BACKING_OFF: Navigator._backing_off,
+    NavState.WAITING: Navigator._waiting,
     NavState.FACING_DOOR: Navigator._facing_door,
     NavState.CHECKING_DOOR: Navigator._checking_door,
     NavState.CORRECTING: Navigator._correcting,

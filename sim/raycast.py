@@ -5,9 +5,10 @@ and its (rays x segments) temporaries cost more than the arithmetic (see
 ``benchmarks/bench_sim.py``).
 
 Static world geometry is bucketed once per world in a :class:`SegmentGrid` (square cells,
-1 m by default). For every cell and every casting range the grid keeps the indices of the
-segments that may lie within that range of any point of the cell, so a cast only looks at
-nearby geometry. Moving geometry (doors, boxes, people) is few and handed in per cast.
+1 m by default). For every cell and every casting range the grid keeps the segments that may
+lie within that range of any point of the cell (found the first time a cast starts in the
+cell), so a cast only looks at nearby geometry. Moving geometry (doors, boxes, people) is
+few and handed in per cast.
 
 All coordinates are metres, angles radians.
 
@@ -34,16 +35,25 @@ _LO = -1e-9
 
 _TWO_PI = 2.0 * math.pi
 _NEAR = 1e-3  # m: a segment this close to an origin is tested against every ray
+_BEHIND = 0.05  # m: a sonar transducer skips segments this far behind it
+_NONE = np.zeros(0)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_range, front_c,
-                 front_s, front_margin, front):  # pragma: no cover - compiled
+                 front_s, front_margin, front, each_c, each_s,
+                 wedge):  # pragma: no cover - compiled
     """The cast: ray ``i`` starts at origin ``i // per``; ``best[i]`` is its first hit.
 
     ``seg_a`` and ``seg_b`` are two segment sets (static candidates and moving ones), looked
     at as one. With ``front``, segments with both ends more than ``front_margin`` behind the
-    direction ``(front_c, front_s)`` from origin 0 are skipped. With ``cull``, ``ang`` holds
+    direction ``(front_c, front_s)`` from origin 0 are skipped; with ``each_c, each_s`` not
+    empty, the same test is made for every origin ``g`` with the direction
+    ``(each_c[g], each_s[g])`` (for rays within 90 deg of it: such a segment cannot be hit by
+    them, so skipping it changes no result); with ``wedge`` too, where each origin's rays
+    ascend in angle over less than 180 deg, so are segments with both ends more than
+    ``front_margin`` beyond the line of its leftmost ray, or both beyond its rightmost's:
+    they lie outside the wedge its rays sweep. With ``cull``, ``ang`` holds
     the rays' angles (rad, ``dx = cos(ang)``): where a group's angles ascend, each segment is
     tested only against the rays within the angle it subtends from the group's origin (plus
     a margin far wider than the ``u`` tolerance and the rounding); the others cannot hit it.
@@ -62,6 +72,7 @@ def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_rang
             f1 = (s[0] - x0) * front_c + (s[1] - y0) * front_s
             f2 = (s[2] - x0) * front_c + (s[3] - y0) * front_s
             keep[j] = (f1 > -front_margin) or (f2 > -front_margin)
+    each = each_c.shape[0] > 0
     for g in range(ox.shape[0]):
         x0 = ox[g]
         y0 = oy[g]
@@ -69,6 +80,26 @@ def _cast_kernel(ox, oy, per, dx, dy, ang, cull, seg_a, seg_b, circles, max_rang
         r1 = min(r0 + per, n)
         if r1 <= r0:
             continue
+        if each:
+            ec = each_c[g]
+            es = each_s[g]
+            # the group's outermost rays (first: rightmost, last: leftmost)
+            rcx, rcy, lcx, lcy = dx[r0], dy[r0], dx[r1 - 1], dy[r1 - 1]
+            for j in range(ns):
+                s = seg_a[j] if j < na else seg_b[j - na]
+                ax = s[0] - x0
+                ay = s[1] - y0
+                bx = s[2] - x0
+                by = s[3] - y0
+                k = (ax * ec + ay * es > -front_margin) or (bx * ec + by * es > -front_margin)
+                if k and wedge:
+                    # both ends beyond the leftmost ray's line, or both beyond the rightmost's
+                    m = front_margin
+                    if lcx * ay - lcy * ax > m and lcx * by - lcy * bx > m:
+                        k = False
+                    elif rcx * ay - rcy * ax < -m and rcx * by - rcy * bx < -m:
+                        k = False
+                keep[j] = k
         ordered = cull
         if cull:
             for i in range(r0 + 1, r1):
@@ -182,25 +213,47 @@ def finish_ranges(r, noise, sigma, rel, scaled, lo, hi):  # pragma: no cover - c
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_hi, circ_hi,
+def sonar_kernel(x, y, th, ring, sonar_ang, cone, base, segs_lo, circ_lo, segs_hi, circ_hi,
                  split, noise, sigma, rel, lo, hi, max_range):  # pragma: no cover - compiled
-    """The whole sonar reading after the angles' cosines and sines (see ``sim.sensors``).
+    """The whole sonar reading from the pose ``(x, y, th)`` (see ``sim.sensors``).
 
-    Transducer ``k`` sits at ``(x + ring ca[k], y + ring sa[k])``; its cone is the rays
-    ``k * per .. k * per + per - 1`` of ``cr, sr``; its range is the shortest of them, made
-    a noisy reading by :func:`finish_ranges`. With ``split``, the first half of the
-    transducers (the low row) sees ``segs_lo, circ_lo`` and the second half
-    ``segs_hi, circ_hi``; otherwise all see the low row's geometry.
+    Transducer ``k`` points at ``th + sonar_ang[k]`` and sits at ``ring`` (m) from the centre
+    that way; its cone is the rays at ``th + sonar_ang[k] + cone[j]``; its range is the
+    shortest of them, made a noisy reading by :func:`finish_ranges` with the standard normal
+    ``noise[k]``. With ``split``, the first half of the transducers (the low row) sees
+    ``segs_lo, circ_lo`` and the second half ``segs_hi, circ_hi``; otherwise all see the low
+    row's geometry. The angles, cosines and sines are NumPy's arithmetic element for element
+    (``ang = th + sonar_ang``, ``rays = ang[:, None] + cone[None, :]``, libm's ``cos`` and
+    ``sin``), so the reading is bit-identical to computing them with NumPy.
     """
-    n = ca.shape[0]
+    n = sonar_ang.shape[0]
+    per = cone.shape[0]
     ox = np.empty(n)
     oy = np.empty(n)
+    ac = np.empty(n)
+    as_ = np.empty(n)
+    cr = np.empty(n * per)
+    sr = np.empty(n * per)
     for k in range(n):
-        ox[k] = x + ring * ca[k]
-        oy[k] = y + ring * sa[k]
+        a = th + sonar_ang[k]
+        ac[k] = math.cos(a)
+        as_[k] = math.sin(a)
+        ox[k] = x + ring * ac[k]
+        oy[k] = y + ring * as_[k]
+        for j in range(per):
+            r = a + cone[j]
+            cr[k * per + j] = math.cos(r)
+            sr[k * per + j] = math.sin(r)
     out = np.empty(n)
     half = n // 2 if split else n
     dummy = cr[:0]
+    narrow = True  # cones narrower than 80 deg each side: segments behind cannot echo
+    ordered = True  # and ascending: those outside the wedge of a cone cannot either
+    for j in range(per):
+        if not abs(cone[j]) < 1.4:
+            narrow = False
+        if j > 0 and not cone[j] > cone[j - 1]:
+            ordered = False
     for g in range(2 if split else 1):
         k0 = 0 if g == 0 else half
         k1 = half if g == 0 else n
@@ -208,7 +261,8 @@ def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_h
         circ = circ_lo if g == 0 else circ_hi
         r = _cast_kernel(ox[k0:k1], oy[k0:k1], per, cr[k0 * per:k1 * per],
                          sr[k0 * per:k1 * per], dummy, False, base, segs, circ, max_range,
-                         1.0, 0.0, 0.0, False)
+                         1.0, 0.0, _BEHIND, False, ac[k0:k1] if narrow else dummy,
+                         as_[k0:k1] if narrow else dummy, narrow and ordered)
         for k in range(k0, k1):
             m = np.inf
             for i in range((k - k0) * per, (k - k0 + 1) * per):
@@ -219,21 +273,60 @@ def sonar_kernel(x, y, ring, ca, sa, cr, sr, per, base, segs_lo, circ_lo, segs_h
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def laser_kernel(x, y, c, s, margin, ca, sa, ang, segs, extra, circles, noise,
+def laser_kernel(x, y, th, beams, draws, angle_sigma, range_sigma, margin, segs, extra, circles,
                  max_range):  # pragma: no cover - compiled
-    """The whole laser scan after the beams' cosines and sines (see ``sim.sensors``).
+    """The whole laser scan from the pose ``(x, y, th)`` (see ``sim.sensors``).
 
-    One origin ``(x, y)``; segments more than ``margin`` behind the heading ``(c, s)`` are
-    skipped, the rays culled by angle (``ang`` ascending), then ``noise`` (m) added and the
-    ranges rounded by :func:`finish_ranges`.
+    Beam ``i`` points at ``th + beams[i] + angle_sigma * draws[i]`` (``beams`` ascending);
+    its range gets the noise ``range_sigma * draws[n + i]`` (m, ``n`` beams; ``draws`` holds
+    ``2 n`` standard normal numbers). Segments more than ``margin`` behind the heading are
+    skipped, the rays culled by angle, the ranges rounded by :func:`finish_ranges`. The
+    angles, cosines and sines are NumPy's arithmetic element for element (libm's ``cos``
+    and ``sin``), so the scan is bit-identical to computing them with NumPy.
     """
+    n = beams.shape[0]
+    ang = np.empty(n)
+    ca = np.empty(n)
+    sa = np.empty(n)
+    noise = np.empty(n)
+    for i in range(n):
+        a = (th + beams[i]) + angle_sigma * draws[i]
+        ang[i] = a
+        ca[i] = math.cos(a)
+        sa[i] = math.sin(a)
+        noise[i] = range_sigma * draws[n + i]
     ox = np.empty(1)
     oy = np.empty(1)
     ox[0] = x
     oy[0] = y
-    r = _cast_kernel(ox, oy, ca.shape[0], ca, sa, ang, True, segs, extra, circles, max_range,
-                     c, s, margin, True)
+    r = _cast_kernel(ox, oy, n, ca, sa, ang, True, segs, extra, circles, max_range,
+                     math.cos(th), math.sin(th), margin, True, ox[:0], ox[:0], False)
     return finish_ranges(r, noise, 0.0, 0.0, True, 0.0, max_range)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def sense_kernel(x, y, th, beams, laser_draws, angle_sigma, range_sigma, margin, laser_segs,
+                 laser_extra, laser_circles, laser_range, sonar_ang, cone, ring, sonar_segs,
+                 segs_lo, circ_lo, segs_hi, circ_hi, split, sonar_draws, sonar_sigma, sonar_min,
+                 sonar_range):  # pragma: no cover - compiled
+    """One cycle's laser scan and sonar reading from ``(x, y, th)``, in one call.
+
+    :func:`laser_kernel` when ``laser_draws`` is not empty (else an empty scan), then
+    :func:`sonar_kernel` when ``sonar_draws`` is not empty (else an empty reading); the
+    arguments are theirs. One compiled call a cycle instead of two saves the dispatch.
+    """
+    if laser_draws.shape[0]:
+        scan = laser_kernel(x, y, th, beams, laser_draws, angle_sigma, range_sigma, margin,
+                            laser_segs, laser_extra, laser_circles, laser_range)
+    else:
+        scan = np.empty(0)
+    if sonar_draws.shape[0]:
+        sonar = sonar_kernel(x, y, th, ring, sonar_ang, cone, sonar_segs, segs_lo, circ_lo,
+                             segs_hi, circ_hi, split, sonar_draws, sonar_sigma, 0.01, sonar_min,
+                             sonar_range, sonar_range)
+    else:
+        sonar = np.empty(0)
+    return scan, sonar
 
 
 def as_rows(a, width: int) -> np.ndarray:
@@ -291,7 +384,8 @@ def cast_from(ox, oy, per: int, dx, dy, segments, extra, circles, max_range: flo
                         np.ascontiguousarray(dy, dtype=np.float64), ang, cull,
                         as_rows(segments, 4), as_rows(extra, 4), as_rows(circles, 3),
                         float(max_range),
-                        float(fc), float(fs), float(fm), front is not None)
+                        float(fc), float(fs), float(fm), front is not None, _NONE, _NONE,
+                        False)
 
 
 def cast_rays(ox, oy, dx, dy, segments, circles, max_range: float) -> np.ndarray:
@@ -361,24 +455,25 @@ class SegmentGrid:
         s = self.segments
         self._lo = np.stack([np.minimum(s[:, 0], s[:, 2]), np.minimum(s[:, 1], s[:, 3])], axis=1)
         self._hi = np.stack([np.maximum(s[:, 0], s[:, 2]), np.maximum(s[:, 1], s[:, 3])], axis=1)
-        self._tables: dict[float, list[np.ndarray]] = {}
+        self._tables: dict[float, list[np.ndarray | None]] = {}
+        self._last_key: tuple[int, float] | None = None
+        self._last = self.segments
 
-    def _table(self, reach: float) -> list[np.ndarray]:
+    def _cell(self, k: int, reach: float) -> np.ndarray:
+        """The candidates of cell ``k`` (``i * ny + j``) for ``reach``, found on first use."""
         table = self._tables.get(reach)
         if table is None:
+            table = self._tables[reach] = [None] * (self.nx * self.ny)
+        segs = table[k]
+        if segs is None:
             c = self.cell
-            ix, iy = np.meshgrid(np.arange(self.nx), np.arange(self.ny), indexing="ij")
-            x0 = (ix.ravel() * c)[:, None]
-            y0 = (iy.ravel() * c)[:, None]
-            # gap between each cell and each segment's bounding box, per axis
-            gx = np.maximum(np.maximum(self._lo[None, :, 0] - (x0 + c), x0 - self._hi[None, :, 0]),
-                            0.0)
-            gy = np.maximum(np.maximum(self._lo[None, :, 1] - (y0 + c), y0 - self._hi[None, :, 1]),
-                            0.0)
-            near = gx * gx + gy * gy <= reach * reach
-            table = [self.segments[row] for row in near]
-            self._tables[reach] = table
-        return table
+            i, j = divmod(k, self.ny)
+            x0, y0 = i * c, j * c
+            # gap between the cell and each segment's bounding box, per axis
+            gx = np.maximum(np.maximum(self._lo[:, 0] - (x0 + c), x0 - self._hi[:, 0]), 0.0)
+            gy = np.maximum(np.maximum(self._lo[:, 1] - (y0 + c), y0 - self._hi[:, 1]), 0.0)
+            segs = table[k] = self.segments[gx * gx + gy * gy <= reach * reach]
+        return segs
 
     def candidates(self, x: float, y: float, reach: float) -> np.ndarray:
         """Segments (rows of ``segments``) that may lie within ``reach`` metres of ``(x, y)``.
@@ -389,7 +484,12 @@ class SegmentGrid:
             return self.segments  # outside the grid: no culling guarantee, check everything
         i = min(int(x // self.cell), self.nx - 1)
         j = min(int(y // self.cell), self.ny - 1)
-        return self._table(float(reach))[i * self.ny + j]
+        key = (i * self.ny + j, reach)
+        if key == self._last_key:  # the robot mostly stays in its cell from cycle to cycle
+            return self._last
+        self._last_key = key
+        self._last = self._cell(key[0], float(reach))
+        return self._last
 
 
 def _warm_up() -> None:
@@ -399,11 +499,16 @@ def _warm_up() -> None:
     seg = np.array([[1.0, -1.0, 1.0, 1.0]])
     cast_from(one, one, 1, np.ones(1), one, seg, None, None, 8.0, front=(1.0, 0.0, 0.05),
               angles=one)
-    laser_kernel(0.0, 0.0, 1.0, 0.0, 0.05, np.ones(1), one, one.copy(), seg, _EMPTY_SEGS,
-                 _EMPTY_CIRCLES, one, 8.0)
-    sonar_kernel(0.0, 0.0, 0.2, np.ones(2), np.zeros(2), np.ones(2), np.zeros(2), 1, seg,
-                 _EMPTY_SEGS, _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, np.zeros(2),
-                 0.02, 0.01, 0.15, 5.0, 5.0)
+    draws = np.zeros(2)
+    draws.setflags(write=False)  # the sensors pass read-only views of their draws
+    laser_kernel(0.0, 0.0, 0.0, one, draws, 0.0, 0.0, 0.05, seg, _EMPTY_SEGS, _EMPTY_CIRCLES,
+                 8.0)
+    sonar_kernel(0.0, 0.0, 0.0, 0.2, np.zeros(2), np.zeros(1), seg, _EMPTY_SEGS,
+                 _EMPTY_CIRCLES, _EMPTY_SEGS, _EMPTY_CIRCLES, True, draws, 0.02, 0.01, 0.15,
+                 5.0, 5.0)
+    sense_kernel(0.0, 0.0, 0.0, one, draws, 0.0, 0.0, 0.05, seg, _EMPTY_SEGS, _EMPTY_CIRCLES,
+                 8.0, np.zeros(2), np.zeros(1), 0.2, seg, _EMPTY_SEGS, _EMPTY_CIRCLES,
+                 _EMPTY_SEGS, _EMPTY_CIRCLES, True, draws, 0.02, 0.15, 5.0)
 
 
 _warm_up()
