@@ -5,8 +5,10 @@ the known map -- every segment of the world, including the table tops the sensor
 is rasterised once per world and simply cut out each cycle. Laser and sonar obstacles are
 written into the same lattice as the simulated time they were seen ("hit time"):
 
-- a sonar echo (and a bumper contact) stays for a short memory (``GridConfig.memory_s``): the
-  sonar is fast and coarse, and what it sees is seen again next cycle;
+- a sonar echo is marked only where the map and the laser do not explain it, and fades unless
+  re-confirmed (:mod:`core.sonarmodel`): the sonar is fast and coarse, and what it sees is
+  seen again next cycle;
+- a bumper contact or an added point stays for a short memory (``GridConfig.memory_s``);
 - a laser return stays until a later scan sees through its cell (its beam passes the cell and
   hits something farther away), or ``laser_memory_s`` at most. The laser is slow and looks
   ahead only: a person who walked up beside or behind the robot must not vanish from the grid
@@ -41,12 +43,12 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from core import gridkernels as gk
-from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SONAR_ANGLES_DEG, SensorFrame
+from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SensorFrame
 from core.geometry import Pose
+from core.sonarmodel import SonarLayer, sonar_arcs
 from core.world import World
 
 _EPS = 1e-9
-_CONE_SAMPLES = 9
 _BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
                                        -108.0, -144.0, 180.0, 144.0, 108.0]))
 
@@ -62,8 +64,8 @@ class GridConfig:
     resolution : float
         Cell side (m).
     memory_s : float
-        How long a sonar echo or added point stays in the grid after it was seen (s). A reading
-        taken at ``t`` is used at time ``now`` while ``now - t < memory_s``.
+        How long an added point stays in the grid after it was seen (s). A point added at
+        ``t`` is used at time ``now`` while ``now - t < memory_s``.
     laser_memory_s : float
         How long a laser return stays when no later scan sees through its cell (s).
     laser_clear_range : float
@@ -85,11 +87,26 @@ class GridConfig:
     sonar_ring_radius : float
         Distance of the transducers from the robot centre (m); ranges are measured from them.
     sonar_cone_half_angle_deg : float
-        Half the opening of the sonar cone (deg), for the map test.
+        Half the opening of the sonar cone (deg), for the map and laser tests: a reading whose
+        cone arc passes through or beside (one cell) a live laser return is that return's
+        obstacle, already in the grid, and is dropped.
+    sonar_cone_samples : int
+        Points sampled along the cone's arc for those tests.
     sonar_half_angle_deg : float
         Half the arc marked at the range of an unexplained reading (deg).
     sonar_arc_samples : int
         Points sampled along each arc (odd, so the axis is one of them).
+    sonar_free_memory_s : float
+        Cells a laser beam crossed this recently (s) are not marked by a sonar arc (unless the
+        laser saw the whole arc free: then the echo is of something it cannot see).
+    sonar_clear_margin : float
+        A sonar cone erases the marks inside it (``sonar_half_angle_deg`` either side of its
+        axis) up to this short (m) of its echo.
+    sonar_half_life_s : float
+        A sonar mark's evidence halves in this time (s); one echo lasts one half-life.
+    sonar_confirm_cap : float
+        Most evidence a cell gathers (echoes); a cell echoed every cycle stays
+        ``sonar_half_life_s * log2(2 * sonar_confirm_cap)`` after the last echo.
     contact_memory_s : float
         How long a bumper contact stays an obstacle (s): what the bumpers feel may be
         invisible to every other sensor.
@@ -113,6 +130,11 @@ class GridConfig:
     sonar_cone_half_angle_deg: float = 15.0
     sonar_half_angle_deg: float = 7.5
     sonar_arc_samples: int = 9
+    sonar_cone_samples: int = 9
+    sonar_free_memory_s: float = 0.5
+    sonar_clear_margin: float = 0.15
+    sonar_half_life_s: float = 0.5
+    sonar_confirm_cap: float = 8.0
     contact_memory_s: float = 30.0
     bumper_reach: float = 0.33
     contact_width: float = 0.5
@@ -120,8 +142,11 @@ class GridConfig:
     def __post_init__(self) -> None:
         if not (self.resolution > 0 and self.size_m >= 2 * self.resolution):
             raise ValueError("GridConfig: resolution must be > 0 and size_m at least two cells")
-        if self.memory_s < 0 or self.sonar_box_m < 0 or self.sonar_arc_samples < 1:
+        if self.memory_s < 0 or self.sonar_box_m < 0 or self.sonar_arc_samples < 1 or \
+                self.sonar_cone_samples < 1:
             raise ValueError("GridConfig: memory_s, sonar_box_m must be >= 0, arc samples >= 1")
+        if not (self.sonar_half_life_s > 0 and self.sonar_confirm_cap >= 1):
+            raise ValueError("GridConfig: sonar_half_life_s must be > 0, sonar_confirm_cap >= 1")
 
     @property
     def cells(self) -> int:
@@ -285,9 +310,6 @@ def laser_points(ranges: np.ndarray, pose: Pose, offset: float = 0.0,
     return _to_world(pose, offset + r * np.cos(ang), r * np.sin(ang))
 
 
-_SONAR_RAD = np.radians(np.asarray(SONAR_ANGLES_DEG, dtype=float))
-
-
 def sonar_points(ranges: np.ndarray, pose: Pose, config: GridConfig = GridConfig()) -> np.ndarray:
     """World coordinates ``(K, 2)`` of the sonar arcs of the readings inside the sonar box.
 
@@ -301,29 +323,9 @@ def sonar_points(ranges: np.ndarray, pose: Pose, config: GridConfig = GridConfig
     >>> pts.round(6).tolist()
     [[0.0, 1.2]]
     """
-    arcs = _sonar_arcs(ranges, pose, config, config.sonar_half_angle_deg,
-                       config.sonar_arc_samples)
+    arcs = sonar_arcs(ranges, pose, config.sonar_ring_radius, config.sonar_box_m,
+                      config.sonar_half_angle_deg, config.sonar_arc_samples)
     return arcs.reshape(-1, 2)
-
-
-def _sonar_arcs(ranges: np.ndarray, pose: Pose, config: GridConfig, half_angle_deg: float,
-                samples: int) -> np.ndarray:
-    """``(K, samples, 2)`` world points of the arcs of the K readings inside the sonar box."""
-    r = np.asarray(ranges, dtype=float)
-    if r.shape != _SONAR_RAD.shape:
-        raise ValueError(f"sonar: expected {_SONAR_RAD.size} ranges, got shape {r.shape}")
-    ok = np.isfinite(r) & (r > 0) & (r < config.sonar_box_m)
-    r, ax = r[ok], _SONAR_RAD[ok]
-    if samples == 1:
-        spread = np.zeros(1)
-    else:
-        h = math.radians(half_angle_deg)
-        spread = np.linspace(-h, h, samples)
-    ang = ax[:, None] + spread[None, :]
-    rr = np.broadcast_to(r[:, None], ang.shape)
-    px = config.sonar_ring_radius * np.cos(ax)[:, None] + rr * np.cos(ang)
-    py = config.sonar_ring_radius * np.sin(ax)[:, None] + rr * np.sin(ang)
-    return _to_world(pose, px.ravel(), py.ravel()).reshape(r.size, samples, 2)
 
 
 def _to_world(pose: Pose, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -346,8 +348,9 @@ class LocalGrid:
     -----
     Feed readings with :meth:`add_laser`, :meth:`add_sonar` (or a whole frame with
     :meth:`update`) in the map frame, i.e. with the *pose estimate*, then cut the cycle's
-    :meth:`window`. The state is the map raster and two hit-times per cell (laser; sonar and
-    contacts); the same calls give bit-identical windows.
+    :meth:`window`. The state is the map raster, three times per cell (laser return, sonar
+    mark's end, contact or point) and the last laser scans (for the sonar); the same calls
+    give bit-identical windows.
     """
 
     def __init__(self, world: World, config: GridConfig = GridConfig()) -> None:
@@ -371,8 +374,9 @@ class LocalGrid:
         self._map = occ
         self._map_dist = distance_transform_edt(~occ) * res if occ.any() else \
             np.full(shape, np.inf)
-        self._hit = np.full(shape, -np.inf)          # sonar echoes, contacts, added points
+        self._hit = np.full(shape, -np.inf)          # contacts, added points
         self._seen = np.full(shape, -np.inf)         # laser returns
+        self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
         # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
         step = 0.75 * res
         self._laser_steps = np.arange(step, config.laser_clear_range + step, step)
@@ -384,6 +388,7 @@ class LocalGrid:
         """Forget every sensor obstacle (e.g. after a large pose correction)."""
         self._hit.fill(-np.inf)
         self._seen.fill(-np.inf)
+        self._sonar.clear()
 
     def add_points(self, xy: np.ndarray, time: float) -> None:
         """Mark world points ``(K, 2)`` (m) as seen occupied at simulated ``time`` (s).
@@ -413,28 +418,15 @@ class LocalGrid:
                       math.cos(pose.theta), math.sin(pose.theta), cfg.laser_offset,
                       cfg.laser_clear_margin, cfg.laser_clear_range, cfg.laser_max_range,
                       self._laser_steps, cfg.resolution, self._pad, self._seen, float(time))
+        self._sonar.note_laser(r, pose, time, cfg)
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
-        """Add 16 sonar ranges read at ``pose`` (map frame).
+        """Add 16 sonar ranges read at ``pose`` (map frame) at simulated ``time`` (s).
 
-        Only readings inside the sonar box count, and only those the map does not explain: a
-        reading is dropped when its whole cone's arc (``sonar_cone_half_angle_deg``) passes
-        within ``sonar_map_gate`` of a map wall -- the echo may well be that wall.
+        Only readings inside the sonar box count, and only where the map and the laser do not
+        explain them (:class:`core.sonarmodel.SonarLayer`); the marks fade unless echoed again.
         """
-        cfg = self.config
-        cone = _sonar_arcs(ranges, pose, cfg, cfg.sonar_cone_half_angle_deg, _CONE_SAMPLES)
-        if cone.shape[0] == 0:
-            return
-        # explained by the map: some point of the reading's whole cone arc is near a wall
-        gi = np.floor(cone[..., 0] / cfg.resolution + 0.5).astype(np.int64) + self._pad
-        gj = np.floor(cone[..., 1] / cfg.resolution + 0.5).astype(np.int64) + self._pad
-        gi = np.clip(gi, 0, self._map.shape[0] - 1)
-        gj = np.clip(gj, 0, self._map.shape[1] - 1)
-        explained = (self._map_dist[gi, gj] <= cfg.sonar_map_gate).any(axis=1)
-        if explained.all():
-            return
-        marks = _sonar_arcs(ranges, pose, cfg, cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
-        self.add_points(marks[~explained].reshape(-1, 2), time)
+        self._sonar.add(ranges, pose, time, self.config, self._map_dist, self._seen)
 
     def update(self, frame: SensorFrame, estimate_at: Callable[[Pose], Pose]) -> None:
         """Add a frame's readings and advance :attr:`time` to ``frame.time``.
@@ -486,8 +478,9 @@ class LocalGrid:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
 
         Sensor cells are the laser returns of the last ``laser_memory_s`` that no later scan
-        saw through, and the sonar echoes and points of the last ``memory_s`` (contacts are
-        dated ahead so that they last ``contact_memory_s``).
+        saw through, the sonar marks whose evidence has not faded (:mod:`core.sonarmodel`), and
+        the points of the last ``memory_s`` (contacts are dated ahead so that they last
+        ``contact_memory_s``).
         """
         return self._cut_window(self._index(centre[0]), self._index(centre[1]),
                                 self.config.cells, time)
@@ -502,9 +495,23 @@ class LocalGrid:
         gk.cut_window(self._map, self._hit, self._seen, i0, j0, float(time),
                       self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
                       map_occ, sensor, occ)
+        sonar = _cut(self._sonar.until, i0, j0, n, -np.inf) > time + _EPS
+        sensor |= sonar
+        occ |= sonar
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)
         return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,
                       origin=((i0 - self._pad - 0.5) * res, (j0 - self._pad - 0.5) * res),
                       resolution=res, cell0=(i0 - self._pad, j0 - self._pad), time=time)
 
+
+def _cut(a: np.ndarray, i0: int, j0: int, n: int, fill) -> np.ndarray:
+    """``a[i0:i0+n, j0:j0+n]`` as a new array, ``fill`` where it leaves ``a``."""
+    if 0 <= i0 and 0 <= j0 and i0 + n <= a.shape[0] and j0 + n <= a.shape[1]:
+        return a[i0:i0 + n, j0:j0 + n].copy()
+    out = np.full((n, n), fill, dtype=a.dtype)
+    si0, sj0 = max(i0, 0), max(j0, 0)
+    si1, sj1 = min(i0 + n, a.shape[0]), min(j0 + n, a.shape[1])
+    if si0 < si1 and sj0 < sj1:
+        out[si0 - i0:si1 - i0, sj0 - j0:sj1 - j0] = a[si0:si1, sj0:sj1]
+    return out
