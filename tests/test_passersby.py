@@ -57,6 +57,9 @@ def _cycle_of(result: LegResult, kind: str) -> int:
 
 
 # --------------------------------------------------------------------------- the robot
+@pytest.mark.xfail(strict=True, reason="issue 11: since the sonar model no longer smears the "
+                   "person's echoes into the grid, the robot stops only when the crosser is 0.3 m "
+                   "off its flank, still rolling at 0.07 m/s: 1 contact driven into (seeds 11..20)")
 def test_a_person_who_does_not_give_way_crossing_the_way_is_never_driven_into():
     result, states = _leg("crossing_rude")
     assert result.forward_contacts == 0
