@@ -218,10 +218,11 @@ class Estimate:
         self.uncertainty = self.uncertainty.after_fix(fixed, self._accuracy)
         if before.distance_to(corrected) > 0.03:
             self.grid.clear_sensors()  # what was seen before was placed with the old estimate
+        moved = before.distance_to(corrected)
+        turned = math.degrees(abs(wrap_angle(corrected.theta - before.theta)))
         self._emit("fix", f"localized at {point.number} by {method}: corrected "
-                   f"{before.distance_to(corrected):.3f} m, "
-                   f"{math.degrees(abs(wrap_angle(corrected.theta - before.theta))):.1f} deg",
-                   point=point.number, method=method)
+                   f"{moved:.3f} m, {turned:.1f} deg", point=point.number, method=method,
+                   moved_m=round(moved, 4), turned_deg=round(turned, 2))
 
     def door_fix(self, at_scan: Pose, odometry_at_scan: Pose, gap: DoorGap, offset: float,
                  point: Point, method: str = "door", fixed: tuple[str, ...] = ()) -> bool:

@@ -22,6 +22,9 @@ _RULE = re.compile(r"(?P<letter>[a-d]): remove (?:all edges of the occupied door
                    r"the edge (?P<ea>\d+)-(?P<eb>\d+))")
 
 
+_DEG = re.compile(r"(\d) deg\b")  # the core says "2.2 deg"; the console says "2.2°"
+
+
 def metres(x: float) -> str:
     """``"12.36"``: metres with two decimals (no ``-0.00``).
 
@@ -139,6 +142,9 @@ class Narrator:
             return None  # said by the operator's command and by the outcome line
         if kind == "state":
             return None  # the status panel shows the state; its changes are for recordings
+        if kind == "fix" and "moved_m" in data:  # each fix of a cycle says its own
+            return (f"localized at {data['point']} ({data['method']}): corrected by "
+                    f"{metres(data['moved_m'])} m, {data['turned_deg']:.1f}°", "fix")
         if kind == "fix" or kind == "localized":
             fix = rec.output.fix
             if fix is None:
@@ -160,6 +166,6 @@ class Narrator:
         if kind == "doorclosed" and "door" in data:
             x, y = data["door"]
             return f"{door_text(x, y, self.door_names)} is closed", "warning"
-        return e.text, "event"
+        return _DEG.sub("\\1°", e.text), "event"
 
 
