@@ -55,8 +55,8 @@ class ConsoleGuide:
 
     def start(self, app: ConsoleApp) -> None:
         """Serve ``app.session`` from now on; say so in the app's log."""
-        def note(text: str, time_s: float) -> None:
-            app.log_view.add(text, time_s=time_s, kind=LOG_KIND)
+        def note(text: str, time_s: float) -> None:  # after the lines of its cycle
+            app.live.note_at(text, time_s, kind=LOG_KIND)
 
         service = GuideService(app.session, note=note, note_commands=False)
         self.server = GuideServer(service, self._sock, self.path)

@@ -59,6 +59,7 @@ class LiveScreen(ConsoleScreen):
         self.narrator = Narrator(echo_commands=False,  # the screen notes commands as given
                                  door_names=self.door_names)
         self.map.view = self.builder.view
+        self._later: list[tuple[float, str, str]] = []  # note_at lines waiting for absorb
 
     def on_mount(self) -> None:
         super().on_mount()
@@ -84,6 +85,12 @@ class LiveScreen(ConsoleScreen):
         """A console line in the log, stamped with the session's time."""
         self.log_view.add(text, time_s=self.session.time, kind=kind)
 
+    def note_at(self, text: str, time_s: float, kind: str = "console") -> None:
+        """A line about what happened at ``time_s`` while the cycles of this tick run (the
+        tour guide's answers): written by :meth:`absorb` after the lines of the cycles up to
+        ``time_s``, so that the log keeps the order things happened in."""
+        self._later.append((time_s, text, kind))
+
     # -- the loop ------------------------------------------------------------------------
     def absorb(self, records: list) -> None:
         """Fold the records of the cycles just run into the view and the log."""
@@ -95,9 +102,16 @@ class LiveScreen(ConsoleScreen):
             if o is not None and not o.ok and self.app.nav_state() == NavState.WAIT_RESUME.value:
                 self.log_view.add("Press r to resume (continue or abort), or g for a new target.",
                                   time_s=rec.frame.time, kind="console")
+            self._write_later(rec.frame.time)
+        self._write_later(math.inf)
         if records:
             self.map.view = self.builder.view
         self.show_status()
+
+    def _write_later(self, until_s: float) -> None:
+        while self._later and self._later[0][0] <= until_s + 1e-9:
+            time_s, text, kind = self._later.pop(0)
+            self.log_view.add(text, time_s=time_s, kind=kind)
 
     def show_truth_now(self) -> None:
         """Show an operator's change to the world before the next cycle reports it."""
