@@ -195,6 +195,35 @@ class MotionMap:
         res = self.config.resolution
         return np.column_stack(((i - self._pad) * res, (j - self._pad) * res))
 
+    def timed(self, time: float, within_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The mover cells something came into within ``within_s`` (s) of ``time``: their
+        world coordinates ``(K, 2)`` (m) and the times ``(K,)`` (s) it came."""
+        if self._recent.size == 0:
+            return _EMPTY, np.zeros(0)
+        flat = self._recent[self._alive(self._recent, time)]
+        moved = self._moved.flat[flat]
+        keep = moved > time - within_s
+        flat, moved = flat[keep], moved[keep]
+        i, j = np.unravel_index(flat, self._free.shape)
+        res = self.config.resolution
+        return np.column_stack(((i - self._pad) * res, (j - self._pad) * res)), moved
+
+    def standing(self, x: float, y: float, radius: float, time: float,
+                 within_s: float) -> np.ndarray:
+        """World coordinates ``(K, 2)`` (m) of the cells within ``radius`` (m) of ``(x, y)``
+        that a return off the map's walls fell into within ``within_s`` (s) of ``time``:
+        whatever stands there that the map does not know (a chair, or someone who may walk)."""
+        res = self.config.resolution
+        n = int(math.ceil(radius / res)) + 1
+        ci, cj = int(round(x / res)) + self._pad, int(round(y / res)) + self._pad
+        i0, i1 = max(ci - n, 0), min(ci + n + 1, self._shape[0])
+        j0, j1 = max(cj - n, 0), min(cj + n + 1, self._shape[1])
+        if i0 >= i1 or j0 >= j1:
+            return _EMPTY
+        i, j = np.nonzero(self._hit[i0:i1, j0:j1] > time - within_s)
+        xy = np.column_stack(((i + i0 - self._pad) * res, (j + j0 - self._pad) * res))
+        return xy[np.hypot(xy[:, 0] - x, xy[:, 1] - y) <= radius]
+
     def near(self, x: float, y: float, radius: float, time: float) -> bool:
         """Whether a mover cell lies within ``radius`` (m) of ``(x, y)``."""
         xy = self.movers(time)
@@ -236,3 +265,82 @@ def passerby_speed(movers: np.ndarray, est: Pose, robot_radius: float, stop_gap:
     if gap <= stop_gap:
         return 0.0
     return v_max * (gap - stop_gap) / (slow_gap - stop_gap)
+
+
+def mover_motion(xy: np.ndarray, moved_at: np.ndarray, time: float) -> tuple[np.ndarray,
+                                                                           np.ndarray] | None:
+    """Where the mover cells ``xy`` ``(K, 2)`` (m) are heading: a least-squares line through
+    their positions against the times ``moved_at`` ``(K,)`` (s) something came into them (a
+    walker's leading edge comes into new cells as it goes). Returns the position the line
+    gives at ``time`` (m) and the velocity (m/s), or ``None`` for fewer than two distinct
+    times (no motion to tell).
+
+    >>> xy = np.array([[1.0, 0.0], [1.0, 0.1], [1.0, 0.2], [1.1, 0.2]])
+    >>> p, v = mover_motion(xy, np.array([0.0, 0.1, 0.2, 0.2]), 0.3)
+    >>> np.round(p, 2).tolist(), np.round(v, 2).tolist()
+    ([1.07, 0.3], [0.27, 1.0])
+    """
+    if xy.shape[0] < 2:
+        return None
+    dt = moved_at - moved_at.mean()
+    var = float(dt @ dt)
+    if var < 1e-9:
+        return None
+    mean = xy.mean(axis=0)
+    vel = (dt @ (xy - mean)) / var
+    return mean + vel * (time - moved_at.mean()), vel
+
+
+def crossing_ahead(position: np.ndarray, velocity: np.ndarray, est: Pose, robot_radius: float,
+                   lane: float, reach: float, horizon_s: float) -> bool:
+    """Whether a mover at ``position`` (m) walking at ``velocity`` (m/s) will cross the
+    robot's way in front of its centre within ``horizon_s`` (s): its straight path enters
+    the lane within ``robot_radius + lane`` (m) of the robot's line of travel, between the
+    robot's centre and ``robot_radius + reach`` (m) ahead, while it walks towards that line
+    (one who has crossed it and walks off is passing: drive on).
+
+    >>> est = Pose(0.0, 0.0, 0.0)
+    >>> crossing_ahead(np.array([0.6, -1.5]), np.array([0.0, 0.8]), est, 0.27, 0.35, 1.0, 2.0)
+    True
+    >>> crossing_ahead(np.array([0.6, 0.3]), np.array([0.0, 0.8]), est, 0.27, 0.35, 1.0, 2.0)
+    False
+    >>> crossing_ahead(np.array([0.6, -1.5]), np.array([0.8, 0.0]), est, 0.27, 0.35, 1.0, 2.0)
+    False
+    """
+    c, s = math.cos(est.theta), math.sin(est.theta)
+    dx, dy = position[0] - est.x, position[1] - est.y
+    fx, fy = c * dx + s * dy, -s * dx + c * dy
+    vx, vy = c * velocity[0] + s * velocity[1], -s * velocity[0] + c * velocity[1]
+    if fy * vy >= 0.0:
+        return False
+    tau = np.linspace(0.0, horizon_s, 21)
+    px, py = fx + vx * tau, fy + vy * tau
+    inside = (px > 0.0) & (px < robot_radius + reach) & (np.abs(py) < robot_radius + lane)
+    return bool(inside.any())
+
+
+def standing_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: float,
+                   walk_speed: float, latency_s: float, creep: float, v_max: float) -> float:
+    """The highest forward speed (m/s) from which the robot stops before someone standing
+    at ``cells`` ``(K, 2)`` (m; off-map returns beside or ahead of its centre) could walk
+    into it: with ``gap`` the nearest cell's distance from the robot's edge, someone walking
+    at ``walk_speed`` (m/s) closes it in ``gap / walk_speed`` s, of which ``latency_s`` go
+    by before the robot can tell they walk; the rest the robot brakes at ``decel`` (m/s^2).
+    Never below ``creep`` (a crawl whose side contact is no contact driven into).
+
+    >>> cells = np.array([[0.1, -0.65]])
+    >>> round(standing_speed(cells, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 0.8, 0.2, 0.06, 0.4), 3)
+    0.142
+    >>> standing_speed(cells, Pose(0.0, 0.0, math.pi), 0.27, 0.5, 0.8, 0.2, 0.06, 0.4)
+    0.4
+    """
+    if cells.shape[0] == 0:
+        return v_max
+    dx, dy = cells[:, 0] - est.x, cells[:, 1] - est.y
+    fx = math.cos(est.theta) * dx + math.sin(est.theta) * dy
+    front = fx > 0.0
+    if not front.any():
+        return v_max
+    gap = float(np.hypot(dx[front], dy[front]).min()) - robot_radius
+    v = decel * max(gap / walk_speed - latency_s, 0.0)
+    return min(v_max, max(v, creep))

@@ -27,6 +27,7 @@ import math
 from collections.abc import Callable
 
 import networkx as nx
+import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
@@ -41,7 +42,7 @@ from core.gradient import GradientPlanner
 from core.interpoints import Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
 from core.localization import localize_any
-from core.movers import MotionMap, passerby_speed
+from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
 from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
@@ -398,7 +399,27 @@ class Navigator:
         v = passerby_speed(self.movers.movers(self._time, cfg.passerby_recent_s), self.estimate,
                            ROBOT_RADIUS, cfg.passerby_stop_gap, cfg.passerby_slow_gap,
                            cfg.passerby_lane, command.v)
+        if v > 0.0 and self._crosser_ahead():
+            v = 0.0
+        if v > 0.0:
+            est = self.estimate
+            v = standing_speed(self.movers.standing(est.x, est.y, ROBOT_RADIUS + cfg.passerby_near,
+                                                    self._time, 0.3), est, ROBOT_RADIUS,
+                               cfg.passerby_decel, cfg.passerby_walk_speed,
+                               cfg.passerby_latency_s, cfg.passerby_creep, v)
         return command if v >= command.v else VelocityCommand(v, command.w)
+
+    def _crosser_ahead(self) -> bool:
+        """Whether the movers near the robot walk so as to cross its way ahead within
+        ``passerby_horizon_s`` (:func:`core.movers.mover_motion`,
+        :func:`core.movers.crossing_ahead`): give way before their line, not on it."""
+        cfg, est = self.config, self.estimate
+        xy, at = self.movers.timed(self._time, cfg.passerby_motion_s)
+        near = np.hypot(xy[:, 0] - est.x, xy[:, 1] - est.y) < ROBOT_RADIUS + cfg.passerby_slow_gap
+        motion = mover_motion(xy[near], at[near], self._time)
+        return motion is not None and crossing_ahead(
+            motion[0], motion[1], est, ROBOT_RADIUS, cfg.passerby_lane, cfg.passerby_slow_gap,
+            cfg.passerby_horizon_s)
 
     def _enter_waiting(self, situation: Situation | None, why: str,
                        distance_to_target: float = math.inf) -> VelocityCommand:
@@ -430,7 +451,7 @@ class Navigator:
             clear = not frame.bumped and passerby_speed(
                 self.movers.movers(self._time, cfg.passerby_recent_s), est, ROBOT_RADIUS,
                 cfg.passerby_stop_gap, cfg.passerby_slow_gap, cfg.passerby_lane, 1.0) > 0.0 \
-                and (situation is None or
+                and not self._crosser_ahead() and (situation is None or
                      self.gradient.update(self.grid, est, (goal.x, goal.y)).path_exists)
         if not clear:
             self._clear_since = None

@@ -20,7 +20,7 @@ from core.events import NavState, Reason
 from core.frames import LASER_ANGLES, VelocityCommand
 from core.geometry import Pose
 from core.interpoints import Waypoints
-from core.movers import MotionMap, passerby_speed
+from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
 from core.navconfig import NavConfig
 from core.robot import ROBOT_RADIUS
 from core.world import parse_world
@@ -57,9 +57,6 @@ def _cycle_of(result: LegResult, kind: str) -> int:
 
 
 # --------------------------------------------------------------------------- the robot
-@pytest.mark.xfail(strict=True, reason="issue 11: since the sonar model no longer smears the "
-                   "person's echoes into the grid, the robot stops only when the crosser is 0.3 m "
-                   "off its flank, still rolling at 0.07 m/s: 1 contact driven into (seeds 11..20)")
 def test_a_person_who_does_not_give_way_crossing_the_way_is_never_driven_into():
     result, states = _leg("crossing_rude")
     assert result.forward_contacts == 0
@@ -130,6 +127,49 @@ def test_the_passerby_speed_never_exceeds_the_command_and_stops_close_ahead(d, y
     assert 0.0 <= v <= 0.4
     if abs(y) < 0.1 and d < 0.4:
         assert v == 0.0
+
+
+def _disc_ranges(pose: Pose, cx: float, cy: float, r: float) -> np.ndarray:
+    """Laser ranges (m) from ``pose`` to a disc of radius ``r`` at ``(cx, cy)``; inf elsewhere."""
+    a = pose.theta + LASER_ANGLES
+    ux, uy = np.cos(a), np.sin(a)
+    dx, dy = cx - pose.x, cy - pose.y
+    along = ux * dx + uy * dy
+    off2 = dx * dx + dy * dy - along * along
+    hit = (along > 0) & (off2 < r * r)
+    return np.where(hit, along - np.sqrt(np.maximum(r * r - off2, 0.0)), np.inf)
+
+
+def test_the_motion_of_someone_walking_across_is_told_from_the_cells_they_came_into():
+    m, pose = MotionMap(_WORLD), Pose(2.0, 5.0, 0.0)
+    for k in range(11):                       # walking north at 0.8 m/s, 2 m ahead
+        t = 0.1 * k
+        m.update(_disc_ranges(pose, 4.0, 3.6 + 0.8 * t, 0.25), pose, t)
+    xy, at = m.timed(1.0, 1.0)
+    position, velocity = mover_motion(xy, at, 1.0)
+    assert velocity[1] == pytest.approx(0.8, abs=0.15)
+    assert abs(math.degrees(math.atan2(velocity[0], velocity[1]))) < 20.0  # the visible arc
+    assert 4.4 < position[1] < 4.4 + 0.25 + 0.1    # now: on them, at their leading side
+    assert crossing_ahead(position, velocity, pose, ROBOT_RADIUS, 0.35, 1.5, 2.0)
+
+
+def test_a_crosser_is_given_way_to_before_its_line_and_not_once_it_has_crossed():
+    est, north = Pose(0.0, 0.0, 0.0), np.array([0.0, 0.8])
+    assert crossing_ahead(np.array([1.0, -1.2]), north, est, ROBOT_RADIUS, 0.35, 1.5, 2.0)
+    assert not crossing_ahead(np.array([1.0, 0.2]), north, est, ROBOT_RADIUS, 0.35, 1.5, 2.0)
+    assert not crossing_ahead(np.array([1.0, -3.0]), north, est, ROBOT_RADIUS, 0.35, 1.5, 2.0)
+    assert not crossing_ahead(np.array([-0.6, -1.2]), north, est, ROBOT_RADIUS, 0.35, 1.5, 2.0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.0, 1.0), st.floats(-math.pi, math.pi))
+def test_beside_someone_standing_the_robot_can_stop_before_they_could_walk_into_it(gap, side):
+    est = Pose(0.0, 0.0, 0.0)
+    d = ROBOT_RADIUS + gap
+    cell = np.array([[d * abs(math.cos(side)) + 1e-6, d * math.sin(side)]])
+    v = standing_speed(cell, est, ROBOT_RADIUS, 0.5, 0.8, 0.2, 0.06, 0.4)
+    braking_s = max(gap / 0.8 - 0.2, 0.0)
+    assert v <= max(0.5 * braking_s, 0.06) + 1e-5 and 0.06 <= v <= 0.4
 
 
 def test_a_contact_counts_as_driving_into_only_on_a_front_bumper_while_driving_forward():
