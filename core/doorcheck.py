@@ -58,18 +58,7 @@ def door_blocked_fraction(
         ``None`` when no beam passes through the opening within ``max_range`` (the door is not
         in view), else the blocked fraction in ``[0, 1]``.
     """
-    (ax, ay), (bx, by) = gap.endpoints
-    ax, ay, bx, by = (ax + (bx - ax) * shrink, ay + (by - ay) * shrink,
-                      bx - (bx - ax) * shrink, by - (by - ay) * shrink)
-    ang = LASER_ANGLES + pose.theta
-    dx, dy = np.cos(ang), np.sin(ang)
-    sx, sy = bx - ax, by - ay
-    qx, qy = ax - pose.x, ay - pose.y
-    den = dx * sy - dy * sx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qx * sy - qy * sx) / den
-        u = (qx * dy - qy * dx) / den
-    through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0)
+    t, through, _, _ = _through_gap(pose, gap, shrink, max_range)
     if not np.any(through):
         return None
     blocked = ranges[through] < t[through] + margin
@@ -127,20 +116,8 @@ def door_shut(
     horizontal = gap.door.orientation is Orientation.HORIZONTAL
     if abs(pose.y - gap.door.y if horizontal else pose.x - gap.door.x) < before:
         return None
-    (ax, ay), (bx, by) = gap.endpoints
-    ax, ay, bx, by = (ax + (bx - ax) * shrink, ay + (by - ay) * shrink,
-                      bx - (bx - ax) * shrink, by - (by - ay) * shrink)
-    ang = LASER_ANGLES + pose.theta
-    dx, dy = np.cos(ang), np.sin(ang)
-    sx, sy = bx - ax, by - ay
-    qx, qy = ax - pose.x, ay - pose.y
-    den = dx * sy - dy * sx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qx * sy - qy * sx) / den
-        u = (qx * dy - qy * dx) / den
-    steep = np.abs(dy if horizontal else dx) >= math.sin(incidence)
-    through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0) & \
-        steep
+    t, through, dx, dy = _through_gap(pose, gap, shrink, max_range)
+    through &= np.abs(dy if horizontal else dx) >= math.sin(incidence)
     n = int(np.count_nonzero(through))
     if n < min_beams:
         return None
@@ -291,3 +268,23 @@ class DoorCheck:
         if verdict is DoorVerdict.OPEN:
             return "dooropen", f"{between} is open ({opening.width:.2f} m wide)", {}
         return "dooropen", f"{between} looks open", {}
+
+
+def _through_gap(pose: Pose, gap: DoorGap, shrink: float, max_range: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where each laser beam from ``pose`` crosses the door line of ``gap`` (its opening
+    shrunk by ``shrink`` of its width at each end): the range ``t`` (m) to the line, which
+    beams pass through the opening within ``max_range``, and the beams' directions."""
+    (ax, ay), (bx, by) = gap.endpoints
+    ax, ay, bx, by = (ax + (bx - ax) * shrink, ay + (by - ay) * shrink,
+                      bx - (bx - ax) * shrink, by - (by - ay) * shrink)
+    ang = LASER_ANGLES + pose.theta
+    dx, dy = np.cos(ang), np.sin(ang)
+    sx, sy = bx - ax, by - ay
+    qx, qy = ax - pose.x, ay - pose.y
+    den = dx * sy - dy * sx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qx * sy - qy * sx) / den
+        u = (qx * dy - qy * dx) / den
+    through = (np.abs(den) > 1e-9) & (t > 0.05) & (t < max_range) & (u >= 0.0) & (u <= 1.0)
+    return t, through, dx, dy
