@@ -108,6 +108,65 @@ def cut_window(grid_map, hit, seen, i0, j0, time, memory, laser_memory, map_occ,
 
 
 @njit(cache=True, nogil=True)
+def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_memory, live,
+                     map_occ, sensor, occ):  # pragma: no cover - compiled
+    """:func:`cut_window` with the sonar marks too: a cell whose ``until`` is later than
+    ``live`` (the time plus a tolerance) is a sensor cell. One pass instead of a cut, a
+    comparison and two unions in NumPy."""
+    n = occ.shape[0]
+    gn, gm = grid_map.shape
+    for a in range(n):
+        i = i0 + a
+        for b in range(n):
+            j = j0 + b
+            if 0 <= i < gn and 0 <= j < gm:
+                mo = grid_map[i, j]
+                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory or \
+                    until[i, j] > live
+            else:
+                mo = True
+                so = False
+            map_occ[a, b] = mo
+            sensor[a, b] = so
+            occ[a, b] = mo or so
+
+
+@njit(cache=True, nogil=True)
+def near_square_d2(grid_map, hit, seen, until, i0, j0, n, time, memory, laser_memory, live,
+                   which, cx0, cy0, res, x, y):  # pragma: no cover - compiled
+    """:func:`nearest_square_d2` of a layer of the ``(n, n)`` window at ``(i0, j0)`` that
+    :func:`cut_window_sonar` would cut, without cutting it: ``which`` 0 all, 1 map, 2
+    sensor; the window's cell ``(0, 0)`` is world lattice cell ``(cx0, cy0)``."""
+    gn, gm = grid_map.shape
+    h = 0.5 * res
+    best = np.inf
+    for a in range(n):
+        i = i0 + a
+        for b in range(n):
+            j = j0 + b
+            if 0 <= i < gn and 0 <= j < gm:
+                mo = grid_map[i, j]
+                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory or \
+                    until[i, j] > live
+            else:
+                mo = True
+                so = False
+            if which == 0:
+                on = mo or so
+            elif which == 1:
+                on = mo
+            else:
+                on = so
+            if on:
+                dx = max(abs((cx0 + a) * res - x) - h, 0.0)
+                dy = max(abs((cy0 + b) * res - y) - h, 0.0)
+                d2 = dx * dx + dy * dy
+                if d2 < best:
+                    best = d2
+    return best
+
+
+@njit(cache=True, nogil=True)
 def nearest_square_d2(layer, cx0, cy0, res, x, y):  # pragma: no cover - compiled
     """The least squared distance (m^2) from ``(x, y)`` to the square of a ``True`` cell of
     ``layer``, a window whose cell ``(0, 0)`` is world lattice cell ``(cx0, cy0)``, as

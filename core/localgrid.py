@@ -49,6 +49,9 @@ from core.sonarmodel import SonarLayer, sonar_arcs
 from core.world import World
 
 _EPS = 1e-9
+_LAYERS = {"all": 0, "map": 1, "sensor": 2}
+"""The layers of :meth:`LocalGrid.occupied_near` as :func:`core.gridkernels.near_square_d2`
+numbers them."""
 _BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
                                        -108.0, -144.0, 180.0, 144.0, 108.0]))
 
@@ -471,8 +474,18 @@ class LocalGrid:
         """
         res = self.config.resolution
         k = int(math.ceil(radius / res)) + 1
-        win = self._cut_window(self._index(x), self._index(y), 2 * k + 1, self.time)
-        return win.circle_occupied(x, y, radius, which)
+        n = 2 * k + 1
+        layer = _LAYERS.get(which)
+        if layer is None:
+            raise ValueError(f"which must be 'all', 'map' or 'sensor', got {which!r}")
+        # the window's circle_occupied, computed on the lattice without cutting the window
+        i0, j0 = self._index(x) - n // 2, self._index(y) - n // 2
+        t, cfg = self.time, self.config
+        d2 = gk.near_square_d2(self._map, self._hit, self._seen, self._sonar.until, i0, j0, n,
+                               float(t), cfg.memory_s - _EPS, cfg.laser_memory_s - _EPS,
+                               t + _EPS, layer, i0 - self._pad, j0 - self._pad, res, float(x),
+                               float(y))
+        return math.sqrt(d2) <= radius
 
     def window(self, centre: tuple[float, float], time: float) -> Window:
         """Cut the window of ``config.cells`` cells a side around the cell holding ``centre``.
@@ -492,26 +505,13 @@ class LocalGrid:
         res = self.config.resolution
         i0, j0 = ci - n // 2, cj - n // 2
         map_occ, sensor, occ = np.empty((3, n, n), dtype=bool)
-        gk.cut_window(self._map, self._hit, self._seen, i0, j0, float(time),
-                      self.config.memory_s - _EPS, self.config.laser_memory_s - _EPS,
-                      map_occ, sensor, occ)
-        sonar = _cut(self._sonar.until, i0, j0, n, -np.inf) > time + _EPS
-        sensor |= sonar
-        occ |= sonar
+        gk.cut_window_sonar(self._map, self._hit, self._seen, self._sonar.until, i0, j0,
+                            float(time), self.config.memory_s - _EPS,
+                            self.config.laser_memory_s - _EPS, time + _EPS, map_occ, sensor,
+                            occ)
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)
         return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,
                       origin=((i0 - self._pad - 0.5) * res, (j0 - self._pad - 0.5) * res),
                       resolution=res, cell0=(i0 - self._pad, j0 - self._pad), time=time)
 
-
-def _cut(a: np.ndarray, i0: int, j0: int, n: int, fill) -> np.ndarray:
-    """``a[i0:i0+n, j0:j0+n]`` as a new array, ``fill`` where it leaves ``a``."""
-    if 0 <= i0 and 0 <= j0 and i0 + n <= a.shape[0] and j0 + n <= a.shape[1]:
-        return a[i0:i0 + n, j0:j0 + n].copy()
-    out = np.full((n, n), fill, dtype=a.dtype)
-    si0, sj0 = max(i0, 0), max(j0, 0)
-    si1, sj1 = min(i0 + n, a.shape[0]), min(j0 + n, a.shape[1])
-    if si0 < si1 and sj0 < sj1:
-        out[si0 - i0:si1 - i0, sj0 - j0:sj1 - j0] = a[si0:si1, sj0:sj1]
-    return out

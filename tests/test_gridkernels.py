@@ -118,6 +118,41 @@ def test_window_cut_and_nearest_obstacle_agree_with_the_numpy_code():
     assert layers_differ > 0
 
 
+def test_occupied_near_is_the_circle_test_of_the_window_cut_around_the_point():
+    grid = LocalGrid(WORLD, GridConfig(size_m=4.0))
+    rng = np.random.default_rng(8)
+    answers = set()
+    for k, (_, pose) in enumerate(poses(20, 9)):
+        t = 0.2 * k
+        grid.add_laser(scan(pose), pose, t)
+        grid.add_points(rng.uniform(0.0, 8.0, (5, 2)), t)
+        marks = rng.integers(0, grid._sonar.until.shape, (40, 2))
+        grid._sonar.until[marks[:, 0], marks[:, 1]] = t + rng.uniform(-0.3, 0.3, 40)
+        grid.time = t
+        for _ in range(5):
+            x, y = float(rng.uniform(-0.5, 8.5)), float(rng.uniform(-0.5, 6.5))
+            radius = float(rng.uniform(0.1, 0.6))
+            n = 2 * (int(math.ceil(radius / grid.config.resolution)) + 1) + 1
+            win = grid._cut_window(grid._index(x), grid._index(y), n, grid.time)
+            for which in ("all", "map", "sensor"):
+                expected = win.circle_occupied(x, y, radius, which)
+                assert grid.occupied_near(x, y, radius, which) == expected
+                answers.add((which, expected))
+    assert len(answers) == 6
+
+
+def test_window_cut_holds_the_live_sonar_marks_as_sensor_cells():
+    grid = LocalGrid(WORLD, GridConfig(size_m=2.0))
+    i, j = grid._index(4.0), grid._index(3.0)
+    grid._sonar.until[i, j] = 1.0             # live until t = 1 s
+    grid._sonar.until[i + 1, j] = 0.5         # faded at t = 0.7 s
+    win = grid.window((4.0, 3.0), 0.7)
+    a, b = i - grid._pad - win.cell0[0], j - grid._pad - win.cell0[1]
+    assert win.sensor_occ[a, b] and win.occ[a, b] and not win.map_occ[a, b]
+    assert not win.sensor_occ[a + 1, b]
+    assert int(win.sensor_occ.sum()) == 1
+
+
 def numpy_line_free(cost, a, b, zero):
     n, m = cost.shape
     k = int(math.ceil(2.0 * math.hypot(b[0] - a[0], b[1] - a[1]))) + 1
