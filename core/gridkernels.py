@@ -112,23 +112,55 @@ def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_mem
                      map_occ, sensor, occ):  # pragma: no cover - compiled
     """:func:`cut_window` with the sonar marks too: a cell whose ``until`` is later than
     ``live`` (the time plus a tolerance) is a sensor cell. One pass instead of a cut, a
-    comparison and two unions in NumPy."""
+    comparison and two unions in NumPy; the inner loops run over contiguous rows without
+    branches (vectorised)."""
     n = occ.shape[0]
     gn, gm = grid_map.shape
+    b0 = min(max(-j0, 0), n)
+    b1 = max(min(gm - j0, n), b0)
     for a in range(n):
         i = i0 + a
-        for b in range(n):
-            j = j0 + b
-            if 0 <= i < gn and 0 <= j < gm:
-                mo = grid_map[i, j]
-                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory or \
-                    until[i, j] > live
-            else:
-                mo = True
-                so = False
-            map_occ[a, b] = mo
-            sensor[a, b] = so
-            occ[a, b] = mo or so
+        mo_row, so_row, oc_row = map_occ[a], sensor[a], occ[a]
+        if i < 0 or i >= gn:
+            lo, hi = n, n
+        else:
+            lo, hi = b0, b1
+        for b in range(lo):
+            mo_row[b] = True
+            so_row[b] = False
+            oc_row[b] = True
+        for b in range(max(hi, lo), n):
+            mo_row[b] = True
+            so_row[b] = False
+            oc_row[b] = True
+        if lo >= hi:
+            continue
+        if lo == 0 and hi == n:        # the whole row inside (the usual case)
+            m_in = grid_map[i, j0:j0 + n]
+            h_in = hit[i, j0:j0 + n]
+            s_in = seen[i, j0:j0 + n]
+            u_in = until[i, j0:j0 + n]
+            for b in range(n):
+                mo = m_in[b]
+                so = ((time - h_in[b]) < memory) | ((time - s_in[b]) < laser_memory) | \
+                    (u_in[b] > live)
+                mo_row[b] = mo
+                so_row[b] = so
+                oc_row[b] = mo | so
+            continue
+        k = hi - lo
+        m_in = grid_map[i, j0 + lo:j0 + hi]
+        h_in = hit[i, j0 + lo:j0 + hi]
+        s_in = seen[i, j0 + lo:j0 + hi]
+        u_in = until[i, j0 + lo:j0 + hi]
+        mo_out, so_out, oc_out = mo_row[lo:hi], so_row[lo:hi], oc_row[lo:hi]
+        for b in range(k):
+            mo = m_in[b]
+            so = ((time - h_in[b]) < memory) | ((time - s_in[b]) < laser_memory) | \
+                (u_in[b] > live)
+            mo_out[b] = mo
+            so_out[b] = so
+            oc_out[b] = mo | so
 
 
 @njit(cache=True, nogil=True)

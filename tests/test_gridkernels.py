@@ -141,6 +141,35 @@ def test_occupied_near_is_the_circle_test_of_the_window_cut_around_the_point():
     assert len(answers) == 6
 
 
+def numpy_cut(grid: LocalGrid, i0: int, j0: int, n: int, time: float):
+    """The window's layers as NumPy cut them: outside the lattice map cells, no sensor."""
+    cfg = grid.config
+    sensor = ((time - grid._hit) < cfg.memory_s - 1e-9) | \
+        ((time - grid._seen) < cfg.laser_memory_s - 1e-9) | (grid._sonar.until > time + 1e-9)
+    big_map = np.pad(grid._map, n, constant_values=True)
+    big_sensor = np.pad(sensor, n, constant_values=False)
+    cut = (slice(i0 + n, i0 + 2 * n), slice(j0 + n, j0 + 2 * n))
+    return big_map[cut], big_sensor[cut]
+
+
+def test_window_cut_agrees_with_numpy_inside_and_across_the_lattice_border():
+    grid = LocalGrid(WORLD, GridConfig(size_m=4.0))
+    rng = np.random.default_rng(12)
+    for k, (_, pose) in enumerate(poses(12, 13)):
+        t = 0.2 * k
+        grid.add_laser(scan(pose), pose, t)
+        marks = rng.integers(0, grid._sonar.until.shape, (60, 2))
+        grid._sonar.until[marks[:, 0], marks[:, 1]] = t + rng.uniform(-0.3, 0.3, 60)
+        for _ in range(4):
+            x, y = float(rng.uniform(-4.0, 12.0)), float(rng.uniform(-4.0, 10.0))
+            win = grid.window((x, y), t)
+            i0, j0 = win.cell0[0] + grid._pad, win.cell0[1] + grid._pad
+            map_occ, sensor = numpy_cut(grid, i0, j0, win.shape[0], t)
+            assert np.array_equal(win.map_occ, map_occ)
+            assert np.array_equal(win.sensor_occ, sensor)
+            assert np.array_equal(win.occ, map_occ | sensor)
+
+
 def test_window_cut_holds_the_live_sonar_marks_as_sensor_cells():
     grid = LocalGrid(WORLD, GridConfig(size_m=2.0))
     i, j = grid._index(4.0), grid._index(3.0)
