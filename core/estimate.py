@@ -92,6 +92,7 @@ class Estimate:
         self._emit = emit
         self.correction = IDENTITY
         self.odometry = IDENTITY
+        self._pose_of = (None, None, IDENTITY)   # (correction, odometry, their composition)
         self.started = False
         self.localized_once = False
         self.since_fix_m = 0.0            # driven since the last fix (m)
@@ -122,7 +123,15 @@ class Estimate:
 
     @property
     def pose(self) -> Pose:
-        return compose(self.correction, self.odometry)
+        # asked for several times a cycle: composed again only when either part was replaced
+        # (poses are frozen, so the same two objects give the same pose)
+        c, o = self.correction, self.odometry
+        key = self._pose_of
+        if key[0] is c and key[1] is o:
+            return key[2]
+        pose = compose(c, o)
+        self._pose_of = (c, o, pose)
+        return pose
 
     def at(self, odometry: Pose) -> Pose:
         """The estimate at the time the odometry read ``odometry``."""

@@ -141,22 +141,21 @@ def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # prag
     for p in range(W):
         half[p] = np.inf
         half[N - W + p] = np.inf
+    hmin = np.inf                                   # the frame's cells are all inf
+    hmax = 0.0
     for i in range(n):
         row = (i + 1) * W
         half[row] = np.inf
         half[row + W - 1] = np.inf
         for j in range(m):
-            half[row + j + 1] = 0.5 + 0.5 * cost[i, j]
+            h = 0.5 + 0.5 * cost[i, j]
+            half[row + j + 1] = h
             dd[row + j + 1] = np.inf
-    pred[:, :] = -9999
-    hmin = np.inf
-    hmax = 0.0
-    for p in range(N):
-        h = half[p]
-        if h < hmin:
-            hmin = h
-        if h > hmax and h < np.inf:
-            hmax = h
+            pred[i, j] = -9999
+            if h < hmin:
+                hmin = h
+            if h > hmax and h < np.inf:
+                hmax = h
     off = np.empty(8, dtype=np.int64)               # the OFFSETS in the framed grid
     for d in range(8):
         off[d] = _DI[d] * W + _DJ[d]

@@ -35,12 +35,13 @@ def mark_points(px, py, res, pad, seen, time):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def laser_scan(ranges, ok, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear_range,
+def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear_range,
                max_range, steps, res, pad, seen, time):  # pragma: no cover - compiled
     """Insert one scan into ``seen``, as :meth:`core.localgrid.LocalGrid.add_laser` does.
 
-    ``ok`` marks the returns (finite, ``0 < r < max_range``), ``rx, ry`` the cosines and sines
-    of their beam angles (robot frame); ``bc, bs`` those of every other beam's world angle.
+    The returns are the finite ranges ``0 < r < max_range``; ``rx, ry`` are the cosines and
+    sines of every beam's angle (robot frame), ``bc, bs`` those of every other beam's world
+    angle.
     The robot is at ``(x, y)`` heading ``(c0, s0)``. First the cells every other beam passes
     (``steps`` along it, up to its reach) forget their returns, then the returns are marked.
     """
@@ -68,14 +69,12 @@ def laser_scan(ranges, ok, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, c
             j = math.floor((oy + sb * d) / res + 0.5) + pad
             if 0 <= i < n and 0 <= j < m:
                 seen[i, j] = -np.inf
-    k = 0
     for b in range(ranges.shape[0]):
-        if not ok[b]:
-            continue
         r = ranges[b]
-        px = offset + r * rx[k]
-        py = r * ry[k]
-        k += 1
+        if not (math.isfinite(r) and r < max_range and r > 0):
+            continue
+        px = offset + r * rx[b]
+        py = r * ry[b]
         wx = x + c0 * px - s0 * py
         wy = y + s0 * px + c0 * py
         i = math.floor(wx / res + 0.5) + pad
@@ -85,35 +84,13 @@ def laser_scan(ranges, ok, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, c
 
 
 @njit(cache=True, nogil=True)
-def cut_window(grid_map, hit, seen, i0, j0, time, memory, laser_memory, map_occ, sensor,
-               occ):  # pragma: no cover - compiled
-    """The ``(n, n)`` window at ``(i0, j0)`` of the grid: ``map_occ``, ``sensor`` (a hit
-    younger than ``memory`` or a laser return younger than ``laser_memory``) and their union
-    ``occ``. Outside the grid nothing is occupied."""
-    n = occ.shape[0]
-    gn, gm = grid_map.shape
-    for a in range(n):
-        i = i0 + a
-        for b in range(n):
-            j = j0 + b
-            if 0 <= i < gn and 0 <= j < gm:
-                mo = grid_map[i, j]
-                so = (time - hit[i, j]) < memory or (time - seen[i, j]) < laser_memory
-            else:
-                mo = True
-                so = False
-            map_occ[a, b] = mo
-            sensor[a, b] = so
-            occ[a, b] = mo or so
-
-
-@njit(cache=True, nogil=True)
 def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_memory, live,
                      map_occ, sensor, occ):  # pragma: no cover - compiled
-    """:func:`cut_window` with the sonar marks too: a cell whose ``until`` is later than
-    ``live`` (the time plus a tolerance) is a sensor cell. One pass instead of a cut, a
-    comparison and two unions in NumPy; the inner loops run over contiguous rows without
-    branches (vectorised)."""
+    """The ``(n, n)`` window at ``(i0, j0)`` of the grid: ``map_occ``, ``sensor`` (a hit
+    younger than ``memory``, a laser return younger than ``laser_memory`` or a sonar mark
+    whose ``until`` is later than ``live``, the time plus a tolerance) and their union
+    ``occ``. Outside the grid nothing is sensed and everything is map. The inner loops run
+    over contiguous rows without branches (vectorised)."""
     n = occ.shape[0]
     gn, gm = grid_map.shape
     b0 = min(max(-j0, 0), n)

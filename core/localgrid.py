@@ -49,6 +49,9 @@ from core.sonarmodel import SonarLayer, sonar_arcs
 from core.world import World
 
 _EPS = 1e-9
+_BEAM_COS, _BEAM_SIN = np.cos(LASER_ANGLES), np.sin(LASER_ANGLES)
+_BEAM_COS.setflags(write=False)
+_BEAM_SIN.setflags(write=False)
 _LAYERS = {"all": 0, "map": 1, "sensor": 2}
 """The layers of :meth:`LocalGrid.occupied_near` as :func:`core.gridkernels.near_square_d2`
 numbers them."""
@@ -414,10 +417,9 @@ class LocalGrid:
         if r.shape != LASER_ANGLES.shape:
             raise ValueError(f"laser: expected {LASER_ANGLES.size} ranges, got shape {r.shape}")
         # the loops are compiled (core.gridkernels); the trigonometry is NumPy's, as before
-        ok = np.isfinite(r) & (r < cfg.laser_max_range) & (r > 0)
-        ret = LASER_ANGLES[ok]
+        # (the beams' own angles: computed once, NumPy's cosines element by element)
         ang = pose.theta + LASER_ANGLES[::2]
-        gk.laser_scan(r, ok, np.cos(ret), np.sin(ret), np.cos(ang), np.sin(ang), pose.x, pose.y,
+        gk.laser_scan(r, _BEAM_COS, _BEAM_SIN, np.cos(ang), np.sin(ang), pose.x, pose.y,
                       math.cos(pose.theta), math.sin(pose.theta), cfg.laser_offset,
                       cfg.laser_clear_margin, cfg.laser_clear_range, cfg.laser_max_range,
                       self._laser_steps, cfg.resolution, self._pad, self._seen, float(time))
