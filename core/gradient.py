@@ -123,7 +123,7 @@ class GradientPlanner:
         """(cost, same) of a window; reused when cells and occupancy are unchanged."""
         c = self._cache
         if c is not None and c[0] == win.cell0 and c[1].shape == win.occ.shape and \
-                np.array_equal(c[1], win.occ):
+                c[1].tobytes() == win.occ.tobytes():    # np.array_equal, faster for bools
             return c[2], True
         cost = None
         if c is not None:      # the last window's cost, redone only near what changed
