@@ -131,13 +131,50 @@ def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # prag
     neighbours at the same distance both gave the cell its distance: SciPy's choice between
     them depends on its heap. ``nodes`` and ``nxt`` are work arrays of at least
     ``8 * n * m + 1`` int64 (the entries of the buckets' lists). Returns the number of tied
-    cells. The scan runs on the framed grid (no bounds tests).
+    cells. The scan runs on the framed grid (no bounds tests). :func:`wave_start` and
+    :func:`wave_run` to the end, with ``dd`` as both the costs and the field.
+    """
+    n, m = cost.shape
+    N = (n + 2) * (m + 2)
+    half = np.empty(N)
+    state = np.zeros(N, dtype=np.uint8)
+    ppred = np.empty(N, dtype=np.int64)
+    ptie = np.empty(N, dtype=np.bool_)
+    order = np.empty(N, dtype=np.int64)
+    head = np.empty(64, dtype=np.int64)
+    ist = np.zeros(WAVE_STATE, dtype=np.int64)
+    fst = np.zeros(2)
+    wave_start(cost, gi, gj, step_res, limit, half, dd, dd, False, state, pred, head, nodes,
+               nxt, ist, fst)
+    if ist[6] > head.shape[0]:               # more buckets than the first guess
+        head = np.empty(ist[6], dtype=np.int64)
+        wave_start(cost, gi, gj, step_res, limit, half, dd, dd, False, state, pred, head,
+                   nodes, nxt, ist, fst)
+    wave_run(half, dd, dd, state, pred, tie, head, nodes, nxt, ppred, ptie, order, ist, fst,
+             step_res, m, -1)
+    return ist[2]
+
+
+WAVE_STATE = 9
+"""Size of a resumable wavefront's integer state (:func:`wave_start`): free entry, pending
+entries, ties, bucket, scanned cells, cells converted, buckets, source, current entry."""
+
+
+@njit(cache=True, nogil=True)
+def wave_start(cost, gi, gj, step_res, limit, half, dd, fld, separate, state, pred, head,
+               nodes, nxt, ist, fst):  # pragma: no cover - compiled
+    """Set up a resumable wavefront from cell ``(gi, gj)`` (see :func:`wavefront`).
+
+    ``half``, ``dd`` (costs as found so far), ``fld`` (the costs of the scanned cells,
+    ``inf`` elsewhere; ``separate`` False when it is ``dd`` itself) and ``state`` are
+    ``(n + 2) * (m + 2)`` arrays of the framed grid; ``head`` holds the buckets' lists
+    (``ist[6]`` of them: when it is shorter nothing is set up and the caller hands a longer
+    one); ``ist`` and ``fst`` (inverse bucket width, limit) keep the scan's state for
+    :func:`wave_run`.
     """
     n, m = cost.shape
     W = m + 2
     N = (n + 2) * W
-    half = np.empty(N)
-    state = np.zeros(N, dtype=np.uint8)             # 1: scanned
     for p in range(W):
         half[p] = np.inf
         half[N - W + p] = np.inf
@@ -156,9 +193,6 @@ def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # prag
                 hmin = h
             if h > hmax and h < np.inf:
                 hmax = h
-    off = np.empty(8, dtype=np.int64)               # the OFFSETS in the framed grid
-    for d in range(8):
-        off[d] = _DI[d] * W + _DJ[d]
     smin = step_res[0]
     smax = step_res[0]
     for d in range(8):
@@ -174,25 +208,58 @@ def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # prag
     nb = 1
     while nb < need:
         nb *= 2
-    mask = nb - 1
-    head = np.full(nb, -1, dtype=np.int64)
+    ist[6] = nb
+    if nb > head.shape[0]:
+        return
+    if separate:
+        for p in range(N):
+            fld[p] = np.inf
+    for p in range(N):
+        state[p] = 0
+    for p in range(nb):
+        head[p] = -1
     src = (gi + 1) * W + gj + 1
     dd[src] = 0.0
-    ppred = np.empty(N, dtype=np.int64)          # read only once offered
-    ptie = np.empty(N, dtype=np.bool_)
-    order = np.empty(N, dtype=np.int64)          # the scanned cells but the source
-    scans = 0
     nodes[0] = src
     nxt[0] = -1
     head[0] = 0
-    free = 1
-    pending = 1
-    ties = 0
-    k = 0
-    while pending > 0:
-        slot = k & mask
-        e = head[slot]
-        head[slot] = -1
+    ist[0] = 1        # free entry
+    ist[1] = 1        # pending entries
+    ist[2] = 0        # ties
+    ist[3] = 0        # bucket
+    ist[4] = 0        # scanned cells (but the source)
+    ist[5] = 0        # of them converted to pred, tie
+    ist[7] = src
+    ist[8] = -1       # the entry the scan stopped at (-1: at a bucket's start)
+    fst[0] = inv
+    fst[1] = limit
+
+
+@njit(cache=True, nogil=True)
+def wave_run(half, dd, fld, state, pred, tie, head, nodes, nxt, ppred, ptie, order, ist, fst,
+             step_res, m, stop):  # pragma: no cover - compiled
+    """Go on with the wavefront of :func:`wave_start` until the framed cell ``stop`` is
+    scanned (``-1``: to the end); the scanned cells' predecessors and ties are then in
+    ``pred`` and ``tie``. Returns True when the scan is complete.
+
+    The cells are scanned in the order of an uninterrupted scan, so the costs, predecessors
+    and ties are the same whenever it stops and goes on (a scanned cell's are final).
+    """
+    W = m + 2
+    off = np.empty(8, dtype=np.int64)               # the OFFSETS in the framed grid
+    for d in range(8):
+        off[d] = _DI[d] * W + _DJ[d]
+    free, pending, ties, k, scans = ist[0], ist[1], ist[2], ist[3], ist[4]
+    src = ist[7]
+    inv, limit = fst[0], fst[1]
+    mask = ist[6] - 1
+    e = ist[8]
+    stopped = stop >= 0 and state[stop] == 1        # scanned already
+    while pending > 0 and not stopped:
+        if e < 0:                                   # a new bucket
+            slot = k & mask
+            e = head[slot]
+            head[slot] = -1
         while e >= 0:
             pending -= 1
             u = nodes[e]
@@ -200,51 +267,58 @@ def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # prag
             if state[u] == 1:
                 continue
             state[u] = 1
+            du = dd[u]
+            fld[u] = du
             if u != src:
                 order[scans] = u
                 scans += 1
                 if ptie[u]:
                     ties += 1
-            du = dd[u]
             hu = half[u]
-            if not hu < np.inf:
-                continue
-            for d in range(8):
-                v = u + off[d]
-                if state[v] == 1:
-                    continue
-                nv = du + (hu + half[v]) * step_res[d]
-                if not (nv <= limit and nv < np.inf):
-                    continue
-                dv = dd[v]
-                if nv < dv:
-                    dd[v] = nv
-                    ppred[v] = u
-                    ptie[v] = False
-                    s = int(nv * inv) & mask
-                    nodes[free] = v
-                    nxt[free] = head[s]
-                    head[s] = free
-                    free += 1
-                    pending += 1
-                elif nv == dv:
-                    # SciPy keeps the first offer of the final distance in the order of its
-                    # scan, which is by increasing distance: the nearest neighbour's
-                    kept = dd[ppred[v]]
-                    if du < kept:
+            if hu < np.inf:
+                for d in range(8):
+                    v = u + off[d]
+                    if state[v] == 1:
+                        continue
+                    nv = du + (hu + half[v]) * step_res[d]
+                    if not (nv <= limit and nv < np.inf):
+                        continue
+                    dv = dd[v]
+                    if nv < dv:
+                        dd[v] = nv
                         ppred[v] = u
                         ptie[v] = False
-                    elif du == kept:
-                        ptie[v] = True
-        k += 1
-    for e in range(scans):
-        p = order[e]
-        q = ppred[p]
-        qi = q // W - 1
+                        s = int(nv * inv) & mask
+                        nodes[free] = v
+                        nxt[free] = head[s]
+                        head[s] = free
+                        free += 1
+                        pending += 1
+                    elif nv == dv:
+                        # SciPy keeps the first offer of the final distance in the order of
+                        # its scan, which is by increasing distance: the nearest neighbour's
+                        kept = dd[ppred[v]]
+                        if du < kept:
+                            ppred[v] = u
+                            ptie[v] = False
+                        elif du == kept:
+                            ptie[v] = True
+            if u == stop:
+                stopped = True
+                break
+        if e < 0:
+            k += 1
+    done = pending <= 0
+    for q in range(ist[5], scans):
+        p = order[q]
+        r = ppred[p]
+        ri = r // W - 1
         pi = p // W - 1
-        pred[pi, p - (pi + 1) * W - 1] = qi * m + (q - (qi + 1) * W - 1)
+        pred[pi, p - (pi + 1) * W - 1] = ri * m + (r - (ri + 1) * W - 1)
         tie[pi, p - (pi + 1) * W - 1] = ptie[p]
-    return ties
+    ist[0], ist[1], ist[2], ist[3], ist[4], ist[5], ist[8] = free, pending, ties, k, scans, \
+        scans, e
+    return done
 
 
 @njit(cache=True, nogil=True)

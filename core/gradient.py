@@ -70,9 +70,8 @@ class GradientResult:
         the goal cell; empty without a path. What the thesis' figures draw.
     window : Window
         The window planned on.
-    field : np.ndarray
-        The navigation function over the window (read-only), exact up to ``field_limit``;
-        cells costlier than that read ``inf``.
+    wave : Wavefront
+        The navigation function's wavefront (lazy: scanned as far as the answer needed).
     cost : np.ndarray
         The intrinsic cost over the window (read-only).
     """
@@ -89,8 +88,16 @@ class GradientResult:
     field_limit: float
     path: np.ndarray = dataclasses.field(repr=False)
     window: Window = dataclasses.field(repr=False)
-    field: np.ndarray = dataclasses.field(repr=False)
+    wave: Wavefront = dataclasses.field(repr=False)
     cost: np.ndarray = dataclasses.field(repr=False)
+
+    @property
+    def field(self) -> np.ndarray:
+        """The navigation function over the window (read-only), exact up to
+        ``field_limit``; cells costlier than that read ``inf`` (the wavefront is completed
+        on the first reading)."""
+        self.wave.complete()
+        return self.wave.field
 
 
 class GradientPlanner:
@@ -98,9 +105,12 @@ class GradientPlanner:
 
     Keeps the last navigation function and reuses it while the window (its cells and its
     occupancy) and the goal cell stay the same, and bounds the next wavefront by the last cost
-    at the robot (checked: the answer is the unbounded one). The only history that changes an
-    answer is the commitment to last cycle's way (``GradientConfig.commitment``; 0: every
-    answer depends on its arguments alone). Same calls, same answers, bit for bit.
+    at the robot (checked: the answer is the unbounded one). The wavefront is scanned only as
+    far as the robot's cell (and last cycle's way's end): what the answer reads, the same
+    values as the whole bounded field's (:class:`core.wavefront.Wavefront`, ``lazy``). The
+    only history that changes an answer is the commitment to last cycle's way
+    (``GradientConfig.commitment``; 0: every answer depends on its arguments alone). Same
+    calls, same answers, bit for bit.
 
     Examples
     --------
@@ -212,8 +222,10 @@ class GradientPlanner:
         def enough(f, lim):
             return lim == math.inf or (math.isfinite(f[ri, rj]) and f[ri, rj] + 2 * step <= lim)
 
-        reused = same and self._cache[3] == goal_cell and enough(self._cache[4].field,
-                                                                 self._cache[5])
+        reused = same and self._cache[3] == goal_cell
+        if reused:
+            self._cache[4].settle(ri, rj)      # a window handed in may hold the robot elsewhere
+            reused = enough(self._cache[4].field, self._cache[5])
         if reused:
             wave, limit = self._cache[4], self._cache[5]
         else:
@@ -221,10 +233,13 @@ class GradientPlanner:
             if self._hint is not None and self._hint[0] == goal_key and \
                     math.isfinite(self._hint[1]):
                 limit = 1.25 * self._hint[1] + 1.0 + 2 * step
-            wave = Wavefront(cost, goal_cell, win.resolution, limit)
+            # lazy: scanned as far as the robot's cell (the way from it lies inside that)
+            wave = Wavefront(cost, goal_cell, win.resolution, limit, lazy=True)
+            wave.settle(ri, rj)
             if not enough(wave.field, limit):
                 limit = math.inf
-                wave = Wavefront(cost, goal_cell, win.resolution, limit)
+                wave = Wavefront(cost, goal_cell, win.resolution, limit, lazy=True)
+                wave.settle(ri, rj)
         fld = wave.field
         self._cache = (win.cell0, win.occ, cost, goal_cell, wave, limit)
         self._hint = (goal_key, float(fld[ri, rj]))
@@ -244,7 +259,7 @@ class GradientPlanner:
         def result(cmd, direction=None):
             return GradientResult(cmd, exists, at_robot if exists else math.inf, direction,
                                   clearance, goal_used, clipped, blocked, reused,
-                                  limit, path, win, fld, cost)
+                                  limit, path, win, wave, cost)
 
         if not exists:
             return result(STOP)
@@ -267,6 +282,7 @@ class GradientPlanner:
                     tu, tv = (gu, gv) if k == cells.shape[0] - 1 else ahead[k]
                     direction = math.atan2(tv - rv, tu - ru)
             if direction is None:
+                wave.complete()                # the cells around the robot, all of them
                 dv = descent_direction(fld, ru, rv)
                 if dv is None:
                     return result(STOP)
@@ -288,6 +304,9 @@ class GradientPlanner:
             # the way's point nearest the robot, and whether the way on from it is still free
             # and ends on the field; its steps' costs (compiled, core.pathkernels)
             terms = np.empty(kept[1].shape[0])
+            ei, ej = int(kept[1][-1, 0]) - win.cell0[0], int(kept[1][-1, 1]) - win.cell0[1]
+            if 0 <= ei < n and 0 <= ej < m:
+                wave.settle(ei, ej)            # old_way reads the field at the way's end
             k0, d2, free = pk.old_way(kept[1], win.cell0[0], win.cell0[1], float(robot[0]),
                                       float(robot[1]), cost, fld, terms)
             if free:

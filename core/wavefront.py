@@ -29,6 +29,7 @@ from __future__ import annotations
 import functools
 import math
 import threading
+import weakref
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -256,27 +257,37 @@ def navigation_function(cost: np.ndarray, goal_cell: tuple[int, int],
 class Wavefront:
     """The navigation function from a goal cell and the predecessors of its descent.
 
-    Computed by the compiled :func:`core.fieldkernels.wavefront`, bit-identical to Dijkstra's
+    Computed by the compiled :func:`core.fieldkernels.wave_run`, bit-identical to Dijkstra's
     algorithm of ``scipy.sparse.csgraph`` (distances and predecessors) except where two
     neighbours at the same distance offer a cell its distance: which one SciPy keeps depends
     on its Fibonacci heap. Such *tied* cells are rare (symmetric ways); a descent that passes
     one (:meth:`path`) asks SciPy, once, for the predecessors of all of them.
 
+    A ``lazy`` wavefront scans only as far as it is asked (:meth:`settle`, :meth:`path`;
+    :meth:`complete` scans the rest): the cells scanned so far hold their final costs,
+    predecessors and ties, the others read ``inf``. The gradient needs the cost at the robot
+    and the way from it, which lie well inside the bound it sets (:mod:`core.gradient`).
+
     Attributes
     ----------
     field : np.ndarray
         ``(n, m)`` path costs to the goal (m), ``inf`` where there is none within ``limit``
-        (read-only).
+        (read-only; a lazy wavefront's: of the cells scanned so far).
     ties : int
-        How many cells are tied.
+        How many cells are tied (of those scanned so far).
 
     >>> w = Wavefront(np.zeros((4, 3)), (0, 0), 1.0)
     >>> w.path((3, 2)).tolist(), round(float(w.field[3, 2]), 3)
     ([[3, 2], [2, 1], [1, 0], [0, 0]], 3.828)
+    >>> lazy = Wavefront(np.zeros((4, 3)), (0, 0), 1.0, lazy=True)
+    >>> lazy.settle(1, 1); bool(np.isinf(lazy.field[3, 2])), float(lazy.field[1, 1]) > 0
+    (True, True)
+    >>> lazy.complete(); bool(np.array_equal(lazy.field, w.field))
+    True
     """
 
     def __init__(self, cost: np.ndarray, goal_cell: tuple[int, int], resolution: float = 1.0,
-                 limit: float = math.inf) -> None:
+                 limit: float = math.inf, lazy: bool = False) -> None:
         cost = np.ascontiguousarray(cost, dtype=float)
         gi, gj = int(goal_cell[0]), int(goal_cell[1])
         n, m = cost.shape
@@ -284,20 +295,74 @@ class Wavefront:
             raise ValueError(f"goal cell {goal_cell} outside the {n}x{m} grid")
         if not limit >= 0:
             raise ValueError("limit must be >= 0")
-        work = _work(n * m)
         self._args = (cost, gi * m + gj, float(resolution), float(limit))
-        framed = np.empty((n + 2) * (m + 2))       # the kernel's grid has a border
+        self._goal = (gi, gj)
+        self._lazy = bool(lazy)
+        big = (n + 2) * (m + 2)                    # the kernel's grid has a border
+        self._framed = np.empty(big)
         self._pred = np.empty((n, m), dtype=np.int32)
         self._tie = np.empty((n, m), dtype=bool)
-        self.ties = int(fk.wavefront(cost, gi, gj, _step_res(float(resolution)), float(limit),
-                                     framed, self._pred, self._tie, work[0], work[1]))
-        self.field = framed.reshape(n + 2, m + 2)[1:-1, 1:-1]
+        self._ist = np.zeros(fk.WAVE_STATE, dtype=np.int64)
+        self._fst = np.zeros(2)
+        self._steps = _step_res(float(resolution))
+        self._head = np.empty(64, dtype=np.int64)
+        self._done = False
+        self._resolved = False
+        self.field = self._framed.reshape(n + 2, m + 2)[1:-1, 1:-1]
         self.field.setflags(write=False)
-        self._resolved = self.ties == 0
+        self._start(_wave_work(big))
+        if not lazy:
+            self.complete()
+
+    def _start(self, work: _WaveWork) -> None:
+        """Set the scan up on ``work`` (this thread's work arrays, or this wavefront's own)."""
+        cost, _, _, limit = self._args
+        gi, gj = self._goal
+        work.owner = weakref.ref(self)
+        self._work = work
+        dd = work.dd if self._lazy else self._framed
+        args = (cost, gi, gj, self._steps, limit, work.half, dd, self._framed, self._lazy,
+                work.state, self._pred)
+        fk.wave_start(*args, self._head, work.nodes, work.nxt, self._ist, self._fst)
+        if self._ist[6] > self._head.shape[0]:     # more buckets than the first guess
+            self._head = np.empty(int(self._ist[6]), dtype=np.int64)
+            fk.wave_start(*args, self._head, work.nodes, work.nxt, self._ist, self._fst)
+
+    @property
+    def ties(self) -> int:
+        return int(self._ist[2])
+
+    def _run(self, stop: int) -> None:
+        work = self._work
+        if work.owner() is not self:
+            # another wavefront of this thread took the work arrays (or this is another
+            # thread): scan again from the goal on arrays of its own, to the same answers
+            work = _WaveWork(work.size)
+            self._start(work)
+        dd = work.dd if self._lazy else self._framed
+        self._done = bool(fk.wave_run(work.half, dd, self._framed, work.state, self._pred,
+                                      self._tie, self._head, work.nodes, work.nxt, work.ppred,
+                                      work.ptie, work.order, self._ist, self._fst, self._steps,
+                                      self.field.shape[1], stop))
+        if self._done:
+            self._resolved = self.ties == 0
+            work.owner = _nobody
+            self._work = None
+
+    def settle(self, i: int, j: int) -> None:
+        """Scan until cell ``(i, j)`` holds its final cost (or the wavefront is complete)."""
+        if not self._done:
+            self._run((int(i) + 1) * (self.field.shape[1] + 2) + int(j) + 1)
+
+    def complete(self) -> None:
+        """Scan every cell within the limit: the whole field."""
+        if not self._done:
+            self._run(-1)
 
     def resolved_predecessors(self) -> np.ndarray:
         """``(n, m)`` int32 flat index (``i * m + j``) of the next cell towards the goal of
         every cell; negative at the goal and where there is no way (read-only)."""
+        self.complete()
         if not self._resolved:
             cost, source, resolution, limit = self._args
             with _GRAPH_LOCK:                  # the cached graph's weights are shared
@@ -316,6 +381,7 @@ class Wavefront:
         """The cells ``(K, 2)`` of the cheapest way from ``start`` to the goal, both included
         (:func:`descent_path` of the predecessors); just ``[start]`` without a way."""
         n, m = self.field.shape
+        self.settle(start[0], start[1])       # the way on from it is scanned before it
         out = _path_work(max_steps + 1)
         first = int(start[0]) * m + int(start[1])
         k = fk.descend(self._pred.ravel(), self._tie.ravel(), first, max_steps, out)
@@ -343,14 +409,40 @@ def _scratch(name: str, size: int) -> np.ndarray:
     return a
 
 
+class _WaveWork:
+    """The work arrays of a wavefront's scan over a framed grid of ``size`` cells: its
+    costs so far, half costs, states, tentative predecessors and ties, scan order and bucket
+    lists. ``owner`` (a weak reference) is the lazy wavefront that may still go on with them."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.half = np.empty(size)
+        self.dd = np.empty(size)
+        self.state = np.empty(size, dtype=np.uint8)
+        self.ppred = np.empty(size, dtype=np.int64)
+        self.ptie = np.empty(size, dtype=bool)
+        self.order = np.empty(size, dtype=np.int64)
+        self.nodes = np.empty(8 * size + 1, dtype=np.int64)
+        self.nxt = np.empty(8 * size + 1, dtype=np.int64)
+        self.owner = _nobody
+
+
+def _nobody() -> None:
+    return None
+
+
+def _wave_work(size: int) -> _WaveWork:
+    """This thread's wavefront work arrays for a framed grid of ``size`` cells."""
+    works = _SCRATCH.__dict__.setdefault("waves", {})
+    work = works.get(size)
+    if work is None:
+        work = works[size] = _WaveWork(size)
+    return work
+
+
 def _path_work(size: int) -> np.ndarray:
     """This thread's work array for a descent of up to ``size`` cells."""
     return _scratch("path", size)[0]
-
-
-def _work(cells: int) -> np.ndarray:
-    """This thread's work arrays (bucket entries) for a grid of ``cells`` cells."""
-    return _scratch("wave", 8 * cells + 1)
 
 
 @functools.lru_cache(maxsize=8)

@@ -138,3 +138,35 @@ def test_wavefronts_in_threads_at_once_are_each_the_one_alone():
     with ThreadPoolExecutor(4) as pool:
         together = list(pool.map(lambda cg: Wavefront(cg[0], cg[1], RES).field, cases * 8))
     assert all(np.array_equal(f, alone[k % len(cases)]) for k, f in enumerate(together))
+
+
+def test_a_lazy_wavefront_holds_the_whole_ones_values_where_it_has_scanned():
+    """Settled as far as a cell, a lazy wavefront's scanned cells hold the costs,
+    predecessors and ties of the complete one, the others read inf; completed, it is the
+    complete one, bit for bit. Another wavefront started meanwhile (it takes the thread's work
+    arrays) does not change what the first one goes on to find."""
+    partial = 0
+    for rng, occ in occupancies(80, 10):
+        cost = intrinsic_cost(occ, RES, GradientConfig())
+        free = np.argwhere(np.isfinite(cost))
+        if len(free) < 2:
+            continue
+        goal, probe = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
+        limit = float(rng.choice([np.inf, rng.uniform(0.3, 6.0)]))
+        whole = Wavefront(cost, goal, RES, limit)
+        lazy = Wavefront(cost, goal, RES, limit, lazy=True)
+        lazy.settle(*probe)
+        assert lazy.field[probe] == whole.field[probe]
+        seen = np.isfinite(lazy.field)
+        assert np.array_equal(lazy.field[seen], whole.field[seen])
+        assert np.isinf(lazy.field[~seen]).all()
+        partial += int(seen.sum() < np.isfinite(whole.field).sum())
+        if rng.random() < 0.5:
+            Wavefront(cost.T.copy(), goal[::-1], RES, lazy=True).settle(*probe[::-1])
+        assert np.array_equal(lazy.path(probe), whole.path(probe))
+        lazy.complete()
+        assert np.array_equal(lazy.field, whole.field)
+        way = np.isfinite(whole.field)
+        assert np.array_equal(lazy.resolved_predecessors()[way], whole.resolved_predecessors()[way])
+        assert lazy.ties == whole.ties
+    assert partial > 20

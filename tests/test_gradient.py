@@ -14,6 +14,7 @@ from core.gradient import GradientConfig, GradientPlanner
 from core.localgrid import GridConfig, LocalGrid, Window
 from core.steering import clearance_speed, heading_command
 from core.wavefront import (
+    Wavefront,
     cost_from_distance,
     descent_direction,
     intrinsic_cost,
@@ -438,3 +439,22 @@ def test_same_inputs_give_the_same_outputs():
         poses, _ = drive(grid, Pose(1.5, 3.1, 0.3), (6.5, 2.9), 60, laser_segs=box_segments())
         runs.append([p.as_tuple() for p in poses])
     assert runs[0] == runs[1]
+
+
+def test_the_results_field_is_the_whole_bounded_wavefront_though_the_planner_scans_less():
+    """The planner scans the wavefront only as far as the robot's cell; the field a result
+    hands out is nevertheless the whole one up to its limit, bit for bit."""
+    occ = wall_with_gap(26, 35)
+    pl = GradientPlanner()
+    pose, goal = Pose(1.5, 3.0, 0.0), (4.5, 3.0)
+    first = pl.update(window_of(occ), pose, goal)
+    scanned = int(np.isfinite(first.wave.field).sum())
+    moved = pl.update(window_of(occ[::-1].copy()), Pose(1.6, 3.05, 0.0), goal)  # bounded
+    assert not moved.reused and moved.field_limit < math.inf
+    scanned_moved = int(np.isfinite(moved.wave.field).sum())
+    for res, seen in ((first, scanned), (moved, scanned_moved)):
+        win = res.window
+        cell = tuple(round(c) for c in win.to_cell(*res.goal_xy))
+        whole = Wavefront(res.cost, cell, win.resolution, res.field_limit).field
+        assert seen < int(np.isfinite(whole).sum())
+        assert np.array_equal(res.field, whole)
