@@ -10,9 +10,10 @@ SciPy ones:
 - :func:`squared_edt` is the exact squared Euclidean distance transform (Felzenszwalb and
   Huttenlocher's lower envelope of parabolas, in integers), the squared distances SciPy's
   ``distance_transform_edt`` takes the root of.
-- :func:`wavefront` is Dijkstra's algorithm over the 8-connected grid with Dial's buckets:
-  every bucket is narrower than the lightest edge, so the nodes of the lowest bucket are final
-  and are scanned in any order. The distances a shortest-path algorithm computes in floating
+- :func:`wave_start` and :func:`wave_run` are Dijkstra's algorithm over the 8-connected grid
+  with Dial's buckets: every bucket is narrower than the lightest edge, so the nodes of the
+  lowest bucket are final and are scanned in any order; the scan stops and goes on at any
+  cell (a lazy wavefront). The distances a shortest-path algorithm computes in floating
   point are the unique solution of ``d[v] = min_u fl(d[u] + w(u, v))`` (positive weights,
   monotone rounding), whatever the order of the scan; so they are SciPy's, bit for bit.
 - its predecessors are kept during the scan: SciPy keeps for each node the first neighbour,
@@ -117,44 +118,6 @@ def cost_of_squared(sq, table, out):  # pragma: no cover - compiled
             out[i, j] = table[s] if s < k else far
 
 
-@njit(cache=True, nogil=True)
-def wavefront(cost, gi, gj, step_res, limit, dd, pred, tie, nodes, nxt):  # pragma: no cover
-    """Cheapest path costs from cell ``(gi, gj)``, and the predecessors SciPy keeps.
-
-    The costs go to ``dd``, ``(n + 2) * (m + 2)`` float64: the grid framed by a border of
-    forbidden cells (row-major; ``dd.reshape(n + 2, m + 2)[1:-1, 1:-1]`` is the field, ``inf``
-    where there is no way within ``limit``; the frame is left undefined). The predecessors go
-    to ``pred`` (``(n, m)`` flat indices ``i * m + j``, int32; ``-9999`` at the source and
-    where there is no way).
-
-    ``tie[i, j]`` (read only where there is a way, but at the source) is set where two
-    neighbours at the same distance both gave the cell its distance: SciPy's choice between
-    them depends on its heap. ``nodes`` and ``nxt`` are work arrays of at least
-    ``8 * n * m + 1`` int64 (the entries of the buckets' lists). Returns the number of tied
-    cells. The scan runs on the framed grid (no bounds tests). :func:`wave_start` and
-    :func:`wave_run` to the end, with ``dd`` as both the costs and the field.
-    """
-    n, m = cost.shape
-    N = (n + 2) * (m + 2)
-    half = np.empty(N)
-    state = np.zeros(N, dtype=np.uint8)
-    ppred = np.empty(N, dtype=np.int64)
-    ptie = np.empty(N, dtype=np.bool_)
-    order = np.empty(N, dtype=np.int64)
-    head = np.empty(64, dtype=np.int64)
-    ist = np.zeros(WAVE_STATE, dtype=np.int64)
-    fst = np.zeros(2)
-    wave_start(cost, gi, gj, step_res, limit, half, dd, dd, False, state, pred, head, nodes,
-               nxt, ist, fst)
-    if ist[6] > head.shape[0]:               # more buckets than the first guess
-        head = np.empty(ist[6], dtype=np.int64)
-        wave_start(cost, gi, gj, step_res, limit, half, dd, dd, False, state, pred, head,
-                   nodes, nxt, ist, fst)
-    wave_run(half, dd, dd, state, pred, tie, head, nodes, nxt, ppred, ptie, order, ist, fst,
-             step_res, m, -1)
-    return ist[2]
-
-
 WAVE_STATE = 9
 """Size of a resumable wavefront's integer state (:func:`wave_start`): free entry, pending
 entries, ties, bucket, scanned cells, cells converted, buckets, source, current entry."""
@@ -163,7 +126,17 @@ entries, ties, bucket, scanned cells, cells converted, buckets, source, current 
 @njit(cache=True, nogil=True)
 def wave_start(cost, gi, gj, step_res, limit, half, dd, fld, separate, state, pred, head,
                nodes, nxt, ist, fst):  # pragma: no cover - compiled
-    """Set up a resumable wavefront from cell ``(gi, gj)`` (see :func:`wavefront`).
+    """Set up a resumable wavefront from cell ``(gi, gj)``: the cheapest path costs from it
+    within ``limit`` and the predecessors SciPy keeps, found by :func:`wave_run`.
+
+    The costs are those of the framed grid (a border of forbidden cells, row-major;
+    ``fld.reshape(n + 2, m + 2)[1:-1, 1:-1]`` is the field, ``inf`` where there is no way
+    within ``limit``, the frame undefined). The predecessors go to ``pred`` (``(n, m)`` flat
+    indices ``i * m + j``, int32; ``-9999`` at the source and where there is no way) and
+    ``tie[i, j]`` (read only where there is a way, but at the source) is set where two
+    neighbours at the same distance both gave the cell its distance: SciPy's choice between
+    them depends on its heap. ``nodes`` and ``nxt`` hold at least ``8 * n * m + 1`` entries of
+    the buckets' lists. The scan runs on the framed grid (no bounds tests).
 
     ``half``, ``dd`` (costs as found so far), ``fld`` (the costs of the scanned cells,
     ``inf`` elsewhere; ``separate`` False when it is ``dd`` itself) and ``state`` are
