@@ -41,10 +41,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 
+from core import moverkernels as mk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
+from core.wavefront import obstacle_distance
 from core.world import World
 
 _EMPTY = np.zeros((0, 2))
@@ -114,15 +115,22 @@ class MotionMap:
             pts = a[seg] + t[:, None] * (b - a)[seg]
             i, j, ok = self._cells(pts)
             walls[i[ok], j[ok]] = True
-        self._wall_dist = distance_transform_edt(~walls) * res if walls.any() else \
-            np.full(shape, np.inf)
+        # SciPy's Euclidean distance transform, bit for bit (compiled: core.fieldkernels)
+        self._wall_dist = obstacle_distance(walls, res)
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
+        self._free_flat = self._free.reshape(-1)       # views: the kernels' flat indices
+        self._moved_flat = self._moved.reshape(-1)
         self._recent = np.zeros(0, dtype=np.int64)     # flat indices of candidate mover cells
         step = 0.75 * res
         self._d = np.arange(step, config.pass_range + step, step)
-        self._ang = LASER_ANGLES[::_EVERY]
+        # work arrays of a scan (core.moverkernels): world angles, their cosines and sines,
+        # the flat indices of the cells something came into
+        self._angles = np.empty(LASER_ANGLES.shape)
+        self._cos = np.empty(LASER_ANGLES.shape)
+        self._sin = np.empty(LASER_ANGLES.shape)
+        self._came = np.empty(LASER_ANGLES.shape, dtype=np.int64)
 
     def _cells(self, xy: np.ndarray):
         res = self.config.resolution
@@ -142,71 +150,56 @@ class MotionMap:
         """Take a laser scan (``LASER_ANGLES`` ranges, m) taken at ``pose`` (map frame) and
         simulated ``time`` (s): mark the returns that appeared, then the cells seen through."""
         cfg = self.config
-        r = np.asarray(ranges, dtype=float)
+        r = np.ascontiguousarray(ranges, dtype=float)
+        if r.shape != LASER_ANGLES.shape:
+            raise ValueError(f"laser: expected {LASER_ANGLES.size} ranges, got shape {r.shape}")
         c, s = np.cos(pose.theta), np.sin(pose.theta)
         ox, oy = pose.x + cfg.laser_offset * c, pose.y + cfg.laser_offset * s
-        with np.errstate(invalid="ignore"):
-            hit = np.isfinite(r) & (r > 0) & (r < LASER_MAX_RANGE)
-        ang = pose.theta + LASER_ANGLES[hit]
-        rh = r[hit]
-        pts = np.column_stack((ox + rh * np.cos(ang), oy + rh * np.sin(ang)))
-        i, j, ok = self._cells(pts)
-        i, j = i[ok], j[ok]
-        off_wall = self._wall_dist[i, j] > cfg.map_gate
-        i, j = i[off_wall], j[off_wall]
+        # the loops are compiled (core.moverkernels); the trigonometry is NumPy's, as before
+        np.add(pose.theta, LASER_ANGLES, out=self._angles)
+        np.cos(self._angles, out=self._cos)
+        np.sin(self._angles, out=self._sin)
         # came: seen through a moment ago and not seen occupied for a while before (a static
-        # surface is hit scan after scan; beams grazing it may pass its cells in between)
-        came = (self._free[i, j] > time - cfg.free_window_s) & \
-            (self._hit[i, j] < time - cfg.hit_window_s)
-        self._hit[i, j] = time
-        if came.any():
-            self._moved[i[came], j[came]] = time
-            flat = np.ravel_multi_index((i[came], j[came]), self._free.shape)
-            self._recent = np.union1d(self._recent, flat)
-        # the cells the beams pass through (every third beam: 1.5 deg apart, 9 cm at 3.5 m)
-        with np.errstate(invalid="ignore"):
-            reach = np.where(hit, r - cfg.clear_margin, cfg.pass_range)
-            reach = np.where(np.isnan(r) | (r <= 0), 0.0, reach)
-        reach = np.clip(reach[::_EVERY], 0.0, cfg.pass_range)
-        inside = self._d[None, :] <= reach[:, None]
-        if inside.any():
-            a = pose.theta + self._ang
-            px = (ox + np.cos(a)[:, None] * self._d[None, :])[inside]
-            py = (oy + np.sin(a)[:, None] * self._d[None, :])[inside]
-            fi, fj, fok = self._cells(np.column_stack((px, py)))
-            self._free[fi[fok], fj[fok]] = time
+        # surface is hit scan after scan; beams grazing it may pass its cells in between);
+        # then the cells the beams pass through (every third beam: 1.5 deg apart, 9 cm at
+        # 3.5 m) are freed
+        res = cfg.resolution
+        came = mk.scan_update(r, self._cos, self._sin, float(ox), float(oy), LASER_MAX_RANGE,
+                              _EVERY, self._d, cfg.clear_margin, cfg.pass_range, res,
+                              self._pad, self._wall_dist, cfg.map_gate, self._free, self._hit,
+                              self._moved, float(time), time - cfg.free_window_s,
+                              time - cfg.hit_window_s, self._came)
+        if came:
+            self._recent = np.union1d(self._recent, self._came[:came])
         if self._recent.size:
-            keep = self._alive(self._recent, time)
-            self._recent = self._recent[keep]
+            keep = mk.alive_count(self._recent, self._moved_flat, self._free_flat, float(time),
+                                  cfg.memory_s)
+            self._recent = self._recent[:keep]
 
-    def _alive(self, flat: np.ndarray, time: float) -> np.ndarray:
-        moved = self._moved.flat[flat]
-        return (moved > time - self.config.memory_s) & (self._free.flat[flat] < moved)
+    def _alive_cells(self, time: float, within: float) -> tuple[np.ndarray, np.ndarray]:
+        """The mover cells alive at ``time`` that something came into after ``within`` (s):
+        world coordinates ``(K, 2)`` (m, cell centres) and times ``(K,)`` (s), in the order
+        of their flat indices."""
+        k = self._recent.size
+        xy, at = np.empty((k, 2)), np.empty(k)
+        k = mk.alive_cells(self._recent, self._moved_flat, self._free_flat, float(time),
+                           self.config.memory_s, within, self._pad, self.config.resolution,
+                           self._shape[1], xy, at)
+        return xy[:k], at[:k]
 
     def movers(self, time: float, within_s: float | None = None) -> np.ndarray:
         """World coordinates ``(K, 2)`` (m, cell centres) of the mover cells at ``time``;
         with ``within_s`` only those that something came into within that long (s)."""
         if self._recent.size == 0:
             return _EMPTY
-        flat = self._recent[self._alive(self._recent, time)]
-        if within_s is not None:
-            flat = flat[self._moved.flat[flat] > time - within_s]
-        i, j = np.unravel_index(flat, self._free.shape)
-        res = self.config.resolution
-        return np.column_stack(((i - self._pad) * res, (j - self._pad) * res))
+        return self._alive_cells(time, -math.inf if within_s is None else time - within_s)[0]
 
     def timed(self, time: float, within_s: float) -> tuple[np.ndarray, np.ndarray]:
         """The mover cells something came into within ``within_s`` (s) of ``time``: their
         world coordinates ``(K, 2)`` (m) and the times ``(K,)`` (s) it came."""
         if self._recent.size == 0:
             return _EMPTY, np.zeros(0)
-        flat = self._recent[self._alive(self._recent, time)]
-        moved = self._moved.flat[flat]
-        keep = moved > time - within_s
-        flat, moved = flat[keep], moved[keep]
-        i, j = np.unravel_index(flat, self._free.shape)
-        res = self.config.resolution
-        return np.column_stack(((i - self._pad) * res, (j - self._pad) * res)), moved
+        return self._alive_cells(time, time - within_s)
 
     def standing(self, x: float, y: float, radius: float, time: float,
                  within_s: float) -> np.ndarray:
@@ -220,16 +213,23 @@ class MotionMap:
         j0, j1 = max(cj - n, 0), min(cj + n + 1, self._shape[1])
         if i0 >= i1 or j0 >= j1:
             return _EMPTY
-        i, j = np.nonzero(self._hit[i0:i1, j0:j1] > time - within_s)
-        xy = np.column_stack(((i + i0 - self._pad) * res, (j + j0 - self._pad) * res))
-        return xy[np.hypot(xy[:, 0] - x, xy[:, 1] - y) <= radius]
+        xy = np.empty(((i1 - i0) * (j1 - j0), 2))
+        k = mk.standing_cells(self._hit, i0, i1, j0, j1, time - within_s, self._pad, res,
+                              float(x), float(y), float(radius), xy)
+        return xy[:k]
 
     def near(self, x: float, y: float, radius: float, time: float) -> bool:
         """Whether a mover cell lies within ``radius`` (m) of ``(x, y)``."""
-        xy = self.movers(time)
-        if xy.shape[0] == 0:
+        if self._recent.size == 0:
             return False
-        return bool((np.hypot(xy[:, 0] - x, xy[:, 1] - y) <= radius).any())
+        return bool(mk.any_within(self._recent, self._moved_flat, self._free_flat, float(time),
+                                  self.config.memory_s, self._pad, self.config.resolution,
+                                  self._shape[1], float(x), float(y), float(radius)))
+
+
+def _cells_of(xy: np.ndarray) -> np.ndarray:
+    """``xy`` as the C-ordered ``(K, 2)`` float array the kernels take (no copy when it is)."""
+    return np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
 
 
 def passerby_speed(movers: np.ndarray, est: Pose, robot_radius: float, stop_gap: float,
@@ -253,13 +253,11 @@ def passerby_speed(movers: np.ndarray, est: Pose, robot_radius: float, stop_gap:
     """
     if movers.shape[0] == 0:
         return v_max
-    dx, dy = movers[:, 0] - est.x, movers[:, 1] - est.y
-    c, s = math.cos(est.theta), math.sin(est.theta)
-    fx, fy = c * dx + s * dy, -s * dx + c * dy
-    ahead = (fx > 0.5 * robot_radius) & (np.abs(fy) < robot_radius + lane)
-    if not ahead.any():
+    nearest = mk.nearest_ahead(_cells_of(movers), float(est.x), float(est.y), math.cos(est.theta),
+                               math.sin(est.theta), 0.5 * robot_radius, robot_radius + lane)
+    if nearest == math.inf:
         return v_max
-    gap = float(np.hypot(fx[ahead], fy[ahead]).min()) - robot_radius
+    gap = nearest - robot_radius
     if gap >= slow_gap:
         return v_max
     if gap <= stop_gap:
@@ -336,11 +334,10 @@ def standing_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: flo
     """
     if cells.shape[0] == 0:
         return v_max
-    dx, dy = cells[:, 0] - est.x, cells[:, 1] - est.y
-    fx = math.cos(est.theta) * dx + math.sin(est.theta) * dy
-    front = fx > 0.0
-    if not front.any():
+    nearest = mk.nearest_in_front(_cells_of(cells), float(est.x), float(est.y), math.cos(est.theta),
+                                  math.sin(est.theta))
+    if nearest == math.inf:
         return v_max
-    gap = float(np.hypot(dx[front], dy[front]).min()) - robot_radius
+    gap = nearest - robot_radius
     v = decel * max(gap / walk_speed - latency_s, 0.0)
     return min(v_max, max(v, creep))
