@@ -50,6 +50,7 @@ import math
 
 import numpy as np
 
+from core import sonarkernels as sk
 from core.frames import LASER_ANGLES, SONAR_ANGLES_DEG
 from core.geometry import Pose
 
@@ -185,6 +186,21 @@ def _spreads(cone_half_deg: float, cone_samples: int, mark_half_deg: float,
     return out
 
 
+@functools.lru_cache(maxsize=8)
+def _arc_table(ring_radius: float, cone_half_deg: float, cone_samples: int,
+               mark_half_deg: float, mark_samples: int) -> tuple[np.ndarray, ...]:
+    """Robot-frame geometry of every transducer's arcs: the transducer's position on the ring
+    ``(16,)`` x and y (m), and the cosines and sines ``(16, S)`` of the angles of its arcs'
+    points (the cone's ``cone_samples``, then the marked part's ``mark_samples``)."""
+    ang = SONAR_RAD[:, None] + _spreads(cone_half_deg, cone_samples, mark_half_deg,
+                                        mark_samples)[None, :]
+    out = (ring_radius * np.cos(SONAR_RAD), ring_radius * np.sin(SONAR_RAD), np.cos(ang),
+           np.sin(ang))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 def lattice_index(points: np.ndarray, resolution: float, pad: int,
                   shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     """Cell indices of world points ``(..., 2)`` in a padded lattice array, clipped into it."""
@@ -244,6 +260,11 @@ class SonarLayer:
         """The last laser scans ``(ranges, x, y, theta, stamp)`` (see :meth:`note_laser`)."""
         self.resolution = resolution
         self.pad = pad
+        # work arrays of the kernels (core.sonarkernels): each axis' reach, the world points
+        # of the arcs of the readings inside the box, and whether each is explained
+        self._reach = np.empty(_AXES.size)
+        self._wx = self._wy = np.empty((0, 0))
+        self._explained = np.empty(SONAR_RAD.shape, dtype=bool)
 
     def clear(self) -> None:
         self.until.fill(-np.inf)
@@ -269,35 +290,34 @@ class SonarLayer:
         """
         cfg = config
         shape = self.until.shape
-        r = np.asarray(ranges, dtype=float)
+        r = np.ascontiguousarray(ranges, dtype=float)
         if r.shape != SONAR_RAD.shape:
             raise ValueError(f"sonar: expected {SONAR_RAD.size} ranges, got shape {r.shape}")
+        # the loops are compiled (core.sonarkernels); the trigonometry is NumPy's (tables of
+        # the fixed angles) and the pose's is Pose.to_world's, as before
+        c, s = math.cos(pose.theta), math.sin(pose.theta)
+        x, y, t = float(pose.x), float(pose.y), float(time)
         if time < self.last_until:  # some mark may still be live: the cones erase theirs
-            empty = cone_interior(ranges, pose, cfg.sonar_ring_radius, cfg.sonar_box_m,
-                                  cfg.sonar_clear_margin, cfg.sonar_half_angle_deg,
-                                  0.75 * self.resolution)
-            ei, ej = lattice_index(empty, self.resolution, self.pad, shape)
-            self.until[ei, ej] = -np.inf
-        ok = (r > 0) & (r < cfg.sonar_box_m)            # False for nan and inf
-        if not ok.any():
-            return np.zeros((0, 2))
+            px, py, d = _interior_table(cfg.sonar_ring_radius, cfg.sonar_box_m,
+                                        cfg.sonar_half_angle_deg, 0.75 * self.resolution)
+            sk.erase_cones(r, _AXIS_OF, self._reach, px, py, d, cfg.sonar_box_m,
+                           cfg.sonar_clear_margin, x, y, c, s, self.resolution, self.pad,
+                           self.until)
+        ring_c, ring_s, arc_c, arc_s = _arc_table(
+            cfg.sonar_ring_radius, cfg.sonar_cone_half_angle_deg, cfg.sonar_cone_samples,
+            cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
+        if self._wx.shape != arc_c.shape:
+            self._wx, self._wy = np.empty(arc_c.shape), np.empty(arc_c.shape)
         # the cone's whole arc (for the tests) and the marked part of it, in one go
-        spread = _spreads(cfg.sonar_cone_half_angle_deg, cfg.sonar_cone_samples,
-                          cfg.sonar_half_angle_deg, cfg.sonar_arc_samples)
-        ax = SONAR_RAD[ok]
-        ang = ax[:, None] + spread[None, :]
-        px = cfg.sonar_ring_radius * np.cos(ax)[:, None] + r[ok][:, None] * np.cos(ang)
-        py = cfg.sonar_ring_radius * np.sin(ax)[:, None] + r[ok][:, None] * np.sin(ang)
-        wx, wy = pose.to_world(px, py)
-        both = np.stack((wx, wy), axis=-1)
-        cone, marks = both[:, :cfg.sonar_cone_samples], both[:, cfg.sonar_cone_samples:]
-        ci, cj = lattice_index(cone, self.resolution, self.pad, shape)
-        explained = (map_dist[ci, cj] <= cfg.sonar_map_gate).any(axis=1)
-        seen = neighbourhood(laser_seen, ci, cj)
-        explained |= ((time - seen) < cfg.laser_memory_s).any(axis=(1, 2))
-        if explained.all():
+        rows, left = sk.unexplained(r, cfg.sonar_box_m, ring_c, ring_s, arc_c, arc_s,
+                                    cfg.sonar_cone_samples, x, y, c, s, self.resolution,
+                                    self.pad, map_dist, cfg.sonar_map_gate, laser_seen, t,
+                                    cfg.laser_memory_s, self._wx, self._wy, self._explained)
+        if left == 0:
             return np.zeros((0, 2))
-        marks = marks[~explained]
+        explained = self._explained[:rows]
+        both = np.stack((self._wx[:rows], self._wy[:rows]), axis=-1)
+        marks = both[~explained, cfg.sonar_cone_samples:]
         mi, mj = lattice_index(marks, self.resolution, self.pad, shape)
         free = laser_saw_free(marks, self.scans, time, cfg.sonar_free_memory_s, cfg)
         # an arc the laser saw wholly free is of something the laser cannot see: mark it all
@@ -307,3 +327,10 @@ class SonarLayer:
         if mi.size:
             self.last_until = max(self.last_until, float(self.until[mi, mj].max()))
         return marks[keep]
+
+    def mark_window(self, i0: int, j0: int, time: float, sensor: np.ndarray,
+                    occ: np.ndarray) -> None:
+        """Set in ``sensor`` and ``occ`` ``(n, n)`` the cells of the window at lattice cell
+        ``(i0, j0)`` whose mark is live after ``time`` (s): ``until[...] > time`` (none
+        outside the lattice). Compiled: :func:`core.sonarkernels.live_marks`."""
+        sk.live_marks(self.until, int(i0), int(j0), float(time), sensor, occ)
