@@ -1,5 +1,5 @@
-"""Compiled kernels of the sonar marks (:mod:`core.sonarmodel`): the cones that erase, the
-cones the map or the laser explain, the marks a window holds.
+"""Compiled kernels of the sonar marks (:mod:`core.sonarmodel`): the cones that erase and the
+cones the map or the laser explain.
 
 Every cycle the 16 sonar readings are tested against the map and the laser returns (a few
 hundred cells and their neighbours) and, while a mark may be live, the cones erase what they
@@ -15,11 +15,12 @@ Cells are those of the local grid's world lattice: point ``(x, y)`` is in cell
 ``(floor(x / res + 0.5) + pad, floor(y / res + 0.5) + pad)``, clipped into the arrays (as
 :func:`core.sonarmodel.lattice_index` does).
 
->>> until = np.full((3, 3), -np.inf); until[1, 2] = 4.0
->>> sensor = np.zeros((2, 2), dtype=np.bool_); occ = np.zeros((2, 2), dtype=np.bool_)
->>> live_marks(until, 1, 1, 3.5, sensor, occ)
->>> sensor.tolist(), occ.tolist()
-([[False, True], [False, False]], [[False, True], [False, False]])
+>>> until = np.zeros((6, 6))
+>>> r = np.array([1.0]); px = np.array([[[0.1, 0.2, 0.3]]]); py = np.zeros((1, 1, 3))
+>>> erase_cones(r, np.array([0]), np.empty(1), px, py, np.array([0.1, 0.2, 0.3]), 1.5, 0.75,
+...             0.0, 0.0, 1.0, 0.0, 0.1, 1, until)   # the points up to 1.0 - 0.75 m: cells 2, 3
+>>> np.isinf(until[:, 1]).tolist()
+[False, False, True, True, False, False]
 """
 
 from __future__ import annotations
@@ -120,20 +121,3 @@ def unexplained(ranges, box_m, ring_c, ring_s, arc_c, arc_s, ncone, x, y, c, s, 
         row += 1
     return row, left
 
-
-@njit(cache=True, nogil=True)
-def live_marks(until, i0, j0, time, sensor, occ):  # pragma: no cover - compiled
-    """Add the live sonar marks (``until`` after ``time``) of the ``(n, n)`` window at
-    ``(i0, j0)`` of the lattice to its ``sensor`` and ``occ`` layers (outside the lattice
-    nothing is marked)."""
-    n = sensor.shape[0]
-    gn, gm = until.shape
-    for a in range(n):
-        i = i0 + a
-        if i < 0 or i >= gn:
-            continue
-        for b in range(n):
-            j = j0 + b
-            if 0 <= j < gm and until[i, j] > time:
-                sensor[a, b] = True
-                occ[a, b] = True

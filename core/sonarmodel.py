@@ -327,10 +327,3 @@ class SonarLayer:
         if mi.size:
             self.last_until = max(self.last_until, float(self.until[mi, mj].max()))
         return marks[keep]
-
-    def mark_window(self, i0: int, j0: int, time: float, sensor: np.ndarray,
-                    occ: np.ndarray) -> None:
-        """Set in ``sensor`` and ``occ`` ``(n, n)`` the cells of the window at lattice cell
-        ``(i0, j0)`` whose mark is live after ``time`` (s): ``until[...] > time`` (none
-        outside the lattice). Compiled: :func:`core.sonarkernels.live_marks`."""
-        sk.live_marks(self.until, int(i0), int(j0), float(time), sensor, occ)

@@ -1,6 +1,6 @@
 """The compiled sonar marks (core/sonarkernels.py) give the answers of the NumPy code they
-replace, bit for bit (issue 15). The former NumPy ``SonarLayer.add`` and the window's sonar
-cut are kept here as the specification; both are driven through the same drive of a local
+replace, bit for bit (issue 15). The former NumPy ``SonarLayer.add`` is kept here as the
+specification; both are driven through the same drive of a local
 grid past a box the laser sees and a crate only the sonar sees, with echoes of the map's
 walls, short echoes of nothing, readings that say nothing (``nan``, 0 or less) and marks
 that cones erase."""
@@ -117,25 +117,6 @@ def test_a_drive_past_a_box_and_a_crate_leaves_the_marks_of_the_numpy_code(confi
         marked += b.shape[0] > 0
         erased += (ref._sonar.until > t).sum() < live
     assert marked > 10 and erased > 5  # the drive made marks and erased some
-
-
-def test_the_live_marks_of_a_window_are_the_numpy_cut():
-    until = np.random.default_rng(5).uniform(0.0, 10.0, (30, 40))
-    layer = SonarLayer(until.shape, 0.1, 3)
-    layer.until[:] = until
-    for i0, j0 in ((0, 0), (-4, 7), (25, 35), (-20, -20), (10, 38)):
-        sensor = np.zeros((8, 8), dtype=bool)
-        occ = np.zeros((8, 8), dtype=bool)
-        occ[::3] = True
-        want = np.full((8, 8), -np.inf)
-        si0, sj0 = max(i0, 0), max(j0, 0)
-        si1, sj1 = min(i0 + 8, 30), min(j0 + 8, 40)
-        if si0 < si1 and sj0 < sj1:
-            want[si0 - i0:si1 - i0, sj0 - j0:sj1 - j0] = until[si0:si1, sj0:sj1]
-        live = want > 5.0
-        expected_occ = occ | live
-        layer.mark_window(i0, j0, 5.0, sensor, occ)
-        assert (sensor == live).all() and (occ == expected_occ).all()
 
 
 def test_sonar_ranges_of_the_wrong_length_are_a_clear_error():
