@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.ndimage import distance_transform_edt
@@ -238,3 +239,8 @@ def test_the_speeds_near_cells_are_the_numpy_codes(cells, theta, x, y):
         numpy_passerby_speed(xy, est, 0.27, 0.45, 1.5, 0.35, 0.4)
     assert standing_speed(xy, est, 0.27, 0.5, 0.8, 0.2, 0.06, 0.4) == \
         numpy_standing_speed(xy, est, 0.27, 0.5, 0.8, 0.2, 0.06, 0.4)
+
+
+def test_laser_ranges_of_the_wrong_length_are_a_clear_error():
+    with pytest.raises(ValueError, match="expected 361 ranges"):
+        MotionMap(WORLD).update(np.ones(LASER_ANGLES.size - 1), Pose(1.0, 1.0, 0.0), 0.1)
