@@ -120,6 +120,7 @@ class MotionMap:
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
+        self._res = float(res)                         # the kernels take floats
         self._free_flat = self._free.reshape(-1)       # views: the kernels' flat indices
         self._moved_flat = self._moved.reshape(-1)
         self._recent = np.zeros(0, dtype=np.int64)     # flat indices of candidate mover cells
@@ -163,17 +164,17 @@ class MotionMap:
         # surface is hit scan after scan; beams grazing it may pass its cells in between);
         # then the cells the beams pass through (every third beam: 1.5 deg apart, 9 cm at
         # 3.5 m) are freed
-        res = cfg.resolution
         came = mk.scan_update(r, self._cos, self._sin, float(ox), float(oy), LASER_MAX_RANGE,
-                              _EVERY, self._d, cfg.clear_margin, cfg.pass_range, res,
-                              self._pad, self._wall_dist, cfg.map_gate, self._free, self._hit,
-                              self._moved, float(time), time - cfg.free_window_s,
-                              time - cfg.hit_window_s, self._came)
+                              _EVERY, self._d, float(cfg.clear_margin), float(cfg.pass_range),
+                              self._res, self._pad, self._wall_dist, float(cfg.map_gate),
+                              self._free, self._hit, self._moved, float(time),
+                              float(time - cfg.free_window_s), float(time - cfg.hit_window_s),
+                              self._came)
         if came:
             self._recent = np.union1d(self._recent, self._came[:came])
         if self._recent.size:
             keep = mk.alive_count(self._recent, self._moved_flat, self._free_flat, float(time),
-                                  cfg.memory_s)
+                                  float(cfg.memory_s))
             self._recent = self._recent[:keep]
 
     def _alive_cells(self, time: float, within: float) -> tuple[np.ndarray, np.ndarray]:
@@ -183,7 +184,7 @@ class MotionMap:
         k = self._recent.size
         xy, at = np.empty((k, 2)), np.empty(k)
         k = mk.alive_cells(self._recent, self._moved_flat, self._free_flat, float(time),
-                           self.config.memory_s, within, self._pad, self.config.resolution,
+                           float(self.config.memory_s), float(within), self._pad, self._res,
                            self._shape[1], xy, at)
         return xy[:k], at[:k]
 
@@ -214,8 +215,8 @@ class MotionMap:
         if i0 >= i1 or j0 >= j1:
             return _EMPTY
         xy = np.empty(((i1 - i0) * (j1 - j0), 2))
-        k = mk.standing_cells(self._hit, i0, i1, j0, j1, time - within_s, self._pad, res,
-                              float(x), float(y), float(radius), xy)
+        k = mk.standing_cells(self._hit, i0, i1, j0, j1, float(time - within_s), self._pad,
+                              self._res, float(x), float(y), float(radius), xy)
         return xy[:k]
 
     def near(self, x: float, y: float, radius: float, time: float) -> bool:
@@ -223,7 +224,7 @@ class MotionMap:
         if self._recent.size == 0:
             return False
         return bool(mk.any_within(self._recent, self._moved_flat, self._free_flat, float(time),
-                                  self.config.memory_s, self._pad, self.config.resolution,
+                                  float(self.config.memory_s), self._pad, self._res,
                                   self._shape[1], float(x), float(y), float(radius)))
 
 

@@ -262,6 +262,7 @@ class SonarLayer:
         self.pad = pad
         # work arrays of the kernels (core.sonarkernels): each axis' reach, the world points
         # of the arcs of the readings inside the box, and whether each is explained
+        self._res = float(resolution)
         self._reach = np.empty(_AXES.size)
         self._wx = self._wy = np.empty((0, 0))
         self._explained = np.empty(SONAR_RAD.shape, dtype=bool)
@@ -300,8 +301,8 @@ class SonarLayer:
         if time < self.last_until:  # some mark may still be live: the cones erase theirs
             px, py, d = _interior_table(cfg.sonar_ring_radius, cfg.sonar_box_m,
                                         cfg.sonar_half_angle_deg, 0.75 * self.resolution)
-            sk.erase_cones(r, _AXIS_OF, self._reach, px, py, d, cfg.sonar_box_m,
-                           cfg.sonar_clear_margin, x, y, c, s, self.resolution, self.pad,
+            sk.erase_cones(r, _AXIS_OF, self._reach, px, py, d, float(cfg.sonar_box_m),
+                           float(cfg.sonar_clear_margin), x, y, c, s, self._res, int(self.pad),
                            self.until)
         ring_c, ring_s, arc_c, arc_s = _arc_table(
             cfg.sonar_ring_radius, cfg.sonar_cone_half_angle_deg, cfg.sonar_cone_samples,
@@ -309,10 +310,11 @@ class SonarLayer:
         if self._wx.shape != arc_c.shape:
             self._wx, self._wy = np.empty(arc_c.shape), np.empty(arc_c.shape)
         # the cone's whole arc (for the tests) and the marked part of it, in one go
-        rows, left = sk.unexplained(r, cfg.sonar_box_m, ring_c, ring_s, arc_c, arc_s,
-                                    cfg.sonar_cone_samples, x, y, c, s, self.resolution,
-                                    self.pad, map_dist, cfg.sonar_map_gate, laser_seen, t,
-                                    cfg.laser_memory_s, self._wx, self._wy, self._explained)
+        rows, left = sk.unexplained(r, float(cfg.sonar_box_m), ring_c, ring_s, arc_c, arc_s,
+                                    int(cfg.sonar_cone_samples), x, y, c, s, self._res,
+                                    int(self.pad), map_dist, float(cfg.sonar_map_gate),
+                                    laser_seen, t, float(cfg.laser_memory_s), self._wx,
+                                    self._wy, self._explained)
         if left == 0:
             return np.zeros((0, 2))
         explained = self._explained[:rows]
