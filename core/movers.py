@@ -16,7 +16,8 @@ Returns within ``map_gate`` of a map wall are the wall and never count. A cell s
 walked up and stands still is still someone who came, and someone who walked on is gone. The
 navigator slows down near mover cells ahead (:func:`passerby_speed`) and waits for them
 before it edits its graph (:mod:`core.navigator`, state ``waiting``). Everything in metres,
-radians and seconds; per scan the work is vectorised over beams and samples.
+radians and seconds; the loops over beams, samples and cells are compiled
+(:mod:`core.moverkernels`).
 
 Examples
 --------
