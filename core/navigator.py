@@ -415,7 +415,7 @@ class Navigator:
         :func:`core.movers.crossing_ahead`): give way before their line, not on it."""
         cfg, est = self.config, self.estimate
         xy, at = self.movers.timed(self._time, cfg.passerby_motion_s)
-        if xy.shape[0] < 2:  # no motion to tell (mover_motion), and no NumPy to pay for it
+        if xy.shape[0] < 2:  # no motion to tell (mover_motion needs two cells): no crosser
             return False
         near = np.hypot(xy[:, 0] - est.x, xy[:, 1] - est.y) < ROBOT_RADIUS + cfg.passerby_slow_gap
         motion = mover_motion(xy[near], at[near], self._time)
