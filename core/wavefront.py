@@ -352,7 +352,9 @@ class Wavefront:
     def settle(self, i: int, j: int) -> None:
         """Scan until cell ``(i, j)`` holds its final cost (or the wavefront is complete)."""
         if not self._done:
-            self._run((int(i) + 1) * (self.field.shape[1] + 2) + int(j) + 1)
+            stop = (int(i) + 1) * (self.field.shape[1] + 2) + int(j) + 1
+            if not self._framed[stop] < math.inf:   # a lazy field is finite where scanned
+                self._run(stop)
 
     def complete(self) -> None:
         """Scan every cell within the limit: the whole field."""
