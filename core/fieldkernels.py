@@ -316,10 +316,14 @@ def descend(pred, tie, start, max_steps, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _mark(dirty, a0, a1, b0, b1):  # pragma: no cover - compiled
+def _mark(dirty, rows, a0, a1, b0, b1):  # pragma: no cover - compiled
     n, m = dirty.shape
+    lo, hi = max(b0, 0), min(b1, m)
+    if lo >= hi:
+        return
     for a in range(max(a0, 0), min(a1, n)):
-        for b in range(max(b0, 0), min(b1, m)):
+        rows[a] = True
+        for b in range(lo, hi):
             dirty[a, b] = True
 
 
@@ -335,36 +339,54 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
     the cells that entered the window or of those that left it are recomputed, exactly (the
     squared distance capped at ``R * R``), the others keep their last cost. Returns False,
     leaving ``cost`` undefined, when more than ``max_changed`` cells of the overlap changed.
+    Rows of the overlap are first compared without branches (most are unchanged); the
+    horizontal distances are found only in the rows the dirty cells read, and rows without a
+    dirty cell are copied whole.
     """
     n, m = occ.shape
     big_r = int(np.sqrt(table.shape[0] - 1.0) + 0.5)
     cap = big_r * big_r
     r = big_r - 1
     dirty = np.zeros((n, m), dtype=np.bool_)
+    rows = np.zeros(n, dtype=np.bool_)
     # the cells that left the window (just past one side) and those that came in (the other)
     if di > 0:
-        _mark(dirty, 0, r, 0, m)
-        _mark(dirty, n - di - r, n, 0, m)
+        _mark(dirty, rows, 0, r, 0, m)
+        _mark(dirty, rows, n - di - r, n, 0, m)
     elif di < 0:
-        _mark(dirty, n - r, n, 0, m)
-        _mark(dirty, 0, -di + r, 0, m)
+        _mark(dirty, rows, n - r, n, 0, m)
+        _mark(dirty, rows, 0, -di + r, 0, m)
     if dj > 0:
-        _mark(dirty, 0, n, 0, r)
-        _mark(dirty, 0, n, m - dj - r, m)
+        _mark(dirty, rows, 0, n, 0, r)
+        _mark(dirty, rows, 0, n, m - dj - r, m)
     elif dj < 0:
-        _mark(dirty, 0, n, m - r, m)
-        _mark(dirty, 0, n, 0, -dj + r)
+        _mark(dirty, rows, 0, n, m - r, m)
+        _mark(dirty, rows, 0, n, 0, -dj + r)
     changed = 0
+    b_lo, b_hi = max(0, -dj), min(m, m - dj)
     for a in range(max(0, -di), min(n, n - di)):
-        for b in range(max(0, -dj), min(m, m - dj)):
-            if occ[a, b] != prev_occ[a + di, b + dj]:
+        now, before = occ[a], prev_occ[a + di]
+        diff = 0
+        for b in range(b_lo, b_hi):             # branch-free: most rows are unchanged
+            diff += np.uint8(now[b]) ^ np.uint8(before[b + dj])
+        if diff == 0:
+            continue
+        for b in range(b_lo, b_hi):
+            if now[b] != before[b + dj]:
                 changed += 1
                 if changed > max_changed:
                     return False
-                _mark(dirty, a - r, a + r + 1, b - r, b + r + 1)
+                _mark(dirty, rows, a - r, a + r + 1, b - r, b + r + 1)
     # horizontal distance (along j) to the row's nearest occupied cell, capped at big_r
+    need = np.zeros(n, dtype=np.bool_)         # the rows the dirty rows' cells read
+    for a in range(n):
+        if rows[a]:
+            for q in range(max(a - r, 0), min(a + r + 1, n)):
+                need[q] = True
     g = np.empty((n, m), dtype=np.int64)
     for a in range(n):
+        if not need[a]:
+            continue
         last = -big_r
         for b in range(m):
             if occ[a, b]:
@@ -377,6 +399,11 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
             if last - b < g[a, b]:
                 g[a, b] = last - b
     for a in range(n):
+        if not rows[a]:
+            out, src = cost[a], prev_cost[a + di]
+            for b in range(m):
+                out[b] = src[b + dj]
+            continue
         for b in range(m):
             if not dirty[a, b]:
                 cost[a, b] = prev_cost[a + di, b + dj]
