@@ -77,12 +77,13 @@ def register(app: typer.Typer) -> None:
         from robias_console.recording.reader import RecordingError, read_recording
 
         try:
-            rec = read_recording(file)
+            # the check compares the recorded outputs as bytes: they are decoded if they differ
+            rec = read_recording(file, lazy=check or resimulate)
         except RecordingError as exc:
             _fail(str(exc), as_json, file)
         except OSError as exc:
             _fail(f"{file}: cannot read: {exc.strerror or exc}", as_json, file)
-        if not rec.cycles:
+        if not rec.inputs:
             _fail(f"{file}: no complete cycle recorded"
                   + ("" if rec.complete else f" (the recording is incomplete: {rec.problem})")
                   + ": nothing to replay", as_json, file)
@@ -101,7 +102,7 @@ def register(app: typer.Typer) -> None:
             return
         if not rec.complete and not partial:
             _fail(f"{file}: the recording is incomplete ({rec.problem}); "
-                  f"{len(rec.cycles)} cycles are readable: check them with --partial",
+                  f"{len(rec.inputs)} cycles are readable: check them with --partial",
                   as_json, file)
         t0 = time.perf_counter()
         try:

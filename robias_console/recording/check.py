@@ -30,7 +30,7 @@ import numpy as np
 from core.events import NavOutput
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
-from robias_console.recording.reader import Recording, StoredCycle
+from robias_console.recording.reader import MalformedMessage, Recording, StoredCycle
 from robias_console.session import Session, SessionError
 
 ABSENT = "<absent>"
@@ -146,12 +146,21 @@ def _ranges_difference(recorded: np.ndarray | None, now: np.ndarray | None):
 
 
 def _compare_outputs(cycle: int, stored: StoredCycle, out: NavOutput) -> Difference | None:
+    """The first difference between the recorded outputs of ``cycle`` and ``out``.
+
+    The recorder wrote exactly :func:`codec.message_bytes` of the same encoding, and ``repr``
+    keeps every bit of a float, so equal bytes mean equal outputs: the recorded messages are
+    compared as bytes, and decoded only when the bytes differ, to name the field (bytes can
+    differ with equal contents, such as a message written by another JSON writer: then there
+    is no difference).
+    """
     now = codec.encode_outputs(cycle, out)
-    # Fast path: the recorder wrote exactly codec.message_bytes of the same encoding, and
-    # repr keeps every bit of a float, so equal bytes mean equal outputs.
     fix = now[ch.TOPIC_FIX]
+    events = now[ch.TOPIC_EVENT]
     if (codec.message_bytes(now[ch.TOPIC_OUTPUT]) == stored.output_bytes
-            and tuple(codec.message_bytes(e) for e in now[ch.TOPIC_EVENT]) == stored.event_bytes
+            and len(events) == len(stored.event_bytes)
+            and all(codec.message_bytes(e) == b
+                    for e, b in zip(events, stored.event_bytes, strict=True))
             and (None if fix is None else codec.message_bytes(fix)) == stored.fix_bytes):
         return None
     recorded = stored.outputs
@@ -162,6 +171,12 @@ def _compare_outputs(cycle: int, stored: StoredCycle, out: NavOutput) -> Differe
     return None
 
 
+def _same_message(data: bytes, message: dict) -> bool:
+    """``message`` encodes to exactly the recorded ``data`` (the cheap test before decoding
+    ``data`` to find the field that differs)."""
+    return codec.message_bytes(message) == data
+
+
 def replay_session(rec: Recording, *, simulate: bool) -> Session:
     """A session made from ``rec``'s metadata, at cycle 0 (see :meth:`Session.from_meta`).
 
@@ -170,8 +185,8 @@ def replay_session(rec: Recording, *, simulate: bool) -> Session:
     ReplayError
         The recording starts after cycle 0, or its files no longer load.
     """
-    if rec.cycles and rec.cycles[0].cycle != 0:
-        raise ReplayError(f"{rec.path}: the recording starts at cycle {rec.cycles[0].cycle} "
+    if rec.inputs and rec.inputs[0].cycle != 0:
+        raise ReplayError(f"{rec.path}: the recording starts at cycle {rec.inputs[0].cycle} "
                           "(it was started in the middle of a session): the navigator's state "
                           "at that cycle is not in the file, so it cannot be replayed")
     try:
@@ -180,46 +195,76 @@ def replay_session(rec: Recording, *, simulate: bool) -> Session:
         raise ReplayError(f"{rec.path}: {exc}") from None
 
 
+def _malformed(rec: Recording, exc: MalformedMessage) -> ReplayError:
+    return ReplayError(f"{rec.path}: malformed recording: {exc}")
+
+
 def check(rec: Recording) -> CheckResult:
-    """Replay the recorded inputs through today's navigator; stop at the first difference."""
+    """Replay the recorded inputs through today's navigator; stop at the first difference.
+
+    Raises
+    ------
+    ReplayError
+        The recording cannot be replayed (see :func:`replay_session`), or a recorded output
+        that differs from today's is not a message that decodes.
+    """
     session = replay_session(rec, simulate=False)
-    total, n = len(rec.cycles), 0
-    for c, stored in zip(rec.cycles, rec.stored, strict=True):
-        for cmd in c.commands:
-            session.submit(cmd)
-        out = session.step(c.frame).output
-        n += 1
-        diff = _compare_outputs(c.cycle, stored, out)
-        if diff is not None:
-            return CheckResult(n, total, diff)
+    step, submit = session.step, session.submit
+    total, n = len(rec.inputs), 0
+    try:
+        for c, stored in zip(rec.inputs, rec.stored, strict=True):
+            for cmd in c.commands:
+                submit(cmd)
+            out = step(c.frame).output
+            n += 1
+            diff = _compare_outputs(c.cycle, stored, out)
+            if diff is not None:
+                return CheckResult(n, total, diff)
+    except MalformedMessage as exc:
+        raise _malformed(rec, exc) from None
     return CheckResult(n, total, None)
 
 
 def resimulate(rec: Recording) -> CheckResult:
-    """Re-run simulator and navigator in closed loop; compare frames, outputs and truth."""
+    """Re-run simulator and navigator in closed loop; compare frames, outputs and truth.
+
+    Each recorded message is compared as bytes first, as in :func:`check`.
+
+    Raises
+    ------
+    ReplayError
+        As :func:`check`.
+    """
     session = replay_session(rec, simulate=True)
-    total, n = len(rec.cycles), 0
+    total, n = len(rec.inputs), 0
 
     def differs(d: Difference) -> CheckResult:
         return CheckResult(n, total, d, "resimulate")
 
-    for c, stored in zip(rec.cycles, rec.stored, strict=True):
-        for cmd in c.commands:
-            session.submit(cmd)
-        now = session.step()
-        n += 1
-        d = first_difference(stored.frame, codec.encode_frame(now.frame))
-        if d is not None:
-            return differs(Difference(c.cycle, ch.TOPIC_FRAME, *d))
-        r = _ranges_difference(None if c.frame.laser is None else c.frame.laser.ranges,
-                               None if now.frame.laser is None else now.frame.laser.ranges)
-        if r is not None:
-            return differs(Difference(c.cycle, ch.TOPIC_LASER, *r))
-        diff = _compare_outputs(c.cycle, stored, now.output)
-        if diff is not None:
-            return differs(diff)
-        if stored.truth is not None and now.truth is not None:
-            d = first_difference(stored.truth, codec.encode_truth(now.truth))
-            if d is not None:
-                return differs(Difference(c.cycle, ch.TOPIC_TRUTH, *d))
+    try:
+        for c, stored in zip(rec.inputs, rec.stored, strict=True):
+            for cmd in c.commands:
+                session.submit(cmd)
+            now = session.step()
+            n += 1
+            frame = codec.encode_frame(now.frame)
+            if not _same_message(stored.frame_bytes, frame):
+                d = first_difference(stored.frame, frame)
+                if d is not None:
+                    return differs(Difference(c.cycle, ch.TOPIC_FRAME, *d))
+            r = _ranges_difference(None if c.frame.laser is None else c.frame.laser.ranges,
+                                   None if now.frame.laser is None else now.frame.laser.ranges)
+            if r is not None:
+                return differs(Difference(c.cycle, ch.TOPIC_LASER, *r))
+            diff = _compare_outputs(c.cycle, stored, now.output)
+            if diff is not None:
+                return differs(diff)
+            if stored.truth_bytes is not None and now.truth is not None:
+                truth = codec.encode_truth(now.truth)
+                if not _same_message(stored.truth_bytes, {"cycle": c.cycle, "truth": truth}):
+                    d = first_difference(stored.truth, truth)
+                    if d is not None:
+                        return differs(Difference(c.cycle, ch.TOPIC_TRUTH, *d))
+    except MalformedMessage as exc:
+        raise _malformed(rec, exc) from None
     return CheckResult(n, total, None, "resimulate")

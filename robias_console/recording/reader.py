@@ -45,7 +45,8 @@ from mcap.records import (
 from mcap.stream_reader import CRCValidationError, StreamReader, get_chunk_data_stream
 
 from core.events import Outcome
-from robias_console.record import CycleRecord, SessionMeta
+from core.frames import SensorFrame
+from robias_console.record import Command, CycleRecord, SessionMeta
 from robias_console.recording import channels as ch
 from robias_console.recording import codec
 
@@ -56,28 +57,92 @@ class RecordingError(Exception):
     """A file that is not a recording we can read: the message says which and why."""
 
 
+class MalformedMessage(ValueError):
+    """A recorded message that does not decode: the message says its cycle, channel and why."""
+
+
 @dataclass(frozen=True, slots=True)
 class StoredCycle:
     """One cycle's exact channels as stored, for the replay check.
 
-    The JSON messages decoded (non-finite floats restored; events in their index order,
-    ``fix`` and ``truth`` None when the cycle has none) and the output channels' bytes.
+    The messages' bytes, exactly as read (events in their index order; ``fix_bytes`` and
+    ``truth_bytes`` None when the cycle has none), and their JSON decoded on first use
+    (non-finite floats restored): the replay check compares bytes and decodes a message
+    only to name the field where it differs.
+
+    Raises
+    ------
+    MalformedMessage
+        From the decoded views (``frame``, ``output``, ``events``, ``fix``, ``truth``), for a
+        message that is not the JSON object its channel carries.
     """
 
-    frame: dict
-    output: dict
-    events: list[dict]
-    fix: dict | None
-    truth: dict | None
+    cycle: int
+    frame_bytes: bytes
     output_bytes: bytes
     event_bytes: tuple[bytes, ...]
     fix_bytes: bytes | None
+    truth_bytes: bytes | None
+    _decoded: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def _message(self, topic: str, data: bytes) -> dict:
+        try:
+            return self._decoded[topic]
+        except KeyError:
+            pass
+        try:
+            msg = codec.loads_message(data)
+        except (ValueError, UnicodeDecodeError, KeyError, IndexError, TypeError) as exc:
+            raise MalformedMessage(f"cycle {self.cycle}, {topic}: {type(exc).__name__}: "
+                                   f"{exc}") from None
+        self._decoded[topic] = msg
+        return msg
+
+    @property
+    def frame(self) -> dict:
+        return self._message(ch.TOPIC_FRAME, self.frame_bytes)
+
+    @property
+    def output(self) -> dict:
+        return self._message(ch.TOPIC_OUTPUT, self.output_bytes)
+
+    @property
+    def events(self) -> list[dict]:
+        events = self._decoded.get(ch.TOPIC_EVENT)
+        if events is None:
+            events = [self._message(f"{ch.TOPIC_EVENT}[{i}]", b)
+                      for i, b in enumerate(self.event_bytes)]
+            self._decoded[ch.TOPIC_EVENT] = events
+        return events
+
+    @property
+    def fix(self) -> dict | None:
+        return None if self.fix_bytes is None else self._message(ch.TOPIC_FIX, self.fix_bytes)
+
+    @property
+    def truth(self) -> dict | None:
+        if self.truth_bytes is None:
+            return None
+        msg = self._message(ch.TOPIC_TRUTH, self.truth_bytes)
+        if not isinstance(msg.get("truth"), dict):
+            raise MalformedMessage(f"cycle {self.cycle}, {ch.TOPIC_TRUTH}: no `truth` object")
+        return msg["truth"]
 
     @property
     def outputs(self) -> dict[str, dict | list[dict] | None]:
         """The output channels by topic, as :func:`codec.encode_outputs` gives them."""
         return {ch.TOPIC_OUTPUT: self.output, ch.TOPIC_EVENT: self.events,
                 ch.TOPIC_FIX: self.fix}
+
+
+@dataclass(frozen=True, slots=True)
+class CycleInput:
+    """What the navigator was handed in one cycle: the commands applied at its start and the
+    frame (what the replay check feeds today's navigator)."""
+
+    cycle: int
+    frame: SensorFrame
+    commands: tuple[Command, ...]
 
 
 @dataclass(slots=True)
@@ -94,9 +159,10 @@ class Recording:
     interpoints_text: str
     scenario_text: str
     nav_config: dict
-    cycles: list[CycleRecord]
+    inputs: list[CycleInput]
+    """Each cycle's frame and commands, decoded (what a replay feeds the navigator)."""
     stored: list[StoredCycle]
-    """``stored[i]`` holds what ``cycles[i]`` was read from, exactly."""
+    """``stored[i]`` holds the exact messages of ``inputs[i]``'s cycle."""
     outcomes: list[Outcome]
     complete: bool
     problem: str | None
@@ -110,11 +176,33 @@ class Recording:
     damage: str | None = None
     """Damage after an intact data section (summary, index, bytes appended): the recording
     was read whole from its data section, but the file is not as written."""
+    _cycles: list[CycleRecord] | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def cycles(self) -> list[CycleRecord]:
+        """The cycles as the session made them (outputs and truth decoded on first use:
+        the replay check needs only ``inputs`` and ``stored``).
+
+        Raises
+        ------
+        RecordingError
+            A recorded output, event, fix or truth message that does not decode.
+        """
+        if self._cycles is None:
+            try:
+                self._cycles = [_cycle_record(i, s) for i, s in zip(self.inputs, self.stored,
+                                                                     strict=True)]
+            except MalformedMessage as exc:
+                raise RecordingError(f"{self.path}: malformed recording: {exc}") from None
+            except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
+                raise RecordingError(f"{self.path}: malformed recording: "
+                                     f"{type(exc).__name__}: {exc}") from None
+        return self._cycles
 
     @property
     def duration_s(self) -> float:
         """Simulated time covered by the recorded cycles (s)."""
-        return (self.end_ns - self.start_ns) / 1e9 if self.cycles else 0.0
+        return (self.end_ns - self.start_ns) / 1e9 if self.inputs else 0.0
 
     def session_meta(self) -> SessionMeta:
         """What the run was made of (``Session.from_meta`` runs it again)."""
@@ -123,6 +211,27 @@ class Recording:
                            seed=self.seed if self.seed is not None else 0,
                            nav_config=dict(self.nav_config), version=self.software_version,
                            map_dir=self.map_dir)
+
+
+class _DataReader(StreamReader):
+    """mcap's stream reader, its CRC checks included, stepping over the index records.
+
+    Message, chunk, attachment and metadata indexes, statistics and summary offsets only
+    point into the records this reader reads in order anyway; mcap parses them field by
+    field (a message index per channel after each chunk), which was a fifth of reading a
+    recording. Their bytes are still read through mcap's stream, so the data-section CRC
+    covers them as before.
+    """
+
+    _STEPPED_OVER = frozenset((Opcode.MESSAGE_INDEX, Opcode.CHUNK_INDEX,
+                               Opcode.ATTACHMENT_INDEX, Opcode.METADATA_INDEX,
+                               Opcode.STATISTICS, Opcode.SUMMARY_OFFSET))
+
+    def _read_record(self, opcode: int, length: int):
+        if opcode in self._STEPPED_OVER:
+            self._stream.read(length)
+            return None
+        return super()._read_record(opcode, length)
 
 
 def _records(path: Path, state: dict, data_only: bool = False):
@@ -136,8 +245,8 @@ def _records(path: Path, state: dict, data_only: bool = False):
             raise RecordingError(f"{path}: not an MCAP file (it does not start with the MCAP "
                                  "magic bytes)")
         f.seek(0)
-        reader = StreamReader(f, validate_crcs=True, record_size_limit=1 << 30,
-                              emit_chunks=True)
+        reader = _DataReader(f, validate_crcs=True, record_size_limit=1 << 30,
+                             emit_chunks=True)
         try:
             for record in reader.records:
                 if isinstance(record, Chunk):
@@ -193,14 +302,26 @@ def _chunk_records(chunk: Chunk) -> list:
     return records
 
 
-def read_recording(path: Path) -> Recording:
+_KEPT = frozenset((ch.TOPIC_FRAME, ch.TOPIC_LASER, ch.TOPIC_COMMAND, ch.TOPIC_OUTPUT,
+                   ch.TOPIC_EVENT, ch.TOPIC_FIX, ch.TOPIC_TRUTH))
+"""The channels a recording is read back from; the others (Foxglove's views of the same
+cycles) are counted, not kept."""
+
+
+def read_recording(path: Path, *, lazy: bool = False) -> Recording:
     """Read ``path`` completely.
+
+    Every record is read and its CRCs checked (by mcap); the frames and commands are
+    decoded. With ``lazy`` the outputs, events, fixes and truth are decoded only when
+    ``Recording.cycles`` (or a ``StoredCycle`` view) is first used, which the replay check
+    does not need (it compares their bytes): a malformed one is then reported there.
 
     Raises
     ------
     RecordingError
         The file is missing, not MCAP, not a RobIAS recording, or of an unknown format
-        version. A truncated file is *not* an error: see ``Recording.complete``.
+        version, or a message does not decode. A truncated file is *not* an error: see
+        ``Recording.complete``.
     """
     path = Path(path)
     integrity = _integrity(path)
@@ -221,7 +342,8 @@ def read_recording(path: Path) -> Recording:
                 state["problem"] = f"message on unknown channel {record.channel_id}"
                 break
             counts[topic] += 1
-            by_topic[topic][record.sequence].append(record.data)
+            if topic in _KEPT:
+                by_topic[topic][record.sequence].append(record.data)
             if topic == ch.TOPIC_FRAME:
                 start_ns = record.log_time if start_ns is None else start_ns
                 end_ns = record.log_time
@@ -272,9 +394,13 @@ def read_recording(path: Path) -> Recording:
     try:
         rec = _assemble(path, version, session, end, problem, attachments, metadata, by_topic,
                         counts, chans, schemas, header, start_ns, end_ns)
+    except MalformedMessage as exc:
+        raise RecordingError(f"{path}: malformed recording: {exc}") from None
     except (KeyError, ValueError, TypeError, IndexError, AttributeError, UnicodeDecodeError,
             DecodeError) as exc:
         raise RecordingError(f"{path}: malformed recording: {type(exc).__name__}: {exc}") from None
+    if not lazy:
+        rec.cycles  # noqa: B018 -- decoded now: a malformed message is refused here
     rec.damage = integrity.damage if integrity.only_after_data else None
     return rec
 
@@ -312,11 +438,12 @@ def _format_version(path: Path, text: str) -> int:
 
 def _assemble(path, version, session, end, problem, attachments, metadata, by_topic, counts,
               chans, schemas, header, start_ns, end_ns) -> Recording:
-    cycles, stored = _cycles(by_topic)
+    inputs, stored = _cycles(by_topic)
     if end is not None:
         outcomes = [codec.decode_outcome(o) for o in json.loads(end.get("outcomes", "[]"))]
-    else:
-        outcomes = [c.output.outcome for c in cycles if c.output.outcome is not None]
+    else:  # the outputs that hold one (the key is written only then)
+        outcomes = [codec.decode_outcome(s.output["outcome"]) for s in stored
+                    if b'"outcome"' in s.output_bytes and "outcome" in s.output]
     seed_text = session.get("seed", "")
     return Recording(
         path=path, format_version=version, software_version=session.get("software_version", ""),
@@ -326,7 +453,8 @@ def _assemble(path, version, session, end, problem, attachments, metadata, by_to
         interpoints_text=attachments.get(ch.ATTACH_INTERPOINTS, b"").decode("utf-8"),
         scenario_text=attachments.get(ch.ATTACH_SCENARIO, b"").decode("utf-8"),
         nav_config=json.loads(attachments.get(ch.ATTACH_NAV_CONFIG, b"{}") or b"{}"),
-        cycles=cycles, stored=stored, outcomes=outcomes, complete=problem is None, problem=problem,
+        inputs=inputs, stored=stored, outcomes=outcomes, complete=problem is None,
+        problem=problem,
         channel_counts={c.topic: counts.get(c.topic, 0) for c in chans.values()},
         schema_names={c.topic: schemas[c.schema_id].name if c.schema_id in schemas else ""
                       for c in chans.values()},
@@ -336,39 +464,50 @@ def _assemble(path, version, session, end, problem, attachments, metadata, by_to
 
 
 def _cycles(by_topic: dict[str, dict[int, list[bytes]]]
-            ) -> tuple[list[CycleRecord], list[StoredCycle]]:
-    """Join the per-cycle channels on the message sequence (= cycle number)."""
+            ) -> tuple[list[CycleInput], list[StoredCycle]]:
+    """Join the per-cycle channels on the message sequence (= cycle number); decode the
+    frames (with their laser ranges) and commands."""
     frames, outputs = by_topic.get(ch.TOPIC_FRAME, {}), by_topic.get(ch.TOPIC_OUTPUT, {})
     lasers, commands = by_topic.get(ch.TOPIC_LASER, {}), by_topic.get(ch.TOPIC_COMMAND, {})
     events, fixes = by_topic.get(ch.TOPIC_EVENT, {}), by_topic.get(ch.TOPIC_FIX, {})
     truths = by_topic.get(ch.TOPIC_TRUTH, {})
-    out: list[CycleRecord] = []
+    inputs: list[CycleInput] = []
     stored: list[StoredCycle] = []
+    scan = FgLaserScan()
     for cycle in sorted(frames):
         if cycle not in outputs:  # the last cycle of a killed recording may be partial
             break
-        fd = codec.loads_message(frames[cycle][0])
+        frame_bytes = bytes(frames[cycle][0])
+        fd = codec.loads_message(frame_bytes)
         ranges = None
         if cycle in lasers:
-            msg = FgLaserScan()
-            msg.ParseFromString(lasers[cycle][0])
-            ranges = np.array(msg.ranges, dtype=float)
-        od = codec.loads_message(outputs[cycle][0])
-        ev = sorted(((codec.loads_message(e), bytes(e)) for e in events.get(cycle, [])),
-                    key=lambda pair: pair[0]["index"])
-        fx = codec.loads_message(fixes[cycle][0]) if cycle in fixes else None
+            scan.ParseFromString(lasers[cycle][0])
+            ranges = np.array(scan.ranges, dtype=float)
+        decoded: dict = {ch.TOPIC_FRAME: fd}
+        event_bytes: tuple[bytes, ...] = ()
+        if cycle in events:  # few cycles have events: their index orders them
+            ev = sorted(((codec.loads_message(e), bytes(e)) for e in events[cycle]),
+                        key=lambda pair: pair[0]["index"])
+            event_bytes = tuple(b for _, b in ev)
+            decoded[ch.TOPIC_EVENT] = [e for e, _ in ev]
         try:
             cmds = tuple(codec.decode_command(codec.loads_message(c))
-                         for c in commands.get(cycle, []))
+                         for c in commands.get(cycle, ()))
         except ValueError as exc:
             raise ValueError(f"cycle {cycle}, {ch.TOPIC_COMMAND}: {exc}") from None
-        td = codec.loads_message(truths[cycle][0])["truth"] if cycle in truths else None
-        out.append(CycleRecord(
-            cycle=cycle, frame=codec.decode_frame(fd, ranges), commands=cmds,
-            output=codec.decode_output(od, [e for e, _ in ev], fx),
-            truth=None if td is None else codec.decode_truth(td)))
+        inputs.append(CycleInput(cycle, codec.decode_frame(fd, ranges), cmds))
         stored.append(StoredCycle(
-            frame=fd, output=od, events=[e for e, _ in ev], fix=fx, truth=td,
-            output_bytes=bytes(outputs[cycle][0]), event_bytes=tuple(b for _, b in ev),
-            fix_bytes=bytes(fixes[cycle][0]) if cycle in fixes else None))
-    return out, stored
+            cycle=cycle, frame_bytes=frame_bytes, output_bytes=bytes(outputs[cycle][0]),
+            event_bytes=event_bytes,
+            fix_bytes=bytes(fixes[cycle][0]) if cycle in fixes else None,
+            truth_bytes=bytes(truths[cycle][0]) if cycle in truths else None,
+            _decoded=decoded))
+    return inputs, stored
+
+
+def _cycle_record(c: CycleInput, s: StoredCycle) -> CycleRecord:
+    """The full record of one cycle: its input and its decoded outputs and truth."""
+    td = s.truth
+    return CycleRecord(cycle=c.cycle, frame=c.frame, commands=c.commands,
+                       output=codec.decode_output(s.output, s.events, s.fix),
+                       truth=None if td is None else codec.decode_truth(td))
