@@ -1,14 +1,18 @@
 """Replay-check speed on the golden recordings and bytes per minute of recording.
 
-    python benchmarks/bench_replay.py [--minutes M]
+    python benchmarks/bench_replay.py [--minutes M] [--profile N]
 
-Prints, for every ``recordings/*.mcap``: cycles, read time, check time (best of 3), the check
-speed in multiples of real time (wall clock and CPU time; goal: at least 500x, judged on CPU
-time, the steadier figure on a loaded machine), and the CPU time per cycle spent in the
-replayed session's step (the navigator, fed the recorded frame) and in the comparison, and
-the CPU time of reading the file and of setting the session up (everything but the navigator);
-then the bytes per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for
-M simulated minutes, default 5) with the compressed share of each channel.
+Prints, for every ``recordings/*.mcap``: cycles, read time (as ``robias replay --check`` reads:
+outputs kept as bytes), check time (best of 3), the check speed in multiples of real time (wall
+clock and CPU time; goal: at least 500x, judged on CPU time, the steadier figure on a loaded
+machine) and read + check on CPU; then where the check's CPU goes per cycle: the replayed
+session's step (the navigator, fed the recorded frame), the comparison, the session's setup
+(parsing its files, the navigator's maps) once, and the navigator's share of the check; and what
+the check would reach with the navigator at the cycle cost issue 15 aims for (median
+0.25 ms, :data:`NAV_GOAL_MS`). Then the bytes per minute of the goldens and of a longer scripted
+session (GoTo 2, 3, 10, 7, ... for M simulated minutes, default 5; 0 skips it) with the
+compressed share of each channel. ``--profile N`` prints the N top entries (own time) of a
+cProfile of read + check of each golden recording.
 """
 
 from __future__ import annotations
@@ -33,29 +37,40 @@ from robias_console.session import Session
 GOAL_X = 500.0
 """Replay check speed goal, multiples of real time."""
 
+NAV_GOAL_MS = 0.25
+"""The navigator's cycle cost issue 15 aims for (median, ms): the projection's assumption."""
+
 ROOT = Path(__file__).resolve().parent.parent / "recordings"
 
 
 def split(rec) -> tuple[float, float]:
     """CPU seconds spent in the session's step (the navigator) and in the comparison, over
-    one check."""
+    one check, each timed as a batch (the CPU clock costs microseconds a reading): the steps
+    of a fresh session first, then the comparisons of the outputs they gave."""
     session = replay_session(rec, simulate=False)
-    t_nav = t_cmp = 0.0
-    for c, stored in zip(rec.cycles, rec.stored, strict=True):
+    outs = []
+    c0 = time.process_time()
+    for c in rec.inputs:
         for cmd in c.commands:
             session.submit(cmd)
-        t0 = time.process_time()
-        out = session.step(c.frame).output
-        t1 = time.process_time()
+        outs.append(session.step(c.frame).output)
+    c1 = time.process_time()
+    for c, stored, out in zip(rec.inputs, rec.stored, outs, strict=True):
         _compare_outputs(c.cycle, stored, out)
-        t_nav, t_cmp = t_nav + t1 - t0, t_cmp + time.process_time() - t1
-    return t_nav, t_cmp
+    return c1 - c0, time.process_time() - c1
+
+
+def _read_cpu(path: Path) -> float:
+    c0 = time.process_time()
+    read_recording(path, lazy=True)
+    return time.process_time() - c0
 
 
 def bench_check(path: Path) -> None:
     t0, c0 = time.perf_counter(), time.process_time()
-    rec = read_recording(path)
-    t_read, c_read = time.perf_counter() - t0, time.process_time() - c0
+    rec = read_recording(path, lazy=True)  # as robias replay --check reads
+    t_read, c_first = time.perf_counter() - t0, time.process_time() - c0
+    c_read = min(_read_cpu(path) for _ in range(3))
     times, cpu = [], []
     for _ in range(3):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -69,16 +84,23 @@ def bench_check(path: Path) -> None:
     t_check, c_check = min(times), min(cpu)
     t_nav, t_cmp = min(split(rec) for _ in range(3))
     c_setup = min(_setup_cpu(rec) for _ in range(3))
-    n = len(rec.cycles)
+    n = len(rec.inputs)
     sim_s = n * CYCLE_S
     verdict = "met" if sim_s / c_check >= GOAL_X else "NOT met"
-    print(f"  {path.name:30s} {n:5d} cycles {sim_s:6.1f} s  read {t_read:5.2f} s  "
+    print(f"  {path.name:30s} {n:5d} cycles {sim_s:6.1f} s  read {t_read:5.3f} s  "
           f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
           f"(CPU {sim_s / c_check:4.0f}x, goal {GOAL_X:.0f}x: {verdict}; read+check "
-          f"{sim_s / (t_read + t_check):4.0f}x)")
-    print(f"  {'':30s} CPU per cycle: navigator (session step) {1e3 * t_nav / n:.3f} ms, "
-          f"comparison {1e6 * t_cmp / n:.0f} us, reading the file {1e6 * c_read / n:.0f} us; "
-          f"session setup {1e3 * c_setup:.0f} ms once")
+          f"CPU {sim_s / (c_read + c_check):4.0f}x)")
+    other = max(c_check - t_nav - t_cmp - c_setup, 0.0)
+    print(f"  {'':30s} CPU per cycle: navigator (session step) {1e3 * t_nav / n:.3f} ms "
+          f"= {100 * t_nav / c_check:.0f} % of the check, comparison {1e6 * t_cmp / n:.0f} us, "
+          f"loop {1e6 * other / n:.0f} us; session setup {1e3 * c_setup:.0f} ms once; "
+          f"reading the file {1e6 * c_read / n:.0f} us ({1e6 * c_first / n:.0f} us the "
+          f"first time in the process)")
+    projected = c_setup + n * NAV_GOAL_MS / 1e3 + t_cmp + other
+    print(f"  {'':30s} with the navigator at {NAV_GOAL_MS} ms per cycle: check "
+          f"{sim_s / projected:4.0f}x (CPU), read+check {sim_s / (projected + c_read):4.0f}x; "
+          f"without any navigator (setup, comparison, loop) {sim_s / (c_check - t_nav):5.0f}x")
 
 
 def _setup_cpu(rec) -> float:
@@ -122,22 +144,50 @@ def long_session(minutes: float, folder: Path) -> Path:
     return path
 
 
+def profile(path: Path, top: int) -> None:
+    """The ``top`` entries by own time of a cProfile of reading ``path`` and checking it."""
+    import cProfile
+    import io
+    import pstats
+
+    read_recording(path, lazy=True)  # imports and first calls out of the way
+    prof = cProfile.Profile()
+    prof.enable()
+    check(read_recording(path, lazy=True))
+    prof.disable()
+    out = io.StringIO()
+    pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(top)
+    print(f"profile of read + check, {path.name} (own time, top {top}):")
+    lines = out.getvalue().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("ncalls"))
+    for line in lines[start:start + top + 1]:
+        print("  " + line.replace(str(ROOT.parent) + "/", ""))
+
+
 def per_minute(path: Path) -> float:
-    rec = read_recording(path)
-    return rec.file_size / (len(rec.cycles) * CYCLE_S / 60.0)
+    rec = read_recording(path, lazy=True)
+    return rec.file_size / (len(rec.inputs) * CYCLE_S / 60.0)
 
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--minutes", type=float, default=5.0)
+    ap.add_argument("--minutes", type=float, default=5.0,
+                    help="simulated minutes of the scripted session (0: none)")
+    ap.add_argument("--profile", type=int, default=0, metavar="N",
+                    help="print the N top entries of a profile of read + check per recording")
     args = ap.parse_args(argv)
     files = sorted(ROOT.glob("*.mcap"))
     print(f"replay check speed (best of 3; goal >= {GOAL_X:.0f}x real time, CPU)")
     for p in files:
         bench_check(p)
+    if args.profile:
+        for p in files:
+            profile(p, args.profile)
     print("bytes per minute of recording")
     for p in files:
         print(f"  {p.name:30s} {p.stat().st_size / 1e3:7.1f} kB  {per_minute(p) / 1e3:6.0f} kB/min")
+    if args.minutes <= 0:
+        return 0
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         path = long_session(args.minutes, Path(tmp))
