@@ -8,8 +8,6 @@ import json
 import numpy as np
 import pytest
 from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan
-from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
 from typer.testing import CliRunner
 
@@ -19,6 +17,7 @@ from robias_console.recording.check import check, first_difference, resimulate
 from robias_console.recording.reader import read_recording
 from robias_console.recording.writer import Recorder
 from robias_console.session import Session
+from tests.recordinghelpers import rewrite
 
 CYCLES = 250
 
@@ -34,35 +33,6 @@ def fresh(tmp_path_factory):
         s.step()
     r.close(s.outcomes)
     return path
-
-
-def rewrite(src, dst, message=None, metadata=None):
-    """Copy an MCAP file record by record, letting ``message(topic, seq, data)`` and
-    ``metadata(name, dict)`` change what they return."""
-    w = None
-    schema_ids, channel_ids, topics = {}, {}, {}
-    with open(dst, "wb") as out:
-        for r in StreamReader(open(src, "rb")).records:
-            if isinstance(r, Header):
-                w = Writer(out)
-                w.start(profile=r.profile, library=r.library)
-            elif isinstance(r, Schema):
-                schema_ids[r.id] = w.register_schema(r.name, r.encoding, r.data)
-            elif isinstance(r, Channel):
-                channel_ids[r.id] = w.register_channel(r.topic, r.message_encoding,
-                                                       schema_ids[r.schema_id], r.metadata)
-                topics[r.id] = r.topic
-            elif isinstance(r, Attachment):
-                w.add_attachment(r.create_time, r.log_time, r.name, r.media_type, r.data)
-            elif isinstance(r, Metadata):
-                w.add_metadata(r.name, metadata(r.name, dict(r.metadata)) if metadata
-                               else r.metadata)
-            elif isinstance(r, Message):
-                data = message(topics[r.channel_id], r.sequence, r.data) if message else r.data
-                w.add_message(channel_ids[r.channel_id], r.log_time, data, r.publish_time,
-                              r.sequence)
-        w.finish()
-    return dst
 
 
 def run(*args):
