@@ -2,23 +2,26 @@
 
     python benchmarks/bench_replay.py [--minutes M] [--profile N]
 
-Prints, for every ``recordings/*.mcap``: cycles, read time (as ``robias replay --check`` reads:
-outputs kept as bytes), check time (best of 3), the check speed in multiples of real time (wall
-clock and CPU time; goal: at least 500x, judged on CPU time, the steadier figure on a loaded
-machine) and read + check on CPU; then where the check's CPU goes per cycle: the replayed
-session's step (the navigator, fed the recorded frame), the comparison, the session's setup
-(parsing its files, the navigator's maps) once, and the navigator's share of the check; and what
-the check would reach with the navigator at the cycle cost issue 15 aims for (median
-0.25 ms, :data:`NAV_GOAL_MS`). Then the bytes per minute of the goldens and of a longer scripted
-session (GoTo 2, 3, 10, 7, ... for M simulated minutes, default 5; 0 skips it) with the
-compressed share of each channel. ``--profile N`` prints the N top entries (own time) of a
-cProfile of read + check of each golden recording.
+Prints, for every ``recordings/*.mcap``: cycles, read time (as ``robias replay --check``
+reads: outputs kept as bytes), check time (best of 3), the check speed in multiples of real
+time (wall clock and CPU time; goal: at least 500x, judged on CPU time, the steadier figure on
+a loaded machine) and read + check on CPU; then where the check's CPU goes per cycle: the
+replayed session's step (the navigator, fed the recorded frame), the comparison, the session's
+setup (parsing its files, the navigator's maps) once, and the navigator's share of the check;
+and what the check would reach with the navigator at the cycle cost issue 15 aims for (median
+0.25 ms, :data:`NAV_GOAL_MS`): every cycle at 0.25 ms, and every cycle faster in the same
+proportion so that the median is 0.25 ms (the mean stays above the median). Then the bytes
+per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for M
+simulated minutes, default 5; 0 skips it) with the compressed share of each channel.
+``--profile N`` prints the N top entries (own time) of a cProfile of read + check of each
+golden recording.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import statistics
 import sys
 import tempfile
 import time
@@ -60,6 +63,20 @@ def split(rec) -> tuple[float, float]:
     return c1 - c0, time.process_time() - c1
 
 
+def step_times(rec) -> list[float]:
+    """CPU seconds of each session step (the navigator) over the recording, each cycle
+    timed on its own (a reading of the CPU clock costs about 2 us, under 1 % of a step)."""
+    session = replay_session(rec, simulate=False)
+    times = []
+    for c in rec.inputs:
+        for cmd in c.commands:
+            session.submit(cmd)
+        t0 = time.process_time()
+        session.step(c.frame)
+        times.append(time.process_time() - t0)
+    return times
+
+
 def _read_cpu(path: Path) -> float:
     c0 = time.process_time()
     read_recording(path, lazy=True)
@@ -71,8 +88,8 @@ def bench_check(path: Path) -> None:
     rec = read_recording(path, lazy=True)  # as robias replay --check reads
     t_read, c_first = time.perf_counter() - t0, time.process_time() - c0
     c_read = min(_read_cpu(path) for _ in range(3))
-    times, cpu = [], []
-    for _ in range(3):
+    times, cpu, parts, setups, steps = [], [], [], [], []
+    for _ in range(3):  # each figure in every round: a load on the machine touches them alike
         t0, c0 = time.perf_counter(), time.process_time()
         result = check(rec)
         times.append(time.perf_counter() - t0)
@@ -81,9 +98,14 @@ def bench_check(path: Path) -> None:
             print(f"  {path.name:30s} STALE (regenerate with benchmarks/make_golden.py): "
                   f"{result.difference.describe()}")
             return
+        parts.append(split(rec))
+        setups.append(_setup_cpu(rec))
+        steps.append(step_times(rec))
     t_check, c_check = min(times), min(cpu)
-    t_nav, t_cmp = min(split(rec) for _ in range(3))
-    c_setup = min(_setup_cpu(rec) for _ in range(3))
+    t_nav, t_cmp = min(parts)
+    c_setup = min(setups)
+    median = min(statistics.median(s) for s in steps)
+    ratio = min(statistics.fmean(s) / statistics.median(s) for s in steps)
     n = len(rec.inputs)
     sim_s = n * CYCLE_S
     verdict = "met" if sim_s / c_check >= GOAL_X else "NOT met"
@@ -91,16 +113,18 @@ def bench_check(path: Path) -> None:
           f"check {t_check:5.2f} s = {sim_s / t_check:5.0f}x real time "
           f"(CPU {sim_s / c_check:4.0f}x, goal {GOAL_X:.0f}x: {verdict}; read+check "
           f"CPU {sim_s / (c_read + c_check):4.0f}x)")
-    other = max(c_check - t_nav - t_cmp - c_setup, 0.0)
-    print(f"  {'':30s} CPU per cycle: navigator (session step) {1e3 * t_nav / n:.3f} ms "
-          f"= {100 * t_nav / c_check:.0f} % of the check, comparison {1e6 * t_cmp / n:.0f} us, "
-          f"loop {1e6 * other / n:.0f} us; session setup {1e3 * c_setup:.0f} ms once; "
-          f"reading the file {1e6 * c_read / n:.0f} us ({1e6 * c_first / n:.0f} us the "
-          f"first time in the process)")
-    projected = c_setup + n * NAV_GOAL_MS / 1e3 + t_cmp + other
-    print(f"  {'':30s} with the navigator at {NAV_GOAL_MS} ms per cycle: check "
-          f"{sim_s / projected:4.0f}x (CPU), read+check {sim_s / (projected + c_read):4.0f}x; "
-          f"without any navigator (setup, comparison, loop) {sim_s / (c_check - t_nav):5.0f}x")
+    rest = c_setup + t_cmp  # all of the check but the navigator
+    print(f"  {'':30s} CPU: navigator (session step) {1e3 * t_nav / n:.3f} ms a cycle "
+          f"(median {1e3 * median:.3f} ms), comparison {1e6 * t_cmp / n:.0f} us a cycle, "
+          f"session setup {1e3 * c_setup:.0f} ms once: the navigator is "
+          f"{100 * t_nav / (t_nav + rest):.0f} % of the check; reading the file "
+          f"{1e6 * c_read / n:.0f} us a cycle ({1e6 * c_first / n:.0f} us the first time)")
+    flat = rest + n * NAV_GOAL_MS / 1e3
+    scaled = rest + n * NAV_GOAL_MS / 1e3 * ratio
+    print(f"  {'':30s} with the navigator at {NAV_GOAL_MS} ms every cycle: check "
+          f"{sim_s / flat:4.0f}x (CPU), read+check {sim_s / (flat + c_read):4.0f}x; at median "
+          f"{NAV_GOAL_MS} ms (mean/median {ratio:.2f} as now): check {sim_s / scaled:4.0f}x; "
+          f"without any navigator: check {sim_s / rest:5.0f}x")
 
 
 def _setup_cpu(rec) -> float:
