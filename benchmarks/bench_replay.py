@@ -10,7 +10,8 @@ replayed session's step (the navigator, fed the recorded frame), the comparison,
 setup (parsing its files, the navigator's maps) once, and the navigator's share of the check;
 and what the check would reach with the navigator at the cycle cost issue 15 aims for (median
 0.25 ms, :data:`NAV_GOAL_MS`): every cycle at 0.25 ms, and every cycle faster in the same
-proportion so that the median is 0.25 ms (the mean stays above the median). Then the bytes
+proportion so that the median is 0.25 ms (the mean stays above the median); and the mean
+cost per cycle the navigator must reach for the check to make the goal. Then the bytes
 per minute of the goldens and of a longer scripted session (GoTo 2, 3, 10, 7, ... for M
 simulated minutes, default 5; 0 skips it) with the compressed share of each channel.
 ``--profile N`` prints the N top entries (own time) of a cProfile of read + check of each
@@ -124,7 +125,8 @@ def bench_check(path: Path) -> None:
     print(f"  {'':30s} with the navigator at {NAV_GOAL_MS} ms every cycle: check "
           f"{sim_s / flat:4.0f}x (CPU), read+check {sim_s / (flat + c_read):4.0f}x; at median "
           f"{NAV_GOAL_MS} ms (mean/median {ratio:.2f} as now): check {sim_s / scaled:4.0f}x; "
-          f"without any navigator: check {sim_s / rest:5.0f}x")
+          f"without any navigator: check {sim_s / rest:5.0f}x; {GOAL_X:.0f}x needs the "
+          f"navigator at {1e3 * (sim_s / GOAL_X - rest) / n:.3f} ms a cycle (mean)")
 
 
 def _setup_cpu(rec) -> float:

@@ -28,7 +28,7 @@ def summarize(rec: Recording) -> dict:
     commands (as recorded: cycle, kind, args and a ``source`` when not the operator),
     outcomes, channels (topic -> {schema, messages}).
     """
-    cycles = rec.cycles
+    cycles = rec.inputs  # frames and commands: the outputs are not needed here
     minutes = rec.duration_s / 60.0 if cycles else 0.0
     return {
         "file": str(rec.path),
