@@ -170,3 +170,16 @@ def test_a_damaged_message_index_fails_mcaps_data_section_crc(tmp_path):
     assert not rec.complete
     assert "crc validation failed in DataEnd" in rec.problem
     assert len(rec.inputs) == len(read_recording(GOLDEN, lazy=True).inputs)
+
+
+def test_every_channel_is_counted_as_the_files_own_statistics_count_it():
+    """The Foxglove channels' messages are counted without being kept."""
+    from mcap.reader import make_reader
+
+    with open(GOLDEN, "rb") as f:
+        summary = make_reader(f).get_summary()
+    want = {summary.channels[cid].topic: n
+            for cid, n in summary.statistics.channel_message_counts.items()}
+    rec = read_recording(GOLDEN, lazy=True)
+    assert want[ch.TOPIC_TF] == len(rec.inputs) > 0
+    assert {t: n for t, n in rec.channel_counts.items() if n} == want

@@ -234,11 +234,26 @@ class _DataReader(StreamReader):
         return super()._read_record(opcode, length)
 
 
-def _records(path: Path, state: dict, data_only: bool = False):
+class _Skip:
+    """The channels whose messages are counted, not kept (their topic is not in ``_KEPT``):
+    filled as the channel records are read, before any message on them."""
+
+    def __init__(self) -> None:
+        self.ids: set[int] = set()
+        self.counts: Counter[int] = Counter()
+
+    def channel(self, record: Channel) -> None:
+        if record.topic not in _KEPT:
+            self.ids.add(record.id)
+
+
+def _records(path: Path, state: dict, data_only: bool = False, skip: _Skip | None = None):
     """The file's records in order; stops quietly (noting the problem) where the file breaks.
 
     With ``data_only`` it stops after the data section (its ``DataEnd`` record), noting
-    ``state["data_only"]``: for a file whose summary is damaged."""
+    ``state["data_only"]``: for a file whose summary is damaged. With ``skip``, the messages
+    of its channels inside chunks are only counted (``skip.counts``), not yielded."""
+    skip = skip if skip is not None else _Skip()
     with open(path, "rb") as f:
         head = f.read(len(_MAGIC))
         if head != _MAGIC:
@@ -250,7 +265,7 @@ def _records(path: Path, state: dict, data_only: bool = False):
         try:
             for record in reader.records:
                 if isinstance(record, Chunk):
-                    yield from _chunk_records(record)
+                    yield from _chunk_records(record, skip)
                     continue
                 yield record
                 if data_only and isinstance(record, DataEnd):
@@ -271,13 +286,15 @@ _RECORD_HEAD = struct.Struct("<BQ")
 _MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
 
 
-def _chunk_records(chunk: Chunk) -> list:
-    """The records in ``chunk``, as mcap's ``breakup_chunk`` gives them (CRC checked).
+def _chunk_records(chunk: Chunk, skip: _Skip) -> list:
+    """The records in ``chunk``, as mcap's ``breakup_chunk`` gives them (CRC checked), but
+    for the messages on ``skip``'s channels, which are only counted.
 
     Messages, nearly every record of a recording, are cut out of the decompressed bytes
     directly (mcap reads them field by field through a stream); channels and schemas are
     read by mcap; other records are skipped, as mcap skips them.
     """
+    skip_ids, skipped = skip.ids, skip.counts
     stream, size = get_chunk_data_stream(chunk, validate_crc=True)
     data = stream.read(size)
     records: list = []
@@ -292,12 +309,19 @@ def _chunk_records(chunk: Chunk) -> list:
             if length < 22:
                 raise ValueError(f"a message record of {length} bytes (at least 22 expected)")
             channel_id, sequence, log_time, publish_time = msg_head(data, start)
+            if channel_id in skip_ids:
+                skipped[channel_id] += 1
+                i = end
+                continue
             records.append(Message(channel_id=channel_id, log_time=log_time,
                                    data=data[start + 22:end], publish_time=publish_time,
                                    sequence=sequence))
-        elif opcode in (Opcode.CHANNEL, Opcode.SCHEMA):
-            sub = ReadDataStream(BytesIO(data[start:end]))
-            records.append(Channel.read(sub) if opcode == Opcode.CHANNEL else Schema.read(sub))
+        elif opcode == Opcode.CHANNEL:
+            channel = Channel.read(ReadDataStream(BytesIO(data[start:end])))
+            skip.channel(channel)
+            records.append(channel)
+        elif opcode == Opcode.SCHEMA:
+            records.append(Schema.read(ReadDataStream(BytesIO(data[start:end]))))
         i = end
     return records
 
@@ -335,7 +359,8 @@ def read_recording(path: Path, *, lazy: bool = False) -> Recording:
     header: Header | None = None
     footer_seen = False
     start_ns = end_ns = None
-    for record in _records(path, state, data_only=integrity.only_after_data):
+    skip = _Skip()
+    for record in _records(path, state, data_only=integrity.only_after_data, skip=skip):
         if isinstance(record, Message):
             topic = chans[record.channel_id].topic if record.channel_id in chans else None
             if topic is None:
@@ -351,6 +376,7 @@ def read_recording(path: Path, *, lazy: bool = False) -> Recording:
             schemas[record.id] = record
         elif isinstance(record, Channel):
             chans[record.id] = record
+            skip.channel(record)
         elif isinstance(record, Attachment):
             attachments[record.name] = record.data
         elif isinstance(record, Metadata):
@@ -359,6 +385,8 @@ def read_recording(path: Path, *, lazy: bool = False) -> Recording:
             header = record
         elif isinstance(record, Footer):
             footer_seen = True
+    for channel_id, n in skip.counts.items():
+        counts[chans[channel_id].topic] += n
     if integrity.data_intact is False:  # the CRC says which part: say it first
         state["problem"] = integrity.problems[0] + (
             f" (reading stopped at: {state['problem']})" if state["problem"] else "")
