@@ -42,3 +42,18 @@ def test_non_finite_floats_are_marked_and_restored():
     out = codec.loads_message(codec.message_bytes(msg))
     assert out["sonar"][1] == math.inf and out["deep"]["a/b"][0] == -math.inf
     assert out["sonar"][0] == 1.5
+
+
+_STANDARD = json.JSONEncoder(separators=(",", ":"), allow_nan=True, ensure_ascii=False)
+
+
+@given(st.dictionaries(st.text(max_size=5) | _words | st.integers(-5, 5), _values, max_size=6))
+def test_the_prebuilt_encoder_writes_what_the_standard_encoder_writes(msg):
+    assert codec._encode(msg) == _STANDARD.encode(msg)
+
+
+def test_the_prebuilt_encoder_refuses_what_json_cannot_hold():
+    import pytest
+
+    with pytest.raises(TypeError, match="not JSON serializable"):
+        codec.message_bytes({"points": {1, 2}})

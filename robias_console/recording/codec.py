@@ -21,6 +21,7 @@ import dataclasses
 import enum
 import json
 import math
+from json.encoder import c_make_encoder, encode_basestring
 from typing import TypeAlias
 
 import numpy as np
@@ -113,7 +114,29 @@ def finite(msg: dict) -> dict:
     return out
 
 
-_ENCODE = json.JSONEncoder(separators=(",", ":"), allow_nan=True, ensure_ascii=False).encode
+_ENCODER = json.JSONEncoder(separators=(",", ":"), allow_nan=True, ensure_ascii=False)
+
+
+def _unencodable(o: object) -> None:
+    raise TypeError(f"Object of type {type(o).__name__} is not JSON serializable")
+
+
+_C_ENCODE = None if c_make_encoder is None else c_make_encoder(
+    None, _unencodable, encode_basestring, None, ":", ",", False, False, True)
+"""The C encoder :data:`_ENCODER` makes for every call, made once (its arguments are
+``_ENCODER``'s: separators, ``allow_nan``, UTF-8 strings; no circular-reference markers, as
+messages are trees). Building it was a fifth of encoding a small message."""
+
+
+def _encode(msg: Json) -> str:
+    """``_ENCODER.encode(msg)``, the same text (``tests/test_recording_message_bytes.py``).
+
+    >>> _encode({"v": 0.1, "s": "ä", "n": [1, None, True]})
+    '{"v":0.1,"s":"ä","n":[1,null,true]}'
+    """
+    if _C_ENCODE is None or type(msg) is not dict:
+        return _ENCODER.encode(msg)
+    return "".join(_C_ENCODE(msg, 0))
 
 
 def message_bytes(msg: dict) -> bytes:
@@ -123,7 +146,7 @@ def message_bytes(msg: dict) -> bytes:
     word occurs, that is :func:`dumps` byte for byte (``allow_nan`` changes nothing else);
     otherwise (a non-finite float, or the word in a text) the message is made finite first.
     """
-    text = _ENCODE(msg)
+    text = _encode(msg)
     if "Infinity" not in text and "NaN" not in text:
         return text.encode()
     return dumps(finite(msg))
