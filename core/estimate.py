@@ -6,8 +6,8 @@ from
 
 - the feature of a waypoint (corner, corridor or wall, :func:`core.localization.localize`),
   asked for with :meth:`Estimate.request` and taken from the next laser scan;
-- whatever the map offers in view once the robot has driven ``relocalize_every_m`` since the
-  last fix (:func:`core.localization.localize_any`);
+- whatever the map offers in view once the robot has driven ``relocalize_every_m`` (or turned
+  ``relocalize_every_deg``) since the last fix (:func:`core.localization.localize_any`);
 - a door gap in a corridor wall seen ahead while driving by (the one feature that fixes the
   position along a corridor), and the opening measured in a door check.
 
@@ -95,6 +95,7 @@ class Estimate:
         self.started = False
         self.localized_once = False
         self.since_fix_m = 0.0            # driven since the last fix (m)
+        self.since_fix_rad = 0.0          # turned since the last fix (rad)
         self.pending: Point | None = None
         self.requested_at = 0.0
         self.fix: LocalizationFix | None = None
@@ -137,6 +138,7 @@ class Estimate:
             self.odometry = frame.odometry
             self.started = True
         self.since_fix_m += frame.odometry.distance_to(self.odometry)
+        self.since_fix_rad += abs(wrap_angle(frame.odometry.theta - self.odometry.theta))
         self._grow(self.odometry, frame.odometry)
         self.odometry = frame.odometry
         return first
@@ -214,7 +216,7 @@ class Estimate:
         self.correction = compose(corrected, inverse(odometry_at_scan))
         self.fix = LocalizationFix(self._cycle, point.number, method, before, corrected)
         self.localized_once = True
-        self.since_fix_m = 0.0
+        self.since_fix_m = self.since_fix_rad = 0.0
         self.uncertainty = self.uncertainty.after_fix(fixed, self._accuracy)
         if before.distance_to(corrected) > 0.03:
             self.grid.clear_sensors()  # what was seen before was placed with the old estimate
@@ -244,8 +246,17 @@ class Estimate:
         if frame.laser is None or self.pending is not None or not self.config.localization:
             return
         self._passing_door_fix(frame, last_point)
-        if self.since_fix_m >= self.config.relocalize_every_m:
+        if self._relocalize_due():
             self._fix_on_the_way(frame, last_point)
+
+    def _relocalize_due(self) -> bool:
+        """Whether the estimate has driven ``relocalize_every_m`` or turned
+        ``relocalize_every_deg`` since the last fix (or try): the odometry errs in a turn on
+        the spot as in a drive, and a heading a few degrees off rotates every laser return it
+        places -- a passage beside a box looks narrower than it is."""
+        cfg = self.config
+        return self.since_fix_m >= cfg.relocalize_every_m or \
+            self.since_fix_rad >= math.radians(cfg.relocalize_every_deg)
 
     def _fix_on_the_way(self, frame: SensorFrame, last_point: int) -> None:
         """Localize between waypoints with a corner, corridor or wall in view: detours and
@@ -254,7 +265,7 @@ class Estimate:
         at_scan = self.at(scan.pose)
         result = localize_any(scan.ranges, at_scan, self.waypoints.corners, self.world,
                               accept=self._agrees)
-        self.since_fix_m = 0.0  # tried: wait another stretch whatever came of it
+        self.since_fix_m = self.since_fix_rad = 0.0  # tried: wait another stretch whatever came
         if result is None or result.rejected:
             return
         point = self.waypoints.points[last_point]

@@ -47,7 +47,7 @@ from core.navconfig import NavConfig
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
 from core.robot import ROBOT_RADIUS
-from core.stationfix import completing_fix, left_open, open_axis
+from core.stationfix import MAP_METHOD, completing_fix, left_open, open_axis, refine_by_map
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -641,6 +641,8 @@ class Navigator:
         scan = frame.laser
         if scan is None:
             return None
+        if refine_by_map(self.est, scan, goal, self.world):   # every wall in view: all three
+            return None
         at = self.est.at(scan.pose)
         found = localize_any(scan.ranges, at, self.waypoints.corners, self.world)
         if found is not None and found.accepted and \
@@ -653,8 +655,9 @@ class Navigator:
         return None
 
     def _complete_fix(self, frame: SensorFrame, goal: Point, axis: str | None) -> Pose:
-        """After a WALL or CORRIDOR fix at the station: the coordinate ``axis`` it leaves
-        open, from the same scan (:mod:`core.stationfix`); the estimate then."""
+        """After a fix at the station: the coordinate ``axis`` it leaves open (a WALL or
+        CORRIDOR), from the same scan, then the scan matched to the map's walls when that
+        determines the whole pose (:mod:`core.stationfix`); the estimate then."""
         scan = frame.laser
         if scan is not None:
             found = completing_fix(scan.ranges, self.est.at(scan.pose), axis, self.world,
@@ -663,6 +666,8 @@ class Navigator:
             if found is not None and \
                     self.est.consistent(at, found.pose, (axis,), goal, found.method):
                 self.est.apply(found.pose, scan.pose, goal, found.method, (axis,))
+            if self.est.fix.method != MAP_METHOD:   # then every wall in view refines it
+                refine_by_map(self.est, scan, goal, self.world)
         return self.estimate
 
     # ------------------------------------------------------------------ helpers

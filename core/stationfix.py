@@ -1,4 +1,5 @@
-"""The fix that completes a station's own: the coordinate its WALL or CORRIDOR leaves open.
+"""The fixes that verify a station: the coordinate its own WALL or CORRIDOR leaves open, and
+the scan matched to the map's walls.
 
 A station's localization info (``WALL``, ``CORRIDOR``) fixes one coordinate and the heading;
 along that wall the estimate is only as good as the odometry since the last corner or door,
@@ -8,6 +9,12 @@ other coordinate: a declared corner in view (all three), else a map wall across 
 station's (the nearest such walls first, the best supported line wins). Only that one
 coordinate is taken from it, and only when it moves the estimate by at most ``gate`` (m): a
 line that far off is not the wall it was matched with.
+
+Last, :func:`refine_by_map` matches the same scan to every laser-visible wall of the map
+(:func:`core.scanmatch.match_scan`) and takes that pose when the match determines all three
+components well: a station's own corner can be hidden (a chair before it) and the corner
+left in view far off, with short arms -- its heading a degree off moves the pose by
+centimetres, and the robot would correct back and forth about a station it stands on.
 
 Units: metres, radians.
 
@@ -39,10 +46,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core.estimate import Estimate
 from core.features import DEFAULT_PARAMS
+from core.frames import LaserScan
 from core.geometry import Pose
 from core.interpoints import Corner, Localization, LocalizationKind, Orientation, Point
 from core.localization import localize, localize_any
+from core.scanmatch import match_scan
+from core.uncertainty import AXES
 from core.world import World
 
 GATE_M = 0.25
@@ -51,6 +62,8 @@ WALL_RANGE_M = 7.0
 """Walls across farther than this (m) from the estimate are not tried."""
 MAX_WALLS = 6
 """At most this many walls across are tried, the nearest first."""
+MAP_METHOD = "map match"
+"""The method named in the fix event of :func:`refine_by_map`."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,3 +151,36 @@ def completing_fix(ranges: np.ndarray, estimate: Pose, axis: str | None, world: 
     pose = Pose(value, estimate.y, estimate.theta) if axis == "x" else \
         Pose(estimate.x, value, estimate.theta)
     return CompletingFix(pose, method)
+
+
+def refine_by_map(est: Estimate, scan: LaserScan, point: Point, world: World) -> bool:
+    """Correct ``est`` by the scan matched to the map's walls (:func:`core.scanmatch.match_scan`,
+    at the estimate of the scan's time), when the match determines x, y and heading well and
+    the estimate's uncertainty allows the move (else a ``badfix`` event); the fix is named
+    after ``point``, with the method ``MAP_METHOD``. True when taken.
+
+    Examples
+    --------
+    >>> from core.frames import LASER_ANGLES, LaserScan
+    >>> from core.localgrid import LocalGrid
+    >>> from core.navconfig import NavConfig
+    >>> from core.world import parse_world
+    >>> world = parse_world("width 4000\\nheight 3000\\n0 2000 3000 2000\\n3000 0 3000 2000")
+    >>> est = Estimate(world, NavConfig(), LocalGrid(world), lambda kind, text, **data: None)
+    >>> est.correction = Pose(-0.1, 0.1, 0.0)   # believed at (1.0, 1.0), truly at (1.1, 0.9)
+    >>> a = LASER_ANGLES
+    >>> with np.errstate(divide="ignore"):
+    ...     r = np.minimum(np.where(np.cos(a) > 0, 1.9 / np.cos(a), np.inf),
+    ...                    np.where(np.sin(a) > 0, 1.1 / np.sin(a), np.inf))
+    >>> scan = LaserScan(r, 1.0, Pose(1.1, 0.9, 0.0))   # the odometry read (1.1, 0.9)
+    >>> refine_by_map(est, scan, Point(2, 1.0, 1.0, 0.0, None), world)
+    True
+    >>> round(est.at(scan.pose).x, 3), round(est.at(scan.pose).y, 3)
+    (1.1, 0.9)
+    """
+    at = est.at(scan.pose)
+    found = match_scan(scan.ranges, at, world)
+    if found is None or not est.consistent(at, found.pose, AXES, point, MAP_METHOD):
+        return False
+    est.apply(found.pose, scan.pose, point, MAP_METHOD, AXES)
+    return True
