@@ -125,6 +125,26 @@ def test_a_box_leaves_the_free_width_beside_it_in_the_corridor():
             assert max(y1 - 8.4, 10.8 - y2) >= 1.2 - 1e-3, (seed, o.geometry)
 
 
+def _widest_gap_across_the_corridor(boxes, x: float) -> float:
+    """The widest free interval (m) of y between the corridor walls (8.4, 10.8) at ``x``."""
+    cuts = sorted((y1, y2) for x1, y1, x2, y2 in boxes if x1 <= x <= x2)
+    widest, y = 0.0, 8.4
+    for y1, y2 in cuts:
+        widest, y = max(widest, y1 - y), max(y, y2)
+    return max(widest, 10.8 - y)
+
+
+def test_boxes_leave_the_free_width_beside_them_together_not_only_each_alone():
+    spec = parse_spec('name = "b"\nseeds = [1]\ngoto = 2\n[[family]]\nname = "b"\n'
+                      'scenario = "nominal"\n[family.boxes]\ncount = 3\nsize = [600, 900]\n'
+                      'free = 1200\nwhere = [1, 37]\n', FILES, MAP, "b.toml")
+    for seed in range(40):
+        sc = parse_scenario(scenario_text(spec.families[0], seed, FILES), FILES.waypoints)
+        boxes = [o.geometry for o in sc.obstacles]
+        for x in np.arange(1.0, 21.0, 0.05):
+            assert _widest_gap_across_the_corridor(boxes, x) >= 1.2 - 1e-3, (seed, x, boxes)
+
+
 def test_chairs_stand_near_the_points_they_are_drawn_for():
     spec = parse_spec('name = "c"\nseeds = [1]\ngoto = 9\n[[family]]\nname = "c"\n'
                       'scenario = "nominal"\n[family.chairs]\ncount = 2\n'

@@ -118,6 +118,25 @@ def _obstacle_segments(placed: list[_Placed]) -> np.ndarray:
     return np.array(segs, dtype=float).reshape(-1, 4)
 
 
+def _free_beside(box: tuple[float, float, float, float], u: tuple[float, float],
+                 nrm: tuple[float, float], walls: np.ndarray, placed: list[_Placed]) -> float:
+    """The width (m) left free on the freer side of ``box`` across its edge (unit direction
+    ``u``, normal ``nrm``), to the walls and the obstacles ``placed`` before it: the least of
+    the widths at the box's two ends and its middle, on the side where that is larger."""
+    solid = np.vstack([walls, _obstacle_segments(placed)]) if placed else walls
+    cx, cy = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
+    sx, sy = box[2] - box[0], box[3] - box[1]
+    half_u = max((abs(u[0]) * sx + abs(u[1]) * sy) / 2 - 0.01, 0.0)
+    half_n = (abs(nrm[0]) * sx + abs(nrm[1]) * sy) / 2
+    sides = []
+    for sign in (1.0, -1.0):
+        d = (sign * nrm[0], sign * nrm[1])
+        sides.append(min(geo.ray_distance(solid, (cx + t * u[0] + half_n * d[0],
+                                                  cy + t * u[1] + half_n * d[1]), d)
+                         for t in (-half_u, 0.0, half_u)))
+    return max(sides)
+
+
 def _inside_any(placed: list[_Placed], p: tuple[float, float]) -> bool:
     return any(geo.footprint_distance(o.kind, o.geom, p) == 0.0 for o in placed)
 
@@ -215,7 +234,7 @@ def scenario_dict(family: Family, seed: int, files: MapFiles) -> dict:
         edges = _edges(files, b.where)
         for k in range(_count(rng, b.count)):
             for _ in range(TRIES):
-                p, _u, nrm, _e = _on_edge(rng, edges)
+                p, u, nrm, _e = _on_edge(rng, edges)
                 sx, sy = _draw(rng, b.size), _draw(rng, b.size)
                 A = geo.ray_distance(walls, p, nrm)
                 B = geo.ray_distance(walls, p, (-nrm[0], -nrm[1]))
@@ -231,6 +250,8 @@ def scenario_dict(family: Family, seed: int, files: MapFiles) -> dict:
                 if geo.box_clearance(walls, box) < WALL_MARGIN or \
                         not clear_of_robots("box", box) or not clear_of_obstacles("box", box):
                     continue
+                if _free_beside(box, u, nrm, walls, placed) < b.free:
+                    continue   # the boxes placed before leave less than `free` with this one
                 if any(geo.box_circle_distance(box, dc) < DOOR_KEEPOUT for dc in door_xy):
                     continue
                 box_mm = [_fmt_mm(v) for v in box]
