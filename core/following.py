@@ -4,9 +4,10 @@ A *leg* is the way from one point of the sequence to the next. Each cycle of a l
 :class:`Follower` asks, in this order: is the final point close enough for the exact approach,
 is an intermediate point reached (the cyan circle), is the next point occupied (its magenta
 clearance circle, for ``occupied_for_s``), is there a free path (the gradient method; none
-for ``no_path_s``), and is the robot making progress (``progress_min_m`` closer within
-``progress_window_s``). The three checkers are small objects in the manner of navigation2's
-progress and goal checkers: ``reset`` at the start of a leg, one question per cycle.
+for ``no_path_s``), and is the robot making progress (``progress_min_m`` closer, straight or
+along the way, within ``progress_window_s``). The checkers are small objects in the manner of
+navigation2's progress and goal checkers: ``reset`` at the start of a leg, one question per
+cycle.
 
 Units: metres, seconds.
 
@@ -210,6 +211,7 @@ class Follower:
         self.last_point: int | None = None
         self.bumps = 0
         self.progress = ProgressChecker(config.progress_min_m, config.progress_window_s)
+        self.way_progress = ProgressChecker(config.progress_min_m, config.progress_window_s)
         self.occupancy = OccupancyChecker(config.occupied_for_s)
         self.no_path = NoPathChecker(config.no_path_s)
 
@@ -250,6 +252,7 @@ class Follower:
         self.occupancy.reset()
         self.no_path.reset()
         self.progress.reset(time)
+        self.way_progress.reset(time)
 
     def step(self, est: Pose, goal: Point, grid: LocalGrid, gradient: GradientPlanner,
              time: float) -> Verdict:
@@ -273,15 +276,26 @@ class Follower:
         if not result.path_exists:
             return Verdict(Leg.DRIVE, escape_command(result.window, est, cfg.escape_distance,
                                                      cfg.escape_speed), d, n)
-        if self.progress.stuck(d, time):
+        if self._stuck(d, result, time):
             return Verdict(Leg.NO_PROGRESS, STOP, d, n)
         return Verdict(Leg.DRIVE, result.command, d, n)
+
+    def _stuck(self, d: float, result, time: float) -> bool:
+        """No progress: neither the straight distance ``d`` (m) to the point nor the way left
+        to it (the navigation function at the robot; not known while the point lies outside
+        the window) came ``progress_min_m`` closer within ``progress_window_s``. A way around
+        boxes first leads away from the point: the straight distance grows while the robot
+        drives on along it."""
+        straight = self.progress.stuck(d, time)
+        along = result.goal_clipped or self.way_progress.stuck(result.cost_at_robot, time)
+        return straight and along
 
     def bumped(self, bumpers: tuple[bool, ...], time: float) -> tuple[bool, float]:
         """One more bumper contact at ``time`` (s): whether that makes ``bump_limit`` (the way
         is blocked), and the speed (m/s) to back off at -- away from the pressed side."""
         self.bumps += 1
         self.progress.restart(time)  # trying around gets its own time
+        self.way_progress.restart(time)
         speed = self.config.backoff_speed
         return self.bumps >= self.config.bump_limit, -speed if any(bumpers[:5]) else speed
 

@@ -41,7 +41,7 @@ class NavConfig:
     escape_distance: float = 0.45        # creep away from an obstacle this close ...
     escape_speed: float = 0.08           # ... at this speed, when no path is left
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
-    relocalize_every_deg: float = 180.0  # ... or this much turning (odometry errs in turns too)
+    relocalize_every_deg: float = 90.0   # ... or this much turning (odometry errs in turns too)
     # the estimate's uncertainty (core.uncertainty), which gates every fix; the odometry error
     # model is the worst odometry to cope with (the campaign's is 3 % and 1.5 deg/m at most)
     odometry_scale_error: float = 0.05   # the odometry error model: distance and turn error
