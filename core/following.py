@@ -71,6 +71,25 @@ class ProgressChecker:
         return time - self.since > self.window_s
 
 
+class WayProgressChecker(ProgressChecker):
+    """A :class:`ProgressChecker` of the way left to the goal (the navigation function at the
+    robot), which starts over from the way as it is now when that grows by more than
+    ``min_m`` above the best: what was seen since (a box's side, out of view a moment ago)
+    made the old way longer, and its best is no longer a way the robot could drive. The
+    window goes on from when the last progress was made.
+
+    >>> p = WayProgressChecker(min_m=0.3, window_s=25.0)
+    >>> p.reset(0.0)
+    >>> p.stuck(4.0, 1.0), p.stuck(6.0, 5.0), p.stuck(5.6, 20.0), p.stuck(5.5, 46.0)
+    (False, False, False, True)
+    """
+
+    def stuck(self, distance: float, time: float) -> bool:
+        if math.isfinite(self.best) and distance > self.best + self.min_m:
+            self.best = distance
+        return super().stuck(distance, time)
+
+
 class _HeldChecker:
     """True once a condition has held without a break for ``hold_s`` (the first cycle it
     holds only starts the clock)."""
@@ -211,7 +230,7 @@ class Follower:
         self.last_point: int | None = None
         self.bumps = 0
         self.progress = ProgressChecker(config.progress_min_m, config.progress_window_s)
-        self.way_progress = ProgressChecker(config.progress_min_m, config.progress_window_s)
+        self.way_progress = WayProgressChecker(config.progress_min_m, config.progress_window_s)
         self.occupancy = OccupancyChecker(config.occupied_for_s)
         self.no_path = NoPathChecker(config.no_path_s)
 

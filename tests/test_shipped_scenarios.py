@@ -60,6 +60,12 @@ EXPECTED: dict[str, dict[int, tuple[str, str]]] = {
     # a table top no sensor sees, across half the corridor just west of the start: only
     # the bumpers find it on the first leg; the robot backs off and goes around
     "table_top": _every(OK),
+    # a chair hides the corners station 5 is localized with (from station 4): all reached
+    "chair_hides_corner": _every(OK),
+    # two boxes between station 8 and point 7, 0.78 m beside the table (from station 8)
+    "boxes_before_point_7": _every(OK),
+    # a row of boxes across Prozesslabor 2: the way round it first leads away (from 8)
+    "detour_leads_away": _every(OK),
 }
 
 CONTACTS_EXPECTED = {("table_top", 2)}
