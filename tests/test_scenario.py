@@ -28,7 +28,9 @@ def test_every_ias_scenario_loads_and_builds_a_simulator():
     for path in sorted(SCENARIOS.glob("*.toml")):
         scenario = load_scenario(path, waypoints)
         sim = Simulator(world, waypoints, scenario, scenario.seed)
-        assert sim.truth().pose.distance_to(Pose(21.6, 9.6, 0.0)) < 0.1
+        start = scenario.start if isinstance(scenario.start, Pose) else \
+            Pose(waypoints.points[scenario.start].x, waypoints.points[scenario.start].y, 0.0)
+        assert sim.truth().pose.distance_to(start) < 0.1   # at its start (point 1 for most)
 
 
 def test_door_scenarios_close_the_named_doors():
