@@ -12,16 +12,15 @@ import math
 from functools import cache
 
 from core.geometry import wrap_angle
-from core.navigator import NavConfig
 from robias_console.legs import run_leg
 from robias_console.session import Session
 from tests.navhelpers import MAP, scenario
 
 
 @cache
-def leg_to_7(config: NavConfig = NavConfig()):
+def leg_to_7():
     """GoTo(7) from station 8; the largest heading error (deg) of the estimate on the way."""
-    session = Session(MAP, scenario("boxes_before_point_7"), None, config)
+    session = Session(MAP, scenario("boxes_before_point_7"))
     worst = [0.0]
 
     def watch(rec):
