@@ -1,9 +1,11 @@
 """The door check: is the expected opening there in the laser scan?
 
 Before a door edge the navigator turns to face the door (:meth:`DoorCheck.heading_error`)
-and decides from one scan taken after the turn (:meth:`DoorCheck.look`): the opening is
+and decides from a scan taken after the turn (:meth:`DoorCheck.look`): the opening is
 measured (the door is open, and where it is seen corrects the estimate along the wall,
-:func:`shifted_along`), or enough beams through it stop short (the door is closed).
+:func:`shifted_along`), or the gap is filled in the wall's line (a leaf: the door is closed,
+:func:`gap_view`), or something that is no leaf stands in the gap or before it -- someone in
+the doorway, round and moving: the navigator waits and looks again (``OCCUPIED``).
 
 Examples
 --------
@@ -11,9 +13,15 @@ Examples
 >>> check = DoorCheck(32, 33, DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0))
 >>> round(math.degrees(check.heading_error(Pose(2.5, 1.8, 0.0))))    # the door is to the left
 90
->>> scan = LaserScan(np.full(361, 0.9), 1.0, Pose(2.5, 1.8, np.pi / 2))  # a leaf 0.9 m ahead
+>>> pose = Pose(2.5, 1.8, np.pi / 2)
+>>> with np.errstate(divide="ignore"):
+...     leaf = 1.2 / np.sin(LASER_ANGLES + pose.theta)               # the line y = 3.0
+>>> scan = LaserScan(np.where(leaf > 0, leaf, np.inf), 1.0, pose)
 >>> check.look(scan, 0.5, 1.0, lambda odometry: odometry, 1.0, 0.5)[0]
 <DoorVerdict.CLOSED: 'closed'>
+>>> someone = LaserScan(np.full(361, 0.9), 1.0, pose)    # a round body 0.3 m before the gap
+>>> check.look(someone, 0.5, 1.0, lambda odometry: odometry, 1.0, 0.5)[0]
+<DoorVerdict.OCCUPIED: 'occupied'>
 """
 
 from __future__ import annotations
@@ -32,11 +40,43 @@ from core.geometry import Pose, wrap_angle
 from core.interpoints import Orientation
 
 
-def door_blocked_fraction(
+@dataclass(frozen=True, slots=True)
+class GapView:
+    """What the laser beams through a door's opening show, counted in beams.
+
+    ``beams`` pass through the (shrunk) opening within range; of them ``blocked`` end short of
+    it (before the door's line plus the margin: something is there) and ``leaf`` end on one
+    straight line along the wall's line across the gap (a door leaf, shut). A round body -- a
+    person in the doorway or just before or behind it -- blocks beams but lies on no such
+    line, and fills only part of the gap.
+    """
+
+    beams: int
+    blocked: int
+    leaf: int
+
+    def shut(self, fraction: float = 0.8) -> bool:
+        """The gap is filled in the wall's line: at least ``fraction`` of the beams end on a
+        leaf."""
+        return self.leaf >= fraction * self.beams
+
+    def blocked_fraction(self) -> float:
+        """Fraction of the beams through the opening that stop short of it."""
+        return self.blocked / self.beams
+
+
+def gap_view(
     ranges: np.ndarray, pose: Pose, gap: DoorGap, *, margin: float = 0.3, shrink: float = 0.15,
-    max_range: float = 6.0,
-) -> float | None:
-    """Fraction of the beams through a door's opening that stop short of it.
+    max_range: float = 6.0, band: float = 0.15, flat: float = 0.03, tilt: float = math.radians(10),
+    incidence: float = 0.0,
+) -> GapView | None:
+    """Look through a door's opening: how many beams pass it, how many stop short, and how
+    many end on a leaf in the wall's line.
+
+    The leaf is a straight line fitted (least squares, once again on its inliers) to the end
+    points within ``band`` (m) of the door's centre line -- the estimate may be off that much
+    across the wall -- tilted at most ``tilt`` (rad) from the wall; a beam ends on it when its
+    end point lies within ``flat`` (m) of it.
 
     Parameters
     ----------
@@ -51,18 +91,77 @@ def door_blocked_fraction(
         open door lets the beam through into the room behind it.
     max_range : float
         Beams that reach the opening only beyond this distance (m) are not counted.
+    incidence : float
+        Beams that cross the door line at less than this angle (rad) graze the wall: not
+        counted.
 
     Returns
     -------
-    float or None
+    GapView or None
         ``None`` when no beam passes through the opening within ``max_range`` (the door is not
-        in view), else the blocked fraction in ``[0, 1]``.
+        in view).
+
+    Examples
+    --------
+    >>> from core.interpoints import Door, Orientation
+    >>> gap = DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0)
+    >>> pose = Pose(2.5, 1.8, np.pi / 2)
+    >>> with np.errstate(divide="ignore"):
+    ...     leaf = 1.2 / np.sin(LASER_ANGLES + pose.theta)      # the line y = 3.0
+    >>> v = gap_view(np.where(leaf > 0, leaf, np.inf), pose, gap)
+    >>> v.shut(), v.blocked_fraction()
+    (True, 1.0)
+    >>> v = gap_view(np.full(361, 1.0), pose, gap)             # round, 0.2 m before the gap
+    >>> v.shut(), v.blocked_fraction()
+    (False, 1.0)
     """
-    t, through, _, _ = _through_gap(pose, gap, shrink, max_range)
-    if not np.any(through):
+    horizontal = gap.door.orientation is Orientation.HORIZONTAL
+    t, through, dx, dy = _through_gap(pose, gap, shrink, max_range)
+    if incidence > 0.0:
+        through &= np.abs(dy if horizontal else dx) >= math.sin(incidence)
+    n = int(np.count_nonzero(through))
+    if n == 0:
         return None
-    blocked = ranges[through] < t[through] + margin
-    return float(np.count_nonzero(blocked)) / float(np.count_nonzero(through))
+    r, t = ranges[through], t[through]
+    blocked = int(np.count_nonzero(r < t + margin))
+    ok = np.isfinite(r)
+    ex, ey = pose.x + r[ok] * dx[through][ok], pose.y + r[ok] * dy[through][ok]
+    along, across = (ex, ey - gap.door.y) if horizontal else (ey, ex - gap.door.x)
+    return GapView(n, blocked, _on_leaf(along, across, band, flat, tilt))
+
+
+def _on_leaf(along: np.ndarray, across: np.ndarray, band: float, flat: float,
+             tilt: float) -> int:
+    """How many end points (``along``, ``across`` the door's line, m) lie within ``flat`` of
+    one straight line near the door line (within ``band``) and along it (within ``tilt``)."""
+    near = np.abs(across) <= band
+    for _ in range(2):  # fit, then fit again on the inliers of the first fit
+        if np.count_nonzero(near) < 3:
+            return 0
+        a, c = along[near], across[near]
+        am = a.mean()
+        var = float(((a - am) ** 2).sum())
+        slope = float(((a - am) * (c - c.mean())).sum()) / var if var > 1e-12 else 0.0
+        if abs(slope) > math.tan(tilt):
+            return 0
+        near = np.abs(across - (c.mean() + slope * (along - am))) <= flat
+    return int(np.count_nonzero(near))
+
+
+def door_blocked_fraction(
+    ranges: np.ndarray, pose: Pose, gap: DoorGap, *, margin: float = 0.3, shrink: float = 0.15,
+    max_range: float = 6.0,
+) -> float | None:
+    """Fraction of the beams through a door's opening that stop short of it (a leaf or
+    anything else: :func:`gap_view`); ``None`` when the door is not in view.
+
+    >>> from core.interpoints import Door, Orientation
+    >>> gap = DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0)
+    >>> door_blocked_fraction(np.full(361, np.inf), Pose(2.5, 1.8, np.pi / 2), gap)
+    0.0
+    """
+    view = gap_view(ranges, pose, gap, margin=margin, shrink=shrink, max_range=max_range)
+    return None if view is None else view.blocked_fraction()
 
 
 def door_shut(
@@ -71,12 +170,12 @@ def door_shut(
     incidence: float = math.radians(20.0),
 ) -> bool | None:
     """Whether the door leaf is seen shut in its gap: the beams through the opening end on
-    the door's line.
+    one straight line in the door's line (:func:`gap_view`).
 
     Unlike :func:`door_blocked_fraction` (anything short of the opening counts), a beam counts
-    here only when its end point lies within ``band`` (m) of the door's centre line, as on a
-    closed leaf; a person or a trolley in the doorway, whose front is before the line, is not
-    a shut door. Watched while the robot drives a door edge, after the check said open.
+    here only when it ends on the leaf; a person or a trolley in the doorway, whose front is
+    before the line and round, is not a shut door. Watched while the robot drives a door edge,
+    after the check said open.
     A robot within ``before`` (m) of the door line stands in the doorway (no door closes onto
     it, and the jambs beside it are on the line): not in view. So are beams that cross the
     line at less than ``incidence`` (rad): they graze the wall.
@@ -89,12 +188,14 @@ def door_shut(
         The estimated pose at which the scan was taken (world frame).
     gap : DoorGap
         The door's opening; its outer ``shrink`` fraction on each side is ignored (the jambs).
+    band : float
+        The leaf is looked for within this (m) of the door's centre line.
     max_range : float
         Only beams that reach the door line within this distance (m) are counted.
     min_beams : int
         Fewer beams through the opening than this: the door is not in view (``None``).
     fraction : float
-        The door is shut when at least this fraction of those beams end on its line.
+        The door is shut when at least this fraction of those beams end on its leaf.
 
     Returns
     -------
@@ -116,18 +217,11 @@ def door_shut(
     horizontal = gap.door.orientation is Orientation.HORIZONTAL
     if abs(pose.y - gap.door.y if horizontal else pose.x - gap.door.x) < before:
         return None
-    t, through, dx, dy = _through_gap(pose, gap, shrink, max_range)
-    through &= np.abs(dy if horizontal else dx) >= math.sin(incidence)
-    n = int(np.count_nonzero(through))
-    if n < min_beams:
+    view = gap_view(ranges, pose, gap, shrink=shrink, max_range=max_range, band=band,
+                    incidence=incidence)
+    if view is None or view.beams < min_beams:
         return None
-    r = ranges[through]
-    ok = np.isfinite(r)
-    ends = np.where(ok, pose.x + r * dx[through], np.nan), np.where(ok, pose.y + r * dy[through],
-                                                                    np.nan)
-    across = ends[1] - gap.door.y if horizontal else ends[0] - gap.door.x
-    on_line = np.count_nonzero(np.abs(np.nan_to_num(across, nan=np.inf)) <= band)
-    return bool(on_line >= fraction * n)
+    return view.shut(fraction)
 
 
 @dataclass(frozen=True, slots=True)
@@ -211,7 +305,8 @@ class DoorVerdict(Enum):
     WAITING = "waiting"          # no scan taken after the turn yet
     NO_SCAN = "no scan"          # none came in time: go on without a decision
     OPEN = "open"                # its opening is measured
-    CLOSED = "closed"            # the beams through it stop short
+    CLOSED = "closed"            # the gap is filled in the wall's line: a leaf
+    OCCUPIED = "occupied"        # the beams through it stop short, on no leaf: someone in it
     LOOKS_OPEN = "looks open"    # neither: not enough of it seen to call it closed
 
 
@@ -242,8 +337,10 @@ class DoorCheck:
              estimate_at: Callable[[Pose], Pose], wait_s: float, blocked_fraction: float
              ) -> tuple[DoorVerdict, Opening | None, Pose | None]:
         """Decide from the first scan taken after ``since`` (s), waiting at most ``wait_s``:
-        closed when at least ``blocked_fraction`` of the beams through the opening stop short
-        of it. Returns the verdict, the opening measured and the estimate at the scan
+        open when the opening is measured; closed when the gap is filled in the wall's line
+        (:meth:`GapView.shut`); occupied when at least ``blocked_fraction`` of the beams
+        through the opening stop short of it on no leaf (someone stands in the doorway or just
+        before it). Returns the verdict, the opening measured and the estimate at the scan
         (``estimate_at`` maps the scan's odometry to it)."""
         if scan is None or scan.stamp <= since + 1e-9:
             verdict = DoorVerdict.NO_SCAN if time - since > wait_s else DoorVerdict.WAITING
@@ -252,9 +349,11 @@ class DoorCheck:
         opening = measure_opening(scan.ranges, at_scan, self.gap)
         if opening is not None:
             return DoorVerdict.OPEN, opening, at_scan
-        fraction = door_blocked_fraction(scan.ranges, at_scan, self.gap)
-        if fraction is not None and fraction >= blocked_fraction:
+        view = gap_view(scan.ranges, at_scan, self.gap)
+        if view is not None and view.shut():
             return DoorVerdict.CLOSED, None, at_scan
+        if view is not None and view.blocked_fraction() >= blocked_fraction:
+            return DoorVerdict.OCCUPIED, None, at_scan
         return DoorVerdict.LOOKS_OPEN, None, at_scan
 
     def event(self, verdict: DoorVerdict, opening: Opening | None) -> tuple[str, str, dict]:
@@ -267,7 +366,23 @@ class DoorCheck:
                                                                    self.gap.door.y]}
         if verdict is DoorVerdict.OPEN:
             return "dooropen", f"{between} is open ({opening.width:.2f} m wide)", {}
+        if verdict is DoorVerdict.OCCUPIED:
+            return "doorway", f"something stands in {between}, no door leaf", {}
         return "dooropen", f"{between} looks open", {}
+
+    def doorway_event(self, someone: bool, wait_s: float) -> tuple[str, str, dict]:
+        """The event (kind, text, data) of a wait for what stands in the doorway: ``someone``
+        when what came there moved (mover cells), ``wait_s`` the wait's bound (s)."""
+        who = "someone is" if someone else "something stands"
+        return ("doorway", f"{who} in the doorway between {self.a} and {self.b}: waiting up "
+                f"to {wait_s:.0f} s, then looking again", {"someone": someone,
+                                                            "wait_s": round(wait_s, 1)})
+
+    def stays_event(self, waited_s: float) -> tuple[str, str, dict]:
+        """The event when the doorway is still taken (on no leaf) after ``waited_s`` (s): the
+        robot goes on and the leg's usual checkers (rules a, c) decide about what stays."""
+        return ("doorway", f"the doorway between {self.a} and {self.b} is still taken after "
+                f"{waited_s:.1f} s (no door leaf): going on", {"waited_s": round(waited_s, 1)})
 
 
 def _through_gap(pose: Pose, gap: DoorGap, shrink: float, max_range: float

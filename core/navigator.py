@@ -85,6 +85,7 @@ class Navigator:
         self._since = 0.0                  # when the state was entered (s)
         self._then = NavState.FOLLOWING    # what LOCALIZING leads to
         self._door: DoorCheck | None = None
+        self._doorway: tuple[float, float] | None = None  # waiting at a door: since, last scan
         self._misses = 0                   # verification scans at the station without a fix
         self._looks: list[Pose] = []       # estimates after big verification fixes, standing
         self._backoff_v = 0.0
@@ -498,6 +499,7 @@ class Navigator:
     def _enter_door_check(self) -> None:
         a, b = self.follower.last_point, self.follower.next_point
         self._door = DoorCheck(a, b, self.gaps.get((a, b)))
+        self._doorway = None
         self.est.request(self.waypoints.points[a])
         self._event("door", f"door ahead between {a} and {b}: checking it")
         self._after_fix(NavState.FACING_DOOR)
@@ -545,10 +547,13 @@ class Navigator:
     def _checking_door(self, frame: SensorFrame) -> VelocityCommand:
         """CHECKING_DOOR: a scan after the turn decides: open (a fix along the wall), closed."""
         cfg, door, scan = self.config, self._door, frame.laser
-        verdict, opening, at_scan = door.look(scan, self._since, self._time, self.est.at,
+        since = self._since if self._doorway is None else self._doorway[1]
+        verdict, opening, at_scan = door.look(scan, since, self._time, self.est.at,
                                               cfg.scan_wait_s, cfg.door_blocked_fraction)
         if verdict is DoorVerdict.WAITING:
             return STOP
+        if verdict is DoorVerdict.OCCUPIED:
+            return self._in_doorway(scan.stamp)
         kind, text, data = door.event(verdict, opening)
         self._event(kind, text, **data)
         if verdict is DoorVerdict.CLOSED:
@@ -556,6 +561,28 @@ class Navigator:
         if verdict is DoorVerdict.OPEN and cfg.localization:   # as far as the uncertainty allows
             self.est.door_fix(at_scan, scan.pose, door.gap, opening.offset,
                               self.waypoints.points[door.a])
+        self._set(NavState.FOLLOWING)
+        return STOP
+
+    def _in_doorway(self, stamp: float) -> VelocityCommand:
+        """CHECKING_DOOR, something in the doorway that is no leaf (someone, mostly): stand
+        and look again at each scan, ``door_wait_s`` at most; then go on, and the leg's
+        usual checkers decide about what stays (rules a, c). A leaf seen meanwhile is a
+        closed door (rule b), an opening an open one."""
+        door, gap = self._door, self._door.gap
+        if self._doorway is None:
+            someone = self.movers.near(gap.door.x, gap.door.y, 0.5 * gap.width + 0.5,
+                                       self._time)
+            kind, text, data = door.doorway_event(someone, self.config.door_wait_s)
+            self._event(kind, text, **data)
+            self._doorway = (self._time, stamp)
+            return STOP
+        waited = self._time - self._doorway[0]
+        if waited < self.config.door_wait_s - 1e-9:
+            self._doorway = (self._doorway[0], stamp)
+            return STOP
+        kind, text, data = door.stays_event(waited)
+        self._event(kind, text, **data)
         self._set(NavState.FOLLOWING)
         return STOP
 

@@ -5,7 +5,11 @@ as geometry for the sensors.
   though the sensors do not see them).
 - Doors: named by their DOOR centre in ``interpoints.txt``. :func:`core.doors.find_door_gap`
   finds the gap in the world's walls around the centre; a closed door is a static box filling it,
-  seen by laser and sonar; an open door is no shape at all.
+  seen by laser and sonar; an open door is no shape at all. A door never closes onto the
+  robot, nor just in front of it: as a person closing a door stops for a robot in the doorway
+  or about to enter it, the closing waits while the robot's body is within ``DOOR_CLEARANCE``
+  of the gap's box and happens as soon as it is that clear (behind the robot once it has
+  driven through, or before it once it has stopped or turned away).
 - Obstacles: boxes and circles, static, each with its own sensor visibility.
 - People: kinematic circles walking a polyline at their speed. A person who gives way (the
   default) waits while the next step would bring it within ``PERSONAL_DISTANCE`` of the robot;
@@ -44,6 +48,10 @@ PERSONAL_DISTANCE = 0.3
 """Gap (m) a walking person keeps between itself and the robot."""
 PATIENCE_S = 3.0
 """How long (s) a person waits for the robot before turning back along its path."""
+DOOR_CLEARANCE = 0.2
+"""A closing door waits while the robot's body is within this (m) of the door's gap box: the
+robot, stopping at most ~0.15 m from its approach speeds, never runs into a door that shut in
+front of it, and a door never shuts onto a robot in the doorway."""
 PRESS_DEPTH = 0.02
 """How far (m) a person who does not give way walks into the robot's contact circle."""
 

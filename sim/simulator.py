@@ -36,6 +36,7 @@ from core.robot import ROBOT_RADIUS
 from core.truth import TrueObstacle, Truth
 from core.world import World
 from sim.contents import (
+    DOOR_CLEARANCE,
     DoorState,
     Obstacle,
     Person,
@@ -168,8 +169,10 @@ class Simulator:
     def set_door(self, at: tuple[float, float], open: bool) -> None:
         """Open or close the door whose DOOR centre is ``at`` (m), effective for the next step.
 
-        A door never closes onto the robot: while the robot stands in its gap the closing
-        waits (the door stays open in :meth:`truth`) and happens as soon as the gap is clear.
+        A door never closes onto the robot, nor just in front of it: while the robot's body is
+        within ``sim.contents.DOOR_CLEARANCE`` of the gap's box the closing waits (the door
+        stays open in :meth:`truth`) and happens as soon as the robot is that clear -- behind
+        it, once it has driven through.
 
         Raises
         ------
@@ -184,7 +187,7 @@ class Simulator:
             self.space.remove(door.shape)
             door.shape = None
         elif self._robot_in(door.box):
-            self._pending_close.add(door.centre)  # never close a door onto the robot
+            self._pending_close.add(door.centre)  # never onto, nor just before, the robot
             return
         else:
             door.shape = box_shape(self.space, door.box, COLLISION_DOOR)
@@ -192,11 +195,12 @@ class Simulator:
         self._static_geom = None
 
     def _robot_in(self, box: tuple[float, float, float, float]) -> bool:
+        """Whether the robot's body is within ``DOOR_CLEARANCE`` of ``box`` (m)."""
         p = self.robot.pose
         x1, y1, x2, y2 = box
         dx = max(x1 - p.x, 0.0, p.x - x2)
         dy = max(y1 - p.y, 0.0, p.y - y2)
-        return dx * dx + dy * dy < (ROBOT_RADIUS + 0.01) ** 2
+        return dx * dx + dy * dy < (ROBOT_RADIUS + DOOR_CLEARANCE) ** 2
 
     def _apply_events(self, now: float) -> None:
         for centre in sorted(self._pending_close):

@@ -11,7 +11,7 @@ from core.doorcheck import DoorCheck, DoorVerdict
 from core.doors import DoorGap
 from core.estimate import Estimate
 from core.following import Follower, Leg, NoPathChecker, OccupancyChecker, ProgressChecker
-from core.frames import LaserScan
+from core.frames import LASER_ANGLES, LaserScan
 from core.geometry import Pose
 from core.gradient import GradientPlanner
 from core.interpoints import Door, Localization, LocalizationKind, Orientation, Point
@@ -136,8 +136,10 @@ def test_the_door_look_waits_for_a_scan_taken_after_the_turn_then_gives_up():
 
 
 def test_a_door_leaf_across_the_opening_is_a_closed_door():
-    check = _door_check()
-    scan = LaserScan(np.full(361, 0.9), 1.0, Pose(2.5, 1.8, math.pi / 2))
+    check, pose = _door_check(), Pose(2.5, 1.8, math.pi / 2)
+    with np.errstate(divide="ignore"):
+        leaf = 1.2 / np.sin(LASER_ANGLES + pose.theta)  # the leaf in the wall's line y = 3.0
+    scan = LaserScan(np.where(leaf > 0, leaf, np.inf), 1.0, pose)
     verdict, opening, at_scan = check.look(scan, 0.5, 1.0, lambda o: o, 1.0, 0.5)
     assert verdict is DoorVerdict.CLOSED and opening is None
     assert check.event(verdict, opening)[:2] == ("doorclosed", "the door between 32 and 33 "
