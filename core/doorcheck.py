@@ -130,6 +130,23 @@ def gap_view(
     return GapView(n, blocked, _on_leaf(along, across, band, flat, tilt))
 
 
+def blocked_ends(ranges: np.ndarray, pose: Pose, gap: DoorGap, *, margin: float = 0.3,
+                 shrink: float = 0.15, max_range: float = 6.0) -> np.ndarray:
+    """Where ``(K, 2)`` (m, world) the beams through the opening that stop short of it end:
+    what stands in the doorway or before it, seen from ``pose``.
+
+    >>> from core.interpoints import Door, Orientation
+    >>> gap = DoorGap(Door(2.5, 3.0, Orientation.HORIZONTAL), 2.0, 3.0)
+    >>> xy = blocked_ends(np.full(361, 1.0), Pose(2.5, 1.8, np.pi / 2), gap)
+    >>> len(xy) > 0, bool(np.all(np.hypot(xy[:, 0] - 2.5, xy[:, 1] - 1.8) < 1.0 + 1e-9))
+    (True, True)
+    """
+    t, through, dx, dy = _through_gap(pose, gap, shrink, max_range)
+    hit = through & (ranges < t + margin)
+    r = ranges[hit]
+    return np.column_stack((pose.x + r * dx[hit], pose.y + r * dy[hit]))
+
+
 def _on_leaf(along: np.ndarray, across: np.ndarray, band: float, flat: float,
              tilt: float) -> int:
     """How many end points (``along``, ``across`` the door's line, m) lie within ``flat`` of
@@ -239,15 +256,18 @@ class Opening:
 
 def measure_opening(
     ranges: np.ndarray, pose: Pose, gap: DoorGap, *, band: float = 0.25, reach: float = 1.2,
-    width_tol: float = 0.25,
+    width_tol: float = 0.25, through: float = 0.8, past: float = 0.1,
 ) -> Opening | None:
     """Find the door's opening in a scan: the free interval of the wall line around the door.
 
     The scan points near the door's wall line (within ``band`` m across it, within ``reach`` m
     of the jambs along it) are projected on the wall; the widest interval without points that
     overlaps the map's gap is the opening. It is accepted when its width is within
-    ``width_tol`` of the map's. ``None`` means no such opening: the door is closed (or
-    blocked), or the wall is not in view on both sides.
+    ``width_tol`` of the map's and the beams that cross the wall line in its inner part (its
+    outer 15 % on each side left out) pass the line, at least ``through`` of them by ``past``
+    (m) or more: an opening lets the beams through, the shadow of someone standing before a
+    closed door has no points either but stops them. ``None`` means no such opening: the door
+    is closed (or blocked), or the wall is not in view on both sides.
 
     Examples
     --------
@@ -280,6 +300,18 @@ def measure_opening(
     k = int(np.argmax(widths))
     lo, hi = pts[k], pts[k + 1]
     if hi < gap.a or lo > gap.b or abs((hi - lo) - gap.width) > width_tol:
+        return None
+    c, sn = np.cos(ang), np.sin(ang)
+    d_along, d_across = (c, sn) if gap.door.orientation is Orientation.HORIZONTAL else (sn, c)
+    p_along, p_across = (pose.x, pose.y) if gap.door.orientation is Orientation.HORIZONTAL \
+        else (pose.y, pose.x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (line - p_across) / d_across
+    cross = p_along + t * d_along
+    inner = 0.15 * (hi - lo)
+    sel = (t > 0.05) & (cross > lo + inner) & (cross < hi - inner)
+    n = int(np.count_nonzero(sel))
+    if n < 3 or np.count_nonzero(ranges[sel] > t[sel] + past) < through * n:
         return None
     centre = 0.5 * float(lo + hi)
     return Opening(centre, float(hi - lo), centre - 0.5 * (gap.a + gap.b))
@@ -367,16 +399,16 @@ class DoorCheck:
         if verdict is DoorVerdict.OPEN:
             return "dooropen", f"{between} is open ({opening.width:.2f} m wide)", {}
         if verdict is DoorVerdict.OCCUPIED:
-            return "doorway", f"something stands in {between}, no door leaf", {}
+            return "doorway", f"something (no door leaf) is in {between}", {}
         return "dooropen", f"{between} looks open", {}
 
     def doorway_event(self, someone: bool, wait_s: float) -> tuple[str, str, dict]:
         """The event (kind, text, data) of a wait for what stands in the doorway: ``someone``
         when what came there moved (mover cells), ``wait_s`` the wait's bound (s)."""
-        who = "someone is" if someone else "something stands"
-        return ("doorway", f"{who} in the doorway between {self.a} and {self.b}: waiting up "
-                f"to {wait_s:.0f} s, then looking again", {"someone": someone,
-                                                            "wait_s": round(wait_s, 1)})
+        who = "someone is" if someone else "something (no door leaf) is"
+        return ("doorway", f"{who} in the doorway between {self.a} and {self.b} or before it: "
+                f"waiting up to {wait_s:.0f} s, then looking again",
+                {"someone": someone, "wait_s": round(wait_s, 1)})
 
     def stays_event(self, waited_s: float) -> tuple[str, str, dict]:
         """The event when the doorway is still taken (on no leaf) after ``waited_s`` (s): the

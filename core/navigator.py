@@ -31,7 +31,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.doorcheck import DoorCheck, DoorVerdict, door_shut
+from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
@@ -553,7 +553,7 @@ class Navigator:
         if verdict is DoorVerdict.WAITING:
             return STOP
         if verdict is DoorVerdict.OCCUPIED:
-            return self._in_doorway(scan.stamp)
+            return self._in_doorway(scan.stamp, blocked_ends(scan.ranges, at_scan, door.gap))
         kind, text, data = door.event(verdict, opening)
         self._event(kind, text, **data)
         if verdict is DoorVerdict.CLOSED:
@@ -564,15 +564,19 @@ class Navigator:
         self._set(NavState.FOLLOWING)
         return STOP
 
-    def _in_doorway(self, stamp: float) -> VelocityCommand:
-        """CHECKING_DOOR, something in the doorway that is no leaf (someone, mostly): stand
-        and look again at each scan, ``door_wait_s`` at most; then go on, and the leg's
-        usual checkers decide about what stays (rules a, c). A leaf seen meanwhile is a
-        closed door (rule b), an opening an open one."""
-        door, gap = self._door, self._door.gap
+    def _in_doorway(self, stamp: float, ends: np.ndarray) -> VelocityCommand:
+        """CHECKING_DOOR, something in the doorway or before it that is no leaf (someone,
+        mostly; ``ends``: where the beams it stops end, m): stand and look again at each scan,
+        ``door_wait_s`` at most; then go on, and the leg's usual checkers decide about what
+        stays (rules a, c). A leaf seen meanwhile is a closed door (rule b), an opening an
+        open one. It is "someone" when mover cells (:mod:`core.movers`) lie where the beams
+        end."""
+        door = self._door
         if self._doorway is None:
-            someone = self.movers.near(gap.door.x, gap.door.y, 0.5 * gap.width + 0.5,
-                                       self._time)
+            cells = self.movers.movers(self._time)
+            someone = bool(len(cells) and len(ends)) and bool(
+                (np.hypot(ends[:, None, 0] - cells[None, :, 0],
+                          ends[:, None, 1] - cells[None, :, 1]) < 0.2).any())
             kind, text, data = door.doorway_event(someone, self.config.door_wait_s)
             self._event(kind, text, **data)
             self._doorway = (self._time, stamp)
