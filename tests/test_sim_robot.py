@@ -9,6 +9,7 @@ from simhelpers import box_world, ias_sim, run
 
 from core.frames import BUMPER_COUNT, VelocityCommand
 from core.interpoints import Waypoints
+from sim.contents import DOOR_CLEARANCE
 from sim.robot import MAX_V, MAX_W, ROBOT_RADIUS, bumper_index
 from sim.scenario import PersonSpec, Scenario
 from sim.simulator import Simulator
@@ -167,6 +168,18 @@ def test_a_door_does_not_close_onto_the_robot_in_its_gap():
     assert sim.truth().doors[(16.2, 8.35)] is True       # waits: the robot is in the gap
     run(sim, VelocityCommand(0.4, 0.0), 20)              # drives on into PC-Labor 2
     assert sim.truth().doors[(16.2, 8.35)] is False      # closed behind it
+    assert sim.truth().contacts == 0
+
+
+def test_a_door_does_not_close_just_in_front_of_the_robot():
+    # the robot's front 0.1 m from the door box (y 8.3 .. 8.4): within DOOR_CLEARANCE
+    sim = ias_sim(f"start = [16200, {8400 + 1000 * ROBOT_RADIUS + 100:.0f}, -90]\n")
+    sim.set_door((16.2, 8.35), False)
+    run(sim, VelocityCommand(0.0, 0.0), 5)
+    assert sim.truth().doors[(16.2, 8.35)] is True       # waits for the robot to be clear
+    run(sim, VelocityCommand(-0.15, 0.0), 20)            # it backs away
+    assert sim.truth().pose.y > 8.4 + ROBOT_RADIUS + DOOR_CLEARANCE
+    assert sim.truth().doors[(16.2, 8.35)] is False      # and the door shuts
     assert sim.truth().contacts == 0
 
 
