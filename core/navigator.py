@@ -569,7 +569,7 @@ class Navigator:
     def _in_doorway(self, stamp: float, ends: np.ndarray) -> VelocityCommand:
         """CHECKING_DOOR, something in the doorway or before it that is no leaf (someone,
         mostly; ``ends``: where the beams it stops end, m): stand and look again at each scan,
-        ``door_wait_s`` at most; then go on, and the leg's usual checkers decide about what
+        ``doorway_wait_s`` at most; then go on, and the leg's usual checkers decide about what
         stays (rules a, c). A leaf seen meanwhile is a closed door (rule b), an opening an
         open one. It is "someone" when mover cells (:mod:`core.movers`) lie where the beams
         end."""
@@ -579,12 +579,12 @@ class Navigator:
             someone = bool(len(cells) and len(ends)) and bool(
                 (np.hypot(ends[:, None, 0] - cells[None, :, 0],
                           ends[:, None, 1] - cells[None, :, 1]) < 0.2).any())
-            kind, text, data = door.doorway_event(someone, self.config.door_wait_s)
+            kind, text, data = door.doorway_event(someone, self.config.doorway_wait_s)
             self._event(kind, text, **data)
             self._doorway = (self._time, stamp)
             return STOP
         waited = self._time - self._doorway[0]
-        if waited < self.config.door_wait_s - 1e-9:
+        if waited < self.config.doorway_wait_s - 1e-9:
             self._doorway = (self._doorway[0], stamp)
             return STOP
         kind, text, data = door.stays_event(waited)
