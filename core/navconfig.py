@@ -38,7 +38,7 @@ class NavConfig:
     fix_gate_deg: float = 20.0
     start_fix_required: bool = True
     door_blocked_fraction: float = 0.5
-    doorway_wait_s: float = 10.0            # something in a doorway (no leaf): wait this long (s)
+    doorway_wait_s: float = 10.0         # something in a doorway (no leaf): wait this long (s)
     escape_distance: float = 0.45        # creep away from an obstacle this close ...
     escape_speed: float = 0.08           # ... at this speed, when no path is left
     relocalize_every_m: float = 1.5      # localize on the way after this much driving
