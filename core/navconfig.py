@@ -55,6 +55,14 @@ class NavConfig:
     # passers-by (core/movers.py): what came where the laser saw nothing a moment before
     passerby_wait_s: float = 20.0        # wait for them this long per leg before rules a, c, d
     passerby_clear_s: float = 1.0        # ... until the way has been clear this long
+    # an occupied door point (core/displacement.py) is aimed past on its door's axis ...
+    displace_max_m: float = 1.2          # ... at most this far (m) from the declared point ...
+    displace_door_min_m: float = 0.6     # ... and this far (m) from the door centre (the reach
+                                         # circle: the robot is through the door when it is in it)
+    displace_tries: int = 3              # displacements per leg at most; at once unless ...
+    mover_cells: int = 3                 # ... this many mover cells near the point (someone came)
+    door_wait_s: float = 60.0            # what blocks the way to a door (no such position): wait
+                                         # this long per leg for it (s), then rule a
     passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the
                                          # occupied point's circle is the trouble
     passerby_recent_s: float = 2.0       # slow down for what moved within this (s) ...

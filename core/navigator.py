@@ -25,12 +25,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 
 import networkx as nx
 import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
+from core.displacement import displaced_point
 from core.doorcheck import DoorCheck, DoorVerdict, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
@@ -39,7 +41,7 @@ from core.following import Follower, Leg, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
-from core.interpoints import Orientation, Point, Waypoints
+from core.interpoints import Door, Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
 from core.localization import localize_any
 from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
@@ -48,6 +50,7 @@ from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
 from core.robot import ROBOT_RADIUS
 from core.stationfix import completing_fix, left_open, open_axis
+from core.wavefront import intrinsic_cost
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -91,6 +94,9 @@ class Navigator:
         self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
         self._waited = 0.0                 # seconds waited for passers-by on this leg
         self._clear_since: float | None = None
+        self._wait_limit = 0.0             # the running wait's bound (s)
+        self._displaced: tuple[int, float, float] | None = None  # point aimed past, where
+        self._displacements = 0            # displacements on this leg
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
         self._outcome: Outcome | None = None
@@ -272,6 +278,7 @@ class Navigator:
     def _start_sequence(self, sequence: tuple[int, ...], first: bool = False) -> None:
         f = self.follower
         f.start(sequence, self._time)
+        self._displaced, self._displacements = None, 0
         self._event("plan", "sequence " + " ".join(map(str, sequence)), sequence=list(sequence))
         start = self.waypoints.points[sequence[0]]
         if len(sequence) == 1:
@@ -356,6 +363,8 @@ class Navigator:
         if verdict.leg is Leg.REACHED:
             return self._reached_intermediate(goal)
         if verdict.situation is not None:
+            if verdict.situation is Situation.POINT_OCCUPIED and self._goal_door() is not None:
+                return self._door_point_occupied(waited_out=False)
             if self._passerby_in(verdict.situation, goal):
                 return self._enter_waiting(verdict.situation, verdict.event[1],
                                            verdict.distance_to_target)
@@ -367,10 +376,10 @@ class Navigator:
         return command
 
     # ------------------------------------------------------------------ passers-by
-    def _wait_left(self) -> float:
-        """The wait before the rules left on this leg (s); less than ``passerby_clear_s``
-        is none."""
-        left = self.config.passerby_wait_s - self._waited
+    def _wait_left(self, limit: float | None = None) -> float:
+        """The wait before the rules left on this leg (s) of ``limit`` (default
+        ``passerby_wait_s``); less than ``passerby_clear_s`` is none."""
+        left = (self.config.passerby_wait_s if limit is None else limit) - self._waited
         return left if left > self.config.passerby_clear_s else 0.0
 
     def _passerby_near_robot(self, radius: float) -> bool:
@@ -422,14 +431,16 @@ class Navigator:
             cfg.passerby_horizon_s)
 
     def _enter_waiting(self, situation: Situation | None, why: str,
-                       distance_to_target: float = math.inf) -> VelocityCommand:
+                       distance_to_target: float = math.inf, limit: float | None = None,
+                       ) -> VelocityCommand:
         """WAITING: stand for someone passing. ``situation`` is the trouble whose rules wait
-        (``passerby_wait_s`` per leg at most, shared by its waits); ``None``: someone is in
-        the way ahead (each such wait ``passerby_wait_s`` at most, then follow on: the leg's
-        checkers, whose clocks run on, decide)."""
+        (``passerby_wait_s`` per leg at most, shared by its waits, or ``limit`` in all);
+        ``None``: someone is in the way ahead (each such wait ``passerby_wait_s`` at most,
+        then follow on: the leg's checkers, whose clocks run on, decide)."""
         self._wait_for = (situation, distance_to_target)
         self._clear_since = None
-        limit = self.config.passerby_wait_s if situation is None else self._wait_left()
+        limit = self.config.passerby_wait_s if situation is None else self._wait_left(limit)
+        self._wait_limit = limit
         self._event("passerby", f"{why}: waiting up to {limit:.0f} s for them to pass",
                     situation=situation.value if situation else "in the way",
                     wait_s=round(limit, 1))
@@ -465,8 +476,7 @@ class Navigator:
                 f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
-        limit = cfg.passerby_wait_s if situation is None else self._wait_left()
-        if waited < limit - 1e-9:
+        if waited < self._wait_limit - 1e-9:
             return STOP
         self._event("waited", f"still in the way after {waited:.1f} s: it stays",
                     waited_s=round(waited, 1))
@@ -474,6 +484,8 @@ class Navigator:
             self._set(NavState.FOLLOWING)
             return STOP
         self._waited += waited
+        if situation is Situation.POINT_OCCUPIED and self._goal_door() is not None:
+            return self._door_point_occupied(waited_out=True)
         if situation is Situation.POINT_OCCUPIED:
             est = self.estimate
             distance = math.hypot(goal.x - est.x, goal.y - est.y)
@@ -482,9 +494,71 @@ class Navigator:
             self._event("blocked", f"no free way towards {goal.number}")
         return self._alternative(situation, distance)
 
+    # -- an occupied door point is aimed past on its door's axis (core/displacement.py)
+    def _goal_door(self) -> Door | None:
+        """The door of the next point when it is a door point (on one DOOR edge of the
+        sequence) and not the target, else None."""
+        f = self.follower
+        seq, i = f.sequence, f.index
+        if f.final or i == 0:
+            return None
+        doors = [self._work.edges[a, b]["door"] for a, b in ((seq[i - 1], seq[i]),
+                                                             (seq[i], seq[i + 1]))
+                 if self._is_door_edge(a, b)]
+        return doors[0] if len(doors) == 1 else None
+
+    def _door_point_occupied(self, waited_out: bool) -> VelocityCommand:
+        """The next point, a door point, is occupied: aim at the nearest position on its
+        door's axis that keeps its purpose (:func:`core.displacement.displaced_point`) -- at
+        once when nothing near the point came moving (it has stood there since it was first
+        seen), after the wait for passers-by otherwise (``waited_out``: that wait is over).
+        Without such a position the way to the door is blocked: wait ``door_wait_s`` in all
+        on this leg (someone in front of a door steps aside), then rule a."""
+        cfg, est, f = self.config, self.estimate, self.follower
+        point = self.waypoints.points[f.next_point]
+        found = None
+        if self._displacements < cfg.displace_tries:
+            win = self.grid.window((est.x, est.y), self._time)
+            found = displaced_point(win, intrinsic_cost(win.occ, win.resolution,
+                                                        self.gradient.config),
+                                    (est.x, est.y), (point.x, point.y), self._goal_door(),
+                                    clearance=cfg.clearance_radius - 0.5 * win.resolution,
+                                    max_shift=cfg.displace_max_m,
+                                    door_min=cfg.displace_door_min_m)
+        xy = self.movers.movers(self._time)   # a beam grazing a box marks a cell or two
+        came = np.count_nonzero(np.hypot(xy[:, 0] - point.x, xy[:, 1] - point.y) <=
+                                cfg.clearance_radius + cfg.passerby_near) >= cfg.mover_cells
+        goal = self._goal()
+        distance = math.hypot(goal.x - est.x, goal.y - est.y)
+        if found is not None and (waited_out or not came or self._wait_left() <= 0.0):
+            self._displaced = (point.number, found.x, found.y)
+            self._displacements += 1
+            what = "something that stays" if waited_out else \
+                "something standing there since it was first seen"
+            where = "nearer the door" if found.toward_door else "farther from the door"
+            self._event("displaced", f"point {point.number} is occupied by {what}: aiming "
+                        f"{found.shift:.2f} m {where} on its axis, at ({found.x:.2f}, "
+                        f"{found.y:.2f})", point=point.number, x=round(found.x, 3),
+                        y=round(found.y, 3), shift_m=round(found.shift, 3),
+                        toward_door=found.toward_door)
+            f.reset_leg(self._time)
+            self._set(NavState.FOLLOWING)
+            return STOP
+        if found is None and self._wait_left(cfg.door_wait_s) > 0.0:
+            return self._enter_waiting(Situation.POINT_OCCUPIED, f"point {point.number} is "
+                                       "occupied and so is the way to its door", distance,
+                                       limit=cfg.door_wait_s)
+        if found is not None and not waited_out:
+            return self._enter_waiting(Situation.POINT_OCCUPIED,
+                                       f"point {point.number} is occupied", distance)
+        self._event("occupied", f"point {point.number} is occupied")
+        return self._alternative(Situation.POINT_OCCUPIED, distance)
+
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
         self._waited = 0.0  # a new leg: its own wait for passers-by
+        self._displaced, self._displacements = None, 0
+        goal = self.waypoints.points[goal.number]  # a displaced point localizes as declared
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)
         f.advance(self._time)
         if self._is_door_edge(goal.number, f.next_point):
@@ -667,7 +741,10 @@ class Navigator:
 
     # ------------------------------------------------------------------ helpers
     def _goal(self) -> Point:
-        return self.waypoints.points[self.follower.next_point]
+        """The next point, where it is aimed at: displaced when something stays on it."""
+        point = self.waypoints.points[self.follower.next_point]
+        d = self._displaced
+        return point if d is None or d[0] != point.number else replace(point, x=d[1], y=d[2])
 
     def _is_door_edge(self, a: int, b: int) -> bool:
         return self._work.has_edge(a, b) and self._work.edges[a, b].get("door") is not None

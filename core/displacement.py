@@ -1,0 +1,201 @@
+"""Displaced door points: where to aim when something that stays occupies a door point.
+
+The thesis (3.4.5) may skip an occupied intermediate point, but not a *door point* (the point
+on either side of a door, centred on it): skipping it would send the robot at the door from
+the side, into the wall. It removes every edge of the point instead (rule a), which cuts the
+way whenever the door is the only one. A door point's purpose is to line the robot up with its
+door and to bring it through straight; that purpose is kept by any position on the door's
+*axis* (the line through the door centre perpendicular to its wall, on which the door points
+lie) from which the straight way to the door is free. :func:`displaced_point` finds the
+nearest such position to the declared point:
+
+- on the axis, on the point's side of the door, at least ``door_min`` (m) from the door
+  centre and at most ``max_shift`` (m) from the declared point;
+- its clearance circle free: every occupied cell of the window (map and sensors) farther
+  than ``clearance`` (m), measured to the cell's square as the navigator's occupancy check
+  measures it -- so the displaced point is not found occupied itself;
+- the straight way along the axis from it to the door centre free for the robot: every cell
+  on it has a finite intrinsic cost (no obstacle within the robot's radius);
+- reached by the navigation function: its cell and the robot's are joined by cells of finite
+  cost (8-connected, as the wavefront).
+
+Without such a position the door's approach itself is blocked and rule a stays the answer.
+Pure functions on one window of :mod:`core.localgrid` and its intrinsic cost
+(:func:`core.wavefront.intrinsic_cost`), vectorised over the candidate positions; the
+navigator calls them only when a door point is found occupied, never per cycle. Units:
+metres; arrays indexed ``[ix, iy]``.
+
+Examples
+--------
+A door at (2.0, 5.0) in a horizontal wall, its room-side point at (2.0, 3.5); a box covers
+the point, the way from the door down to 0.35 m above it is free:
+
+>>> from core.interpoints import Door, Orientation
+>>> from core.localgrid import Window
+>>> from core.wavefront import intrinsic_cost
+>>> occ = np.zeros((40, 80), dtype=bool)
+>>> occ[:, 50] = True; occ[15:26, 50] = False          # the wall y = 5.0, a 1 m opening
+>>> occ[17:24, 31:37] = True                            # the box: x 1.65..2.35, y 3.05..3.65
+>>> win = Window(occ, occ & False, occ, (-0.05, -0.05), 0.1, (0, 0), 0.0)
+>>> d = displaced_point(win, intrinsic_cost(occ, 0.1), (2.0, 6.5), (2.0, 3.5),
+...                     Door(2.0, 5.0, Orientation.HORIZONTAL), clearance=0.32)
+>>> round(d.x, 2), round(d.y, 2), round(d.shift, 2), d.toward_door
+(2.0, 4.0, 0.5, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import label
+
+from core.interpoints import Door, Orientation
+from core.localgrid import Window
+
+__all__ = ["Displacement", "axis_positions", "displaced_point", "square_distance"]
+
+_EIGHT = np.ones((3, 3), dtype=bool)
+
+
+@dataclass(frozen=True, slots=True)
+class Displacement:
+    """Where to aim instead of an occupied door point.
+
+    Attributes
+    ----------
+    x, y : float
+        The position on the door's axis (m, map frame).
+    shift : float
+        Its distance from the declared point (m).
+    toward_door : bool
+        Whether it lies nearer the door than the declared point.
+    """
+
+    x: float
+    y: float
+    shift: float
+    toward_door: bool
+
+
+def axis_positions(point_xy: tuple[float, float], door: Door, *, max_shift: float,
+                   door_min: float, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Positions every ``step`` (m) on the door's axis, on the point's side of the door, from
+    ``door_min`` (m) off the door centre outwards, within ``max_shift`` (m) of the point.
+
+    Returns the positions ``(K, 2)`` (m), nearest the door first, and their distances (m)
+    from the door centre along the axis. None (``K = 0``) when the point lies on the door line.
+
+    >>> from core.interpoints import Door, Orientation
+    >>> xy, t = axis_positions((2.0, 3.5), Door(2.0, 5.0, Orientation.HORIZONTAL),
+    ...                        max_shift=0.3, door_min=0.6, step=0.1)
+    >>> xy[:, 1].round(2).tolist(), t.round(2).tolist()
+    ([3.8, 3.7, 3.6, 3.5, 3.4, 3.3, 3.2], [1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8])
+    """
+    horizontal = door.orientation is Orientation.HORIZONTAL
+    # the axis: across the wall (y for a horizontal wall), towards the point's side
+    off = (point_xy[1] - door.y) if horizontal else (point_xy[0] - door.x)
+    if abs(off) < 1e-9:
+        return np.zeros((0, 2)), np.zeros(0)
+    side = np.sign(off)
+    lateral = (point_xy[0] - door.x) if horizontal else (point_xy[1] - door.y)
+    reach = np.sqrt(max(max_shift ** 2 - lateral ** 2, 0.0))   # |position - point| <= max_shift
+    lo = max(door_min, abs(off) - reach)
+    hi = abs(off) + reach
+    if hi < lo:
+        return np.zeros((0, 2)), np.zeros(0)
+    t = lo + step * np.arange(int(np.floor((hi - lo) / step + 1e-9)) + 1)
+    if horizontal:
+        xy = np.column_stack((np.full(t.size, door.x), door.y + side * t))
+    else:
+        xy = np.column_stack((door.x + side * t, np.full(t.size, door.y)))
+    return xy, t
+
+
+def square_distance(layer: np.ndarray, window: Window, xy: np.ndarray) -> np.ndarray:
+    """Distance (m) from each position ``(K, 2)`` to the square of the nearest ``True`` cell
+    of ``layer`` (a window's layer), as :meth:`core.localgrid.Window.nearest_obstacle`
+    measures it; ``inf`` where the layer is empty.
+
+    >>> from core.localgrid import Window
+    >>> occ = np.zeros((5, 5), dtype=bool); occ[4, 2] = True      # the cell centred (0.4, 0.2)
+    >>> win = Window(occ, occ, occ, (-0.05, -0.05), 0.1, (0, 0), 0.0)
+    >>> square_distance(occ, win, np.array([[0.0, 0.2], [0.4, 0.2]])).round(3).tolist()
+    [0.35, 0.0]
+    """
+    ii, jj = np.nonzero(layer)
+    if ii.size == 0:
+        return np.full(len(xy), np.inf)
+    res = window.resolution
+    cx = (window.cell0[0] + ii) * res
+    cy = (window.cell0[1] + jj) * res
+    dx = np.maximum(np.abs(cx[None, :] - xy[:, :1]) - 0.5 * res, 0.0)
+    dy = np.maximum(np.abs(cy[None, :] - xy[:, 1:]) - 0.5 * res, 0.0)
+    return np.sqrt(np.min(dx * dx + dy * dy, axis=1))
+
+
+def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, float],
+                    point_xy: tuple[float, float], door: Door, *, clearance: float,
+                    max_shift: float = 1.2, door_min: float = 0.6) -> Displacement | None:
+    """The nearest position to the occupied door point ``point_xy`` on its door's axis that
+    keeps the point's purpose (see the module doc), or None when there is none.
+
+    Parameters
+    ----------
+    window : Window
+        The local grid's window around the robot (its ``occ``: map and sensors).
+    cost : ndarray
+        The intrinsic cost of ``window.occ`` (``inf``: the robot would touch something).
+    robot_xy : tuple of float
+        The robot's estimated position (m).
+    point_xy : tuple of float
+        The declared door point (m).
+    door : Door
+        The door whose point it is.
+    clearance : float
+        The clearance circle (m) that must be free, measured to cell squares.
+    max_shift : float
+        Farthest distance (m) from the declared point.
+    door_min : float
+        Least distance (m) from the door centre along the axis.
+
+    Returns
+    -------
+    Displacement or None
+        Of equally near positions the one nearer the door.
+    """
+    res = window.resolution
+    xy, t = axis_positions(point_xy, door, max_shift=max_shift, door_min=door_min,
+                           step=0.5 * res)
+    if t.size == 0:
+        return None
+    n, m = cost.shape
+    free = np.isfinite(cost)
+    # the axis from the door centre out to the farthest candidate, every half cell
+    lane_t = np.arange(0.0, t[-1] + 1e-9, 0.5 * res)
+    dx, dy = (xy[-1] - (door.x, door.y)) / t[-1]
+    li = np.floor((door.x + lane_t * dx) / res + 0.5).astype(np.int64) - window.cell0[0]
+    lj = np.floor((door.y + lane_t * dy) / res + 0.5).astype(np.int64) - window.cell0[1]
+    inside = (li >= 0) & (li < n) & (lj >= 0) & (lj < m)
+    lane_free = np.zeros(lane_t.size, dtype=bool)
+    lane_free[inside] = free[li[inside], lj[inside]]
+    lane_ok = np.logical_and.accumulate(lane_free)       # free from the door out to here
+    ok = lane_ok[np.minimum(np.searchsorted(lane_t, t - 1e-9), lane_t.size - 1)]
+    ok &= square_distance(window.occ, window, xy) > clearance
+    ci = np.floor(xy[:, 0] / res + 0.5).astype(np.int64) - window.cell0[0]
+    cj = np.floor(xy[:, 1] / res + 0.5).astype(np.int64) - window.cell0[1]
+    ok &= (ci >= 0) & (ci < n) & (cj >= 0) & (cj < m)
+    ri = int(np.floor(robot_xy[0] / res + 0.5)) - window.cell0[0]
+    rj = int(np.floor(robot_xy[1] / res + 0.5)) - window.cell0[1]
+    if not (0 <= ri < n and 0 <= rj < m) or not free[ri, rj] or not ok.any():
+        return None
+    labels, _ = label(free, structure=_EIGHT)            # what the wavefront can join
+    ok &= labels[np.clip(ci, 0, n - 1), np.clip(cj, 0, m - 1)] == labels[ri, rj]
+    if not ok.any():
+        return None
+    shift = np.hypot(xy[:, 0] - point_xy[0], xy[:, 1] - point_xy[1])
+    k = int(np.argmin(np.where(ok, shift, np.inf)))      # first minimum: nearer the door
+    horizontal = door.orientation is Orientation.HORIZONTAL
+    here = abs(point_xy[1] - door.y) if horizontal else abs(point_xy[0] - door.x)
+    return Displacement(float(xy[k, 0]), float(xy[k, 1]), float(shift[k]),
+                        bool(float(t[k]) < here))
