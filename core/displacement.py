@@ -13,9 +13,14 @@ nearest such position to the declared point:
   centre and at most ``max_shift`` (m) from the declared point;
 - its clearance circle free: every occupied cell of the window (map and sensors) farther
   than ``clearance`` (m), measured to the cell's square as the navigator's occupancy check
-  measures it -- so the displaced point is not found occupied itself;
+  measures it (the navigator asks the whole clearance radius, half a cell more than that
+  check: the displaced point is not found occupied itself, and it keeps its distance from
+  what stands beside it, which may be someone);
 - the straight way along the axis from it to the door centre free for the robot: every cell
   on it has a finite intrinsic cost (no obstacle within the robot's radius);
+- in sight: no occupied cell lies between the robot and it, nor between the robot and any
+  point of that straight way. The grid knows what was seen, not what is free: the far side
+  of a crate in front of a door is empty in the grid because no beam reached it;
 - reached by the navigation function: its cell and the robot's are joined by cells of finite
   cost (8-connected, as the wavefront).
 
@@ -53,7 +58,7 @@ from scipy.ndimage import label
 from core.interpoints import Door, Orientation
 from core.localgrid import Window
 
-__all__ = ["Displacement", "axis_positions", "displaced_point", "square_distance"]
+__all__ = ["Displacement", "axis_positions", "displaced_point", "in_sight", "square_distance"]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
 
@@ -134,6 +139,37 @@ def square_distance(layer: np.ndarray, window: Window, xy: np.ndarray) -> np.nda
     return np.sqrt(np.min(dx * dx + dy * dy, axis=1))
 
 
+def in_sight(window: Window, origin: tuple[float, float], xy: np.ndarray) -> np.ndarray:
+    """Whether each position ``(K, 2)`` (m) is in sight from ``origin``: no occupied cell of
+    the window lies on the straight line between them, sampled every half cell (the cell of
+    the position itself not counted); False outside the window.
+
+    >>> from core.localgrid import Window
+    >>> occ = np.zeros((20, 5), dtype=bool); occ[10, 2] = True    # a post at (1.0, 0.2)
+    >>> win = Window(occ, occ, occ, (-0.05, -0.05), 0.1, (0, 0), 0.0)
+    >>> in_sight(win, (0.2, 0.2), np.array([[1.5, 0.2], [1.5, 0.4], [1.0, 0.2]])).tolist()
+    [False, True, True]
+    """
+    res = window.resolution
+    n, m = window.occ.shape
+    o = np.asarray(origin, dtype=float)
+    d = xy - o
+    length = np.hypot(d[:, 0], d[:, 1])
+    steps = 0.5 * res * np.arange(int(np.ceil(length.max(initial=0.0) / (0.5 * res))) + 1)
+    px = o[0] + d[:, :1] / np.maximum(length[:, None], 1e-12) * steps[None, :]
+    py = o[1] + d[:, 1:] / np.maximum(length[:, None], 1e-12) * steps[None, :]
+    i = np.floor(px / res + 0.5).astype(np.int64) - window.cell0[0]
+    j = np.floor(py / res + 0.5).astype(np.int64) - window.cell0[1]
+    ti = np.floor(xy[:, 0] / res + 0.5).astype(np.int64) - window.cell0[0]
+    tj = np.floor(xy[:, 1] / res + 0.5).astype(np.int64) - window.cell0[1]
+    on = (steps[None, :] <= length[:, None]) & ~((i == ti[:, None]) & (j == tj[:, None]))
+    inside = (i >= 0) & (i < n) & (j >= 0) & (j < m)
+    hit = np.zeros(i.shape, dtype=bool)
+    hit[inside] = window.occ[i[inside], j[inside]]
+    target_inside = (ti >= 0) & (ti < n) & (tj >= 0) & (tj < m)
+    return ~np.any(on & (hit | ~inside), axis=1) & target_inside
+
+
 def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, float],
                     point_xy: tuple[float, float], door: Door, *, clearance: float,
                     max_shift: float = 1.2, door_min: float = 0.6) -> Displacement | None:
@@ -179,6 +215,8 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
     inside = (li >= 0) & (li < n) & (lj >= 0) & (lj < m)
     lane_free = np.zeros(lane_t.size, dtype=bool)
     lane_free[inside] = free[li[inside], lj[inside]]
+    lane_free &= in_sight(window, robot_xy, np.column_stack((door.x + lane_t * dx,
+                                                             door.y + lane_t * dy)))
     lane_ok = np.logical_and.accumulate(lane_free)       # free from the door out to here
     ok = lane_ok[np.minimum(np.searchsorted(lane_t, t - 1e-9), lane_t.size - 1)]
     ok &= square_distance(window.occ, window, xy) > clearance

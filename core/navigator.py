@@ -522,7 +522,7 @@ class Navigator:
             found = displaced_point(win, intrinsic_cost(win.occ, win.resolution,
                                                         self.gradient.config),
                                     (est.x, est.y), (point.x, point.y), self._goal_door(),
-                                    clearance=cfg.clearance_radius - 0.5 * win.resolution,
+                                    clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
                                     door_min=cfg.displace_door_min_m)
         xy = self.movers.movers(self._time)   # a beam grazing a box marks a cell or two
