@@ -1,0 +1,190 @@
+"""An occupied door point whose way is free is displaced on its door's axis, not cut
+(issue 11): :mod:`core.displacement` on synthetic windows, and the navigator on the real map
+with the real simulator, one scenario file each in ``tests/data/displacement/``.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from core.displacement import axis_positions, displaced_point, in_sight, square_distance
+from core.events import Event, Reason
+from core.interpoints import Door, Orientation
+from core.localgrid import Window
+from core.robot import CLEARANCE_RADIUS
+from core.wavefront import intrinsic_cost
+from robias_console.legs import LegResult, run_leg
+from robias_console.paths import default_map_dir
+from robias_console.record import CycleRecord
+from robias_console.session import Session
+
+DATA = Path(__file__).parent / "data" / "displacement"
+MAP = default_map_dir()
+RES = 0.1
+DOOR = Door(2.0, 5.0, Orientation.HORIZONTAL)   # in the wall y = 5.0 of the windows below
+POINT = (2.0, 3.5)                              # its point on the room side, 1.5 m off
+
+
+# --------------------------------------------------------------------------- core.displacement
+def _room(*boxes: tuple[float, float, float, float]) -> np.ndarray:
+    """A 4 x 8 m window: the wall y = 5.0 with a 1 m opening at x = 1.5 .. 2.5, and boxes
+    (x1, y1, x2, y2) in m; cell (i, j) is centred at (i, j) * 0.1."""
+    occ = np.zeros((40, 80), dtype=bool)
+    occ[:, 50] = True
+    occ[15:26, 50] = False
+    x = np.arange(40)[:, None] * RES
+    y = np.arange(80)[None, :] * RES
+    for x1, y1, x2, y2 in boxes:
+        occ |= (x >= x1 - 1e-9) & (x <= x2 + 1e-9) & (y >= y1 - 1e-9) & (y <= y2 + 1e-9)
+    return occ
+
+
+def _window(occ: np.ndarray) -> Window:
+    return Window(occ, np.zeros_like(occ), occ, (-0.05, -0.05), RES, (0, 0), 0.0)
+
+
+def _displace(occ: np.ndarray, robot=(2.0, 6.5), point=POINT, **kw):
+    return displaced_point(_window(occ), intrinsic_cost(occ, RES), robot, point, DOOR,
+                           clearance=kw.pop("clearance", CLEARANCE_RADIUS), **kw)
+
+
+def test_a_box_on_a_door_point_moves_the_point_to_the_nearest_free_position_on_the_axis():
+    d = _displace(_room((1.7, 3.2, 2.3, 3.6)))           # the box's top is 0.1 m above 3.5
+    assert (d.x, round(d.y, 2)) == (2.0, 4.05)           # beyond 3.6 + half a cell + 0.35
+    assert d.toward_door and math.isclose(d.shift, 0.55)
+
+
+def test_a_box_nearer_the_door_side_moves_the_point_away_from_the_door():
+    d = _displace(_room((2.25, 3.6, 2.6, 4.2)))          # beside the axis, door side of 3.5
+    assert d is not None and not d.toward_door
+    assert d.x == 2.0 and d.y < POINT[1]
+
+
+def test_no_displacement_when_what_occupies_the_point_stands_on_its_way_to_the_door():
+    # a box across the axis between the point and the door: the robot could stand beside it
+    # but could not come through the door straight from there
+    assert _displace(_room((1.6, 3.7, 2.4, 4.3)), robot=(3.5, 2.0)) is None
+
+
+def test_no_displacement_nearer_the_door_than_door_min():
+    occ = _room((1.6, 3.0, 2.4, 4.2))                    # free only beyond 4.6, 0.4 m off
+    assert _displace(occ) is None
+    assert _displace(occ, door_min=0.3) is not None
+
+
+def test_no_displacement_farther_than_max_shift():
+    occ = _room((1.6, 3.0, 2.4, 3.8))                    # free beyond 4.2: 0.75 m off
+    assert _displace(occ, max_shift=0.7) is None
+    assert math.isclose(_displace(occ, max_shift=0.8).shift, 0.75)
+
+
+def test_no_displacement_to_a_position_the_robot_cannot_reach():
+    occ = _room((1.7, 3.2, 2.3, 3.6))
+    occ[:, 70] = True                                    # the robot walled in beyond the door
+    assert _displace(occ, robot=(2.0, 7.5)) is None
+
+
+def test_no_displacement_to_a_position_out_of_sight():
+    # only the near face of a crate is seen (y = 3.2): the grid is empty behind it, where
+    # no beam has been; the robot looks from below, the point is above the crate's face
+    occ = _room((1.6, 3.2, 2.4, 3.2))
+    assert _displace(occ, robot=(2.0, 1.0), point=(2.0, 3.45)) is None
+
+
+def test_in_sight_is_blocked_by_an_occupied_cell_on_the_line():
+    occ = np.zeros((20, 5), dtype=bool)
+    occ[10, 2] = True
+    win = _window(occ)
+    seen = in_sight(win, (0.2, 0.2), np.array([[1.5, 0.2], [1.5, 0.4], [1.0, 0.2], [5.0, 0.2]]))
+    assert seen.tolist() == [False, True, True, False]   # the last one is outside
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.8, 3.2), st.floats(1.8, 4.6), st.floats(0.2, 0.9), st.floats(0.2, 0.9),
+       st.floats(0.5, 1.5), st.floats(0.3, 0.9))
+def test_a_displaced_point_is_always_on_the_axis_free_and_within_its_bounds(
+        bx, by, w, h, max_shift, door_min):
+    occ = _room((bx - w / 2, by - h / 2, bx + w / 2, by + h / 2))
+    d = _displace(occ, max_shift=max_shift, door_min=door_min)
+    if d is None:
+        return
+    assert d.x == DOOR.x and d.y < DOOR.y                # on the axis, on the point's side
+    assert d.shift <= max_shift + 1e-9
+    assert DOOR.y - d.y >= door_min - 1e-9
+    xy = np.array([[d.x, d.y]])
+    assert square_distance(occ, _window(occ), xy)[0] > CLEARANCE_RADIUS
+    cost = intrinsic_cost(occ, RES)
+    lane = np.arange(round(d.y / RES), 51)
+    assert np.isfinite(cost[20, lane]).all()             # the straight way to the door
+
+
+def test_axis_positions_lie_on_the_points_side_within_the_bounds():
+    xy, t = axis_positions((2.0, 6.2), DOOR, max_shift=1.0, door_min=0.8, step=0.05)
+    assert (xy[:, 0] == 2.0).all() and (xy[:, 1] > DOOR.y).all()
+    assert t.min() >= 0.8 - 1e-9 and np.abs(xy[:, 1] - 6.2).max() <= 1.0 + 1e-9
+
+
+# --------------------------------------------------------------------------- the navigator
+@cache
+def _leg(name: str, station: int) -> tuple[LegResult, float, tuple[Event, ...]]:
+    """GoTo(station) in a scenario of tests/data/displacement/; also the largest distance
+    (m) between the estimate and the true pose during the leg, and its events with data."""
+    session = Session(MAP, DATA / f"{name}.toml")
+    worst = [0.0]
+    events: list[Event] = []
+
+    def watch(rec: CycleRecord) -> None:
+        t, e = rec.truth.pose, rec.output.estimate
+        worst[0] = max(worst[0], math.hypot(t.x - e.x, t.y - e.y))
+        events.extend(rec.output.events)
+
+    result = run_leg(session, station, max_time_s=300.0, on_cycle=watch)
+    return result, worst[0], tuple(events)
+
+
+def _events(events: tuple[Event, ...], kind: str) -> list[Event]:
+    return [e for e in events if e.kind == kind]
+
+
+def test_a_box_on_point_38_is_passed_on_the_door_axis_and_station_4_reached():
+    result, _, events = _leg("box_on_38", 4)
+    assert result.ok, result.events[-5:]
+    (displaced,) = _events(events, "displaced")
+    assert displaced.data["point"] == 38 and displaced.data["toward_door"]
+    assert displaced.data["x"] == 1.8 and 7.2 < displaced.data["y"] < 7.8
+    assert not _events(events, "alternative")            # rule a would cut 4, 5 and 6 off
+    assert result.forward_contacts == 0
+
+
+def test_localizing_at_a_displaced_point_keeps_the_estimate_true():
+    result, worst, events = _leg("box_on_38", 4)
+    fixes = [e for e in _events(events, "fix") if e.data["point"] == 38]
+    assert fixes and all(e.data["moved_m"] < 0.05 for e in fixes)
+    assert worst < 0.1
+    assert result.final_error_m <= 0.05
+
+
+def test_a_crate_in_front_of_the_door_still_gets_rule_a_after_the_door_wait():
+    result, _, events = _leg("door_front_blocked", 2)
+    assert result.reason == Reason.WAY_BLOCKED.value
+    assert not _events(events, "displaced")
+    (wait,) = _events(events, "passerby")
+    assert wait.data["wait_s"] == 60.0 and "60 s" in wait.text
+    rules = [e.text for e in _events(events, "alternative")]
+    assert rules == ["point occupied: rule a: remove all edges of the occupied door point 33"]
+
+
+def test_someone_standing_in_front_of_the_door_is_waited_for_longer_and_station_2_reached():
+    result, _, events = _leg("standing_before_33", 2)
+    assert result.ok, result.events[-5:]
+    (wait,) = [e for e in _events(events, "passerby") if "door" in e.text]
+    assert wait.data["wait_s"] == 60.0
+    passed = _events(events, "passed")
+    assert passed and passed[0].data["waited_s"] > 20.0   # past a passer-by's wait
+    assert not _events(events, "alternative") and result.forward_contacts == 0
