@@ -2,7 +2,8 @@
 
 The rules, as pure functions on the waypoint graph:
 
-* an obstacle on a point that is neither the target nor behind a door -> skip to the next point;
+* an obstacle on a point that is neither the target nor behind a door -> skip to the next point
+  (also behind a door the robot has already come through);
 * an obstacle on a point reached through a door (a) -> remove all edges of that point;
 * a closed door (b) -> remove only the DOOR edge (the thesis removed all edges of the point
   behind the door, which also forbade reaching it through the room's other door);
@@ -59,6 +60,7 @@ def find_alternative(
     *,
     distance_to_target: float = float("inf"),
     close_enough: float = 0.3,
+    through_door: bool = False,
 ) -> Decision:
     """Apply the thesis' rules to a blocked situation.
 
@@ -74,6 +76,9 @@ def find_alternative(
         point reached.
     distance_to_target : float
         Metres from the robot to the target, for rule (d).
+    through_door : bool
+        The robot has already come through the door before the occupied point: skipping it
+        (b.2) no longer sends the robot at the door from the side, unless a door follows it.
 
     Examples
     --------
@@ -91,9 +96,11 @@ def find_alternative(
             if distance_to_target <= close_enough:
                 return Decision(graph, "d: target occupied, already there", reached=True)
             return Decision(graph, "d: target occupied", error=Reason.TARGET_BLOCKED)
-        if not _edge_has_door(graph, last, nxt) and not _edge_has_door(
+        if (through_door or not _edge_has_door(graph, last, nxt)) and not _edge_has_door(
                 graph, nxt, sequence[index + 1]):
-            return Decision(graph, f"b.2: skip the occupied point {nxt}", skip_to=index + 1)
+            through = " (through its door already)" if _edge_has_door(graph, last, nxt) else ""
+            return Decision(graph, f"b.2: skip the occupied point {nxt}{through}",
+                            skip_to=index + 1)
         edited = without_point_edges(graph, nxt)
         rule = f"a: remove all edges of the occupied door point {nxt}"
         failure = Reason.WAY_BLOCKED

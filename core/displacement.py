@@ -24,7 +24,10 @@ nearest such position to the declared point:
 - reached by the navigation function: its cell and the robot's are joined by cells of finite
   cost (8-connected, as the wavefront).
 
-Without such a position the door's approach itself is blocked and rule a stays the answer.
+Without such a position the door's approach itself is blocked and rule a stays the answer
+-- unless the point is the one after the door and the robot is already through it
+(:func:`past_door`): then the point's purpose is served, and skipping it (rule b.2) cannot
+send the robot into the wall.
 Pure functions on one window of :mod:`core.localgrid` and its intrinsic cost
 (:func:`core.wavefront.intrinsic_cost`), vectorised over the candidate positions; the
 navigator calls them only when a door point is found occupied, never per cycle. Units:
@@ -58,7 +61,8 @@ from scipy.ndimage import label
 from core.interpoints import Door, Orientation
 from core.localgrid import Window
 
-__all__ = ["Displacement", "axis_positions", "displaced_point", "in_sight", "square_distance"]
+__all__ = ["Displacement", "axis_positions", "displaced_point", "in_sight", "past_door",
+           "square_distance"]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
 
@@ -115,6 +119,23 @@ def axis_positions(point_xy: tuple[float, float], door: Door, *, max_shift: floa
     else:
         xy = np.column_stack((door.x + side * t, np.full(t.size, door.y)))
     return xy, t
+
+
+def past_door(robot_xy: tuple[float, float], point_xy: tuple[float, float], door: Door,
+              margin: float) -> bool:
+    """Whether the robot is through the door on the point's side: its centre at least
+    ``margin`` (m) beyond the door's centre line, on the side of the point.
+
+    >>> from core.interpoints import Door, Orientation
+    >>> door = Door(2.0, 5.0, Orientation.HORIZONTAL)
+    >>> past_door((1.8, 4.5), (2.0, 3.5), door, 0.37), past_door((2.0, 4.8), (2.0, 3.5), door, 0.37)
+    (True, False)
+    """
+    if door.orientation is Orientation.HORIZONTAL:
+        robot, point = robot_xy[1] - door.y, point_xy[1] - door.y
+    else:
+        robot, point = robot_xy[0] - door.x, point_xy[0] - door.x
+    return bool(robot * np.sign(point) >= margin)
 
 
 def square_distance(layer: np.ndarray, window: Window, xy: np.ndarray) -> np.ndarray:

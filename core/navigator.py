@@ -32,7 +32,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.displacement import displaced_point
+from core.displacement import displaced_point, past_door
 from core.doorcheck import DoorCheck, DoorVerdict, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
@@ -56,6 +56,9 @@ from core.world import World
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
 
 _WAITING = (NavState.READY, NavState.DONE, NavState.WAIT_RESUME)
+_THROUGH = ROBOT_RADIUS + 0.1
+"""The robot is through a door when its centre is this far (m) beyond the door's centre line:
+its body past the wall (100 mm thick) with 5 cm to spare."""
 
 
 class Navigator:
@@ -255,13 +258,14 @@ class Navigator:
             return
         self._start_sequence(tuple(route.points), first)
 
-    def _alternative(self, situation: Situation, distance_to_target: float = math.inf
-                     ) -> VelocityCommand:
+    def _alternative(self, situation: Situation, distance_to_target: float = math.inf,
+                     through_door: bool = False) -> VelocityCommand:
         """ALTERNATIVE: edit the graph and go on (thesis rules a..d), or end with an error."""
         self._set(NavState.ALTERNATIVE)
         f = self.follower
         decision = find_alternative(self._work, situation, f.sequence, f.index,
-                                    distance_to_target=distance_to_target)
+                                    distance_to_target=distance_to_target,
+                                    through_door=through_door)
         self._event("alternative", f"{situation.value}: rule {decision.rule}")
         self._work = decision.graph
         if decision.reached:
@@ -513,7 +517,8 @@ class Navigator:
         once when nothing near the point came moving (it has stood there since it was first
         seen), after the wait for passers-by otherwise (``waited_out``: that wait is over).
         Without such a position the way to the door is blocked: wait ``door_wait_s`` in all
-        on this leg (someone in front of a door steps aside), then rule a."""
+        on this leg (someone in front of a door steps aside), then rule a -- unless the robot
+        has come through the door to the point already: then it is skipped (rule b.2)."""
         cfg, est, f = self.config, self.estimate, self.follower
         point = self.waypoints.points[f.next_point]
         found = None
@@ -544,6 +549,12 @@ class Navigator:
             f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
+        seq, i = f.sequence, f.index
+        door = self._goal_door()
+        if found is None and self._is_door_edge(seq[i - 1], seq[i]) and \
+                past_door((est.x, est.y), (point.x, point.y), door, _THROUGH):
+            self._event("occupied", f"point {point.number} is occupied (I am through its door)")
+            return self._alternative(Situation.POINT_OCCUPIED, distance, through_door=True)
         if found is None and self._wait_left(cfg.door_wait_s) > 0.0:
             return self._enter_waiting(Situation.POINT_OCCUPIED, f"point {point.number} is "
                                        "occupied and so is the way to its door", distance,

@@ -9,11 +9,19 @@ import math
 from functools import cache
 from pathlib import Path
 
+import networkx as nx
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from core.displacement import axis_positions, displaced_point, in_sight, square_distance
+from core.alternatives import Situation, find_alternative
+from core.displacement import (
+    axis_positions,
+    displaced_point,
+    in_sight,
+    past_door,
+    square_distance,
+)
 from core.events import Event, Reason
 from core.interpoints import Door, Orientation
 from core.localgrid import Window
@@ -188,3 +196,22 @@ def test_someone_standing_in_front_of_the_door_is_waited_for_longer_and_station_
     passed = _events(events, "passed")
     assert passed and passed[0].data["waited_s"] > 20.0   # past a passer-by's wait
     assert not _events(events, "alternative") and result.forward_contacts == 0
+
+
+def test_an_occupied_point_behind_a_door_the_robot_came_through_is_skipped():
+    g = nx.Graph()
+    g.add_edge(37, 38, length=2.9, cost=1.0, weight=2.9, door=Door(1.8, 8.35,
+                                                                     Orientation.HORIZONTAL))
+    g.add_edge(38, 4, length=1.5, cost=1.2, weight=1.8, door=None)
+    before = find_alternative(g, Situation.POINT_OCCUPIED, (37, 38, 4), 1)
+    after = find_alternative(g, Situation.POINT_OCCUPIED, (37, 38, 4), 1, through_door=True)
+    assert before.rule.startswith("a: ") and before.error is Reason.WAY_BLOCKED
+    assert after.skip_to == 2 and after.rule.startswith("b.2: ")
+    assert after.graph is g                              # nothing is cut
+
+
+def test_a_robot_is_through_a_door_only_once_its_body_is_past_the_wall():
+    door, point = Door(1.8, 8.35, Orientation.HORIZONTAL), (1.8, 6.7)
+    assert past_door((1.5, 7.9), point, door, 0.37)
+    assert not past_door((1.8, 8.1), point, door, 0.37)  # still in the doorway
+    assert not past_door((1.8, 9.6), point, door, 0.37)  # on the corridor side
