@@ -208,6 +208,34 @@ def escape_command(window: Window, est: Pose, distance: float, speed: float) -> 
     return VelocityCommand(v, 0.0)
 
 
+def backoff_clear(window: Window, est: Pose, v: float, distance: float, radius: float) -> bool:
+    """Whether backing off at speed ``v`` (m/s; its sign: forward or back) for ``distance`` (m)
+    keeps the robot's circle of ``radius`` (m) off every occupied cell of ``window`` on that
+    side: no cell centre within ``radius`` of the segment the robot's centre sweeps, ahead of
+    the centre in the direction of travel. A contact on one side is no reason to drive blind
+    into what the grid holds on the other (a door jamb, a wall).
+
+    >>> from core.localgrid import Window
+    >>> occ = np.zeros((40, 40), bool); occ[25, 18:22] = True     # a wall 0.5 m ahead (+x)
+    >>> win = Window(occ, occ, np.zeros_like(occ), (0.0, 0.0), 0.1, (0, 0), 0.0)
+    >>> here = Pose(2.0, 2.0, 0.0)
+    >>> backoff_clear(win, here, 0.15, 0.18, 0.27), backoff_clear(win, here, 0.15, 0.3, 0.27)
+    (True, False)
+    >>> backoff_clear(win, here, -0.15, 0.3, 0.27)                 # backwards: free
+    True
+    """
+    ii, jj = np.nonzero(window.occ)
+    if ii.size == 0 or v == 0.0:
+        return True
+    dx = window.origin[0] + (ii + 0.5) * window.resolution - est.x
+    dy = window.origin[1] + (jj + 0.5) * window.resolution - est.y
+    u = math.copysign(1.0, v) * (dx * math.cos(est.theta) + dy * math.sin(est.theta))
+    w = -dx * math.sin(est.theta) + dy * math.cos(est.theta)
+    along = np.clip(u, 0.0, distance)
+    hit = (u > 0.0) & ((u - along) ** 2 + w ** 2 < radius * radius)
+    return not bool(hit.any())
+
+
 class Follower:
     """The sequence being followed, the robot's place in it, and the leg's checkers.
 

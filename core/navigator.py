@@ -37,7 +37,7 @@ from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
-from core.following import Follower, Leg, point_at
+from core.following import Follower, Leg, backoff_clear, point_at
 from core.frames import STOP, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
@@ -340,9 +340,20 @@ class Navigator:
         """BACKING_OFF: away from a bumper contact for ``backoff_s``, then follow again."""
         self.est.on_the_way(frame, self.follower.last_point)
         if self._time - self._since < self.config.backoff_s:
-            return VelocityCommand(self._backoff_v, 0.0)
+            return self._backoff_command()
         self._set(NavState.FOLLOWING)
         return self._follow(frame)
+
+    def _backoff_command(self) -> VelocityCommand:
+        """Back off at ``_backoff_v`` -- or stand when the grid holds something on that side
+        within what is left of the back-off (:func:`core.following.backoff_clear`): someone
+        who walked into the robot's back is no reason to drive into the door jamb ahead."""
+        cfg, est = self.config, self.estimate
+        left = abs(self._backoff_v) * max(cfg.backoff_s - (self._time - self._since), 0.0)
+        window = self.grid.window((est.x, est.y), self._time)
+        if not backoff_clear(window, est, self._backoff_v, left, ROBOT_RADIUS):
+            return STOP
+        return VelocityCommand(self._backoff_v, 0.0)
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
@@ -359,7 +370,7 @@ class Navigator:
             if blocked:
                 return self._alternative(Situation.WAY_BLOCKED)
             self._set(NavState.BACKING_OFF)
-            return VelocityCommand(self._backoff_v, 0.0)
+            return self._backoff_command()
         goal = self._goal()
         verdict = f.step(self.estimate, goal, self.grid, self.gradient, self._time)
         if verdict.leg is Leg.APPROACH:
