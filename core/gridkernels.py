@@ -35,6 +35,35 @@ def mark_points(px, py, res, pad, seen, time):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def beam_reach(r, max_range, clear_margin, clear_range):  # pragma: no cover - compiled
+    """How far (m) a beam of range ``r`` clears: ``clear_margin`` short of its return, the
+    whole ``clear_range`` without one (``inf``, ``>= max_range``), nothing for a reading that
+    says nothing (``nan``, ``<= 0``); within ``[0, clear_range]``."""
+    if math.isfinite(r) and r < max_range:
+        reach = r - clear_margin
+    else:
+        reach = clear_range
+    if math.isnan(r) or r <= 0:
+        reach = 0.0
+    return min(max(reach, 0.0), clear_range)
+
+
+@njit(cache=True, nogil=True)
+def mark_along(grid, value, ox, oy, c, s, reach, steps, res, pad):  # pragma: no cover
+    """``grid[cell] = value`` for the cell of every point ``steps[t]`` (m) from ``(ox, oy)``
+    along ``(c, s)``, up to ``reach``; cells outside ``grid`` are dropped."""
+    n, m = grid.shape
+    for t in range(steps.shape[0]):
+        d = steps[t]
+        if not d <= reach:
+            break
+        i = math.floor((ox + c * d) / res + 0.5) + pad
+        j = math.floor((oy + s * d) / res + 0.5) + pad
+        if 0 <= i < n and 0 <= j < m:
+            grid[i, j] = value
+
+
+@njit(cache=True, nogil=True)
 def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear_range,
                max_range, steps, res, pad, seen, time):  # pragma: no cover - compiled
     """Insert one scan into ``seen``, as :meth:`core.localgrid.LocalGrid.add_laser` does.
@@ -48,27 +77,9 @@ def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear
     n, m = seen.shape
     ox = x + offset * c0
     oy = y + offset * s0
-    nsteps = steps.shape[0]
     for b in range(bc.shape[0]):
-        r = ranges[2 * b]
-        # a return clears short of itself, no return (inf, >= max range) the whole range; a
-        # reading that says nothing (nan, <= 0) clears nothing
-        if math.isfinite(r) and r < max_range:
-            reach = r - clear_margin
-        else:
-            reach = clear_range
-        if math.isnan(r) or r <= 0:
-            reach = 0.0
-        reach = min(max(reach, 0.0), clear_range)
-        cb, sb = bc[b], bs[b]
-        for t in range(nsteps):
-            d = steps[t]
-            if not d <= reach:
-                break
-            i = math.floor((ox + cb * d) / res + 0.5) + pad
-            j = math.floor((oy + sb * d) / res + 0.5) + pad
-            if 0 <= i < n and 0 <= j < m:
-                seen[i, j] = -np.inf
+        reach = beam_reach(ranges[2 * b], max_range, clear_margin, clear_range)
+        mark_along(seen, -np.inf, ox, oy, bc[b], bs[b], reach, steps, res, pad)
     for b in range(ranges.shape[0]):
         r = ranges[b]
         if not (math.isfinite(r) and r < max_range and r > 0):

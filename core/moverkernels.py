@@ -29,6 +29,8 @@ import math
 import numpy as np
 from numba import njit
 
+from core.gridkernels import beam_reach, mark_along
+
 
 @njit(cache=True, nogil=True)
 def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, pass_range,
@@ -60,25 +62,9 @@ def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, p
             came[count] = i * m + j
             count += 1
         hit[i, j] = time
-    nsteps = steps.shape[0]
     for b in range(0, ranges.shape[0], every):
-        r = ranges[b]
-        if math.isfinite(r) and r > 0 and r < max_range:
-            reach = r - clear_margin
-        else:
-            reach = pass_range
-        if math.isnan(r) or r <= 0:
-            reach = 0.0
-        reach = min(max(reach, 0.0), pass_range)
-        cb, sb = ca[b], sa[b]
-        for t in range(nsteps):
-            d = steps[t]
-            if not d <= reach:
-                break
-            i = math.floor((ox + cb * d) / res + 0.5) + pad
-            j = math.floor((oy + sb * d) / res + 0.5) + pad
-            if 0 <= i < n and 0 <= j < m:
-                free[i, j] = time
+        reach = beam_reach(ranges[b], max_range, clear_margin, pass_range)
+        mark_along(free, time, ox, oy, ca[b], sa[b], reach, steps, res, pad)
     return count
 
 
