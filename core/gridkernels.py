@@ -123,19 +123,6 @@ def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_mem
             oc_row[b] = True
         if lo >= hi:
             continue
-        if lo == 0 and hi == n:        # the whole row inside (the usual case)
-            m_in = grid_map[i, j0:j0 + n]
-            h_in = hit[i, j0:j0 + n]
-            s_in = seen[i, j0:j0 + n]
-            u_in = until[i, j0:j0 + n]
-            for b in range(n):
-                mo = m_in[b]
-                so = ((time - h_in[b]) < memory) | ((time - s_in[b]) < laser_memory) | \
-                    (u_in[b] > live)
-                mo_row[b] = mo
-                so_row[b] = so
-                oc_row[b] = mo | so
-            continue
         k = hi - lo
         m_in = grid_map[i, j0 + lo:j0 + hi]
         h_in = hit[i, j0 + lo:j0 + hi]
