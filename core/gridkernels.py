@@ -139,6 +139,15 @@ def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_mem
 
 
 @njit(cache=True, nogil=True)
+def square_d2(cx, cy, h, x, y):  # pragma: no cover - compiled
+    """The squared distance (m^2) from ``(x, y)`` to the square of half side ``h`` centred at
+    ``(cx, cy)`` (0 inside it)."""
+    dx = max(abs(cx - x) - h, 0.0)
+    dy = max(abs(cy - y) - h, 0.0)
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, nogil=True)
 def near_square_d2(grid_map, hit, seen, until, i0, j0, n, time, memory, laser_memory, live,
                    which, cx0, cy0, res, x, y):  # pragma: no cover - compiled
     """:func:`nearest_square_d2` of a layer of the ``(n, n)`` window at ``(i0, j0)`` that
@@ -165,11 +174,7 @@ def near_square_d2(grid_map, hit, seen, until, i0, j0, n, time, memory, laser_me
             else:
                 on = so
             if on:
-                dx = max(abs((cx0 + a) * res - x) - h, 0.0)
-                dy = max(abs((cy0 + b) * res - y) - h, 0.0)
-                d2 = dx * dx + dy * dy
-                if d2 < best:
-                    best = d2
+                best = min(best, square_d2((cx0 + a) * res, (cy0 + b) * res, h, x, y))
     return best
 
 
@@ -184,9 +189,5 @@ def nearest_square_d2(layer, cx0, cy0, res, x, y):  # pragma: no cover - compile
     for a in range(n):
         for b in range(m):
             if layer[a, b]:
-                dx = max(abs((cx0 + a) * res - x) - h, 0.0)
-                dy = max(abs((cy0 + b) * res - y) - h, 0.0)
-                d2 = dx * dx + dy * dy
-                if d2 < best:
-                    best = d2
+                best = min(best, square_d2((cx0 + a) * res, (cy0 + b) * res, h, x, y))
     return best
