@@ -129,6 +129,11 @@ class GradientPlanner:
         self._kept: tuple | None = None        # (goal given, last path in world lattice cells)
 
     # .................................................................... fields
+    def cost(self, win: Window) -> np.ndarray:
+        """The intrinsic cost of ``win`` (:func:`core.wavefront.intrinsic_cost`, read-only),
+        from the last window's where that holds: what :meth:`update` steers by."""
+        return self._costs(win)[0]
+
     def _costs(self, win: Window):
         """(cost, same) of a window; reused when cells and occupancy are unchanged."""
         c = self._cache

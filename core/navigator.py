@@ -50,7 +50,6 @@ from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
 from core.robot import ROBOT_RADIUS
 from core.stationfix import MAP_METHOD, completing_fix, left_open, open_axis, refine_by_map
-from core.wavefront import intrinsic_cost
 from core.world import World
 
 __all__ = ["HANDLERS", "NavConfig", "Navigator"]
@@ -538,9 +537,8 @@ class Navigator:
         found = None
         if self._displacements < cfg.displace_tries:
             win = self.grid.window((est.x, est.y), self._time)
-            found = displaced_point(win, intrinsic_cost(win.occ, win.resolution,
-                                                        self.gradient.config),
-                                    (est.x, est.y), (point.x, point.y), self._goal_door(),
+            found = displaced_point(win, self.gradient.cost(win), (est.x, est.y),
+                                    (point.x, point.y), self._goal_door(),
                                     clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
                                     door_min=cfg.displace_door_min_m)
