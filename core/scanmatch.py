@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
-from core.geometry import Pose
+from core.geometry import Pose, point_segment_distance
 from core.lines import scan_points
 from core.world import World
 
@@ -91,10 +91,8 @@ class MapMatch:
 def _segments_near(world: World, estimate: Pose) -> np.ndarray:
     """The laser-visible segments (K, 4) with a point within ``SEGMENT_RANGE_M``."""
     s = world.segments[world.laser_visible]
-    ex, ey = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-    L2 = np.maximum(ex * ex + ey * ey, 1e-18)
-    t = np.clip(((estimate.x - s[:, 0]) * ex + (estimate.y - s[:, 1]) * ey) / L2, 0.0, 1.0)
-    d = np.hypot(s[:, 0] + t * ex - estimate.x, s[:, 1] + t * ey - estimate.y)
+    L2 = (s[:, 2] - s[:, 0]) ** 2 + (s[:, 3] - s[:, 1]) ** 2
+    d = point_segment_distance(estimate.x, estimate.y, s)
     return s[(d <= SEGMENT_RANGE_M) & (L2 > 1e-12)]
 
 
