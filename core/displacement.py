@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import label
 
+from core.gridkernels import nearest_square_d2
 from core.interpoints import Door, Orientation
 from core.localgrid import Window
 
@@ -149,15 +150,9 @@ def square_distance(layer: np.ndarray, window: Window, xy: np.ndarray) -> np.nda
     >>> square_distance(occ, win, np.array([[0.0, 0.2], [0.4, 0.2]])).round(3).tolist()
     [0.35, 0.0]
     """
-    ii, jj = np.nonzero(layer)
-    if ii.size == 0:
-        return np.full(len(xy), np.inf)
-    res = window.resolution
-    cx = (window.cell0[0] + ii) * res
-    cy = (window.cell0[1] + jj) * res
-    dx = np.maximum(np.abs(cx[None, :] - xy[:, :1]) - 0.5 * res, 0.0)
-    dy = np.maximum(np.abs(cy[None, :] - xy[:, 1:]) - 0.5 * res, 0.0)
-    return np.sqrt(np.min(dx * dx + dy * dy, axis=1))
+    c0, c1 = window.cell0
+    return np.sqrt([nearest_square_d2(layer, c0, c1, window.resolution, float(x), float(y))
+                    for x, y in xy]).reshape(len(xy))
 
 
 def in_sight(window: Window, origin: tuple[float, float], xy: np.ndarray) -> np.ndarray:
