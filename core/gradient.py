@@ -23,15 +23,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from core import pathkernels as pk
+from core import stepkernels as sk
 from core.frames import STOP, VelocityCommand
 from core.geometry import Pose
 from core.gradientconfig import GradientConfig
 from core.localgrid import LocalGrid, Window
-from core.steering import clearance_at, clearance_speed, heading_command, pull_string
+from core.steering import clearance_speed, heading_command
 from core.wavefront import Wavefront, descent_direction, intrinsic_cost, updated_cost
 
 _SQRT2 = math.sqrt(2.0)
+_NO_WAY = np.zeros((0, 2), dtype=np.int64)
 
 __all__ = ["GradientConfig", "GradientPlanner", "GradientResult"]
 
@@ -127,6 +128,7 @@ class GradientPlanner:
         self._cache: tuple | None = None
         self._hint: tuple | None = None        # (goal given, last cost at the robot)
         self._kept: tuple | None = None        # (goal given, last path in world lattice cells)
+        self._params: tuple = (None, None)     # (config, its stepkernels.params)
 
     # .................................................................... fields
     def cost(self, win: Window) -> np.ndarray:
@@ -248,92 +250,38 @@ class GradientPlanner:
         fld = wave.field
         self._cache = (win.cell0, win.occ, cost, goal_cell, wave, limit)
         self._hint = (goal_key, float(fld[ri, rj]))
-        reach = max(cfg.slow_distance, cfg.safe_distance) + 0.5
-        clearance = clearance_at(win, pose.x, pose.y, reach)
-        clearance = max(clearance - cfg.distance_margin, 0.0)
         at_robot = float(fld[ri, rj])
-        exists = math.isfinite(at_robot) and math.isfinite(cost[goal_cell])
-        cells = wave.path((ri, rj), 4 * (n + m)) if exists else np.zeros((0, 2), int)
-        if exists:
-            cells = self._commit(win, cost, wave, cells, (ru, rv), goal_key)
-        else:
-            self._kept = None
-        path = (cells + np.asarray(win.cell0)) * win.resolution
-        path.setflags(write=False)
-
-        def result(cmd, direction=None):
-            return GradientResult(cmd, exists, at_robot if exists else math.inf, direction,
-                                  clearance, goal_used, clipped, blocked, reused,
-                                  limit, path, win, wave, cost)
-
-        if not exists:
-            return result(STOP)
-        # The robot's cell is free, so the descent leads away from what is too close: creep.
-        speed = max(clearance_speed(clearance, cfg), cfg.v_min)
-        gu, gv = win.to_cell(*goal_used)
-        near_goal = math.hypot(gu - ru, gv - rv) <= 1.5
-        if near_goal or (cfg.line_of_sight and self._line_free(win, cost, (ru, rv), (gu, gv),
-                                                                zero=True)):
-            ex, ey = goal_used[0] - pose.x, goal_used[1] - pose.y
-            if math.hypot(ex, ey) < 1e-9:
-                return result(STOP)
-            direction = math.atan2(ey, ex)
-        else:
-            direction = None
-            if cfg.steering == "path":
-                ahead = cells[:int(math.ceil(cfg.lookahead / win.resolution)) + 1]
-                k = pull_string(cost, (ru, rv), ahead)
-                if k > 0:
-                    tu, tv = (gu, gv) if k == cells.shape[0] - 1 else ahead[k]
-                    direction = math.atan2(tv - rv, tu - ru)
-            if direction is None:
-                wave.complete()                # the cells around the robot, all of them
-                dv = descent_direction(fld, ru, rv)
-                if dv is None:
-                    return result(STOP)
-                direction = math.atan2(dv[1], dv[0])
-        return result(heading_command(direction, pose.theta, speed, cfg), direction)
-
-    def _commit(self, win: Window, cost: np.ndarray, wave: Wavefront, cells: np.ndarray,
-                robot: tuple, goal_key) -> np.ndarray:
-        """Keep last cycle's way while it is free and at most ``commitment`` costlier than the
-        cheapest one: two nearly equal ways (left or right around someone) must not make the
-        robot turn to and fro as the readings flicker. Where the old way no longer ends at the
-        goal cell (a clipped goal moves with the robot) it is continued by the descent path."""
-        cfg = self.config
-        fld = wave.field
-        chosen = cells
         kept = self._kept
-        if cfg.commitment > 0 and kept is not None and kept[0] == goal_key:
-            n, m = cost.shape
-            # the way's point nearest the robot, and whether the way on from it is still free
-            # and ends on the field; its steps' costs (compiled, core.pathkernels)
-            terms = np.empty(kept[1].shape[0])
+        use_kept = cfg.commitment > 0 and kept is not None and kept[0] == goal_key
+        if use_kept:
             ei, ej = int(kept[1][-1, 0]) - win.cell0[0], int(kept[1][-1, 1]) - win.cell0[1]
             if 0 <= ei < n and 0 <= ej < m:
-                wave.settle(ei, ej)            # old_way reads the field at the way's end
-            k0, d2, free = pk.old_way(kept[1], win.cell0[0], win.cell0[1], float(robot[0]),
-                                      float(robot[1]), cost, fld, terms)
-            if free:
-                tail = kept[1][k0:] - np.asarray(win.cell0)
-                end = fld[tail[-1, 0], tail[-1, 1]]
-                along = float(terms[:tail.shape[0] - 1].sum())       # NumPy's own summation
-                along += math.sqrt(d2) * (1.0 + float(cost[tail[0, 0], tail[0, 1]]))
-                best = float(fld[cells[0, 0], cells[0, 1]])
-                if along * win.resolution + end <= best * (1.0 + cfg.commitment) + 0.1:
-                    if end > 0.0:
-                        more = wave.path((int(tail[-1, 0]), int(tail[-1, 1])), 4 * (n + m))
-                        tail = np.vstack((tail, more[1:]))
-                    chosen = tail
-        self._kept = (goal_key, chosen + np.asarray(win.cell0))
-        return chosen
-
-    @staticmethod
-    def _line_free(win: Window, cost: np.ndarray, a, b, zero: bool = False) -> bool:
-        """Whether the cells on the straight line ``a``-``b`` (cell coordinates) are all finite
-        (``zero``: all of cost zero); the line must stay inside the window."""
-        length = math.hypot(b[0] - a[0], b[1] - a[1])
-        k = int(math.ceil(2.0 * length)) + 1      # samples at linspace(0, 1, k)
-        return bool(pk.line_free(cost, float(a[0]), float(a[1]), float(b[0]), float(b[1]), k,
-                                 zero))
-
+                wave.settle(ei, ej)            # the commitment reads the field at its end
+        if self._params[0] is not cfg:
+            self._params = (cfg, sk.params(cfg))
+        args = (cost, win.occ, fld, wave._pred, wave._tie, kept[1] if use_kept else _NO_WAY,
+                use_kept, win.cell0[0], win.cell0[1], win.resolution, pose.x, pose.y,
+                pose.theta, ri, rj, goal_cell[0], goal_cell[1], goal_used[0], goal_used[1],
+                self._params[1])
+        status, v, w, direction, clearance, way, path = sk.step(*args)
+        if status == sk.TIED:                  # SciPy tells the tied cells' predecessors
+            wave.resolved_predecessors()
+            status, v, w, direction, clearance, way, path = sk.step(*args)
+        exists = status != sk.NO_PATH
+        self._kept = (goal_key, way) if exists else None
+        path.setflags(write=False)
+        cmd = STOP
+        if status == sk.DRIVE:
+            cmd = VelocityCommand(v, w)
+        elif status == sk.DESCEND:             # no string to pull: down -grad N
+            wave.complete()                    # the cells around the robot, all of them
+            dv = descent_direction(fld, ru, rv)
+            if dv is not None:
+                direction = math.atan2(dv[1], dv[0])
+                speed = max(clearance_speed(clearance, cfg), cfg.v_min)
+                cmd = heading_command(direction, pose.theta, speed, cfg)
+        if cmd is STOP:
+            direction = None
+        return GradientResult(cmd, exists, at_robot if exists else math.inf, direction,
+                              clearance, goal_used, clipped, blocked, reused, limit, path,
+                              win, wave, cost)

@@ -12,13 +12,11 @@ seconds; cell coordinates index ``[ix, iy]`` like :class:`core.localgrid.Window`
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from core import pathkernels as pk
+from core import stepkernels as sk
 from core.frames import VelocityCommand
-from core.geometry import wrap_angle
 from core.gradientconfig import GradientConfig
 from core.localgrid import Window
 
@@ -44,17 +42,11 @@ def pull_string(cost: np.ndarray, start: tuple[float, float], path: np.ndarray) 
 # --------------------------------------------------------------------------- commands
 def clearance_at(win: Window, x: float, y: float, reach: float) -> float:
     """Distance (m) from ``(x, y)`` to the nearest occupied cell centre within ``reach`` (m) of
-    it (looked for in a square patch), ``inf`` when there is none that close."""
-    n, m = win.occ.shape
+    it (looked for in a square patch), ``inf`` when there is none that close
+    (:func:`core.stepkernels.clearance_at`, what a planner step measures)."""
     u, v = win.to_cell(x, y)
-    k = int(math.ceil(reach / win.resolution))
-    i0, j0 = max(round(u) - k, 0), max(round(v) - k, 0)
-    i1, j1 = min(max(round(u) + k + 1, 0), n), min(max(round(v) + k + 1, 0), m)
-    d2 = pk.nearest_occupied_d2(win.occ, i0, i1, j0, j1, float(u), float(v))
-    if d2 == math.inf:
-        return math.inf
-    d = math.sqrt(float(d2)) * win.resolution
-    return d if d <= reach else math.inf
+    return sk.clearance_at(win.occ, round(u), round(v), float(u), float(v), win.resolution,
+                           float(reach))
 
 
 def clearance_speed(clearance: float, config: GradientConfig | None = None) -> float:
@@ -66,17 +58,7 @@ def clearance_speed(clearance: float, config: GradientConfig | None = None) -> f
     >>> [round(clearance_speed(c), 3) for c in (0.2, 0.27, 0.635, 2.0)]
     [0.0, 0.05, 0.225, 0.4]
     """
-    cfg = config or GradientConfig()
-    if not clearance >= cfg.robot_radius:
-        return 0.0
-    f = min(max((clearance - cfg.robot_radius) / (cfg.slow_distance - cfg.robot_radius), 0.0), 1.0)
-    return cfg.v_min + (cfg.v_max - cfg.v_min) * f
-
-
-def _turn_to(err: float, cfg: GradientConfig) -> VelocityCommand:
-    """Turn on the spot towards a heading error ``err`` (rad), at ``w_min .. w_max``."""
-    w = math.copysign(min(cfg.w_max, max(cfg.w_min, cfg.k_heading * abs(err))), err)
-    return VelocityCommand(0.0, w)
+    return sk.clearance_speed(float(clearance), sk.params(config or GradientConfig()))
 
 
 def heading_command(direction: float, theta: float, speed: float,
@@ -86,13 +68,9 @@ def heading_command(direction: float, theta: float, speed: float,
     Beyond ``turn_in_place`` of heading error the robot turns on the spot; below it the speed
     falls linearly with the error and the turn rate is ``k_heading`` times it.
 
-    >>> heading_command(math.pi / 2, 0.0, 0.4).v, heading_command(0.1, 0.0, 0.4).v > 0.3
+    >>> heading_command(1.6, 0.0, 0.4).v, heading_command(0.1, 0.0, 0.4).v > 0.3
     (0.0, True)
     """
-    cfg = config or GradientConfig()
-    e = wrap_angle(direction - theta)
-    if abs(e) > cfg.turn_in_place:
-        return _turn_to(e, cfg)
-    w = max(-cfg.w_max, min(cfg.w_max, cfg.k_heading * e))
-    return VelocityCommand(speed * (1.0 - abs(e) / cfg.turn_in_place), w)
-
+    v, w = sk.heading(float(direction), float(theta), float(speed),
+                      sk.params(config or GradientConfig()))
+    return VelocityCommand(v, w)

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from core import stepkernels as sk
 from core.frames import LASER_ANGLES
 from core.geometry import Pose
 from core.gradient import GradientPlanner
@@ -225,7 +226,7 @@ def test_line_of_sight_pulled_string_and_clearance_answer_as_the_numpy_code_did(
             b = (float(rng.uniform(-5, 65)), float(rng.uniform(-5, 65)))
             for zero in (False, True):
                 want = numpy_line_free(cost, (u, v), b, zero)
-                assert GradientPlanner._line_free(win, cost, (u, v), b, zero) == want
+                assert sk.line_of_sight(cost, u, v, b[0], b[1], zero) == want
                 agreed[want] += 1
         cells = np.rint((res.path - np.asarray(win.centre(0, 0))) / win.resolution)
         cells = cells.astype(np.int64)[:16]
