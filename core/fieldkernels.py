@@ -316,100 +316,169 @@ def descend(pred, tie, start, max_steps, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _mark(dirty, rows, a0, a1, b0, b1):  # pragma: no cover - compiled
-    n, m = dirty.shape
-    lo, hi = max(b0, 0), min(b1, m)
-    if lo >= hi:
-        return
-    for a in range(max(a0, 0), min(a1, n)):
-        rows[a] = True
-        for b in range(lo, hi):
-            dirty[a, b] = True
+def _row_distances(occ, a, big_r, g):  # pragma: no cover - compiled
+    """``g[a, b]``: distance (cells) along row ``a`` to its nearest occupied cell, capped at
+    ``big_r``."""
+    m = occ.shape[1]
+    last = -big_r
+    for b in range(m):
+        if occ[a, b]:
+            last = b
+        g[a, b] = min(b - last, big_r)
+    last = m + big_r
+    for b in range(m - 1, -1, -1):
+        if occ[a, b]:
+            last = b
+        if last - b < g[a, b]:
+            g[a, b] = last - b
+
+
+@njit(cache=True, nogil=True)
+def _gone(flag, rows, cost, table, xa, xb, r):  # pragma: no cover - compiled
+    """Occupied cell ``(xa, xb)`` (maybe outside the window) went: flag the cells it may have
+    been the nearest occupied cell of -- its squared distance ``d2`` has their cost,
+    ``table[d2] == cost``; but farther ones (the table's last cost) stay that far."""
+    n, m = cost.shape
+    cap = table.shape[0] - 1
+    far = table[cap]
+    for a in range(max(xa - r, 0), min(xa + r + 1, n)):
+        da = (a - xa) * (a - xa)
+        for b in range(max(xb - r, 0), min(xb + r + 1, m)):
+            d2 = da + (b - xb) * (b - xb)
+            c = cost[a, b]
+            if d2 < cap and flag[a, b] == 0 and c != far and table[d2] == c:
+                flag[a, b] = 1
+                rows[a] = True
+
+
+@njit(cache=True, nogil=True)
+def _came(flag, cost, table, xa, xb, r):  # pragma: no cover - compiled
+    """Occupied cell ``(xa, xb)`` appeared: a cell ``d2`` squared cells from it is at most
+    that far, so its cost is at least ``table[d2]`` (the table falls with the distance)."""
+    n, m = cost.shape
+    cap = table.shape[0] - 1
+    for a in range(max(xa - r, 0), min(xa + r + 1, n)):
+        da = (a - xa) * (a - xa)
+        for b in range(max(xb - r, 0), min(xb + r + 1, m)):
+            d2 = da + (b - xb) * (b - xb)
+            if d2 < cap and flag[a, b] == 0 and table[d2] > cost[a, b]:
+                cost[a, b] = table[d2]
+
+
+@njit(cache=True, nogil=True)
+def _changed_words(x, y, off, t0, t1, out):  # pragma: no cover - compiled
+    """``out[1:out[0] + 1]``: the words ``t`` of ``x[t0:t1]`` that differ from ``y[t + off]``."""
+    count = 0
+    for t in range(t0, t1):
+        if x[t] != y[t + off]:
+            count += 1
+            out[count] = t
+    out[0] = count
 
 
 @njit(cache=True, nogil=True)
 def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # pragma: no cover
     """The intrinsic cost of ``occ`` into ``cost`` from the last window's: ``prev_occ`` and
     ``prev_cost`` of the window ``(di, dj)`` cells back (new cell ``(a, b)`` was
-    ``(a + di, b + dj)``), recomputing only where something changed within reach.
+    ``(a + di, b + dj)``), recomputing only the cells whose cost may have changed.
 
-    ``table`` is :func:`core.wavefront.cost_table`'s: ``R * R + 1`` costs, the last one that
-    of every cell ``R`` or more cells from its nearest obstacle; so a cell's cost depends only
-    on the cells within ``R - 1`` of it (each axis). Cells within that of a changed cell, of
-    the cells that entered the window or of those that left it are recomputed, exactly (the
-    squared distance capped at ``R * R``), the others keep their last cost. Returns False,
-    leaving ``cost`` undefined, when more than ``max_changed`` cells of the overlap changed.
-    Rows of the overlap are first compared without branches (most are unchanged); the
-    horizontal distances are found only in the rows the dirty cells read, and rows without a
-    dirty cell are copied whole.
+    ``table`` is :func:`core.wavefront.cost_table`'s: ``R * R + 1`` costs of the squared
+    distances (cells) to the nearest obstacle, falling (not rising) with it, the last one
+    that of every cell ``R`` or more cells from its nearest obstacle; so a cell's cost
+    depends only on the cells within ``R - 1`` of it (each axis). A kept cell's cost is that
+    of the last window but where an occupied cell within reach appeared (its cost is then at
+    least that of the new one's distance: taken at once) or went (changed, or left the window)
+    while it may have been the nearest one (the cost of its distance is the cell's): those are
+    recomputed, exactly (the squared distance capped at ``R * R``), as are the cells that came
+    into the window. Which of them comes first does not matter: a cell an appearing one came
+    nearer to is right whether it is recomputed or not. Returns False, leaving ``cost``
+    undefined, when more than ``max_changed`` cells of the overlap changed. Rows of the
+    overlap are first compared without branches (most are unchanged).
     """
     n, m = occ.shape
-    big_r = int(np.sqrt(table.shape[0] - 1.0) + 0.5)
-    cap = big_r * big_r
+    cap = table.shape[0] - 1
+    big_r = int(np.sqrt(cap) + 0.5)
     r = big_r - 1
-    dirty = np.zeros((n, m), dtype=np.bool_)
-    rows = np.zeros(n, dtype=np.bool_)
-    # the cells that left the window (just past one side) and those that came in (the other)
-    if di > 0:
-        _mark(dirty, rows, 0, r, 0, m)
-        _mark(dirty, rows, n - di - r, n, 0, m)
-    elif di < 0:
-        _mark(dirty, rows, n - r, n, 0, m)
-        _mark(dirty, rows, 0, -di + r, 0, m)
-    if dj > 0:
-        _mark(dirty, rows, 0, n, 0, r)
-        _mark(dirty, rows, 0, n, m - dj - r, m)
-    elif dj < 0:
-        _mark(dirty, rows, 0, n, m - r, m)
-        _mark(dirty, rows, 0, n, 0, -dj + r)
-    changed = 0
+    flag = np.zeros((n, m), dtype=np.uint8)     # 1: recompute
+    rows = np.zeros(n, dtype=np.bool_)         # rows with a cell to recompute
+    a_lo, a_hi = max(0, -di), min(n, n - di)   # the overlap, in this window's cells
     b_lo, b_hi = max(0, -dj), min(m, m - dj)
-    for a in range(max(0, -di), min(n, n - di)):
-        now, before = occ[a], prev_occ[a + di]
-        diff = 0
-        for b in range(b_lo, b_hi):             # branch-free: most rows are unchanged
-            diff += np.uint8(now[b]) ^ np.uint8(before[b + dj])
-        if diff == 0:
-            continue
-        for b in range(b_lo, b_hi):
-            if now[b] != before[b + dj]:
+    for a in range(n):
+        lo, hi = 0, m                          # a row that came in
+        if a_lo <= a < a_hi:
+            cost[a, b_lo:b_hi] = prev_cost[a + di, b_lo + dj:b_hi + dj]
+            lo, hi = (0, b_lo) if b_lo > 0 else (b_hi, m)   # its columns that came in
+        if lo < hi:
+            rows[a] = True
+            for b in range(lo, hi):
+                flag[a, b] = 1
+    # the cells that came in occupied, the overlap's changes, the occupied cells that left
+    for a in range(n):
+        lo, hi = 0, m
+        if a_lo <= a < a_hi:
+            lo, hi = (0, b_lo) if b_lo > 0 else (b_hi, m)
+        for b in range(lo, hi):
+            if occ[a, b]:
+                _came(flag, cost, table, a, b, r)
+    changed = 0
+    x = occ.reshape(-1).view(np.uint8)
+    y = prev_occ.reshape(-1).view(np.uint8)
+    off = di * m + dj                          # new flat cell k was old flat cell k + off
+    k0, k1 = a_lo * m + b_lo, (a_hi - 1) * m + b_hi
+    w = 8                                      # compared in words of w cells where they
+    while w > 1 and (off % w != 0 or x.shape[0] % w != 0):    # line up (most are equal)
+        w //= 2
+    t0 = (k0 + w - 1) // w
+    t1 = max(k1 // w, t0)
+    changed_at = np.empty(t1 - t0 + 1, dtype=np.int64)
+    if w == 8:
+        _changed_words(x.view(np.uint64), y.view(np.uint64), off // 8, t0, t1, changed_at)
+    elif w == 4:
+        _changed_words(x.view(np.uint32), y.view(np.uint32), off // 4, t0, t1, changed_at)
+    elif w == 2:
+        _changed_words(x.view(np.uint16), y.view(np.uint16), off // 2, t0, t1, changed_at)
+    else:
+        _changed_words(x, y, off, t0, t1, changed_at)
+    for e in range(-2, changed_at[0]):        # the cells before and after the words, then
+        if e == -2:                            # those of the words that differ
+            lo, hi = k0, min(t0 * w, k1)
+        elif e == -1:
+            lo, hi = max(t1 * w, k0), k1
+        else:
+            lo, hi = changed_at[e + 1] * w, changed_at[e + 1] * w + w
+        for k in range(lo, hi):
+            a, b = k // m, k % m
+            if b_lo <= b < b_hi and x[k] != y[k + off]:
                 changed += 1
                 if changed > max_changed:
                     return False
-                _mark(dirty, rows, a - r, a + r + 1, b - r, b + r + 1)
-    # horizontal distance (along j) to the row's nearest occupied cell, capped at big_r
-    need = np.zeros(n, dtype=np.bool_)         # the rows the dirty rows' cells read
-    for a in range(n):
-        if rows[a]:
-            for q in range(max(a - r, 0), min(a + r + 1, n)):
-                need[q] = True
+                if x[k]:
+                    _came(flag, cost, table, a, b, r)
+                else:
+                    _gone(flag, rows, cost, table, a, b, r)
+    pn, pm = prev_occ.shape
+    for p in range(pn):
+        a = p - di
+        q_lo, q_hi = 0, pm                     # a row that left
+        if 0 <= a < n:
+            q_lo, q_hi = (0, dj) if dj > 0 else (pm + dj, pm)   # its columns that did
+        for q in range(q_lo, q_hi):
+            if prev_occ[p, q]:
+                _gone(flag, rows, cost, table, a, q - dj, r)
+    # the flagged cells, exactly: the nearest along j of the rows within reach
     g = np.empty((n, m), dtype=np.int64)
-    for a in range(n):
-        if not need[a]:
-            continue
-        last = -big_r
-        for b in range(m):
-            if occ[a, b]:
-                last = b
-            g[a, b] = min(b - last, big_r)
-        last = m + big_r
-        for b in range(m - 1, -1, -1):
-            if occ[a, b]:
-                last = b
-            if last - b < g[a, b]:
-                g[a, b] = last - b
+    done = np.zeros(n, dtype=np.bool_)
     for a in range(n):
         if not rows[a]:
-            out, src = cost[a], prev_cost[a + di]
-            for b in range(m):
-                out[b] = src[b + dj]
             continue
         for b in range(m):
-            if not dirty[a, b]:
-                cost[a, b] = prev_cost[a + di, b + dj]
+            if flag[a, b] == 0:
                 continue
             best = cap
             for q in range(max(a - r, 0), min(a + r + 1, n)):
+                if not done[q]:
+                    _row_distances(occ, q, big_r, g)
+                    done[q] = True
                 gq = g[q, b]
                 if gq < big_r:
                     s = (q - a) * (q - a) + gq * gq

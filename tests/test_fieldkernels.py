@@ -96,7 +96,8 @@ def test_a_descent_through_tied_cells_takes_scipys_predecessors():
     assert np.array_equal(wave.resolved_predecessors()[way], their_pred[way])
 
 
-def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit():
+@pytest.mark.parametrize("n", [60, 61, 62])      # the rows compared in words of 8, 1, 2 cells
+def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit(n):
     """Windows cut from a floor as a robot moves (shifts of a cell or two) while a few cells
     change: the incremental cost equals the transform of the whole window."""
     rng = np.random.default_rng(4)
@@ -104,7 +105,6 @@ def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit
     floor[70, 10:120] = True
     floor[20:90, 50] = True
     cfg = GradientConfig()
-    n = 60
     i0, j0 = 30, 30
     occ = floor[i0:i0 + n, j0:j0 + n].copy()
     cost = intrinsic_cost(occ, RES, cfg)
@@ -114,6 +114,8 @@ def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit
         i0, j0 = i0 + di, j0 + dj
         for _ in range(int(rng.integers(0, 4))):          # someone walks, a reading flickers
             floor[rng.integers(0, 140), rng.integers(0, 140)] ^= True
+        for _ in range(int(rng.integers(0, 2))):          # and one near the window's edge
+            floor[i0 + rng.choice([0, 1, n - 1]), j0 + rng.integers(0, n)] ^= True
         now = floor[i0:i0 + n, j0:j0 + n].copy()
         new = updated_cost(occ, cost, (di, dj), now, RES, cfg)
         whole = intrinsic_cost(now, RES, cfg)
