@@ -124,6 +124,38 @@ entries, ties, bucket, scanned cells, cells converted, buckets, source, current 
 
 
 @njit(cache=True, nogil=True)
+def _half_range(cost):  # pragma: no cover - compiled
+    """The least ``0.5 + 0.5 * cost`` (``inf`` when there is none) and the greatest finite
+    one (at least 0). Costs are found as integers, the bits of doubles of either sign bit 0
+    ordering as the doubles do (and compared without branches); where one has its sign bit
+    set (negative or ``-0.0``), as doubles."""
+    flat = cost.reshape(-1)
+    bits = flat.view(np.int64)
+    inf = np.int64(0x7FF0000000000000)
+    lo = inf
+    hi = np.int64(-1)
+    for k in range(bits.shape[0]):
+        v = bits[k]
+        lo = min(lo, v)
+        hi = max(hi, v if v < inf else np.int64(-1))
+    if lo >= 0:
+        pair = np.empty(2, dtype=np.int64)
+        pair[0] = min(lo, inf)                  # a NaN (above inf) takes no part
+        pair[1] = max(hi, 0)
+        c = pair.view(np.float64)
+        return 0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1] if hi >= 0 else 0.0
+    hmin = np.inf
+    hmax = 0.0
+    for k in range(flat.shape[0]):
+        h = 0.5 + 0.5 * flat[k]
+        if h < hmin:
+            hmin = h
+        if h > hmax and h < np.inf:
+            hmax = h
+    return hmin, hmax
+
+
+@njit(cache=True, nogil=True)
 def wave_start(cost, gi, gj, step_res, limit, half, dd, fld, separate, state, pred, head,
                nodes, nxt, ist, fst):  # pragma: no cover - compiled
     """Set up a resumable wavefront from cell ``(gi, gj)``: the cheapest path costs from it
@@ -148,24 +180,19 @@ def wave_start(cost, gi, gj, step_res, limit, half, dd, fld, separate, state, pr
     n, m = cost.shape
     W = m + 2
     N = (n + 2) * W
-    for p in range(W):
-        half[p] = np.inf
-        half[N - W + p] = np.inf
-    hmin = np.inf                                   # the frame's cells are all inf
-    hmax = 0.0
+    half[:W] = np.inf                               # the frame (slices: filled as blocks)
+    half[N - W:N] = np.inf
+    dd[:N] = np.inf
+    pred[:, :] = -9999
     for i in range(n):
         row = (i + 1) * W
         half[row] = np.inf
         half[row + W - 1] = np.inf
+        hrow = half[row + 1:row + 1 + m]
+        crow = cost[i]
         for j in range(m):
-            h = 0.5 + 0.5 * cost[i, j]
-            half[row + j + 1] = h
-            dd[row + j + 1] = np.inf
-            pred[i, j] = -9999
-            if h < hmin:
-                hmin = h
-            if h > hmax and h < np.inf:
-                hmax = h
+            hrow[j] = 0.5 + 0.5 * crow[j]
+    hmin, hmax = _half_range(cost)
     smin = step_res[0]
     smax = step_res[0]
     for d in range(8):
@@ -185,12 +212,9 @@ def wave_start(cost, gi, gj, step_res, limit, half, dd, fld, separate, state, pr
     if nb > head.shape[0]:
         return
     if separate:
-        for p in range(N):
-            fld[p] = np.inf
-    for p in range(N):
-        state[p] = 0
-    for p in range(nb):
-        head[p] = -1
+        fld[:N] = np.inf
+    state[:N] = 0
+    head[:nb] = -1
     src = (gi + 1) * W + gj + 1
     dd[src] = 0.0
     nodes[0] = src

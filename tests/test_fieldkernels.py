@@ -172,3 +172,31 @@ def test_a_lazy_wavefront_holds_the_whole_ones_values_where_it_has_scanned():
         assert np.array_equal(lazy.resolved_predecessors()[way], whole.resolved_predecessors()[way])
         assert lazy.ties == whole.ties
     assert partial > 20
+
+
+def test_the_range_of_half_costs_is_the_one_a_loop_over_the_doubles_finds():
+    """wave_start's bucket width and count come from the least and the greatest finite
+    half cost, found on the costs' bits: as the plain loop over the doubles finds them, for
+    costs with infinities, without a finite one, and with a sign bit set (-0.0, negative)."""
+    from core.fieldkernels import _half_range
+
+    def plain(cost):
+        hmin, hmax = np.inf, 0.0
+        for c in cost.ravel():
+            h = 0.5 + 0.5 * c
+            hmin = h if h < hmin else hmin
+            hmax = h if hmax < h < np.inf else hmax
+        return hmin, hmax
+
+    rng = np.random.default_rng(15)
+    for case in range(600):
+        cost = rng.uniform(0.0, 5.0, (7, 9))
+        if case % 5 == 1:
+            cost[rng.random(cost.shape) < 0.5] = np.inf
+        elif case % 5 == 2:
+            cost[:] = np.inf
+        elif case % 5 == 3:
+            cost[0, 0] = -0.0
+        elif case % 5 == 4:
+            cost[1, 1] = -2.0
+        assert _half_range(cost) == plain(cost)
