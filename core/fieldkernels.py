@@ -340,28 +340,30 @@ def descend(pred, tie, start, max_steps, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _row_distances(occ, a, big_r, g):  # pragma: no cover - compiled
-    """``g[a, b]``: distance (cells) along row ``a`` to its nearest occupied cell, capped at
-    ``big_r``."""
+def _row_distances(occ, a, big_r, lo, hi, g):  # pragma: no cover - compiled
+    """``g[a, b]`` for ``lo <= b <= hi``: distance (cells) along row ``a`` to its nearest
+    occupied cell, capped at ``big_r`` (so only the cells within that are looked at)."""
     m = occ.shape[1]
     last = -big_r
-    for b in range(m):
+    for b in range(max(lo - big_r, 0), hi + 1):
         if occ[a, b]:
             last = b
-        g[a, b] = min(b - last, big_r)
+        if b >= lo:
+            g[a, b] = min(b - last, big_r)
     last = m + big_r
-    for b in range(m - 1, -1, -1):
+    for b in range(min(hi + big_r, m - 1), lo - 1, -1):
         if occ[a, b]:
             last = b
-        if last - b < g[a, b]:
+        if b <= hi and last - b < g[a, b]:
             g[a, b] = last - b
 
 
 @njit(cache=True, nogil=True)
-def _gone(flag, rows, cost, table, xa, xb, r):  # pragma: no cover - compiled
+def _gone(flag, span, cost, table, xa, xb, r):  # pragma: no cover - compiled
     """Occupied cell ``(xa, xb)`` (maybe outside the window) went: flag the cells it may have
     been the nearest occupied cell of -- its squared distance ``d2`` has their cost,
-    ``table[d2] == cost``; but farther ones (the table's last cost) stay that far."""
+    ``table[d2] == cost``; but farther ones (the table's last cost) stay that far. ``span``
+    holds each row's first and last flagged column."""
     n, m = cost.shape
     cap = table.shape[0] - 1
     far = table[cap]
@@ -372,7 +374,8 @@ def _gone(flag, rows, cost, table, xa, xb, r):  # pragma: no cover - compiled
             c = cost[a, b]
             if d2 < cap and flag[a, b] == 0 and c != far and table[d2] == c:
                 flag[a, b] = 1
-                rows[a] = True
+                span[a, 0] = min(span[a, 0], b)
+                span[a, 1] = max(span[a, 1], b)
 
 
 @njit(cache=True, nogil=True)
@@ -390,13 +393,36 @@ def _came(flag, cost, table, xa, xb, r):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _changed_words(x, y, off, t0, t1, out):  # pragma: no cover - compiled
-    """``out[1:out[0] + 1]``: the words ``t`` of ``x[t0:t1]`` that differ from ``y[t + off]``."""
+def _changed_cells(x, y, off, t0, t1, out):  # pragma: no cover - compiled
+    """``out[1:out[0] + 1]``: the ``k`` of ``x[t0:t1]`` that differ from ``y[k + off]``."""
     count = 0
-    for t in range(t0, t1):
-        if x[t] != y[t + off]:
+    for k in range(t0, t1):
+        if x[k] != y[k + off]:
             count += 1
-            out[count] = t
+            out[count] = k
+    out[0] = count
+
+
+@njit(cache=True, nogil=True)
+def _changed_words(x, y, off, t0, t1, out):  # pragma: no cover - compiled
+    """``out[1:out[0] + 1]``: the 8-byte words ``t`` of ``x[t0:t1]`` whose bytes differ from
+    those of ``y`` ``off`` bytes on (a word of ``y`` when ``off`` is a multiple of 8, else
+    made of two: the bytes of a little-endian word, shifted)."""
+    q = off // 8
+    rem = off - 8 * q
+    count = 0
+    if rem == 0:
+        for t in range(t0, t1):
+            if x[t] != y[t + q]:
+                count += 1
+                out[count] = t
+    else:
+        lo = np.uint64(8 * rem)
+        hi = np.uint64(64 - 8 * rem)
+        for t in range(t0, t1):
+            if x[t] != (y[t + q] >> lo) | (y[t + q + 1] << hi):
+                count += 1
+                out[count] = t
     out[0] = count
 
 
@@ -424,7 +450,9 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
     big_r = int(np.sqrt(cap) + 0.5)
     r = big_r - 1
     flag = np.zeros((n, m), dtype=np.uint8)     # 1: recompute
-    rows = np.zeros(n, dtype=np.bool_)         # rows with a cell to recompute
+    span = np.empty((n, 2), dtype=np.int64)    # each row's first and last flagged column
+    span[:, 0] = m
+    span[:, 1] = -1
     a_lo, a_hi = max(0, -di), min(n, n - di)   # the overlap, in this window's cells
     b_lo, b_hi = max(0, -dj), min(m, m - dj)
     for a in range(n):
@@ -433,7 +461,7 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
             cost[a, b_lo:b_hi] = prev_cost[a + di, b_lo + dj:b_hi + dj]
             lo, hi = (0, b_lo) if b_lo > 0 else (b_hi, m)   # its columns that came in
         if lo < hi:
-            rows[a] = True
+            span[a, 0], span[a, 1] = lo, hi - 1
             for b in range(lo, hi):
                 flag[a, b] = 1
     # the cells that came in occupied, the overlap's changes, the occupied cells that left
@@ -449,20 +477,14 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
     y = prev_occ.reshape(-1).view(np.uint8)
     off = di * m + dj                          # new flat cell k was old flat cell k + off
     k0, k1 = a_lo * m + b_lo, (a_hi - 1) * m + b_hi
-    w = 8                                      # compared in words of w cells where they
-    while w > 1 and (off % w != 0 or x.shape[0] % w != 0):    # line up (most are equal)
-        w //= 2
-    t0 = (k0 + w - 1) // w
+    w = 8 if x.shape[0] % 8 == 0 else 1        # compared in words of 8 cells (most are the
+    t0 = (k0 + w - 1) // w                     # same), or cell by cell
     t1 = max(k1 // w, t0)
     changed_at = np.empty(t1 - t0 + 1, dtype=np.int64)
     if w == 8:
-        _changed_words(x.view(np.uint64), y.view(np.uint64), off // 8, t0, t1, changed_at)
-    elif w == 4:
-        _changed_words(x.view(np.uint32), y.view(np.uint32), off // 4, t0, t1, changed_at)
-    elif w == 2:
-        _changed_words(x.view(np.uint16), y.view(np.uint16), off // 2, t0, t1, changed_at)
+        _changed_words(x.view(np.uint64), y.view(np.uint64), off, t0, t1, changed_at)
     else:
-        _changed_words(x, y, off, t0, t1, changed_at)
+        _changed_cells(x, y, off, t0, t1, changed_at)
     for e in range(-2, changed_at[0]):        # the cells before and after the words, then
         if e == -2:                            # those of the words that differ
             lo, hi = k0, min(t0 * w, k1)
@@ -479,7 +501,7 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
                 if x[k]:
                     _came(flag, cost, table, a, b, r)
                 else:
-                    _gone(flag, rows, cost, table, a, b, r)
+                    _gone(flag, span, cost, table, a, b, r)
     pn, pm = prev_occ.shape
     for p in range(pn):
         a = p - di
@@ -488,20 +510,23 @@ def cost_update(prev_occ, prev_cost, di, dj, occ, table, max_changed, cost):  # 
             q_lo, q_hi = (0, dj) if dj > 0 else (pm + dj, pm)   # its columns that did
         for q in range(q_lo, q_hi):
             if prev_occ[p, q]:
-                _gone(flag, rows, cost, table, a, q - dj, r)
-    # the flagged cells, exactly: the nearest along j of the rows within reach
+                _gone(flag, span, cost, table, a, q - dj, r)
+    # the flagged cells, exactly: the nearest along j of the rows within reach (each row's
+    # distances found once, over the columns the flagged cells within reach of it read)
     g = np.empty((n, m), dtype=np.int64)
     done = np.zeros(n, dtype=np.bool_)
     for a in range(n):
-        if not rows[a]:
-            continue
-        for b in range(m):
+        for b in range(span[a, 0], span[a, 1] + 1):
             if flag[a, b] == 0:
                 continue
             best = cap
             for q in range(max(a - r, 0), min(a + r + 1, n)):
                 if not done[q]:
-                    _row_distances(occ, q, big_r, g)
+                    lo, hi = m, -1
+                    for p in range(max(q - r, 0), min(q + r + 1, n)):
+                        lo = min(lo, span[p, 0])
+                        hi = max(hi, span[p, 1])
+                    _row_distances(occ, q, big_r, lo, hi, g)
                     done[q] = True
                 gq = g[q, b]
                 if gq < big_r:

@@ -372,12 +372,12 @@ class Wavefront:
                 graph.set_weights(cost, resolution)
                 _, theirs = graph.distances(source, limit, True)
             tied = self._tie & np.isfinite(self.field)
-            self._pred.setflags(write=True)
             self._pred[tied] = theirs[tied]
             self._tie[...] = False
             self._resolved = True
-        self._pred.setflags(write=False)
-        return self._pred
+        out = self._pred.view()                # read-only; the kernels see one array type
+        out.setflags(write=False)
+        return out
 
     def path(self, start: tuple[int, int], max_steps: int = 100_000) -> np.ndarray:
         """The cells ``(K, 2)`` of the cheapest way from ``start`` to the goal, both included

@@ -96,7 +96,7 @@ def test_a_descent_through_tied_cells_takes_scipys_predecessors():
     assert np.array_equal(wave.resolved_predecessors()[way], their_pred[way])
 
 
-@pytest.mark.parametrize("n", [60, 61, 62])      # the rows compared in words of 8, 1, 2 cells
+@pytest.mark.parametrize("n", [60, 61, 62])      # rows compared in words, cell by cell
 def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit(n):
     """Windows cut from a floor as a robot moves (shifts of a cell or two) while a few cells
     change: the incremental cost equals the transform of the whole window."""
