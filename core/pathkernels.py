@@ -110,7 +110,7 @@ def pull_string(cost, s0, s1, path):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def old_way(old, c0, c1, r0, r1, cost, field, terms):  # pragma: no cover - compiled
     """Where last cycle's way (world lattice cells ``old``) stands now, for
-    :meth:`core.gradient.GradientPlanner._commit`.
+    :func:`core.stepkernels.step` (the commitment to it).
 
     With the window at lattice cell ``(c0, c1)`` and the robot at cell coordinates
     ``(r0, r1)``: the index ``k0`` of the way's point nearest the robot and its squared

@@ -247,8 +247,12 @@ def step(cost, occ, fld, pred, tie, kept, use_kept, c0, c1, res, x, y, theta, ri
     scanned at least to the robot's cell ``(ri, rj)`` and to the end of ``kept``); ``cost``
     and ``occ`` the window's (lattice cell ``(c0, c1)`` at index 0, cells of ``res`` m);
     the robot is at ``(x, y, theta)``, the goal used at ``(gx, gy)`` in cell ``(gi, gj)``.
-    ``kept`` is last cycle's way in world lattice cells, weighed when ``use_kept``
-    (:meth:`core.gradient.GradientPlanner._commit`'s rule); ``par`` is :func:`params`.
+    ``kept`` is last cycle's way in world lattice cells, weighed when ``use_kept``: it is
+    kept from its point nearest the robot while it is free and at most ``commitment``
+    costlier than the cheapest way (two nearly equal ways, left or right around someone, must
+    not make the robot turn to and fro as the readings flicker), continued by the descent
+    path where it no longer ends at the goal cell (a clipped goal moves with the robot).
+    ``par`` is :func:`params`.
     ``status`` is one of :data:`DRIVE` ... :data:`TIED`; ``kept`` the way chosen (world
     lattice cells, empty without a way) and ``path`` its points (m).
     """
