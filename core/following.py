@@ -213,7 +213,9 @@ def backoff_clear(window: Window, est: Pose, v: float, distance: float, radius: 
     keeps the robot's circle of ``radius`` (m) off every occupied cell of ``window`` on that
     side: no cell centre within ``radius`` of the segment the robot's centre sweeps, ahead of
     the centre in the direction of travel. A contact on one side is no reason to drive blind
-    into what the grid holds on the other (a door jamb, a wall).
+    into what the grid holds on the other (a door jamb, a wall). Cells within ``radius`` of
+    the centre already are left out: they are what the robot touches (the contact's own mark,
+    :func:`core.contacts.contact_marks`, whose cells can round to just behind the centre).
 
     >>> from core.localgrid import Window
     >>> occ = np.zeros((40, 40), bool); occ[25, 18:22] = True     # a wall 0.5 m ahead (+x)
@@ -232,7 +234,8 @@ def backoff_clear(window: Window, est: Pose, v: float, distance: float, radius: 
     u = math.copysign(1.0, v) * (dx * math.cos(est.theta) + dy * math.sin(est.theta))
     w = -dx * math.sin(est.theta) + dy * math.cos(est.theta)
     along = np.clip(u, 0.0, distance)
-    hit = (u > 0.0) & ((u - along) ** 2 + w ** 2 < radius * radius)
+    r2 = radius * radius
+    hit = (u > 0.0) & ((u - along) ** 2 + w ** 2 < r2) & (u * u + w * w >= r2)
     return not bool(hit.any())
 
 
@@ -337,10 +340,12 @@ class Follower:
         along = result.goal_clipped or self.way_progress.stuck(result.cost_at_robot, time)
         return straight and along
 
-    def bumped(self, bumpers: tuple[bool, ...], time: float) -> tuple[bool, float]:
-        """One more bumper contact at ``time`` (s): whether that makes ``bump_limit`` (the way
-        is blocked), and the speed (m/s) to back off at -- away from the pressed side."""
-        self.bumps += 1
+    def bumped(self, bumpers: tuple[bool, ...], time: float, count: bool = True,
+               ) -> tuple[bool, float]:
+        """A bumper contact at ``time`` (s), one more towards ``bump_limit`` when ``count``
+        (a contact the robot made, :mod:`core.contacts`): whether the limit is reached (the
+        way is blocked), and the speed (m/s) to back off at -- away from the pressed side."""
+        self.bumps += int(count)
         self.progress.restart(time)  # trying around gets its own time
         self.way_progress.restart(time)
         speed = self.config.backoff_speed

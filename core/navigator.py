@@ -32,6 +32,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
+from core.contacts import ContactReader, contact_marks, someone_at
 from core.displacement import displaced_point, past_door
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
@@ -83,6 +84,7 @@ class Navigator:
         self.gradient = GradientPlanner()
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
+        self.contacts = ContactReader()
         self.approach = FinalApproach(cfg.target_tolerance, math.radians(cfg.heading_tolerance_deg),
                                       cfg.approach_speed, cfg.turn_speed, cfg.approach_max_s)
         self._load(waypoints)
@@ -164,6 +166,7 @@ class Navigator:
             self._command(kind, arg, frame)
         self._pending.clear()
         self.grid.update(frame, self.est.at)
+        self.contacts.see(frame.bumpers, frame.velocity[0])
         if frame.laser is not None and frame.laser_ok:
             self.movers.update(frame.laser.ranges, self.est.at(frame.laser.pose),
                                frame.laser.stamp)
@@ -177,6 +180,7 @@ class Navigator:
             if self.est.pending is not None:
                 self.est.take(frame)
             command = HANDLERS[self.state](self, frame)
+        self.contacts.sent(command.v)
         fix = self.est.fix
         if fix is not None and fix.correction_m > 0.03:
             self.movers.shifted()  # what was seen was placed with the old estimate
@@ -354,22 +358,46 @@ class Navigator:
             return STOP
         return VelocityCommand(self._backoff_v, 0.0)
 
+    def _contact(self, frame: SensorFrame) -> VelocityCommand:
+        """A bumper contact while following (:mod:`core.contacts`). Someone at the contact (mover
+        cells there), or someone who pressed on the robot while mover cells are near it: wait
+        for them (each wait ``passerby_wait_s`` at most, then follow on). A contact the robot
+        made with something fixed: mark it where the bumper felt it, count it towards
+        ``bump_limit`` (rule c), back off. A contact made on the robot by someone unseen (its
+        back): move away from it, uncounted and unmarked -- it says nothing about the way."""
+        cfg, est, f = self.config, self.estimate, self.follower
+        contact = self.contacts.contact
+        bumpers = frame.bumpers
+        pressed = [i for i, b in enumerate(bumpers) if b]
+        person = someone_at(self.movers.movers(self._time), est, bumpers, ROBOT_RADIUS,
+                            cfg.contact_person_near, cfg.mover_cells)
+        if person or (not contact.by_robot and
+                      self._passerby_near_robot(ROBOT_RADIUS + cfg.passerby_near)):
+            why = "I touched someone" if contact.by_robot else "someone is pressing on me"
+            return self._enter_waiting(None, why)
+        if contact.by_robot:
+            if contact.begun:
+                self.grid.add_points(contact_marks(est, bumpers, ROBOT_RADIUS,
+                                                   self.grid.config.resolution),
+                                     self._time + max(self.grid.config.contact_memory_s -
+                                                      self.grid.config.memory_s, 0.0))
+            blocked, self._backoff_v = f.bumped(bumpers, self._time, count=contact.begun)
+            self._event("bump", f"bumper contact ({f.bumps}): backing off", bumpers=pressed)
+            if blocked and contact.begun:
+                return self._alternative(Situation.WAY_BLOCKED)
+        else:
+            _, self._backoff_v = f.bumped(bumpers, self._time, count=False)
+            if contact.begun:
+                self._event("bumped", "someone bumped into me: moving away", bumpers=pressed)
+        self._set(NavState.BACKING_OFF)
+        return self._backoff_command()
+
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
         if self._door_seen_shut(frame):
             return self._door_closed_late()
         if frame.bumped:
-            if self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_near):
-                # someone walked into the robot: stand for them, do not mark them as a wall
-                return self._enter_waiting(Situation.WAY_BLOCKED, "someone is pressing on me")
-            self.grid.mark_contact(self.estimate, frame.bumpers)
-            blocked, self._backoff_v = f.bumped(frame.bumpers, self._time)
-            self._event("bump", f"bumper contact ({f.bumps}): backing off",
-                        bumpers=[i for i, b in enumerate(frame.bumpers) if b])
-            if blocked:
-                return self._alternative(Situation.WAY_BLOCKED)
-            self._set(NavState.BACKING_OFF)
-            return self._backoff_command()
+            return self._contact(frame)
         goal = self._goal()
         verdict = f.step(self.estimate, goal, self.grid, self.gradient, self._time)
         if verdict.leg is Leg.APPROACH:

@@ -1,0 +1,195 @@
+"""Bumper contacts: which ones the robot made, which ones were made on it, and what it touched.
+
+A bumper says only that something touches the robot on one side. Two questions decide what to
+do about it:
+
+- *Who made the contact?* The robot made it when its own motion carried a pressed bumper
+  towards that bumper's side (:func:`made_by_robot`): it drove or backed into something.
+  Someone walking into a robot that stands, turns on the spot or moves away from the contact
+  made it on the robot. Only contacts the robot made say that its way is blocked (the bump
+  limit, rule c); a contact made on the robot says nothing about the way.
+- *What does it touch?* A person is seen by the laser where a moment before there was nothing:
+  mover cells (:mod:`core.movers`) at the contact. A box, a chair or a wall stays where the grid
+  has it and brings no mover cells, or a stray one where a beam grazed it
+  (:func:`someone_at`). The robot waits for a person; what is fixed is marked in the grid where
+  the bumper felt it (:func:`contact_marks`) and the robot backs off and plans around it.
+
+A contact is one from the cycle its bumpers are first pressed (:meth:`ContactReader.read`):
+a bumper still pressed while the robot stands against something is the same contact.
+
+Everything in metres, radians, seconds, robot frame bearings (0 ahead, counter-clockwise).
+
+Examples
+--------
+>>> front_left = (True,) + (False,) * 9            # bumper 0, +72 deg
+>>> made_by_robot(front_left, 0.06, 0.06)          # creeping forward into a box corner
+True
+>>> rear = (False,) * 7 + (True,) + (False,) * 2   # bumper 7, behind
+>>> made_by_robot(rear, 0.0, 0.0), made_by_robot(rear, 0.2, 0.2), made_by_robot(rear, -0.15, 0.0)
+(False, False, True)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from core.frames import BUMPER_COUNT
+from core.geometry import Pose
+
+BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
+                                      -108.0, -144.0, 180.0, 144.0, 108.0]))
+"""Bearing (rad, robot frame) of the middle of each bumper: 0..4 the front from left to right,
+5..9 the rear from right to left (the simulator's layout, :mod:`core.localgrid` marks the
+same)."""
+BUMPER_HALF_WIDTH = math.radians(18.0)
+"""Half the angle (rad) one bumper spans: ten bumpers round the robot."""
+TOWARD_SPEED = 0.005
+"""Speed (m/s) of a pressed bumper towards its side above which the robot made the contact:
+the robot's creep (0.05 m/s) towards a bumper at 72 deg is 0.015 m/s, odometry noise of a robot
+that stands is well under 0.005 m/s."""
+
+
+def toward_speed(bumpers: tuple[bool, ...], v: float) -> float:
+    """The largest speed (m/s) at which forward speed ``v`` (m/s; negative: backing) carries a
+    pressed bumper towards its own side; ``-inf`` with no bumper pressed.
+
+    >>> toward_speed((False, False, True) + (False,) * 7, 0.3)     # straight ahead
+    0.3
+    >>> round(toward_speed((False,) * 4 + (True,) + (False,) * 5, 0.1), 4)   # at -72 deg
+    0.0309
+    """
+    pressed = np.flatnonzero(np.asarray(bumpers, dtype=bool)[:BUMPER_COUNT])
+    if pressed.size == 0:
+        return -math.inf
+    return float(np.max(v * np.cos(BUMPER_BEARING[pressed])))
+
+
+def made_by_robot(bumpers: tuple[bool, ...], commanded_v: float, measured_v: float,
+                  min_speed: float = TOWARD_SPEED) -> bool:
+    """Whether the robot made the contact on ``bumpers``: the command in force or the measured
+    forward speed (m/s) carried a pressed bumper towards its side faster than ``min_speed``
+    (m/s). A robot that stands, turns on the spot (its contact circle does not grow) or moves
+    away from the contact had it made on it."""
+    return max(toward_speed(bumpers, commanded_v), toward_speed(bumpers, measured_v)) > min_speed
+
+
+def contact_points(pose: Pose, bumpers: tuple[bool, ...], radius: float,
+                   step: float = math.radians(9.0)) -> np.ndarray:
+    """World points ``(K, 2)`` (m) on the arc of each pressed bumper, ``radius`` (m) from the
+    robot centre at ``pose``: where the bumper can have felt what it touches (every ``step``
+    rad across the bumper's width).
+
+    >>> p = contact_points(Pose(1.0, 2.0, 0.0), (False, False, True) + (False,) * 7, 0.25)
+    >>> p.shape, bool(np.allclose(p[2], (1.25, 2.0)))
+    ((5, 2), True)
+    """
+    pressed = np.flatnonzero(np.asarray(bumpers, dtype=bool)[:BUMPER_COUNT])
+    if pressed.size == 0:
+        return np.zeros((0, 2))
+    offsets = np.arange(-BUMPER_HALF_WIDTH, BUMPER_HALF_WIDTH + 1e-9, step)
+    ang = (pose.theta + BUMPER_BEARING[pressed][:, None] + offsets[None, :]).ravel()
+    return np.column_stack((pose.x + radius * np.cos(ang), pose.y + radius * np.sin(ang)))
+
+
+def contact_marks(pose: Pose, bumpers: tuple[bool, ...], robot_radius: float,
+                  resolution: float) -> np.ndarray:
+    """Where to mark what a contact the robot made touched: the pressed bumpers' arcs half a
+    cell inside the robot's circle (``robot_radius``, m; ``resolution``: the grid's cell, m).
+
+    The planner keeps the robot's centre ``robot_radius`` from the centres of occupied cells;
+    a surface anywhere in a cell can be half a cell nearer. A mark on the circle (or beyond it,
+    as a mark ``bumper_reach`` = 0.33 m out does) falls into the cell the laser already holds,
+    so the next plan takes the same line past the corner and touches it again; half a cell
+    inside, the plan keeps the robot off the place it touched. The arc spans the bumpers'
+    sector only: none of it lies on the far side, where the robot backs off to.
+
+    >>> m = contact_marks(Pose(0.0, 0.0, 0.0), (False, False, True) + (False,) * 7, 0.27, 0.1)
+    >>> round(float(np.hypot(*m[2])), 3)
+    0.22
+    """
+    return contact_points(pose, bumpers, robot_radius - 0.5 * resolution)
+
+
+def someone_at(movers: np.ndarray, pose: Pose, bumpers: tuple[bool, ...], radius: float,
+               near: float, cells: int) -> bool:
+    """Whether at least ``cells`` mover cells (``movers``: ``(K, 2)`` world points, m) lie
+    within ``near`` (m) of the pressed bumpers' arcs at ``radius`` (m) around ``pose``:
+    someone who came stands at the contact. A box's edge brings a stray mover cell where a beam
+    grazed it (and keeps it until a beam sees through it, which never happens), a person the
+    arc of cells the laser sees of them.
+
+    >>> bumper = (False, False, True) + (False,) * 7
+    >>> person = np.array([[0.45, -0.1], [0.45, 0.0], [0.45, 0.1]])
+    >>> someone_at(person, Pose(0, 0, 0), bumper, 0.27, 0.3, 3)
+    True
+    >>> someone_at(person[:1], Pose(0, 0, 0), bumper, 0.27, 0.3, 3)   # a grazed box edge
+    False
+    """
+    if movers.shape[0] < cells:
+        return False
+    arc = contact_points(pose, bumpers, radius)
+    if arc.shape[0] == 0:
+        return False
+    d2 = (movers[:, None, 0] - arc[None, :, 0]) ** 2 + (movers[:, None, 1] - arc[None, :, 1]) ** 2
+    return int(np.count_nonzero(d2.min(axis=1) <= near * near)) >= cells
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """A bumper contact, as read on the cycle it began.
+
+    Attributes
+    ----------
+    begun : bool
+        A bumper is pressed this cycle and none was the cycle before (False: a contact that
+        lasts, also when more bumpers join it).
+    by_robot : bool
+        When it began, the robot's motion carried a pressed bumper towards its side
+        (:func:`made_by_robot`): the robot made it; else someone made it on the robot.
+    """
+
+    begun: bool
+    by_robot: bool
+
+
+class ContactReader:
+    """Reads the bumpers cycle by cycle: a contact from the cycle its bumpers are first pressed
+    until none is, and who made it, decided when it began (a robot that then stands against a
+    box made that contact still). :meth:`see` at the start of every cycle, :meth:`sent` with
+    the forward speed sent at its end.
+
+    >>> r, front = ContactReader(), (False, False, True) + (False,) * 7
+    >>> r.sent(0.05)                                  # creeping forward ...
+    >>> r.see(front, 0.05)                            # ... into something
+    Contact(begun=True, by_robot=True)
+    >>> r.sent(0.0); r.see(front, 0.0)                # standing against it: the same contact
+    Contact(begun=False, by_robot=True)
+    >>> r.see((False,) * 10, 0.0) is None, r.see(front, 0.0)   # walked into while standing
+    (True, Contact(begun=True, by_robot=False))
+    """
+
+    def __init__(self) -> None:
+        self._pressed: tuple[bool, ...] = (False,) * BUMPER_COUNT
+        self._v = 0.0
+        self.contact: Contact | None = None
+
+    def see(self, bumpers: tuple[bool, ...], measured_v: float) -> Contact | None:
+        """This cycle's ``bumpers`` and measured forward speed (m/s): the contact now
+        (:attr:`contact`; ``None`` when no bumper is pressed)."""
+        bumpers = tuple(bumpers)
+        if not any(bumpers):
+            self.contact = None
+        else:
+            if not any(self._pressed) or self.contact is None:
+                self.contact = Contact(True, made_by_robot(bumpers, self._v, measured_v))
+            else:
+                self.contact = Contact(False, self.contact.by_robot)
+        self._pressed = bumpers
+        return self.contact
+
+    def sent(self, commanded_v: float) -> None:
+        """The forward speed (m/s) sent at the end of this cycle: in force during the next."""
+        self._v = commanded_v
