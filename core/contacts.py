@@ -9,9 +9,9 @@ do about it:
   made it on the robot. Only contacts the robot made say that its way is blocked (the bump
   limit, rule c); a contact made on the robot says nothing about the way.
 - *What does it touch?* A person is seen by the laser where a moment before there was nothing:
-  mover cells (:mod:`core.movers`) at the contact. A box, a chair or a wall stays where the grid
-  has it and brings no mover cells, or a stray one where a beam grazed it
-  (:func:`someone_at`). The robot waits for a person; what is fixed is marked in the grid where
+  mover cells (:mod:`core.movers`) beside the robot. A box, a chair or a wall stays where the
+  grid has it and brings no mover cells, or a stray one where a beam grazed it
+  (:func:`someone_near`). The robot waits for a person; what is fixed is marked in the grid where
   the bumper felt it (:func:`contact_marks`) and the robot backs off and plans around it.
 
 A contact is one from the cycle its bumpers are first pressed (:meth:`ContactReader.read`):
@@ -113,28 +113,21 @@ def contact_marks(pose: Pose, bumpers: tuple[bool, ...], robot_radius: float,
     return contact_points(pose, bumpers, robot_radius - 0.5 * resolution)
 
 
-def someone_at(movers: np.ndarray, pose: Pose, bumpers: tuple[bool, ...], radius: float,
-               near: float, cells: int) -> bool:
+def someone_near(movers: np.ndarray, x: float, y: float, radius: float, cells: int) -> bool:
     """Whether at least ``cells`` mover cells (``movers``: ``(K, 2)`` world points, m) lie
-    within ``near`` (m) of the pressed bumpers' arcs at ``radius`` (m) around ``pose``:
-    someone who came stands at the contact. A box's edge brings a stray mover cell where a beam
-    grazed it (and keeps it until a beam sees through it, which never happens), a person the
-    arc of cells the laser sees of them.
+    within ``radius`` (m) of the robot at ``(x, y)``: someone who came is beside it. A box's
+    edge brings a stray mover cell where a beam grazed it (and keeps it until a beam sees
+    through it, which never happens); a person the arc of cells the laser sees of them, and
+    the cells they walked through on the way.
 
-    >>> bumper = (False, False, True) + (False,) * 7
     >>> person = np.array([[0.45, -0.1], [0.45, 0.0], [0.45, 0.1]])
-    >>> someone_at(person, Pose(0, 0, 0), bumper, 0.27, 0.3, 3)
-    True
-    >>> someone_at(person[:1], Pose(0, 0, 0), bumper, 0.27, 0.3, 3)   # a grazed box edge
-    False
+    >>> someone_near(person, 0.0, 0.0, 0.87, 3), someone_near(person[:1], 0.0, 0.0, 0.87, 3)
+    (True, False)
     """
     if movers.shape[0] < cells:
         return False
-    arc = contact_points(pose, bumpers, radius)
-    if arc.shape[0] == 0:
-        return False
-    d2 = (movers[:, None, 0] - arc[None, :, 0]) ** 2 + (movers[:, None, 1] - arc[None, :, 1]) ** 2
-    return int(np.count_nonzero(d2.min(axis=1) <= near * near)) >= cells
+    d2 = (movers[:, 0] - x) ** 2 + (movers[:, 1] - y) ** 2
+    return int(np.count_nonzero(d2 <= radius * radius)) >= cells
 
 
 @dataclass(frozen=True, slots=True)

@@ -63,7 +63,6 @@ class NavConfig:
                                          # circle: the robot is through the door when it is in it)
     displace_tries: int = 3              # displacements per leg at most; at once unless ...
     mover_cells: int = 3                 # ... this many mover cells near the point (someone came)
-    contact_person_near: float = 0.3     # mover cells this close (m) to a contact: someone is there
     door_wait_s: float = 60.0            # what blocks the way to a door (no such position): wait
                                          # this long per leg for it (s), then rule a
     passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the

@@ -32,7 +32,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.contacts import ContactReader, contact_marks, someone_at
+from core.contacts import ContactReader, contact_marks, someone_near
 from core.displacement import displaced_point, past_door
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
@@ -359,28 +359,30 @@ class Navigator:
         return VelocityCommand(self._backoff_v, 0.0)
 
     def _contact(self, frame: SensorFrame) -> VelocityCommand:
-        """A bumper contact while following (:mod:`core.contacts`). Someone at the contact (mover
-        cells there), or someone who pressed on the robot while mover cells are near it: wait
-        for them (each wait ``passerby_wait_s`` at most, then follow on). A contact the robot
-        made with something fixed: mark it where the bumper felt it, count it towards
-        ``bump_limit`` (rule c), back off. A contact made on the robot by someone unseen (its
-        back): move away from it, uncounted and unmarked -- it says nothing about the way."""
-        cfg, est, f = self.config, self.estimate, self.follower
+        """A bumper contact while following (:mod:`core.contacts`). Someone beside the robot
+        (``mover_cells`` mover cells within ``passerby_near``): wait for them while there is
+        wait left on this leg (each wait ``passerby_wait_s`` at most, then follow on), else
+        back off -- uncounted either way. Nobody there and the robot made the contact: what it
+        touched is fixed; mark it where the bumper felt it, count it towards ``bump_limit``
+        (rule c), back off. Nobody seen and the contact made on the robot (someone at its
+        back, out of the laser's view): move away from it, uncounted and unmarked -- it says
+        nothing about the way."""
+        est, f = self.estimate, self.follower
         contact = self.contacts.contact
         bumpers = frame.bumpers
         pressed = [i for i, b in enumerate(bumpers) if b]
-        person = someone_at(self.movers.movers(self._time), est, bumpers, ROBOT_RADIUS,
-                            cfg.contact_person_near, cfg.mover_cells)
-        if person or (not contact.by_robot and
-                      self._passerby_near_robot(ROBOT_RADIUS + cfg.passerby_near)):
-            why = "I touched someone" if contact.by_robot else "someone is pressing on me"
-            return self._enter_waiting(None, why)
-        if contact.by_robot:
+        if self._someone_beside():
+            if self._wait_left() > 0.0:
+                why = "I touched someone" if contact.by_robot else "someone is pressing on me"
+                return self._enter_waiting(None, why)
+            _, self._backoff_v = f.bumped(bumpers, self._time, count=False)
             if contact.begun:
-                self.grid.add_points(contact_marks(est, bumpers, ROBOT_RADIUS,
-                                                   self.grid.config.resolution),
-                                     self._time + max(self.grid.config.contact_memory_s -
-                                                      self.grid.config.memory_s, 0.0))
+                self._event("bumped", "someone is pressing on me: moving away", bumpers=pressed)
+        elif contact.by_robot:
+            if contact.begun:
+                grid = self.grid.config
+                self.grid.add_points(contact_marks(est, bumpers, ROBOT_RADIUS, grid.resolution),
+                                     self._time + max(grid.contact_memory_s - grid.memory_s, 0.0))
             blocked, self._backoff_v = f.bumped(bumpers, self._time, count=contact.begun)
             self._event("bump", f"bumper contact ({f.bumps}): backing off", bumpers=pressed)
             if blocked and contact.begun:
@@ -391,6 +393,13 @@ class Navigator:
                 self._event("bumped", "someone bumped into me: moving away", bumpers=pressed)
         self._set(NavState.BACKING_OFF)
         return self._backoff_command()
+
+    def _someone_beside(self) -> bool:
+        """Whether ``mover_cells`` mover cells lie within ``passerby_near`` of the robot's
+        circle (:func:`core.contacts.someone_near`)."""
+        est = self.estimate
+        return someone_near(self.movers.movers(self._time), est.x, est.y,
+                            ROBOT_RADIUS + self.config.passerby_near, self.config.mover_cells)
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
@@ -726,9 +735,22 @@ class Navigator:
             self._set(NavState.TURNING)
             return STOP
         if frame.bumped:
-            self._event("bump", "bumper contact at the station")
-            return self._fail(Reason.TARGET_BLOCKED)
+            return self._contact_at_station(frame)
         return self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
+
+    def _contact_at_station(self, frame: SensorFrame) -> VelocityCommand:
+        """A bumper contact on the way to the exact station point. The robot drove into
+        something that stays there: "target blocked". Someone pressed on it, or is beside it
+        (mover cells, :meth:`_someone_beside`): wait for the station to be
+        clear, ``passerby_wait_s`` per leg at most (people who do not give way walk on), then
+        rule d."""
+        self._event("bump", "bumper contact at the station")
+        est, goal = self.estimate, self._goal()
+        someone = not self.contacts.contact.by_robot or self._someone_beside()
+        if someone and self._wait_left() > 0.0:
+            return self._enter_waiting(Situation.POINT_OCCUPIED, "someone is at the station",
+                                       math.hypot(goal.x - est.x, goal.y - est.y))
+        return self._fail(Reason.TARGET_BLOCKED)
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
         """TURNING: turn to the station's final heading; then verify (or done when the station
