@@ -65,6 +65,8 @@ class NavConfig:
     mover_cells: int = 3                 # ... this many mover cells near the point (someone came)
     door_wait_s: float = 60.0            # what blocks the way to a door (no such position): wait
                                          # this long per leg for it (s), then rule a
+    target_wait_s: float = 60.0          # someone who came (mover cells) on the target or beside
+                                         # the robot: wait this long per leg (s), then rule d
     passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the
                                          # occupied point's circle is the trouble
     passerby_recent_s: float = 2.0       # slow down for what moved within this (s) ...

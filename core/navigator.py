@@ -417,6 +417,11 @@ class Navigator:
         if verdict.situation is not None:
             if verdict.situation is Situation.POINT_OCCUPIED and self._goal_door() is not None:
                 return self._door_point_occupied(waited_out=False)
+            if verdict.situation is Situation.POINT_OCCUPIED and self.follower.final and \
+                    self._someone_at_target(goal):
+                return self._enter_waiting(verdict.situation, f"station {goal.number} is occupied "
+                                           "by someone who came", verdict.distance_to_target,
+                                           limit=self.config.target_wait_s)
             if self._passerby_in(verdict.situation, goal):
                 return self._enter_waiting(verdict.situation, verdict.event[1],
                                            verdict.distance_to_target)
@@ -530,6 +535,12 @@ class Navigator:
                 f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
+        if situation is Situation.POINT_OCCUPIED and f.final and self._wait_limit < \
+                self._wait_left(cfg.target_wait_s) - 1e-9 and self._someone_at_target(goal):
+            self._wait_limit = self._wait_left(cfg.target_wait_s)
+            self._event("passerby", f"someone who came is at station {goal.number}: waiting up "
+                        f"to {self._wait_limit:.0f} s in all", situation=situation.value,
+                        wait_s=round(self._wait_limit, 1))
         if waited < self._wait_limit - 1e-9:
             return STOP
         self._event("waited", f"still in the way after {waited:.1f} s: it stays",
@@ -741,16 +752,29 @@ class Navigator:
     def _contact_at_station(self, frame: SensorFrame) -> VelocityCommand:
         """A bumper contact on the way to the exact station point. The robot drove into
         something that stays there: "target blocked". Someone pressed on it, or is beside it
-        (mover cells, :meth:`_someone_beside`): wait for the station to be
-        clear, ``passerby_wait_s`` per leg at most (people who do not give way walk on), then
-        rule d."""
+        (:meth:`_someone_at_target`): wait for the station to be clear, ``target_wait_s`` per
+        leg at most (people who do not give way walk on), then rule d."""
         self._event("bump", "bumper contact at the station")
         est, goal = self.estimate, self._goal()
-        someone = not self.contacts.contact.by_robot or self._someone_beside()
-        if someone and self._wait_left() > 0.0:
+        someone = not self.contacts.contact.by_robot or self._someone_at_target(goal)
+        if someone and self._wait_left(self.config.target_wait_s) > 0.0:
             return self._enter_waiting(Situation.POINT_OCCUPIED, "someone is at the station",
-                                       math.hypot(goal.x - est.x, goal.y - est.y))
+                                       math.hypot(goal.x - est.x, goal.y - est.y),
+                                       limit=self.config.target_wait_s)
         return self._fail(Reason.TARGET_BLOCKED)
+
+    def _someone_at_target(self, goal: Point) -> bool:
+        """Whether someone who came is on the target or beside the robot (``mover_cells``
+        mover cells within ``passerby_near`` of the point's circle or of the robot's) while
+        there is wait left for them on this leg (``target_wait_s`` in all): people who do not
+        give way walk on, a chair on the station brings no mover cells (rule d after the
+        ``passerby_wait_s`` wait)."""
+        cfg = self.config
+        if self._wait_left(cfg.target_wait_s) <= 0.0:
+            return False
+        return self._someone_beside() or someone_near(
+            self.movers.movers(self._time), goal.x, goal.y,
+            cfg.clearance_radius + cfg.passerby_near, cfg.mover_cells)
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
         """TURNING: turn to the station's final heading; then verify (or done when the station
