@@ -130,6 +130,32 @@ def someone_near(movers: np.ndarray, x: float, y: float, radius: float, cells: i
     return int(np.count_nonzero(d2 <= radius * radius)) >= cells
 
 
+def came_near(moved_at: np.ndarray, pad: int, resolution: float, x: float, y: float,
+              radius: float, since: float) -> int:
+    """How many cells of the motion map's lattice (``moved_at``: when something last came into
+    each cell, s; cell ``(i, j)`` centred at ``((i - pad) * resolution, (j - pad) *
+    resolution)``, :class:`core.movers.MotionMap`) within ``radius`` (m) of ``(x, y)``
+    something came into after ``since`` (s), seen through again since or not: who walked up to
+    the robot a moment ago, also when the cells they stand in now were never seen free (a
+    crowd, a fix that made the map forget what it saw free).
+
+    >>> moved = np.full((40, 40), -np.inf); moved[12:15, 10] = 5.0      # around (1.0, 1.1)
+    >>> came_near(moved, 0, 0.1, 1.0, 1.0, 0.5, 4.0), came_near(moved, 0, 0.1, 1.0, 1.0, 0.5, 6.0)
+    (3, 0)
+    """
+    n = int(math.ceil(radius / resolution)) + 1
+    ci, cj = int(round(x / resolution)) + pad, int(round(y / resolution)) + pad
+    i0, i1 = max(ci - n, 0), min(ci + n + 1, moved_at.shape[0])
+    j0, j1 = max(cj - n, 0), min(cj + n + 1, moved_at.shape[1])
+    if i0 >= i1 or j0 >= j1:
+        return 0
+    block = moved_at[i0:i1, j0:j1]
+    ii, jj = np.nonzero(block > since)
+    dx = (ii + i0 - pad) * resolution - x
+    dy = (jj + j0 - pad) * resolution - y
+    return int(np.count_nonzero(dx * dx + dy * dy <= radius * radius))
+
+
 @dataclass(frozen=True, slots=True)
 class Contact:
     """A bumper contact, as read on the cycle it began.

@@ -228,6 +228,8 @@ class MotionMap:
                                   float(self.config.memory_s), self._pad, self._res,
                                   self._shape[1], float(x), float(y), float(radius)))
 
+    lattice = property(lambda self: (self._moved, self._pad, self._res))  # core.contacts reads
+
 
 def _cells_of(xy: np.ndarray) -> np.ndarray:
     """``xy`` as the C-ordered ``(K, 2)`` float array the kernels take (no copy when it is)."""

@@ -67,6 +67,8 @@ class NavConfig:
                                          # this long per leg for it (s), then rule a
     target_wait_s: float = 60.0          # someone who came (mover cells) on the target or beside
                                          # the robot: wait this long per leg (s), then rule d
+    contact_recent_s: float = 3.0        # at a contact: cells something came into this recently
+                                         # (s) near the robot tell someone is there
     passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the
                                          # occupied point's circle is the trouble
     passerby_recent_s: float = 2.0       # slow down for what moved within this (s) ...

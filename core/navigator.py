@@ -32,7 +32,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.contacts import ContactReader, contact_marks, someone_near
+from core.contacts import ContactReader, came_near, contact_marks, someone_near
 from core.displacement import displaced_point, past_door
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
@@ -356,7 +356,10 @@ class Navigator:
         window = self.grid.window((est.x, est.y), self._time)
         if not backoff_clear(window, est, self._backoff_v, left, ROBOT_RADIUS):
             return STOP
-        return VelocityCommand(self._backoff_v, 0.0)
+        # away from a contact at the back is forward: with anyone or anything standing or
+        # coming ahead (the passer-by guard would slow down) the robot stands instead
+        command = VelocityCommand(self._backoff_v, 0.0)
+        return command if self._passerby_guard(command).v >= command.v else STOP
 
     def _contact(self, frame: SensorFrame) -> VelocityCommand:
         """A bumper contact while following (:mod:`core.contacts`). Someone beside the robot
@@ -396,10 +399,14 @@ class Navigator:
 
     def _someone_beside(self) -> bool:
         """Whether ``mover_cells`` mover cells lie within ``passerby_near`` of the robot's
-        circle (:func:`core.contacts.someone_near`)."""
-        est = self.estimate
-        return someone_near(self.movers.movers(self._time), est.x, est.y,
-                            ROBOT_RADIUS + self.config.passerby_near, self.config.mover_cells)
+        circle (:func:`core.contacts.someone_near`), or as many cells something came into
+        within ``contact_recent_s`` (:func:`core.contacts.came_near`)."""
+        cfg, est = self.config, self.estimate
+        radius = ROBOT_RADIUS + cfg.passerby_near
+        return someone_near(self.movers.movers(self._time), est.x, est.y, radius,
+                            cfg.mover_cells) or came_near(
+            *self.movers.lattice, est.x, est.y, radius,
+            self._time - cfg.contact_recent_s) >= cfg.mover_cells
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
