@@ -96,21 +96,25 @@ def contact_points(pose: Pose, bumpers: tuple[bool, ...], radius: float,
 
 def contact_marks(pose: Pose, bumpers: tuple[bool, ...], robot_radius: float,
                   resolution: float) -> np.ndarray:
-    """Where to mark what a contact the robot made touched: the pressed bumpers' arcs half a
-    cell inside the robot's circle (``robot_radius``, m; ``resolution``: the grid's cell, m).
+    """Where to mark what a contact the robot made touched: the pressed bumpers' arcs a quarter
+    of a cell inside the robot's circle (``robot_radius``, m; ``resolution``: the grid's cell,
+    m).
 
-    The planner keeps the robot's centre ``robot_radius`` from the centres of occupied cells;
-    a surface anywhere in a cell can be half a cell nearer. A mark on the circle (or beyond it,
-    as a mark ``bumper_reach`` = 0.33 m out does) falls into the cell the laser already holds,
-    so the next plan takes the same line past the corner and touches it again; half a cell
-    inside, the plan keeps the robot off the place it touched. The arc spans the bumpers'
+    The planner keeps the robot's centre ``robot_radius`` from the centres of occupied cells,
+    and a surface anywhere in a cell can be half a cell nearer. A mark on the circle (or beyond
+    it, as :meth:`core.localgrid.LocalGrid.mark_contact` marks ``bumper_reach`` = 0.33 m out)
+    falls into the cell the laser already holds: the next plan takes the same line past the
+    corner and touches it again (obstacles seed 7050: four contacts on the circle). Half a cell
+    inside, the mark closes a 0.66 m gap between a box corner and a cabinet for its 30 s
+    (tests/data/contacts/box_corner_behind_door.toml, seed 45: "no progress"). A quarter of a
+    cell keeps the robot off the place it touched and the gap open. The arc spans the bumpers'
     sector only: none of it lies on the far side, where the robot backs off to.
 
     >>> m = contact_marks(Pose(0.0, 0.0, 0.0), (False, False, True) + (False,) * 7, 0.27, 0.1)
     >>> round(float(np.hypot(*m[2])), 3)
-    0.22
+    0.245
     """
-    return contact_points(pose, bumpers, robot_radius - 0.5 * resolution)
+    return contact_points(pose, bumpers, robot_radius - 0.25 * resolution)
 
 
 def someone_near(movers: np.ndarray, x: float, y: float, radius: float, cells: int) -> bool:
