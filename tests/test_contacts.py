@@ -13,8 +13,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from core.contacts import (BUMPER_BEARING, ContactReader, came_near, contact_marks,
-                           made_by_robot)
+from core.contacts import BUMPER_BEARING, ContactReader, came_near, contact_marks, made_by_robot
 from core.frames import BUMPER_COUNT
 from core.geometry import Pose
 from robias_console.legs import run_leg
