@@ -251,7 +251,8 @@ class Follower:
     last_point : int | None
         The point reached last (also between GoTos).
     bumps : int
-        Bumper contacts since the GoTo (or Resume).
+        Bumper contacts the robot made since the GoTo (or Resume): those that count towards
+        ``bump_limit`` (:mod:`core.contacts`).
     """
 
     def __init__(self, config: NavConfig) -> None:
