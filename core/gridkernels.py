@@ -191,3 +191,62 @@ def nearest_square_d2(layer, cx0, cy0, res, x, y):  # pragma: no cover - compile
             if layer[a, b]:
                 best = min(best, square_d2((cx0 + a) * res, (cy0 + b) * res, h, x, y))
     return best
+
+
+@njit(cache=True, nogil=True)
+def mark_segments(ax, ay, bx, by, k, res, pad, occ):  # pragma: no cover - compiled
+    """``occ[cell] = True`` for the cells of ``k[s]`` points evenly spaced along each segment
+    ``s`` from ``(ax, ay)`` to ``(bx, by)``, end points included, as
+    :func:`core.localgrid.rasterize_segments` samples them (point ``q`` at
+    ``a + q / max(k - 1, 1) * (b - a)``); cells outside ``occ`` are dropped."""
+    n, m = occ.shape
+    for s in range(k.shape[0]):
+        ks = k[s]
+        den = max(ks - 1, 1)
+        dx = bx[s] - ax[s]
+        dy = by[s] - ay[s]
+        for q in range(ks):
+            t = q / den
+            i = math.floor((ax[s] + t * dx) / res + 0.5) + pad
+            j = math.floor((ay[s] + t * dy) / res + 0.5) + pad
+            if 0 <= i < n and 0 <= j < m:
+                occ[i, j] = True
+
+
+@njit(cache=True, nogil=True)
+def within_gate(occ, k, res, gate, out):  # pragma: no cover - compiled
+    """``out[i, j]``: whether cell ``(i, j)`` lies within ``gate`` (m) of a ``True`` of
+    ``occ`` (cell centres, cells of side ``res``): ``sqrt(d2) * res <= gate`` for the exact
+    squared distance ``d2`` (cells) to the nearest -- SciPy's
+    ``distance_transform_edt(~occ) * res <= gate``, bit for bit -- where ``k`` cells is more
+    than ``gate``.
+
+    The nearest occupied cell of a free cell has a free 4-neighbour (the neighbour towards
+    the free cell is nearer to it), so only those border cells reach out, over the offsets
+    within the gate (the square root and the product grow with ``d2``: the nearest is within
+    the gate when any is)."""
+    n, m = occ.shape
+    near0 = 0.0 <= gate
+    offs = np.empty(((2 * k + 1) * (2 * k + 1), 2), dtype=np.int64)
+    no = 0
+    for di in range(-k, k + 1):
+        for dj in range(-k, k + 1):
+            if (di != 0 or dj != 0) and math.sqrt(di * di + dj * dj) * res <= gate:
+                offs[no, 0] = di
+                offs[no, 1] = dj
+                no += 1
+    for i in range(n):
+        for j in range(m):
+            out[i, j] = occ[i, j] and near0
+    for i in range(n):
+        for j in range(m):
+            if not occ[i, j]:
+                continue
+            if not ((i > 0 and not occ[i - 1, j]) or (i + 1 < n and not occ[i + 1, j]) or
+                    (j > 0 and not occ[i, j - 1]) or (j + 1 < m and not occ[i, j + 1])):
+                continue
+            for q in range(no):
+                a = i + offs[q, 0]
+                b = j + offs[q, 1]
+                if 0 <= a < n and 0 <= b < m:
+                    out[a, b] = True

@@ -40,7 +40,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 
 from core import gridkernels as gk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SensorFrame
@@ -268,27 +267,67 @@ def rasterize_segments(segments: np.ndarray, origin: tuple[float, float], shape:
     return occ
 
 
+def _samples_per_segment(segs: np.ndarray, resolution: float) -> np.ndarray:
+    """How many points ``(N,)`` sample each segment ``(N, 4)`` every quarter cell, both end
+    points included."""
+    a, b = segs[:, :2], segs[:, 2:]
+    length = np.hypot(*(b - a).T)
+    return np.ceil(length / (0.25 * resolution)).astype(np.int64) + 1
+
+
+def lattice_walls(segments: np.ndarray, resolution: float, pad: int, shape: tuple[int, int]
+                  ) -> np.ndarray:
+    """The cells of a world lattice (cell centres at the multiples of ``resolution``, shifted
+    by ``pad`` cells) that the segments ``(N, 4)`` (m) pass through: a ``shape`` bool array.
+
+    Each segment is sampled every quarter cell (as :func:`rasterize_segments` samples); the
+    cells holding a sample are occupied, samples outside the array are dropped.
+
+    >>> lattice_walls(np.array([[0.0, 0.0, 0.3, 0.0]]), 0.1, 1, (6, 3))[:, 1].astype(int).tolist()
+    [0, 1, 1, 1, 1, 0]
+    """
+    segs = np.ascontiguousarray(np.asarray(segments, dtype=float).reshape(-1, 4))
+    occ = np.zeros(shape, dtype=bool)
+    if segs.shape[0]:
+        gk.mark_segments(segs[:, 0].copy(), segs[:, 1].copy(), segs[:, 2].copy(),
+                         segs[:, 3].copy(), _samples_per_segment(segs, resolution),
+                         float(resolution), int(pad), occ)
+    return occ
+
+
+def near_walls(occ: np.ndarray, resolution: float, gate: float) -> np.ndarray:
+    """Whether each cell lies within ``gate`` (m) of an occupied cell of ``occ`` (distance
+    between cell centres): SciPy's ``distance_transform_edt(~occ) * resolution <= gate``,
+    bit for bit, without the transform of the whole array (compiled:
+    :func:`core.gridkernels.within_gate`).
+
+    >>> occ = np.zeros((1, 7), dtype=bool); occ[0, 0] = True
+    >>> near_walls(occ, 0.1, 0.2).astype(int).tolist()
+    [[1, 1, 1, 0, 0, 0, 0]]
+    """
+    k = max(int(math.ceil(gate / resolution)), 0) + 1
+    out = np.empty(occ.shape, dtype=bool)
+    gk.within_gate(np.ascontiguousarray(occ, dtype=bool), k, float(resolution), float(gate),
+                   out)
+    return out
+
+
 def _sample_segments(segments: np.ndarray, resolution: float) -> np.ndarray:
     """Points ``(K, 2)`` every quarter cell along each segment, end points included."""
     segs = np.asarray(segments, dtype=float).reshape(-1, 4)
     if segs.shape[0] == 0:
         return np.zeros((0, 2))
     a, b = segs[:, :2], segs[:, 2:]
-    length = np.hypot(*(b - a).T)
-    k = np.ceil(length / (0.25 * resolution)).astype(np.int64) + 1      # samples per segment
+    k = _samples_per_segment(segs, resolution)
     seg = np.repeat(np.arange(segs.shape[0]), k)
     first = np.repeat(np.cumsum(k) - k, k)
     t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
     return a[seg] + t[:, None] * (b - a)[seg]
 
 
-def _cells(pts: np.ndarray, origin: tuple[float, float], resolution: float, shape, pad=None):
-    if pad is None:
-        ix = np.floor((pts[:, 0] - origin[0]) / resolution).astype(np.int64)
-        iy = np.floor((pts[:, 1] - origin[1]) / resolution).astype(np.int64)
-    else:  # the world lattice (centres on multiples of the resolution), shifted by pad
-        ix = np.floor(pts[:, 0] / resolution + 0.5).astype(np.int64) + pad
-        iy = np.floor(pts[:, 1] / resolution + 0.5).astype(np.int64) + pad
+def _cells(pts: np.ndarray, origin: tuple[float, float], resolution: float, shape):
+    ix = np.floor((pts[:, 0] - origin[0]) / resolution).astype(np.int64)
+    iy = np.floor((pts[:, 1] - origin[1]) / resolution).astype(np.int64)
     ok = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
     return ix[ok], iy[ok]
 
@@ -368,9 +407,7 @@ class LocalGrid:
         self._origin = ((-pad - 0.5) * res, (-pad - 0.5) * res)
         shape = (int(math.ceil(world.width / res)) + 2 * pad,
                  int(math.ceil(world.height / res)) + 2 * pad)
-        occ = np.zeros(shape, dtype=bool)
-        ix, iy = _cells(_sample_segments(world.segments, res), self._origin, res, shape, pad)
-        occ[ix, iy] = True
+        occ = lattice_walls(world.segments, res, pad, shape)
         cx = (np.arange(shape[0]) - pad) * res
         cy = (np.arange(shape[1]) - pad) * res
         outside_x = (cx < -_EPS) | (cx > world.width + _EPS)
@@ -378,8 +415,7 @@ class LocalGrid:
         occ |= outside_x[:, None] | outside_y[None, :]
         occ.setflags(write=False)
         self._map = occ
-        self._map_dist = distance_transform_edt(~occ) * res if occ.any() else \
-            np.full(shape, np.inf)
+        self._map_near = near_walls(occ, res, config.sonar_map_gate)   # the sonar's map gate
         self._hit = np.full(shape, -np.inf)          # contacts, added points
         self._seen = np.full(shape, -np.inf)         # laser returns
         self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
@@ -431,7 +467,7 @@ class LocalGrid:
         Only readings inside the sonar box count, and only where the map and the laser do not
         explain them (:class:`core.sonarmodel.SonarLayer`); the marks fade unless echoed again.
         """
-        self._sonar.add(ranges, pose, time, self.config, self._map_dist, self._seen)
+        self._sonar.add(ranges, pose, time, self.config, self._map_near, self._seen)
 
     def update(self, frame: SensorFrame, estimate_at: Callable[[Pose], Pose]) -> None:
         """Add a frame's readings and advance :attr:`time` to ``frame.time``.

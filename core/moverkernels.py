@@ -34,14 +34,15 @@ from core.gridkernels import beam_reach, mark_along
 
 @njit(cache=True, nogil=True)
 def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, pass_range,
-                res, pad, wall_dist, map_gate, free, hit, moved, time, free_since, hit_before,
+                res, pad, wall_near, free, hit, moved, time, free_since, hit_before,
                 came):  # pragma: no cover - compiled
     """Take one scan into the motion map, as :meth:`core.movers.MotionMap.update` does.
 
     ``ca, sa`` are the cosines and sines of every beam's world angle, ``(ox, oy)`` the laser's
-    position. First the returns (finite, ``0 < r < max_range``) off the walls (``wall_dist``
-    beyond ``map_gate``): a return *came* into its cell when a beam passed the cell after
-    ``free_since`` and no return fell into it after ``hit_before``; such cells are marked
+    position. First the returns (finite, ``0 < r < max_range``) off the walls (outside the
+    cells of ``wall_near``, those within the map gate of a wall): a return *came* into its
+    cell when a beam passed the cell after ``free_since`` and no return fell into it after
+    ``hit_before``; such cells are marked
     ``moved`` and their flat indices written to ``came``. Then every ``every``-th beam frees
     the cells it passes (``steps`` along it, up to ``clear_margin`` short of its return or
     ``pass_range`` without one). Returns how many indices were written to ``came``.
@@ -54,7 +55,7 @@ def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, p
             continue
         i = math.floor((ox + r * ca[b]) / res + 0.5) + pad
         j = math.floor((oy + r * sa[b]) / res + 0.5) + pad
-        if not (0 <= i < n and 0 <= j < m) or not wall_dist[i, j] > map_gate:
+        if not (0 <= i < n and 0 <= j < m) or wall_near[i, j]:
             continue
         # the first return into a cell decides (the later ones see this scan's hit)
         if free[i, j] > free_since and hit[i, j] < hit_before:

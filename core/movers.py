@@ -46,7 +46,7 @@ import numpy as np
 from core import moverkernels as mk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
-from core.wavefront import obstacle_distance
+from core.localgrid import lattice_walls, near_walls
 from core.world import World
 
 _EMPTY = np.zeros((0, 2))
@@ -105,19 +105,8 @@ class MotionMap:
         shape = (int(math.ceil(world.width / res)) + 2 * self._pad + 1,
                  int(math.ceil(world.height / res)) + 2 * self._pad + 1)
         self._shape = shape
-        walls = np.zeros(shape, dtype=bool)
-        segs = np.asarray(world.segments, dtype=float).reshape(-1, 4)
-        if len(segs):
-            a, b = segs[:, :2], segs[:, 2:]
-            k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
-            seg = np.repeat(np.arange(len(segs)), k)
-            first = np.repeat(np.cumsum(k) - k, k)
-            t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
-            pts = a[seg] + t[:, None] * (b - a)[seg]
-            i, j, ok = self._cells(pts)
-            walls[i[ok], j[ok]] = True
-        # SciPy's Euclidean distance transform, bit for bit (compiled: core.fieldkernels)
-        self._wall_dist = obstacle_distance(walls, res)
+        walls = lattice_walls(world.segments, res, self._pad, shape)
+        self._wall_near = near_walls(walls, res, config.map_gate)   # returns there: the wall
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
@@ -133,13 +122,6 @@ class MotionMap:
         self._cos = np.empty(LASER_ANGLES.shape)
         self._sin = np.empty(LASER_ANGLES.shape)
         self._came = np.empty(LASER_ANGLES.shape, dtype=np.int64)
-
-    def _cells(self, xy: np.ndarray):
-        res = self.config.resolution
-        i = np.floor(xy[:, 0] / res + 0.5).astype(np.int64) + self._pad
-        j = np.floor(xy[:, 1] / res + 0.5).astype(np.int64) + self._pad
-        ok = (i >= 0) & (i < self._shape[0]) & (j >= 0) & (j < self._shape[1])
-        return i, j, ok
 
     def shifted(self) -> None:
         """The pose estimate jumped: what was seen free or occupied was placed with the old
@@ -167,7 +149,7 @@ class MotionMap:
         # 3.5 m) are freed
         came = mk.scan_update(r, self._cos, self._sin, float(ox), float(oy), LASER_MAX_RANGE,
                               _EVERY, self._d, float(cfg.clear_margin), float(cfg.pass_range),
-                              self._res, self._pad, self._wall_dist, float(cfg.map_gate),
+                              self._res, self._pad, self._wall_near,
                               self._free, self._hit, self._moved, float(time),
                               float(time - cfg.free_window_s), float(time - cfg.hit_window_s),
                               self._came)

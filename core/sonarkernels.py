@@ -71,7 +71,7 @@ def erase_cones(ranges, axis_of, reach, px, py, d, box_m, margin, x, y, c, s, re
 
 @njit(cache=True, nogil=True)
 def unexplained(ranges, box_m, ring_c, ring_s, arc_c, arc_s, ncone, x, y, c, s, res, pad,
-                map_dist, map_gate, laser_seen, time, laser_memory, wx, wy,
+                near_map, laser_seen, time, laser_memory, wx, wy,
                 explained):  # pragma: no cover - compiled
     """The sonar readings inside the box (``0 < r < box_m``) and whether the map or the laser
     explains each, as :meth:`core.sonarmodel.SonarLayer.add` tests them.
@@ -80,11 +80,11 @@ def unexplained(ranges, box_m, ring_c, ring_s, arc_c, arc_s, ncone, x, y, c, s, 
     points are at ``ring + r * (arc_c[k, q], arc_s[k, q])``, the first ``ncone`` of them the
     cone's whole arc, the rest the marked part. The world points of the readings inside the
     box go, in order, into the rows of ``wx, wy``; a reading is *explained* when a point of
-    its cone's arc is in a cell within ``map_gate`` of a map wall (``map_dist``), or in or
+    its cone's arc is in a cell within the map gate of a wall (``near_map``), or in or
     next to a cell with a laser return younger than ``laser_memory`` (``laser_seen``).
     Returns the number of readings inside the box and of those not explained.
     """
-    n, m = map_dist.shape
+    n, m = near_map.shape
     nq = arc_c.shape[1]
     row = 0
     left = 0
@@ -101,7 +101,7 @@ def unexplained(ranges, box_m, ring_c, ring_s, arc_c, arc_s, ncone, x, y, c, s, 
         for q in range(ncone):
             i = _cell(wx[row, q], res, pad, n)
             j = _cell(wy[row, q], res, pad, m)
-            if map_dist[i, j] <= map_gate:
+            if near_map[i, j]:
                 why = True
                 break
             for di in range(-1, 2):

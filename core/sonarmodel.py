@@ -279,15 +279,15 @@ class SonarLayer:
         oy = pose.y + config.laser_offset * math.sin(pose.theta)
         self.scans.append((np.array(ranges, dtype=float), ox, oy, pose.theta, float(time)))
 
-    def add(self, ranges: np.ndarray, pose: Pose, time: float, config, map_dist: np.ndarray,
+    def add(self, ranges: np.ndarray, pose: Pose, time: float, config, near_map: np.ndarray,
             laser_seen: np.ndarray) -> np.ndarray:
         """Add 16 sonar ranges read at ``pose`` (map frame) at simulated ``time`` (s).
 
-        ``config`` is the grid's :class:`core.localgrid.GridConfig`; ``map_dist`` the distance
-        (m) of every lattice cell to the nearest map wall; ``laser_seen`` the time (s) of every
-        cell's last laser return (live for ``laser_memory_s``); the scans noted with
-        :meth:`note_laser` say where the laser saw free. Returns the ``(K, 2)`` world points
-        marked.
+        ``config`` is the grid's :class:`core.localgrid.GridConfig`; ``near_map`` whether
+        each lattice cell lies within ``sonar_map_gate`` of a map wall; ``laser_seen`` the
+        time (s) of every cell's last laser return (live for ``laser_memory_s``); the scans
+        noted with :meth:`note_laser` say where the laser saw free. Returns the ``(K, 2)``
+        world points marked.
         """
         cfg = config
         shape = self.until.shape
@@ -312,8 +312,8 @@ class SonarLayer:
         # the cone's whole arc (for the tests) and the marked part of it, in one go
         rows, left = sk.unexplained(r, float(cfg.sonar_box_m), ring_c, ring_s, arc_c, arc_s,
                                     int(cfg.sonar_cone_samples), x, y, c, s, self._res,
-                                    int(self.pad), map_dist, float(cfg.sonar_map_gate),
-                                    laser_seen, t, float(cfg.laser_memory_s), self._wx,
+                                    int(self.pad), near_map, laser_seen, t,
+                                    float(cfg.laser_memory_s), self._wx,
                                     self._wy, self._explained)
         if left == 0:
             return np.zeros((0, 2))

@@ -7,11 +7,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.ndimage import distance_transform_edt
 
 from core.frames import LASER_ANGLES
 from core.geometry import Pose
 from core.gradient import GradientPlanner
-from core.localgrid import GridConfig, LocalGrid, laser_points
+from core.localgrid import GridConfig, LocalGrid, laser_points, lattice_walls, near_walls
 from core.steering import clearance_at, pull_string
 from core.world import parse_world
 from tests.scanhelpers import cast_scan
@@ -274,3 +277,54 @@ def test_line_split_points_are_the_numpy_codes():
         assert _split_index(pts, i, j, alpha, d, sigma, DEFAULT_LINE_PARAMS) == want
         kinds.add(want is None)
     assert kinds == {True, False}
+
+
+def numpy_walls(segments: np.ndarray, res: float, pad: int, shape) -> np.ndarray:
+    """The map raster as LocalGrid built it: samples every quarter cell, their lattice cells."""
+    occ = np.zeros(shape, dtype=bool)
+    segs = np.asarray(segments, dtype=float).reshape(-1, 4)
+    a, b = segs[:, :2], segs[:, 2:]
+    k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
+    seg = np.repeat(np.arange(len(segs)), k)
+    first = np.repeat(np.cumsum(k) - k, k)
+    t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
+    pts = a[seg] + t[:, None] * (b - a)[seg]
+    ix = np.floor(pts[:, 0] / res + 0.5).astype(np.int64) + pad
+    iy = np.floor(pts[:, 1] / res + 0.5).astype(np.int64) + pad
+    ok = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
+    occ[ix[ok], iy[ok]] = True
+    return occ
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(*[st.floats(-1.0, 9.0) for _ in range(4)]), min_size=1, max_size=8),
+       st.sampled_from([0.05, 0.1, 0.25]), st.integers(0, 3))
+def test_map_raster_marks_the_cells_the_numpy_sampling_did(segs, res, pad):
+    segs = np.array(segs)
+    shape = (int(8.0 / res) + 2 * pad, int(6.0 / res) + 2 * pad)   # some samples fall outside
+    assert (lattice_walls(segs, res, pad, shape) == numpy_walls(segs, res, pad, shape)).all()
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.floats(0.0, 0.6), st.integers(0, 2**32 - 1),
+       st.sampled_from([0.05, 0.1, 0.3]), st.one_of(st.floats(-0.1, 0.7), st.integers(0, 20)))
+def test_cells_near_walls_are_those_scipys_distance_transform_puts_within_the_gate(
+        n, m, density, seed, res, gate):
+    if isinstance(gate, int):  # a gate exactly at the distance of cells sqrt(gate) apart
+        gate = math.sqrt(gate) * res
+    occ = np.random.default_rng(seed).random((n, m)) < density
+    want = distance_transform_edt(~occ) * res <= gate if occ.any() else np.zeros((n, m), bool)
+    assert (near_walls(occ, res, gate) == want).all()
+
+
+def test_the_map_gates_of_the_ias_floor_are_those_of_the_whole_distance_transform():
+    from core.movers import MotionMap
+    from robias_console.mapfiles import load_map
+
+    world = load_map(None).world
+    grid, movers = LocalGrid(world), MotionMap(world)
+    dist = distance_transform_edt(~grid._map) * grid.config.resolution
+    assert (grid._map_near == (dist <= grid.config.sonar_map_gate)).all()
+    walls = numpy_walls(world.segments, 0.1, 2, movers._wall_near.shape)
+    wall_dist = distance_transform_edt(~walls) * 0.1
+    assert (movers._wall_near == ~(wall_dist > movers.config.map_gate)).all()

@@ -190,7 +190,7 @@ def test_a_walk_past_a_box_leaves_the_maps_and_answers_of_the_numpy_code():
     rng = np.random.default_rng(7)
     ours = MotionMap(WORLD)
     ref = NumpyMotionMap(WORLD, ours.config)
-    _same(ours._wall_dist, ref._wall_dist)
+    _same(ours._wall_near, ~(ref._wall_dist > ours.config.map_gate))
     segs = np.vstack((np.asarray(WORLD.segments, dtype=float), BOX))
     for k in range(120):
         t = 0.1 * (k + 1)

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.ndimage import distance_transform_edt
 
 from core.frames import LASER_ANGLES, SONAR_ANGLES_DEG
 from core.geometry import Pose
@@ -96,6 +97,8 @@ def sonar_ranges(pose: Pose, segments, rng: np.random.Generator) -> np.ndarray:
 def test_a_drive_past_a_box_and_a_crate_leaves_the_marks_of_the_numpy_code(config):
     rng = np.random.default_rng(11)
     ours, ref = LocalGrid(WORLD, config), LocalGrid(WORLD, config)
+    # the map's distances as the NumPy code had them: SciPy's transform of the whole lattice
+    map_dist = distance_transform_edt(~ref._map) * config.resolution
     laser_segs = np.vstack((np.asarray(WORLD.segments, dtype=float), BOX))
     sonar_segs = np.vstack((laser_segs, CRATE))
     marked = erased = 0
@@ -109,8 +112,8 @@ def test_a_drive_past_a_box_and_a_crate_leaves_the_marks_of_the_numpy_code(confi
         sonar = sonar_ranges(pose, sonar_segs, rng)
         live = (ref._sonar.until > t).sum()
         a = ours._sonar.add(sonar.tolist() if k == 9 else sonar, pose, t, config,
-                            ours._map_dist, ours._seen)
-        b = numpy_add(ref._sonar, sonar, pose, t, config, ref._map_dist, ref._seen)
+                            ours._map_near, ours._seen)
+        b = numpy_add(ref._sonar, sonar, pose, t, config, map_dist, ref._seen)
         assert a.tobytes() == b.tobytes() and a.shape == b.shape
         assert ours._sonar.until.tobytes() == ref._sonar.until.tobytes()
         assert ours._sonar.last_until == ref._sonar.last_until
@@ -123,4 +126,4 @@ def test_sonar_ranges_of_the_wrong_length_are_a_clear_error():
     layer = SonarLayer((10, 10), 0.1, 2)
     with pytest.raises(ValueError, match="expected 16 ranges"):
         layer.add(np.ones(len(SONAR_ANGLES_DEG) - 1), Pose(0.0, 0.0, 0.0), 0.0, GridConfig(),
-                  np.zeros((10, 10)), np.zeros((10, 10)))
+                  np.zeros((10, 10), dtype=bool), np.zeros((10, 10)))
