@@ -57,3 +57,34 @@ def test_the_prebuilt_encoder_refuses_what_json_cannot_hold():
 
     with pytest.raises(TypeError, match="not JSON serializable"):
         codec.message_bytes({"points": {1, 2}})
+
+
+def _nav_outputs():
+    from core.events import NavOutput, NavState, Outcome, Reason
+    from core.frames import VelocityCommand
+    from core.geometry import Pose
+
+    floats = st.floats(allow_nan=True, allow_infinity=True)
+    ints = st.integers(-10**6, 10**6)
+    outcome = st.none() | st.builds(Outcome.of, st.sampled_from(list(Reason)),
+                                    st.integers(0, 99))
+    return st.builds(NavOutput, command=st.builds(VelocityCommand, floats, floats),
+                     state=st.sampled_from(list(NavState)), estimate=st.builds(Pose, floats,
+                                                                               floats, floats),
+                     target=st.none() | ints, waypoint=st.none() | ints,
+                     sequence=st.lists(ints, max_size=6).map(tuple), outcome=outcome)
+
+
+@given(st.integers(0, 10**7), _nav_outputs())
+def test_the_output_message_made_directly_is_the_encoded_one_byte_for_byte(cycle, out):
+    assert codec.output_bytes(cycle, out) == codec.message_bytes(codec.encode_output(cycle, out))
+
+
+def test_the_golden_outputs_made_directly_are_the_recorded_bytes():
+    from robias_console.recording.golden import RECORDINGS
+    from robias_console.recording.reader import read_recording
+
+    rec = read_recording(RECORDINGS / "nominal_leg.mcap")
+    for stored in rec.stored:
+        out = codec.decode_output(stored.output, [], None)
+        assert codec.output_bytes(stored.cycle, out) == stored.output_bytes

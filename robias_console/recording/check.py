@@ -154,15 +154,21 @@ def _compare_outputs(cycle: int, stored: StoredCycle, out: NavOutput) -> Differe
     differ with equal contents, such as a message written by another JSON writer: then there
     is no difference).
     """
-    now = codec.encode_outputs(cycle, out)
-    fix = now[ch.TOPIC_FIX]
-    events = now[ch.TOPIC_EVENT]
-    if (codec.message_bytes(now[ch.TOPIC_OUTPUT]) == stored.output_bytes
-            and len(events) == len(stored.event_bytes)
-            and all(codec.message_bytes(e) == b
-                    for e, b in zip(events, stored.event_bytes, strict=True))
-            and (None if fix is None else codec.message_bytes(fix)) == stored.fix_bytes):
-        return None
+    # the output message (one a cycle) made as bytes directly; events and fixes are rare
+    now = None
+    if (codec.output_bytes(cycle, out) == stored.output_bytes
+            and len(out.events) == len(stored.event_bytes)
+            and (out.fix is None) == (stored.fix_bytes is None)):
+        if not out.events and out.fix is None:
+            return None
+        now = codec.encode_outputs(cycle, out)
+        fix = now[ch.TOPIC_FIX]
+        if (all(codec.message_bytes(e) == b
+                for e, b in zip(now[ch.TOPIC_EVENT], stored.event_bytes, strict=True))
+                and (None if fix is None else codec.message_bytes(fix)) == stored.fix_bytes):
+            return None
+    if now is None:
+        now = codec.encode_outputs(cycle, out)
     recorded = stored.outputs
     for topic in ch.OUTPUT_TOPICS:
         d = first_difference(recorded[topic], now[topic])

@@ -306,6 +306,41 @@ def encode_output(cycle: int, out: NavOutput) -> dict:
     return d
 
 
+def output_bytes(cycle: int, out: NavOutput) -> bytes:
+    """``message_bytes(encode_output(cycle, out))``, the same bytes, written directly: the
+    replay check compares one such message a cycle (``tests/test_recording_message_bytes.py``).
+
+    The text is :data:`_ENCODER`'s: integers and finite floats by their ``repr``, the state by
+    :func:`json.encoder.encode_basestring`; a non-finite float or an outcome (a message of a
+    few cycles) takes :func:`message_bytes`.
+
+    >>> from core.events import NavState
+    >>> from core.frames import VelocityCommand
+    >>> out = NavOutput(VelocityCommand(0.1, 0.0), NavState.FOLLOWING, Pose(1.0, 2.0, -0.0),
+    ...                 target=3, waypoint=2, sequence=(1, 2, 3))
+    >>> output_bytes(7, out) == message_bytes(encode_output(7, out))
+    True
+    """
+    c, e = out.command, out.estimate
+    v, w, x, y, th = float(c.v), float(c.w), float(e.x), float(e.y), float(e.theta)
+    if out.outcome is not None or not (math.isfinite(v) and math.isfinite(w) and
+                                       math.isfinite(x) and math.isfinite(y) and
+                                       math.isfinite(th)):
+        return message_bytes(encode_output(cycle, out))
+    seq = ",".join([repr(int(k)) for k in out.sequence])
+    text = (f'{{"cycle":{int(cycle)!r},"command":{{"v":{v!r},"w":{w!r}}},"state":'
+            f'{encode_basestring(str(out.state.value))},"estimate":{{"x":{x!r},"y":{y!r},'
+            f'"theta":{th!r}}},"sequence":[{seq}]')
+    if out.target is not None:
+        text += f',"target":{int(out.target)!r}'
+    if out.waypoint is not None:
+        text += f',"waypoint":{int(out.waypoint)!r}'
+    text += "}"
+    if "Infinity" in text or "NaN" in text:   # as message_bytes: such a word in the state
+        return message_bytes(encode_output(cycle, out))
+    return text.encode()
+
+
 def encode_event(cycle: int, index: int, e: Event) -> dict:
     return {"cycle": int(cycle), "index": int(index), "kind": e.kind, "text": e.text,
             "data": plain(dict(e.data)) if e.data else {}} | (
