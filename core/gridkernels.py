@@ -96,12 +96,14 @@ def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear
 
 @njit(cache=True, nogil=True)
 def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_memory, live,
-                     map_occ, sensor, occ):  # pragma: no cover - compiled
+                     map_occ, sensor, occ, use_hit=True, use_until=True
+                     ):  # pragma: no cover - compiled
     """The ``(n, n)`` window at ``(i0, j0)`` of the grid: ``map_occ``, ``sensor`` (a hit
     younger than ``memory``, a laser return younger than ``laser_memory`` or a sonar mark
     whose ``until`` is later than ``live``, the time plus a tolerance) and their union
     ``occ``. Outside the grid nothing is sensed and everything is map. The inner loops run
-    over contiguous rows without branches (vectorised)."""
+    over contiguous rows without branches (vectorised). ``use_hit`` False: no hit is young
+    (none is read), ``use_until`` False: no mark is live (none is read)."""
     n = occ.shape[0]
     gn, gm = grid_map.shape
     b0 = min(max(-j0, 0), n)
@@ -125,17 +127,22 @@ def cut_window_sonar(grid_map, hit, seen, until, i0, j0, time, memory, laser_mem
             continue
         k = hi - lo
         m_in = grid_map[i, j0 + lo:j0 + hi]
-        h_in = hit[i, j0 + lo:j0 + hi]
         s_in = seen[i, j0 + lo:j0 + hi]
-        u_in = until[i, j0 + lo:j0 + hi]
         mo_out, so_out, oc_out = mo_row[lo:hi], so_row[lo:hi], oc_row[lo:hi]
         for b in range(k):
+            so_out[b] = (time - s_in[b]) < laser_memory
+        if use_hit:
+            h_in = hit[i, j0 + lo:j0 + hi]
+            for b in range(k):
+                so_out[b] = so_out[b] | ((time - h_in[b]) < memory)
+        if use_until:
+            u_in = until[i, j0 + lo:j0 + hi]
+            for b in range(k):
+                so_out[b] = so_out[b] | (u_in[b] > live)
+        for b in range(k):
             mo = m_in[b]
-            so = ((time - h_in[b]) < memory) | ((time - s_in[b]) < laser_memory) | \
-                (u_in[b] > live)
             mo_out[b] = mo
-            so_out[b] = so
-            oc_out[b] = mo | so
+            oc_out[b] = mo | so_out[b]
 
 
 @njit(cache=True, nogil=True)

@@ -417,6 +417,7 @@ class LocalGrid:
         self._map = occ
         self._map_near = near_walls(occ, res, config.sonar_map_gate)   # the sonar's map gate
         self._hit = np.full(shape, -np.inf)          # contacts, added points
+        self._hit_latest = -np.inf                   # the latest time written to _hit
         self._seen = np.full(shape, -np.inf)         # laser returns
         self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
         # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
@@ -429,6 +430,7 @@ class LocalGrid:
     def clear_sensors(self) -> None:
         """Forget every sensor obstacle (e.g. after a large pose correction)."""
         self._hit.fill(-np.inf)
+        self._hit_latest = -np.inf
         self._seen.fill(-np.inf)
         self._sonar.clear()
 
@@ -440,6 +442,8 @@ class LocalGrid:
         pts = np.asarray(xy, dtype=float).reshape(-1, 2)
         gk.mark_points(pts[:, 0], pts[:, 1], self.config.resolution, self._pad, self._hit,
                        float(time))
+        if pts.shape[0]:
+            self._hit_latest = max(self._hit_latest, float(time))
 
     def add_laser(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Add a laser scan taken at ``pose`` (map frame) and simulated ``time``.
@@ -543,10 +547,13 @@ class LocalGrid:
         res = self.config.resolution
         i0, j0 = ci - n // 2, cj - n // 2
         map_occ, sensor, occ = np.empty((3, n, n), dtype=bool)
+        memory, live = self.config.memory_s - _EPS, time + _EPS
+        # no hit is young when the latest is not, no mark live after the latest "until"
+        # (the same comparisons: the kernel then reads neither layer)
         gk.cut_window_sonar(self._map, self._hit, self._seen, self._sonar.until, i0, j0,
-                            float(time), self.config.memory_s - _EPS,
-                            self.config.laser_memory_s - _EPS, time + _EPS, map_occ, sensor,
-                            occ)
+                            float(time), memory, self.config.laser_memory_s - _EPS, live,
+                            map_occ, sensor, occ, (time - self._hit_latest) < memory,
+                            self._sonar.last_until > live)
         for a in (map_occ, sensor, occ):
             a.setflags(write=False)
         return Window(occ=occ, map_occ=map_occ, sensor_occ=sensor,

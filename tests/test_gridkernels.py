@@ -131,6 +131,7 @@ def test_occupied_near_is_the_circle_test_of_the_window_cut_around_the_point():
         grid.add_points(rng.uniform(0.0, 8.0, (5, 2)), t)
         marks = rng.integers(0, grid._sonar.until.shape, (40, 2))
         grid._sonar.until[marks[:, 0], marks[:, 1]] = t + rng.uniform(-0.3, 0.3, 40)
+        grid._sonar.last_until = float(grid._sonar.until.max())   # as SonarLayer.add keeps it
         grid.time = t
         for _ in range(5):
             x, y = float(rng.uniform(-0.5, 8.5)), float(rng.uniform(-0.5, 6.5))
@@ -163,6 +164,7 @@ def test_window_cut_agrees_with_numpy_inside_and_across_the_lattice_border():
         grid.add_laser(scan(pose), pose, t)
         marks = rng.integers(0, grid._sonar.until.shape, (60, 2))
         grid._sonar.until[marks[:, 0], marks[:, 1]] = t + rng.uniform(-0.3, 0.3, 60)
+        grid._sonar.last_until = float(grid._sonar.until.max())   # as SonarLayer.add keeps it
         for _ in range(4):
             x, y = float(rng.uniform(-4.0, 12.0)), float(rng.uniform(-4.0, 10.0))
             win = grid.window((x, y), t)
@@ -178,11 +180,34 @@ def test_window_cut_holds_the_live_sonar_marks_as_sensor_cells():
     i, j = grid._index(4.0), grid._index(3.0)
     grid._sonar.until[i, j] = 1.0             # live until t = 1 s
     grid._sonar.until[i + 1, j] = 0.5         # faded at t = 0.7 s
+    grid._sonar.last_until = 1.0              # the latest written, as SonarLayer.add keeps it
     win = grid.window((4.0, 3.0), 0.7)
     a, b = i - grid._pad - win.cell0[0], j - grid._pad - win.cell0[1]
     assert win.sensor_occ[a, b] and win.occ[a, b] and not win.map_occ[a, b]
     assert not win.sensor_occ[a + 1, b]
     assert int(win.sensor_occ.sum()) == 1
+
+
+def test_window_cut_skips_the_contacts_and_marks_only_once_all_of_them_are_stale():
+    grid = LocalGrid(WORLD, GridConfig(size_m=3.0))
+    rng = np.random.default_rng(21)
+    pose = Pose(4.0, 3.0, 0.3)
+    grid.add_laser(scan(pose), pose, 0.0)
+    grid.add_points(rng.uniform(3.0, 5.0, (30, 2)), 0.0)       # young until t = 1 s
+    grid.add_points(rng.uniform(3.0, 5.0, (30, 2)), 0.6)       # ... until t = 1.6 s
+    sonar = np.full(16, np.inf)
+    sonar[[0, 3, 7, 12]] = [0.6, 0.9, 0.5, 1.1]                # echoes of nothing: marks
+    grid.add_sonar(sonar, pose, 0.6)
+    assert grid._sonar.last_until > 0.6
+    sensed = []
+    for t in (0.3, 0.9, 1.2, 1.59, 1.7, 3.0, 4.5):
+        win = grid.window((pose.x, pose.y), t)
+        i0, j0 = win.cell0[0] + grid._pad, win.cell0[1] + grid._pad
+        map_occ, sensor = numpy_cut(grid, i0, j0, win.shape[0], t)
+        assert np.array_equal(win.sensor_occ, sensor) and np.array_equal(win.occ,
+                                                                          map_occ | sensor)
+        sensed.append(int(sensor.sum()))
+    assert sensed[0] > sensed[-1] and len(set(sensed)) >= 4    # contacts and marks faded
 
 
 def numpy_line_free(cost, a, b, zero):
