@@ -93,6 +93,7 @@ class Estimate:
         self.correction = IDENTITY
         self.odometry = IDENTITY
         self._pose_of = (None, None, IDENTITY)   # (correction, odometry, their composition)
+        self._at_of = (None, None, IDENTITY)     # the same, of the last other odometry
         self.started = False
         self.localized_once = False
         self.since_fix_m = 0.0            # driven since the last fix (m)
@@ -136,7 +137,17 @@ class Estimate:
 
     def at(self, odometry: Pose) -> Pose:
         """The estimate at the time the odometry read ``odometry``."""
-        return compose(self.correction, odometry)
+        # asked for the scan's pose several times a cycle: as :attr:`pose`, composed again
+        # only when either part was replaced
+        c = self.correction
+        key = self._at_of
+        if key[0] is c and key[1] is odometry:
+            return key[2]
+        if odometry is self.odometry:
+            return self.pose
+        pose = compose(c, odometry)
+        self._at_of = (c, odometry, pose)
+        return pose
 
     def begin(self, frame: SensorFrame) -> bool:
         """A new cycle; True on the very first frame, whose odometry is the start pose."""

@@ -44,13 +44,18 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from core import linekernels as lk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import wrap_angle
+
+_LASER_COS, _LASER_SIN = np.cos(LASER_ANGLES), np.sin(LASER_ANGLES)
+"""The beams' cosines and sines (NumPy's, as :func:`scan_points` computes them)."""
+_LASER_COS.setflags(write=False)
+_LASER_SIN.setflags(write=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -175,6 +180,8 @@ def scan_points(ranges: np.ndarray, angles: np.ndarray = LASER_ANGLES,
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(r) & (r > 0.0) & (r < max_range)
     rr = np.where(ok, r, np.nan)
+    if angles is LASER_ANGLES:   # the same cosines and sines, computed once
+        return np.stack([rr * _LASER_COS, rr * _LASER_SIN], axis=1)
     return np.stack([rr * np.cos(a), rr * np.sin(a)], axis=1)
 
 
@@ -185,12 +192,21 @@ class _Moments:
 
     def __init__(self, p: np.ndarray):
         x, y = p[:, 0], p[:, 1]
-        cols = np.stack([np.ones_like(x), x, y, x * x, y * y, x * y])
-        self.c = np.concatenate([np.zeros((6, 1)), np.cumsum(cols, axis=1)], axis=1)
+        c = np.empty((p.shape[0] + 1, 6))     # a row per point: the sums up to it
+        c[0] = 0.0
+        cols = c[1:]
+        cols[:, 0] = 1.0
+        cols[:, 1] = x
+        cols[:, 2] = y
+        np.multiply(x, x, out=cols[:, 3])
+        np.multiply(y, y, out=cols[:, 4])
+        np.multiply(x, y, out=cols[:, 5])
+        np.cumsum(cols, axis=0, out=cols)
+        self.c = c
 
     def fit(self, i: int, j: int) -> tuple[float, float, float]:
         """``(alpha, d, sigma)`` of the points ``i .. j`` (inclusive, positions in the run)."""
-        n, sx, sy, sxx, syy, sxy = (self.c[:, j + 1] - self.c[:, i]).tolist()
+        n, sx, sy, sxx, syy, sxy = (self.c[j + 1] - self.c[i]).tolist()
         xm, ym = sx / n, sy / n
         mxx = max(sxx / n - xm * xm, 0.0)
         myy = max(syy / n - ym * ym, 0.0)
@@ -284,19 +300,20 @@ def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,
                 if c - a + 1 >= m:
                     stack.append((a, c, (i, j)))
     found.sort(key=lambda f: f[0])
+    # connected to the line before: split from the same block with only the split point
+    # between them
+    connected = [n_line > 0 and found[n_line - 1][2] == f[2] and f[3] is not None and
+                 f[0] - found[n_line - 1][1] == 2 for n_line, f in enumerate(found)]
+    connected.append(False)
+    item = pts.item
     out: list[LineSegment] = []
     for n_line, (i, j, b, parent, alpha, d, sigma) in enumerate(found):
         ca, sa = math.cos(alpha), math.sin(alpha)
         ends = []
         for q in (i, j):
-            x, y = pts[q]
+            x, y = item(q, 0), item(q, 1)
             off = x * ca + y * sa - d
-            ends.append((float(x - off * ca), float(y - off * sa)))
-        connected = False
-        if n_line > 0:
-            _, pj, pb = found[n_line - 1][:3]
-            # split from the same block with only the split point between them
-            connected = pb == b and parent is not None and i - pj == 2
+            ends.append((x - off * ca, y - off * sa))
         out.append(LineSegment(
             alpha=alpha, d=d, sigma=sigma, n=j - i + 1,
             first=int(valid_idx[i]), last=int(valid_idx[j]),
@@ -305,9 +322,7 @@ def extract_lines(ranges: np.ndarray, params: LineParams = DEFAULT_LINE_PARAMS,
             block=b,
             parent=None if parent is None else (int(valid_idx[parent[0]]),
                                                 int(valid_idx[parent[1]])),
-            prev=n_line - 1 if connected else None,
+            prev=n_line - 1 if connected[n_line] else None,
+            next=n_line + 1 if connected[n_line + 1] else None,
         ))
-    for n_line in range(len(out) - 1):
-        if out[n_line + 1].prev == n_line:
-            out[n_line] = replace(out[n_line], next=n_line + 1)
     return tuple(out)
