@@ -65,7 +65,7 @@ def mark_along(grid, value, ox, oy, c, s, reach, steps, res, pad):  # pragma: no
 
 @njit(cache=True, nogil=True)
 def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear_range,
-               max_range, steps, res, pad, seen, time):  # pragma: no cover - compiled
+               max_range, steps, res, pad, seen, time, live):  # pragma: no cover - compiled
     """Insert one scan into ``seen``, as :meth:`core.localgrid.LocalGrid.add_laser` does.
 
     The returns are the finite ranges ``0 < r < max_range``; ``rx, ry`` are the cosines and
@@ -73,13 +73,32 @@ def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear
     angle.
     The robot is at ``(x, y)`` heading ``(c0, s0)``. First the cells every other beam passes
     (``steps`` along it, up to its reach) forget their returns, then the returns are marked.
-    """
+    ``live`` (uint8, the shape of ``seen``) is 0 only where ``seen`` is ``-inf``: the cells
+    to forget are those of the passed cells that are live (the others hold ``-inf``
+    already), and it is kept so. The cells of a beam's points are computed first, in a loop
+    of their own (vectorised)."""
     n, m = seen.shape
     ox = x + offset * c0
     oy = y + offset * s0
+    nt = steps.shape[0]
+    fi = np.empty(nt)
+    fj = np.empty(nt)
     for b in range(bc.shape[0]):
         reach = beam_reach(ranges[2 * b], max_range, clear_margin, clear_range)
-        mark_along(seen, -np.inf, ox, oy, bc[b], bs[b], reach, steps, res, pad)
+        k = 0
+        while k < nt and steps[k] <= reach:
+            k += 1
+        c, s = bc[b], bs[b]
+        for t in range(k):  # as mark_along: floor((o + c * d) / res + 0.5), as a float
+            d = steps[t]
+            fi[t] = np.floor((ox + c * d) / res + 0.5)
+            fj[t] = np.floor((oy + s * d) / res + 0.5)
+        for t in range(k):
+            i = int(fi[t]) + pad
+            j = int(fj[t]) + pad
+            if 0 <= i < n and 0 <= j < m and live[i, j]:
+                seen[i, j] = -np.inf
+                live[i, j] = 0
     for b in range(ranges.shape[0]):
         r = ranges[b]
         if not (math.isfinite(r) and r < max_range and r > 0):
@@ -92,6 +111,7 @@ def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear
         j = math.floor(wy / res + 0.5) + pad
         if 0 <= i < n and 0 <= j < m and not seen[i, j] >= time:
             seen[i, j] = time
+            live[i, j] = 1
 
 
 @njit(cache=True, nogil=True)

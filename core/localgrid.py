@@ -419,6 +419,7 @@ class LocalGrid:
         self._hit = np.full(shape, -np.inf)          # contacts, added points
         self._hit_latest = -np.inf                   # the latest time written to _hit
         self._seen = np.full(shape, -np.inf)         # laser returns
+        self._seen_live = np.zeros(shape, dtype=np.uint8)   # 0: _seen is -inf there
         self._sonar = SonarLayer(shape, res, pad)    # sonar marks (core.sonarmodel)
         # every other beam: 1 deg apart, 8.7 cm at 5 m, so a 10 cm cell is still crossed
         step = 0.75 * res
@@ -432,6 +433,7 @@ class LocalGrid:
         self._hit.fill(-np.inf)
         self._hit_latest = -np.inf
         self._seen.fill(-np.inf)
+        self._seen_live.fill(0)
         self._sonar.clear()
 
     def add_points(self, xy: np.ndarray, time: float) -> None:
@@ -462,7 +464,8 @@ class LocalGrid:
         gk.laser_scan(r, _BEAM_COS, _BEAM_SIN, np.cos(ang), np.sin(ang), pose.x, pose.y,
                       math.cos(pose.theta), math.sin(pose.theta), cfg.laser_offset,
                       cfg.laser_clear_margin, cfg.laser_clear_range, cfg.laser_max_range,
-                      self._laser_steps, cfg.resolution, self._pad, self._seen, float(time))
+                      self._laser_steps, cfg.resolution, self._pad, self._seen, float(time),
+                      self._seen_live)
         self._sonar.note_laser(r, pose, time, cfg)
 
     def add_sonar(self, ranges: np.ndarray, pose: Pose, time: float) -> None:

@@ -78,9 +78,14 @@ def test_laser_insertion_marks_and_clears_the_cells_the_numpy_code_did():
         ranges[rng.random(ranges.size) < 0.05] = np.nan          # readings that say nothing
         ranges[rng.random(ranges.size) < 0.05] = 0.0
         ranges[rng.random(ranges.size) < 0.05] = np.inf           # no return
+        if k == 25:   # a large pose correction: every sensor obstacle forgotten
+            ours.clear_sensors()
+            theirs.clear_sensors()
         ours.add_laser(ranges, pose, 0.2 * k)
         numpy_add_laser(theirs, ranges, pose, 0.2 * k)
         assert np.array_equal(ours._seen, theirs._seen)
+        # the kernel forgets only the cells it knows to hold a return
+        assert np.array_equal(ours._seen_live == 1, np.isfinite(ours._seen))
 
 
 def numpy_nearest_obstacle(win, layer: np.ndarray, x: float, y: float) -> float:
