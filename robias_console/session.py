@@ -304,14 +304,16 @@ class Session:
             raise ValueError("a simulated session makes its own frames; one without a "
                              "simulator must be handed each frame" if frame is not None
                              else "this session has no simulator: hand step() the frame")
-        queued = tuple(self._queue)
-        commands = tuple(self._applied) + queued
-        self._applied.clear()
-        self._queue.clear()
-        for c in queued:
-            c.apply(self.navigator, self.world_sim)
-            if isinstance(c, LoadWaypoints):
-                self.waypoints = self.navigator.waypoints
+        commands: tuple[Command, ...] = ()
+        if self._queue or self._applied:   # most cycles have no command
+            queued = tuple(self._queue)
+            commands = tuple(self._applied) + queued
+            self._applied.clear()
+            self._queue.clear()
+            for c in queued:
+                c.apply(self.navigator, self.world_sim)
+                if isinstance(c, LoadWaypoints):
+                    self.waypoints = self.navigator.waypoints
         if self.sim is not None:
             try:
                 frame = self.sim.step(self._command)

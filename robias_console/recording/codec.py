@@ -306,6 +306,21 @@ def encode_output(cycle: int, out: NavOutput) -> dict:
     return d
 
 
+_LAST_SEQUENCE: list = [(), ""]
+"""The last sequence written and its text: a navigation's sequence is one tuple, cycle after
+cycle (a tuple holds the same integers as long as it lives)."""
+
+
+def _sequence_text(sequence: tuple[int, ...]) -> str:
+    """The items of ``sequence`` as the encoder writes integers, comma-separated."""
+    last = _LAST_SEQUENCE
+    if last[0] is sequence:
+        return last[1]
+    text = ",".join([repr(int(k)) for k in sequence])
+    last[0], last[1] = sequence, text
+    return text
+
+
 def output_bytes(cycle: int, out: NavOutput) -> bytes:
     """``message_bytes(encode_output(cycle, out))``, the same bytes, written directly: the
     replay check compares one such message a cycle (``tests/test_recording_message_bytes.py``).
@@ -327,7 +342,7 @@ def output_bytes(cycle: int, out: NavOutput) -> bytes:
                                        math.isfinite(x) and math.isfinite(y) and
                                        math.isfinite(th)):
         return message_bytes(encode_output(cycle, out))
-    seq = ",".join([repr(int(k)) for k in out.sequence])
+    seq = _sequence_text(out.sequence)
     text = (f'{{"cycle":{int(cycle)!r},"command":{{"v":{v!r},"w":{w!r}}},"state":'
             f'{encode_basestring(str(out.state.value))},"estimate":{{"x":{x!r},"y":{y!r},'
             f'"theta":{th!r}}},"sequence":[{seq}]')
