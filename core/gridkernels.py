@@ -64,6 +64,39 @@ def mark_along(grid, value, ox, oy, c, s, reach, steps, res, pad):  # pragma: no
 
 
 @njit(cache=True, nogil=True)
+def _first_step_to_test(live, ci, cj, steps, res):  # pragma: no cover - compiled
+    """The first of ``steps`` (m, increasing) whose points may fall on a live cell, for
+    points that far from a point of cell ``(ci, cj)``: the square of ``w`` cells either side
+    of it holds none (every cell outside the array counts as live), and a point ``d`` from
+    it lies at most ``d / res + 1`` cells off along each axis (one more is spared)."""
+    n, m = live.shape
+    w = 0
+    while w < 64:
+        r = w + 1       # is the ring r cells out free?
+        if ci - r < 0 or ci + r >= n or cj - r < 0 or cj + r >= m:
+            break
+        free = True
+        for i in range(ci - r, ci + r + 1):
+            if live[i, cj - r] or live[i, cj + r]:
+                free = False
+                break
+        if free:
+            for j in range(cj - r + 1, cj + r):
+                if live[ci - r, j] or live[ci + r, j]:
+                    free = False
+                    break
+        if not free:
+            break
+        w = r
+    if w == 0 or live[ci, cj]:
+        return 0
+    t = 0
+    while t < steps.shape[0] and steps[t] / res + 2.0 <= w:   # a cell to spare
+        t += 1
+    return t
+
+
+@njit(cache=True, nogil=True)
 def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear_range,
                max_range, steps, res, pad, seen, time, live):  # pragma: no cover - compiled
     """Insert one scan into ``seen``, as :meth:`core.localgrid.LocalGrid.add_laser` does.
@@ -83,17 +116,21 @@ def laser_scan(ranges, rx, ry, bc, bs, x, y, c0, s0, offset, clear_margin, clear
     nt = steps.shape[0]
     fi = np.empty(nt)
     fj = np.empty(nt)
+    # the points of a beam within the square of cells around the laser's that holds no
+    # live cell have nothing to forget: each beam starts past them
+    t0 = _first_step_to_test(live, math.floor(ox / res + 0.5) + pad,
+                             math.floor(oy / res + 0.5) + pad, steps, res)
     for b in range(bc.shape[0]):
         reach = beam_reach(ranges[2 * b], max_range, clear_margin, clear_range)
         k = 0
         while k < nt and steps[k] <= reach:
             k += 1
         c, s = bc[b], bs[b]
-        for t in range(k):  # as mark_along: floor((o + c * d) / res + 0.5), as a float
+        for t in range(t0, k):  # as mark_along: floor((o + c * d) / res + 0.5), as a float
             d = steps[t]
             fi[t] = np.floor((ox + c * d) / res + 0.5)
             fj[t] = np.floor((oy + s * d) / res + 0.5)
-        for t in range(k):
+        for t in range(t0, k):
             i = int(fi[t]) + pad
             j = int(fj[t]) + pad
             if 0 <= i < n and 0 <= j < m and live[i, j]:

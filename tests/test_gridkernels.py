@@ -88,6 +88,27 @@ def test_laser_insertion_marks_and_clears_the_cells_the_numpy_code_did():
         assert np.array_equal(ours._seen_live == 1, np.isfinite(ours._seen))
 
 
+def test_a_scan_forgets_returns_close_to_the_laser_as_the_numpy_code_did():
+    # returns a few cells from the laser, at every distance the kernel's free square around
+    # the laser may end at
+    rng = np.random.default_rng(31)
+    cfg = GridConfig()
+    for k in range(60):
+        ours, theirs = LocalGrid(WORLD, cfg), LocalGrid(WORLD, cfg)
+        pose = Pose(float(rng.uniform(1.5, 6.5)), float(rng.uniform(1.0, 5.0)),
+                    float(rng.uniform(-math.pi, math.pi)))
+        near = rng.normal(0.0, 0.15 + 0.05 * (k % 10), (int(rng.integers(1, 6)), 2))
+        for grid in (ours, theirs):
+            i = np.floor((pose.x + near[:, 0]) / cfg.resolution + 0.5).astype(int) + grid._pad
+            j = np.floor((pose.y + near[:, 1]) / cfg.resolution + 0.5).astype(int) + grid._pad
+            grid._seen[i, j] = 0.5
+            grid._seen_live[i, j] = 1
+        ranges = scan(pose)
+        ours.add_laser(ranges, pose, 1.0)
+        numpy_add_laser(theirs, ranges, pose, 1.0)
+        assert np.array_equal(ours._seen, theirs._seen)
+
+
 def numpy_nearest_obstacle(win, layer: np.ndarray, x: float, y: float) -> float:
     """Window.nearest_obstacle as it was."""
     ii, jj = np.nonzero(layer)
