@@ -32,6 +32,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
+from core.contacts import ContactReader, came_near, contact_marks, someone_near
 from core.displacement import displaced_point, past_door
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
@@ -83,6 +84,7 @@ class Navigator:
         self.gradient = GradientPlanner()
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
+        self.contacts = ContactReader()
         self.approach = FinalApproach(cfg.target_tolerance, math.radians(cfg.heading_tolerance_deg),
                                       cfg.approach_speed, cfg.turn_speed, cfg.approach_max_s)
         self._load(waypoints)
@@ -164,6 +166,7 @@ class Navigator:
             self._command(kind, arg, frame)
         self._pending.clear()
         self.grid.update(frame, self.est.at)
+        self.contacts.see(frame.bumpers, frame.velocity[0])
         if frame.laser is not None and frame.laser_ok:
             self.movers.update(frame.laser.ranges, self.est.at(frame.laser.pose),
                                frame.laser.stamp)
@@ -177,6 +180,7 @@ class Navigator:
             if self.est.pending is not None:
                 self.est.take(frame)
             command = HANDLERS[self.state](self, frame)
+        self.contacts.sent(command.v)
         fix = self.est.fix
         if fix is not None and fix.correction_m > 0.03:
             self.movers.shifted()  # what was seen was placed with the old estimate
@@ -352,24 +356,64 @@ class Navigator:
         window = self.grid.window((est.x, est.y), self._time)
         if not backoff_clear(window, est, self._backoff_v, left, ROBOT_RADIUS):
             return STOP
-        return VelocityCommand(self._backoff_v, 0.0)
+        # away from a contact at the back is forward: with anyone or anything standing or
+        # coming ahead (the passer-by guard would slow down) the robot stands instead
+        command = VelocityCommand(self._backoff_v, 0.0)
+        return command if self._passerby_guard(command).v >= command.v else STOP
+
+    def _contact(self, frame: SensorFrame) -> VelocityCommand:
+        """A bumper contact while following (:mod:`core.contacts`). Someone beside the robot
+        (``mover_cells`` mover cells within ``passerby_near``): wait for them while there is
+        wait left on this leg (each wait ``passerby_wait_s`` at most, then follow on), else
+        back off -- uncounted either way. Nobody there and the robot made the contact: what it
+        touched is fixed; mark it where the bumper felt it, count it towards ``bump_limit``
+        (rule c), back off. Nobody seen and the contact made on the robot (someone at its
+        back, out of the laser's view): move away from it, uncounted and unmarked -- it says
+        nothing about the way."""
+        est, f = self.estimate, self.follower
+        contact = self.contacts.contact
+        bumpers = frame.bumpers
+        pressed = [i for i, b in enumerate(bumpers) if b]
+        if self._someone_beside():
+            if self._wait_left() > 0.0:
+                why = "I touched someone" if contact.by_robot else "someone is pressing on me"
+                return self._enter_waiting(None, why)
+            _, self._backoff_v = f.bumped(bumpers, self._time, count=False)
+            if contact.begun:
+                self._event("bumped", "someone is pressing on me: moving away", bumpers=pressed)
+        elif contact.by_robot:
+            if contact.begun:
+                grid = self.grid.config
+                self.grid.add_points(contact_marks(est, bumpers, ROBOT_RADIUS, grid.resolution),
+                                     self._time + max(grid.contact_memory_s - grid.memory_s, 0.0))
+            blocked, self._backoff_v = f.bumped(bumpers, self._time, count=contact.begun)
+            self._event("bump", f"bumper contact ({f.bumps}): backing off", bumpers=pressed)
+            if blocked and contact.begun:
+                return self._alternative(Situation.WAY_BLOCKED)
+        else:
+            _, self._backoff_v = f.bumped(bumpers, self._time, count=False)
+            if contact.begun:
+                self._event("bumped", "someone bumped into me: moving away", bumpers=pressed)
+        self._set(NavState.BACKING_OFF)
+        return self._backoff_command()
+
+    def _someone_beside(self) -> bool:
+        """Whether ``mover_cells`` mover cells lie within ``passerby_near`` of the robot's
+        circle (:func:`core.contacts.someone_near`), or as many cells something came into
+        within ``contact_recent_s`` (:func:`core.contacts.came_near`)."""
+        cfg, est = self.config, self.estimate
+        radius = ROBOT_RADIUS + cfg.passerby_near
+        return someone_near(self.movers.movers(self._time), est.x, est.y, radius,
+                            cfg.mover_cells) or came_near(
+            *self.movers.lattice, est.x, est.y, radius,
+            self._time - cfg.contact_recent_s) >= cfg.mover_cells
 
     def _follow(self, frame: SensorFrame) -> VelocityCommand:
         f = self.follower
         if self._door_seen_shut(frame):
             return self._door_closed_late()
         if frame.bumped:
-            if self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_near):
-                # someone walked into the robot: stand for them, do not mark them as a wall
-                return self._enter_waiting(Situation.WAY_BLOCKED, "someone is pressing on me")
-            self.grid.mark_contact(self.estimate, frame.bumpers)
-            blocked, self._backoff_v = f.bumped(frame.bumpers, self._time)
-            self._event("bump", f"bumper contact ({f.bumps}): backing off",
-                        bumpers=[i for i, b in enumerate(frame.bumpers) if b])
-            if blocked:
-                return self._alternative(Situation.WAY_BLOCKED)
-            self._set(NavState.BACKING_OFF)
-            return self._backoff_command()
+            return self._contact(frame)
         goal = self._goal()
         verdict = f.step(self.estimate, goal, self.grid, self.gradient, self._time)
         if verdict.leg is Leg.APPROACH:
@@ -380,6 +424,11 @@ class Navigator:
         if verdict.situation is not None:
             if verdict.situation is Situation.POINT_OCCUPIED and self._goal_door() is not None:
                 return self._door_point_occupied(waited_out=False)
+            if verdict.situation is Situation.POINT_OCCUPIED and self.follower.final and \
+                    self._someone_at_target(goal):
+                return self._enter_waiting(verdict.situation, f"station {goal.number} is occupied "
+                                           "by someone who came", verdict.distance_to_target,
+                                           limit=self.config.target_wait_s)
             if self._passerby_in(verdict.situation, goal):
                 return self._enter_waiting(verdict.situation, verdict.event[1],
                                            verdict.distance_to_target)
@@ -493,6 +542,12 @@ class Navigator:
                 f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
+        if situation is Situation.POINT_OCCUPIED and f.final and self._wait_limit < \
+                self._wait_left(cfg.target_wait_s) - 1e-9 and self._someone_at_target(goal):
+            self._wait_limit = self._wait_left(cfg.target_wait_s)
+            self._event("passerby", f"someone who came is at station {goal.number}: waiting up "
+                        f"to {self._wait_limit:.0f} s in all", situation=situation.value,
+                        wait_s=round(self._wait_limit, 1))
         if waited < self._wait_limit - 1e-9:
             return STOP
         self._event("waited", f"still in the way after {waited:.1f} s: it stays",
@@ -698,9 +753,35 @@ class Navigator:
             self._set(NavState.TURNING)
             return STOP
         if frame.bumped:
-            self._event("bump", "bumper contact at the station")
-            return self._fail(Reason.TARGET_BLOCKED)
+            return self._contact_at_station(frame)
         return self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
+
+    def _contact_at_station(self, frame: SensorFrame) -> VelocityCommand:
+        """A bumper contact on the way to the exact station point. The robot drove into
+        something that stays there: "target blocked". Someone pressed on it, or is beside it
+        (:meth:`_someone_at_target`): wait for the station to be clear, ``target_wait_s`` per
+        leg at most (people who do not give way walk on), then rule d."""
+        self._event("bump", "bumper contact at the station")
+        est, goal = self.estimate, self._goal()
+        someone = not self.contacts.contact.by_robot or self._someone_at_target(goal)
+        if someone and self._wait_left(self.config.target_wait_s) > 0.0:
+            return self._enter_waiting(Situation.POINT_OCCUPIED, "someone is at the station",
+                                       math.hypot(goal.x - est.x, goal.y - est.y),
+                                       limit=self.config.target_wait_s)
+        return self._fail(Reason.TARGET_BLOCKED)
+
+    def _someone_at_target(self, goal: Point) -> bool:
+        """Whether someone who came is on the target or beside the robot (``mover_cells``
+        mover cells within ``passerby_near`` of the point's circle or of the robot's) while
+        there is wait left for them on this leg (``target_wait_s`` in all): people who do not
+        give way walk on, a chair on the station brings no mover cells (rule d after the
+        ``passerby_wait_s`` wait)."""
+        cfg = self.config
+        if self._wait_left(cfg.target_wait_s) <= 0.0:
+            return False
+        return self._someone_beside() or someone_near(
+            self.movers.movers(self._time), goal.x, goal.y,
+            cfg.clearance_radius + cfg.passerby_near, cfg.mover_cells)
 
     def _turning(self, frame: SensorFrame) -> VelocityCommand:
         """TURNING: turn to the station's final heading; then verify (or done when the station
