@@ -141,6 +141,12 @@ class MotionMap:
         ok = (i >= 0) & (i < self._shape[0]) & (j >= 0) & (j < self._shape[1])
         return i, j, ok
 
+    @property
+    def walls(self) -> tuple[np.ndarray, float, int, float]:
+        """The map walls' distance raster (m, this map's lattice) with its resolution (m), its
+        padding (cells) and the gate (m) within which a return is the wall."""
+        return self._wall_dist, self._res, self._pad, float(self.config.map_gate)
+
     def shifted(self) -> None:
         """The pose estimate jumped: what was seen free or occupied was placed with the old
         estimate and must not make what is seen next look as if it came. The mover cells stay

@@ -77,6 +77,11 @@ class NavConfig:
     passerby_walk_speed: float = 0.8     # ... before they could walk (m/s) into the robot ...
     passerby_latency_s: float = 0.2      # ... less this long to tell they walk (s) ...
     passerby_creep: float = 0.06         # ... but not slower than this (m/s)
+    # what comes at the robot in its lane (core/oncoming.py): stop before it is nearer than
+    oncoming_margin: float = 0.15        # ... this (m) to the robot's edge, braking at
+                                         # passerby_decel after ...
+    oncoming_latency_s: float = 0.3      # ... this long (s: the scan's age and the command's)
+    oncoming_reach: float = 4.0          # returns this far ahead (m) and nearer count
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -46,6 +46,7 @@ from core.localgrid import LocalGrid
 from core.localization import localize_any
 from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
 from core.navconfig import NavConfig
+from core.oncoming import OncomingWatch, oncoming_speed
 from core.planner import PlanError, build_graph
 from core.planner import plan as plan_route
 from core.robot import ROBOT_RADIUS
@@ -80,6 +81,8 @@ class Navigator:
         self.config = cfg = config or NavConfig()
         self.grid = LocalGrid(world)
         self.movers = MotionMap(world)
+        self.oncoming = OncomingWatch(self.movers.walls, ROBOT_RADIUS, cfg.passerby_lane,
+                                      cfg.oncoming_reach)
         self.gradient = GradientPlanner()
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
@@ -165,8 +168,9 @@ class Navigator:
         self._pending.clear()
         self.grid.update(frame, self.est.at)
         if frame.laser is not None and frame.laser_ok:
-            self.movers.update(frame.laser.ranges, self.est.at(frame.laser.pose),
-                               frame.laser.stamp)
+            laser_pose = self.est.at(frame.laser.pose)
+            self.movers.update(frame.laser.ranges, laser_pose, frame.laser.stamp)
+            self.oncoming.update(frame.laser.ranges, laser_pose, frame.laser.stamp)
         command = STOP
         if self.state in _WAITING:
             pass
@@ -416,7 +420,8 @@ class Navigator:
         return self._passerby_near_robot(ROBOT_RADIUS + self.config.passerby_slow_gap)
 
     def _passerby_guard(self, command: VelocityCommand) -> VelocityCommand:
-        """Slow down for what moved close ahead (:func:`core.movers.passerby_speed`)."""
+        """Slow down for what moved close ahead (:func:`core.movers.passerby_speed`) and for
+        what comes at the robot in its lane (:func:`core.oncoming.oncoming_speed`)."""
         if command.v <= 0.0:
             return command
         cfg = self.config
@@ -425,6 +430,10 @@ class Navigator:
                            cfg.passerby_lane, command.v)
         if v > 0.0 and self._crosser_ahead():
             v = 0.0
+        if v > 0.0:
+            on = self.oncoming
+            v = min(v, oncoming_speed(on.gap, on.closing, cfg.passerby_decel,
+                                      cfg.oncoming_latency_s, cfg.oncoming_margin, v))
         if v > 0.0:
             est = self.estimate
             v = standing_speed(self.movers.standing(est.x, est.y, ROBOT_RADIUS + cfg.passerby_near,

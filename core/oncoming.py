@@ -1,0 +1,195 @@
+"""What comes at the robot: the nearest return in the lane ahead and how fast it closes in.
+
+Someone who does not give way may walk straight at the robot. The motion map
+(:mod:`core.movers`) marks the cells something *came* into, where a beam passed and no return
+fell for a while; a walker who comes back along the line they walked a moment before steps
+into cells their own back was seen in seconds ago, and is not marked (seed 8059 of the
+nightly ``people_rude`` family: a person walking laps along the corridor came at the robot
+unmarked, and the robot, still at 0.39 m/s when the laser had them 1.8 m ahead, was rolling
+at 0.05 m/s when they met). The laser says it more directly: the nearest return ahead, in
+the robot's lane, is where the scan before saw through, and is nearer along the robot's
+heading than the nearest return of that scan. :class:`OncomingWatch` keeps that return from
+scan to scan in the world frame (a wall, a box or a chair stays where it is, whatever the
+robot does; the returns within the map gate of a wall are the wall) and
+:func:`oncoming_speed` is the highest forward speed from which the robot stops before the
+gap is gone.
+
+Everything in metres, radians and seconds.
+
+Examples
+--------
+>>> from core.frames import LASER_ANGLES
+>>> walls = (np.full((200, 200), np.inf), 0.1, 2, 0.2)   # no wall near
+>>> watch = OncomingWatch(walls, robot_radius=0.27, lane=0.35, reach=4.0)
+>>> ranges = np.full(LASER_ANGLES.shape, np.inf)
+>>> ranges[175:186] = 3.0                                 # someone 3 m ahead ...
+>>> watch.update(ranges, Pose(0.0, 0.0, 0.0), 0.0)
+>>> ranges[175:186] = 2.8                                 # ... 0.2 m nearer 0.2 s later
+>>> watch.update(ranges, Pose(0.0, 0.0, 0.0), 0.2)
+>>> ranges[175:186] = 2.6
+>>> watch.update(ranges, Pose(0.0, 0.0, 0.0), 0.4)
+>>> round(watch.gap, 2), round(watch.closing, 2)          # edge to them (m), their speed (m/s)
+(2.33, 1.0)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from core.frames import LASER_ANGLES, LASER_MAX_RANGE
+from core.geometry import Pose
+
+_COS, _SIN = np.cos(LASER_ANGLES), np.sin(LASER_ANGLES)
+_FIRST, _STEP = float(LASER_ANGLES[0]), float(LASER_ANGLES[1] - LASER_ANGLES[0])
+
+
+@njit(cache=True, nogil=True)
+def scan_front(ranges, ca, sa, ox, oy, c, s, front, lane, reach, wall_dist, res, pad, gate, wx,
+               wy):  # pragma: no cover - compiled
+    """One scan taken at ``(ox, oy)`` heading ``(c, s)``: the world points of its returns
+    within ``reach + lane`` into ``wx, wy``, and the nearest return in the lane ahead (more
+    than ``front`` forward, at most ``reach``, less than ``lane`` aside) off the walls (its
+    cell's ``wall_dist`` beyond ``gate``). Returns how many points were written, the index
+    of that return among them (-1 for none) and its forward distance (m)."""
+    n, m = wall_dist.shape
+    k, best, best_fx = 0, -1, np.inf
+    for b in range(ranges.shape[0]):
+        r = ranges[b]
+        if not (math.isfinite(r) and 0.0 < r < LASER_MAX_RANGE) or r > reach + lane:
+            continue
+        lx, ly = r * ca[b], r * sa[b]
+        x, y = ox + c * lx - s * ly, oy + s * lx + c * ly
+        wx[k], wy[k] = x, y
+        if front < lx <= reach and abs(ly) < lane and lx < best_fx:
+            i = math.floor(x / res + 0.5) + pad
+            j = math.floor(y / res + 0.5) + pad
+            if 0 <= i < n and 0 <= j < m and wall_dist[i, j] > gate:
+                best, best_fx = k, lx
+        k += 1
+    return k, best, best_fx
+
+
+@njit(cache=True, nogil=True)
+def came_into(x, y, wx, wy, count, ox, oy, theta, ranges, still, first,
+              step):  # pragma: no cover - compiled
+    """Whether the return at ``(x, y)`` came where the scan before (its returns ``wx, wy``
+    up to ``count``, its ``ranges``, taken at ``(ox, oy)`` heading ``theta``) saw through:
+    none of its returns within ``still`` of the point, and its beam towards the point went
+    on beyond it by more than ``still`` (or had no return)."""
+    for q in range(count):
+        if math.hypot(wx[q] - x, wy[q] - y) < still:
+            return False
+    d = math.hypot(x - ox, y - oy)
+    a = math.atan2(y - oy, x - ox) - theta
+    a -= 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
+    b = int(round((a - first) / step))
+    if b < 0 or b >= ranges.shape[0]:
+        return False
+    r = ranges[b]
+    return r == np.inf or (math.isfinite(r) and r > d + still)
+
+
+class OncomingWatch:
+    """The nearest return in the robot's lane ahead and the speed it comes closer at.
+
+    Parameters
+    ----------
+    walls : tuple
+        The map walls' distance raster (m), its resolution (m), padding (cells) and the gate
+        (m) within which a return is the wall (:attr:`core.movers.MotionMap.walls`).
+    robot_radius : float
+        The robot's radius (m); the lane is ``robot_radius + lane`` to either side of its
+        line and starts ``robot_radius / 2`` ahead of its centre.
+    lane : float
+        Lane beyond the robot's side (m).
+    reach : float
+        Farthest return that counts (m ahead).
+    still : float
+        A return within this (m) of one of the scan before is where something was: a surface
+        that stands, or someone too slow to matter.
+    max_closing : float
+        A return that came nearer faster than this (m/s) between two scans is something new
+        in the lane (someone stepped in from the side), not one walking at the robot.
+
+    Attributes
+    ----------
+    gap : float
+        Distance (m) from the robot's edge to the nearest return ahead off the walls,
+        ``inf`` for none.
+    closing : float
+        The speed (m/s) it came at the robot since the scan before, 0 when it stands, moves
+        away or is new in the lane.
+    """
+
+    def __init__(self, walls: tuple[np.ndarray, float, int, float], robot_radius: float,
+                 lane: float, reach: float, still: float = 0.08,
+                 max_closing: float = 2.5) -> None:
+        self._walls = walls
+        self.robot_radius = robot_radius
+        self.lane = robot_radius + lane
+        self.reach = reach
+        self.still = still
+        self.max_closing = max_closing
+        self.gap = math.inf
+        self.closing = 0.0
+        self._wx, self._wy = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
+        self._px, self._py = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
+        self._count = 0
+        # the scan before: its pose, time, ranges and nearest return ahead (or None)
+        self._last: tuple[Pose, float, np.ndarray, tuple[float, float] | None] | None = None
+
+    def update(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
+        """Take a laser scan (``LASER_ANGLES`` ranges, m) taken at ``pose`` (the laser's,
+        map frame) and simulated ``time`` (s)."""
+        r = np.ascontiguousarray(ranges, dtype=np.float64)
+        c, s = math.cos(pose.theta), math.sin(pose.theta)
+        dist, res, pad, gate = self._walls
+        # this scan's points go where the scan before's were not: swap the buffers after
+        count, best, fx = scan_front(r, _COS, _SIN, pose.x, pose.y, c, s,
+                                     0.5 * self.robot_radius, self.lane, self.reach, dist, res,
+                                     pad, gate, self._wx, self._wy)
+        ahead = (float(self._wx[best]), float(self._wy[best])) if best >= 0 else None
+        self.gap = fx - self.robot_radius if best >= 0 else math.inf
+        self.closing = 0.0
+        last = self._last
+        if ahead is not None and last is not None and last[3] is not None and time > last[1]:
+            before = last[3]
+            speed = ((before[0] - ahead[0]) * c + (before[1] - ahead[1]) * s) / (time - last[1])
+            if 0.0 < speed <= self.max_closing and came_into(
+                    ahead[0], ahead[1], self._px, self._py, self._count, last[0].x, last[0].y,
+                    last[0].theta, last[2], self.still, _FIRST, _STEP):
+                self.closing = speed
+        self._wx, self._px = self._px, self._wx
+        self._wy, self._py = self._py, self._wy
+        self._count = count
+        self._last = (pose, time, r.copy(), ahead)
+
+
+def oncoming_speed(gap: float, closing: float, decel: float, latency_s: float, margin: float,
+                   v_max: float) -> float:
+    """The highest forward speed (m/s) from which the robot stops before something coming
+    at it at ``closing`` (m/s) reaches ``margin`` (m) of its edge, ``gap`` (m) away now.
+
+    Driving at ``v`` the robot goes on for ``latency_s`` (s) before it brakes at ``decel``
+    (m/s^2): it covers ``v * latency_s + v**2 / (2 * decel)`` while the other covers
+    ``closing * (latency_s + v / decel)``; their sum must stay within ``gap - margin``.
+
+    >>> oncoming_speed(3.0, 0.0, 0.5, 0.2, 0.15, 0.4)          # nothing comes
+    0.4
+    >>> round(oncoming_speed(1.2, 1.0, 0.5, 0.2, 0.15, 0.4), 3)
+    0.335
+    >>> oncoming_speed(0.3, 1.0, 0.5, 0.2, 0.15, 0.4)          # too late to do better: stop
+    0.0
+    """
+    if closing <= 0.0:
+        return v_max
+    room = gap - margin - closing * latency_s
+    if room <= 0.0:
+        return 0.0
+    # v**2 / (2 a) + v (latency + closing / a) - room = 0
+    b = latency_s + closing / decel
+    v = decel * (-b + math.sqrt(b * b + 2.0 * room / decel))
+    return min(v_max, max(v, 0.0))

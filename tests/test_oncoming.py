@@ -1,0 +1,95 @@
+"""What comes at the robot in its lane (issue 11, item 7): the watch that tells someone
+walking at the robot from what stands, the speed from which the robot stops before they
+meet, and the robot that stands when a walker who does not give way comes back at it along
+their own path (``tests/data/oncoming/``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from core.frames import LASER_ANGLES
+from core.geometry import Pose
+from core.oncoming import OncomingWatch, oncoming_speed
+from core.robot import ROBOT_RADIUS
+from robias_console.legs import run_leg
+from robias_console.paths import default_map_dir
+from robias_console.session import Session
+
+DATA = Path(__file__).parent / "data" / "oncoming"
+NO_WALLS = (np.full((300, 300), np.inf), 0.1, 2, 0.2)
+
+
+def _disc_scan(pose: Pose, centre: tuple[float, float], radius: float) -> np.ndarray:
+    """The ranges a laser at ``pose`` reads off a disc (someone, a round chair)."""
+    dx, dy = centre[0] - pose.x, centre[1] - pose.y
+    a = LASER_ANGLES + pose.theta
+    along = dx * np.cos(a) + dy * np.sin(a)
+    aside2 = dx * dx + dy * dy - along * along
+    r = along - np.sqrt(np.maximum(radius * radius - aside2, 0.0))
+    return np.where((aside2 < radius * radius) & (along > 0), r, np.inf)
+
+
+def _watch(walls=NO_WALLS) -> OncomingWatch:
+    return OncomingWatch(walls, ROBOT_RADIUS, 0.35, 4.0)
+
+
+def test_something_standing_ahead_does_not_close_in_while_the_robot_drives_at_it():
+    watch = _watch()
+    closing = []
+    for k in range(12):                         # 0.4 m/s towards a chair 3 m ahead, 5 scans/s
+        pose = Pose(1.0 + 0.08 * k, 5.0, 0.02 * math.sin(k))
+        watch.update(_disc_scan(pose, (4.0, 5.0), 0.25), pose, 0.2 * k)
+        closing.append(watch.closing)
+    assert watch.gap < 2.0 and max(closing) == 0.0
+
+
+def test_someone_walking_at_the_robot_closes_in_at_their_speed():
+    watch = _watch()
+    for k in range(5):                          # the robot stands, they walk at 1 m/s
+        watch.update(_disc_scan(Pose(1.0, 5.0, 0.0), (5.0 - 0.2 * k, 5.0), 0.3),
+                     Pose(1.0, 5.0, 0.0), 0.2 * k)
+    assert math.isclose(watch.closing, 1.0, abs_tol=0.05)
+
+
+def test_someone_stepping_into_the_lane_from_the_side_is_not_taken_for_one_walking_at_it():
+    watch = _watch()
+    pose = Pose(1.0, 5.0, 0.0)
+    watch.update(_disc_scan(pose, (4.5, 5.0), 0.3), pose, 0.0)
+    both = np.minimum(_disc_scan(pose, (4.5, 5.0), 0.3), _disc_scan(pose, (2.2, 5.1), 0.3))
+    watch.update(both, pose, 0.2)               # the nearest return jumped 2.3 m nearer
+    assert watch.gap < 1.0 and watch.closing == 0.0
+
+
+def test_a_return_within_the_gate_of_a_map_wall_is_the_wall():
+    dist = np.full((300, 300), np.inf)
+    dist[40:48, 45:56] = 0.0                    # a wall 0.8 m thick across the lane at x = 3.8 m
+    watch = _watch((dist, 0.1, 2, 0.2))
+    pose = Pose(1.0, 5.0, 0.0)
+    watch.update(_disc_scan(pose, (4.25, 5.0), 0.3), pose, 0.0)   # a pillar in the wall
+    assert watch.gap == math.inf
+
+
+@given(gap=st.floats(0.0, 4.0), closing=st.floats(0.01, 2.5), v_max=st.floats(0.05, 0.6))
+def test_from_the_oncoming_speed_the_robot_stops_before_the_margin(gap, closing, v_max):
+    decel, latency, margin = 0.5, 0.3, 0.15
+    v = oncoming_speed(gap, closing, decel, latency, margin, v_max)
+    assert 0.0 <= v <= v_max
+    if v > 0.0:                                 # it goes on, brakes, and the other walks on
+        covered = v * latency + v * v / (2 * decel) + closing * (latency + v / decel)
+        assert covered <= gap - margin + 1e-9
+
+
+def test_a_walker_coming_back_along_their_path_meets_a_robot_that_stands():
+    session = Session(default_map_dir(), DATA / "walker_laps.toml", 13)
+    closing = []
+    legs = [run_leg(session, s, max_time_s=300.0, on_error="skip",
+                    on_cycle=lambda rec: closing.append(session.navigator.oncoming.closing))
+            for s in (2, 3, 4)]
+    assert max(closing) > 0.5                   # they did come at the robot
+    assert sum(leg.forward_contacts for leg in legs) == 0
