@@ -23,8 +23,10 @@ class LegStats:
     bumper_contacts: int = 0
     forward_contacts: int = 0
     """Of ``bumper_contacts``, those begun on a front bumper while the robot drove forward
-    (commanded or measured): the robot drove into something. The others are someone walking
-    into a robot that stood, turned or backed away."""
+    (the command in force, or the speed measured the cycle before the contact: the cycle of
+    the contact measures the push of whoever walked into the robot too): the robot drove
+    into something. The others are someone walking into a robot that stood, turned or
+    backed away."""
     fixes: list[float] = field(default_factory=list)
     events: list[dict] = field(default_factory=list)
     planned_length_m: float | None = None
@@ -32,6 +34,7 @@ class LegStats:
     _last_xy: tuple[float, float] | None = None
     _bumped: bool = False
     _last_v: float = 0.0
+    _last_measured: float = 0.0
 
     def __call__(self, rec: CycleRecord, session: Session) -> None:
         # a real robot has no truth: the path is then the odometry's, the estimate error unknown
@@ -42,10 +45,11 @@ class LegStats:
         bumped = any(rec.frame.bumpers)
         if bumped and not self._bumped:
             self.bumper_contacts += 1
-            if driving_into(rec.frame.bumpers, self._last_v, rec.frame.velocity[0]):
+            if driving_into(rec.frame.bumpers, self._last_v, self._last_measured):
                 self.forward_contacts += 1
         self._bumped = bumped
         self._last_v = rec.output.command.v
+        self._last_measured = rec.frame.velocity[0]
         est = rec.output.estimate
         if rec.truth is None:
             self.max_estimate_error_m = float("nan")

@@ -1,23 +1,25 @@
 """What comes at the robot in its lane (issue 11, item 7): the watch that tells someone
 walking at the robot from what stands, the speed from which the robot stops before they
-meet, and the robot that stands when a walker who does not give way comes back at it along
-their own path (``tests/data/oncoming/``).
+meet, the robot that stands when a walker who does not give way comes back at it along
+their own path (``tests/data/oncoming/``), and a contact counted as driven into by what the
+robot did, not by the push of whoever walked into it.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from core.frames import LASER_ANGLES
+from core.frames import LASER_ANGLES, VelocityCommand
 from core.geometry import Pose
 from core.oncoming import OncomingWatch, oncoming_speed
 from core.robot import ROBOT_RADIUS
-from robias_console.legs import run_leg
+from robias_console.legs import LegStats, run_leg
 from robias_console.paths import default_map_dir
 from robias_console.session import Session
 
@@ -93,3 +95,21 @@ def test_a_walker_coming_back_along_their_path_meets_a_robot_that_stands():
             for s in (2, 3, 4)]
     assert max(closing) > 0.5                   # they did come at the robot
     assert sum(leg.forward_contacts for leg in legs) == 0
+
+
+def test_a_push_by_someone_walking_into_a_creeping_robot_is_no_contact_driven_into():
+    session = Session(default_map_dir(), None, 3)
+    records = []
+    session.add_listener(records.append)
+    session.step()
+    session.remove_listener(records.append)
+    rec = records[0]
+    creeping = replace(rec, frame=replace(rec.frame, velocity=(0.06, 0.0)),
+                       output=replace(rec.output, command=VelocityCommand(0.06, 0.0)))
+    side = (False,) * 4 + (True,) + (False,) * 5          # the front bumper at -72 deg
+    pushed = replace(creeping, cycle=rec.cycle + 1,        # they push it to 0.075 m/s
+                     frame=replace(rec.frame, velocity=(0.075, 0.0), bumpers=side))
+    stats = LegStats()
+    for r in (creeping, pushed):
+        stats(r, session)
+    assert stats.bumper_contacts == 1 and stats.forward_contacts == 0
