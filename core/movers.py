@@ -142,10 +142,10 @@ class MotionMap:
         return i, j, ok
 
     @property
-    def walls(self) -> tuple[np.ndarray, float, int, float]:
-        """The map walls' distance raster (m, this map's lattice) with its resolution (m), its
-        padding (cells) and the gate (m) within which a return is the wall."""
-        return self._wall_dist, self._res, self._pad, float(self.config.map_gate)
+    def walls(self) -> tuple[np.ndarray, float, int]:
+        """The cells (this map's lattice, ``bool``) within the map gate of a wall, where a
+        return is the wall, with the lattice's resolution (m) and padding (cells)."""
+        return self._wall_dist <= self.config.map_gate, self._res, self._pad
 
     def shifted(self) -> None:
         """The pose estimate jumped: what was seen free or occupied was placed with the old

@@ -19,7 +19,7 @@ Everything in metres, radians and seconds.
 Examples
 --------
 >>> from core.frames import LASER_ANGLES
->>> walls = (np.full((200, 200), np.inf), 0.1, 2, 0.2)   # no wall near
+>>> walls = (np.zeros((200, 200), dtype=bool), 0.1, 2)  # no wall near
 >>> watch = OncomingWatch(walls, robot_radius=0.27, lane=0.35, reach=4.0)
 >>> ranges = np.full(LASER_ANGLES.shape, np.inf)
 >>> ranges[175:186] = 3.0                                 # someone 3 m ahead ...
@@ -47,14 +47,14 @@ _FIRST, _STEP = float(LASER_ANGLES[0]), float(LASER_ANGLES[1] - LASER_ANGLES[0])
 
 
 @njit(cache=True, nogil=True)
-def scan_front(ranges, ca, sa, ox, oy, c, s, front, lane, reach, wall_dist, res, pad, gate, wx,
+def scan_front(ranges, ca, sa, ox, oy, c, s, front, lane, reach, wall_near, res, pad, wx,
                wy):  # pragma: no cover - compiled
     """One scan taken at ``(ox, oy)`` heading ``(c, s)``: the world points of its returns
     within ``reach + lane`` into ``wx, wy``, and the nearest return in the lane ahead (more
     than ``front`` forward, at most ``reach``, less than ``lane`` aside) off the walls (its
-    cell's ``wall_dist`` beyond ``gate``). Returns how many points were written, the index
-    of that return among them (-1 for none) and its forward distance (m)."""
-    n, m = wall_dist.shape
+    cell of the lattice ``(res, pad)`` not ``wall_near``). Returns how many points were
+    written, the index of that return among them (-1 for none) and its forward distance (m)."""
+    n, m = wall_near.shape
     k, best, best_fx = 0, -1, np.inf
     for b in range(ranges.shape[0]):
         r = ranges[b]
@@ -66,7 +66,7 @@ def scan_front(ranges, ca, sa, ox, oy, c, s, front, lane, reach, wall_dist, res,
         if front < lx <= reach and abs(ly) < lane and lx < best_fx:
             i = math.floor(x / res + 0.5) + pad
             j = math.floor(y / res + 0.5) + pad
-            if 0 <= i < n and 0 <= j < m and wall_dist[i, j] > gate:
+            if 0 <= i < n and 0 <= j < m and not wall_near[i, j]:
                 best, best_fx = k, lx
         k += 1
     return k, best, best_fx
@@ -98,8 +98,8 @@ class OncomingWatch:
     Parameters
     ----------
     walls : tuple
-        The map walls' distance raster (m), its resolution (m), padding (cells) and the gate
-        (m) within which a return is the wall (:attr:`core.movers.MotionMap.walls`).
+        The cells within the map gate of a wall (``bool``, where a return is the wall), their
+        resolution (m) and padding (cells): :attr:`core.movers.MotionMap.walls`.
     robot_radius : float
         The robot's radius (m); the lane is ``robot_radius + lane`` to either side of its
         line and starts ``robot_radius / 2`` ahead of its centre.
@@ -124,7 +124,7 @@ class OncomingWatch:
         away or is new in the lane.
     """
 
-    def __init__(self, walls: tuple[np.ndarray, float, int, float], robot_radius: float,
+    def __init__(self, walls: tuple[np.ndarray, float, int], robot_radius: float,
                  lane: float, reach: float, still: float = 0.08,
                  max_closing: float = 2.5) -> None:
         self._walls = walls
@@ -146,11 +146,11 @@ class OncomingWatch:
         map frame) and simulated ``time`` (s)."""
         r = np.ascontiguousarray(ranges, dtype=np.float64)
         c, s = math.cos(pose.theta), math.sin(pose.theta)
-        dist, res, pad, gate = self._walls
+        near, res, pad = self._walls
         # this scan's points go where the scan before's were not: swap the buffers after
         count, best, fx = scan_front(r, _COS, _SIN, pose.x, pose.y, c, s,
-                                     0.5 * self.robot_radius, self.lane, self.reach, dist, res,
-                                     pad, gate, self._wx, self._wy)
+                                     0.5 * self.robot_radius, self.lane, self.reach, near, res,
+                                     pad, self._wx, self._wy)
         ahead = (float(self._wx[best]), float(self._wy[best])) if best >= 0 else None
         self.gap = fx - self.robot_radius if best >= 0 else math.inf
         self.closing = 0.0

@@ -24,7 +24,7 @@ from robias_console.paths import default_map_dir
 from robias_console.session import Session
 
 DATA = Path(__file__).parent / "data" / "oncoming"
-NO_WALLS = (np.full((300, 300), np.inf), 0.1, 2, 0.2)
+NO_WALLS = (np.zeros((300, 300), dtype=bool), 0.1, 2)
 
 
 def _disc_scan(pose: Pose, centre: tuple[float, float], radius: float) -> np.ndarray:
@@ -69,9 +69,9 @@ def test_someone_stepping_into_the_lane_from_the_side_is_not_taken_for_one_walki
 
 
 def test_a_return_within_the_gate_of_a_map_wall_is_the_wall():
-    dist = np.full((300, 300), np.inf)
-    dist[40:48, 45:56] = 0.0                    # a wall 0.8 m thick across the lane at x = 3.8 m
-    watch = _watch((dist, 0.1, 2, 0.2))
+    near = np.zeros((300, 300), dtype=bool)
+    near[40:48, 45:56] = True                   # a wall 0.8 m thick across the lane at x = 3.8 m
+    watch = _watch((near, 0.1, 2))
     pose = Pose(1.0, 5.0, 0.0)
     watch.update(_disc_scan(pose, (4.25, 5.0), 0.3), pose, 0.0)   # a pillar in the wall
     assert watch.gap == math.inf
