@@ -123,6 +123,18 @@ class MotionMap:
         self._sin = np.empty(LASER_ANGLES.shape)
         self._came = np.empty(LASER_ANGLES.shape, dtype=np.int64)
 
+    @property
+    def lattice(self) -> tuple[np.ndarray, int, float]:
+        """When something last came into each cell (``moved_at``, s), with the lattice's
+        padding (cells) and resolution (m): what :func:`core.contacts.came_near` reads."""
+        return self._moved, self._pad, self._res
+
+    @property
+    def walls(self) -> tuple[np.ndarray, float, int]:
+        """The cells (this map's lattice, ``bool``) within the map gate of a wall, where a
+        return is the wall, with the lattice's resolution (m) and padding (cells)."""
+        return self._wall_near, self._res, self._pad
+
     def shifted(self) -> None:
         """The pose estimate jumped: what was seen free or occupied was placed with the old
         estimate and must not make what is seen next look as if it came. The mover cells stay
@@ -209,8 +221,6 @@ class MotionMap:
         return bool(mk.any_within(self._recent, self._moved_flat, self._free_flat, float(time),
                                   float(self.config.memory_s), self._pad, self._res,
                                   self._shape[1], float(x), float(y), float(radius)))
-
-    lattice = property(lambda self: (self._moved, self._pad, self._res))  # core.contacts reads
 
 
 def _cells_of(xy: np.ndarray) -> np.ndarray:
