@@ -57,6 +57,8 @@ class NavConfig:
     # passers-by (core/movers.py): what came where the laser saw nothing a moment before
     passerby_wait_s: float = 20.0        # wait for them this long per leg before rules a, c, d
     passerby_clear_s: float = 1.0        # ... until the way has been clear this long
+    passerby_patience_s: float = 120.0   # stand for people crossing the way this long in all per
+                                         # leg between two points (s), then rule c
     # an occupied door point (core/displacement.py) is aimed past on its door's axis ...
     displace_max_m: float = 1.2          # ... at most this far (m) from the declared point ...
     displace_door_min_m: float = 0.6     # ... and this far (m) from the door centre (the reach

@@ -101,6 +101,7 @@ class Navigator:
         self._backoff_v = 0.0
         self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
         self._waited = 0.0                 # seconds waited for passers-by on this leg
+        self._in_way = 0.0                 # seconds stood for someone in the way on this leg
         self._clear_since: float | None = None
         self._wait_limit = 0.0             # the running wait's bound (s)
         self._displaced: tuple[int, float, float] | None = None  # point aimed past, where
@@ -225,7 +226,7 @@ class Navigator:
             self.target = station
             self._work = self.graph
             self.follower.bumps = 0
-            self._waited = 0.0
+            self._waited = self._in_way = 0.0
             self._event("goto", f"GoTo({station})", station=station)
             if frame.missing:
                 self._event("sensor", f"the {frame.missing} is missing: cannot start")
@@ -240,7 +241,7 @@ class Navigator:
                 self._event("resume", "Resume(true): continuing")
                 self._work = self.graph
                 self.follower.bumps = 0
-                self._waited = 0.0
+                self._waited = self._in_way = 0.0
                 self._plan()
             else:
                 self._event("resume", "Resume(false): the tour ends here")
@@ -440,6 +441,11 @@ class Navigator:
             return self._alternative(verdict.situation, verdict.distance_to_target)
         command = self._passerby_guard(verdict.command)
         if command.v == 0.0 and verdict.command.v > 0.0:
+            if self._in_way >= self.config.passerby_patience_s:
+                self._event("blocked", f"people keep crossing my way: stood {self._in_way:.0f} s "
+                            f"for them on the way to {goal.number}",
+                            waited_s=round(self._in_way, 1))
+                return self._alternative(Situation.WAY_BLOCKED)
             return self._enter_waiting(None, "someone is crossing my way")
         return command
 
@@ -549,6 +555,8 @@ class Navigator:
             if situation is not None:
                 self._waited += waited
                 f.reset_leg(self._time)
+            else:
+                self._in_way += waited
             self._set(NavState.FOLLOWING)
             return STOP
         if situation is Situation.POINT_OCCUPIED and f.final and self._wait_limit < \
@@ -562,6 +570,7 @@ class Navigator:
         self._event("waited", f"still in the way after {waited:.1f} s: it stays",
                     waited_s=round(waited, 1))
         if situation is None:
+            self._in_way += waited
             self._set(NavState.FOLLOWING)
             return STOP
         self._waited += waited
@@ -643,7 +652,7 @@ class Navigator:
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
-        self._waited = 0.0  # a new leg: its own wait for passers-by
+        self._waited = self._in_way = 0.0  # a new leg: its own wait for passers-by
         self._displaced, self._displacements = None, 0
         goal = self.waypoints.points[goal.number]  # a displaced point localizes as declared
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)

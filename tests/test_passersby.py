@@ -255,3 +255,12 @@ def test_a_fraction_of_people_who_give_way_draws_each_person():
 def test_a_bad_yields_in_a_campaign_names_the_key(value):
     with pytest.raises(SpecError, match=r"`family\[0\]\.people\.yields`.*fraction 0\.\.1"):
         _people_family(f"yields = {value}\n")
+
+
+def test_people_who_keep_crossing_the_way_end_the_leg_way_blocked_after_the_patience():
+    session = Session(MAP, DATA / "crossing_forever.toml")
+    result = run_leg(session, 4, max_time_s=900.0)
+    stood = [e["text"] for e in result.events if e["kind"] == "blocked"]
+    assert result.reason == Reason.WAY_BLOCKED.value, result.events[-5:]
+    assert any(t.startswith("people keep crossing my way: stood 1") for t in stood)
+    assert result.forward_contacts == 0
