@@ -214,8 +214,10 @@ def backoff_clear(window: Window, est: Pose, v: float, distance: float, radius: 
     side: no cell centre within ``radius`` of the segment the robot's centre sweeps, ahead of
     the centre in the direction of travel. A contact on one side is no reason to drive blind
     into what the grid holds on the other (a door jamb, a wall). Cells within ``radius`` of
-    the centre already are left out: they are what the robot touches (the contact's own mark,
-    :func:`core.contacts.contact_marks`, whose cells can round to just behind the centre).
+    the centre and less than a cell ahead of it are left out: they are what the robot touches
+    (the contact's own mark, :func:`core.contacts.contact_marks`, whose cells can round to just
+    behind the centre); a cell within ``radius`` farther ahead is a wall the robot's front is
+    against, and moving away towards it would drive into it.
 
     >>> from core.localgrid import Window
     >>> occ = np.zeros((40, 40), bool); occ[25, 18:22] = True     # a wall 0.5 m ahead (+x)
@@ -225,6 +227,8 @@ def backoff_clear(window: Window, est: Pose, v: float, distance: float, radius: 
     (True, False)
     >>> backoff_clear(win, here, -0.15, 0.3, 0.27)                 # backwards: free
     True
+    >>> backoff_clear(win, Pose(2.3, 2.0, 0.0), 0.15, 0.18, 0.27)   # its front against it
+    False
     """
     ii, jj = np.nonzero(window.occ)
     if ii.size == 0 or v == 0.0:
@@ -235,7 +239,8 @@ def backoff_clear(window: Window, est: Pose, v: float, distance: float, radius: 
     w = -dx * math.sin(est.theta) + dy * math.cos(est.theta)
     along = np.clip(u, 0.0, distance)
     r2 = radius * radius
-    hit = (u > 0.0) & ((u - along) ** 2 + w ** 2 < r2) & (u * u + w * w >= r2)
+    hit = (u > 0.0) & ((u - along) ** 2 + w ** 2 < r2) & \
+        ((u * u + w * w >= r2) | (u >= window.resolution))
     return not bool(hit.any())
 
 
