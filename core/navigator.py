@@ -32,13 +32,13 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.displacement import displaced_point, past_door
+from core.displacement import Aim, displaced_point, in_view, past_door, vantage_point
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
 from core.following import Follower, Leg, backoff_clear, point_at
-from core.frames import STOP, SensorFrame, VelocityCommand
+from core.frames import STOP, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
 from core.interpoints import Door, Orientation, Point, Waypoints
@@ -98,7 +98,8 @@ class Navigator:
         self._waited = 0.0                 # seconds waited for passers-by on this leg
         self._clear_since: float | None = None
         self._wait_limit = 0.0             # the running wait's bound (s)
-        self._displaced: tuple[int, float, float] | None = None  # point aimed past, where
+        self._displaced: Aim | None = None  # an occupied door point aimed past, and where
+        self._scan: LaserScan | None = None  # the last laser scan (a displacement looks at it)
         self._displacements = 0            # displacements on this leg
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
@@ -167,6 +168,7 @@ class Navigator:
         if frame.laser is not None and frame.laser_ok:
             self.movers.update(frame.laser.ranges, self.est.at(frame.laser.pose),
                                frame.laser.stamp)
+            self._scan = frame.laser
         command = STOP
         if self.state in _WAITING:
             pass
@@ -370,14 +372,27 @@ class Navigator:
                 return self._alternative(Situation.WAY_BLOCKED)
             self._set(NavState.BACKING_OFF)
             return self._backoff_command()
+        if self._looked(frame):
+            return self._door_point_occupied(waited_out=True, looked=True)
         goal = self._goal()
         verdict = f.step(self.estimate, goal, self.grid, self.gradient, self._time)
         if verdict.leg is Leg.APPROACH:
             self._enter_correcting()
             return STOP
         if verdict.leg is Leg.REACHED:
+            aim = self._displaced
+            if aim is not None and aim.vantage is not None and aim.point == goal.number:
+                self._displaced = replace(aim, vantage=None)  # looked from there: go on to it
+                f.reset_leg(self._time)
+                return STOP
             return self._reached_intermediate(goal)
         if verdict.situation is not None:
+            aim = self._displaced
+            if verdict.situation is Situation.POINT_OCCUPIED and aim is not None and \
+                    aim.vantage is not None and aim.point == goal.number:
+                self._displaced = replace(aim, vantage=None)  # no room to look from there
+                f.reset_leg(self._time)
+                return STOP
             if verdict.situation is Situation.POINT_OCCUPIED and self._goal_door() is not None:
                 return self._door_point_occupied(waited_out=False)
             if self._passerby_in(verdict.situation, goal):
@@ -524,45 +539,64 @@ class Navigator:
                  if self._is_door_edge(a, b)]
         return doors[0] if len(doors) == 1 else None
 
-    def _door_point_occupied(self, waited_out: bool) -> VelocityCommand:
+    def _door_point_occupied(self, waited_out: bool, looked: bool = False) -> VelocityCommand:
         """The next point, a door point, is occupied: aim at the nearest position on its
         door's axis that keeps its purpose (:func:`core.displacement.displaced_point`) -- at
         once when nothing near the point came moving (it has stood there since it was first
         seen), after the wait for passers-by otherwise (``waited_out``: that wait is over).
         Without such a position the way to the door is blocked: wait ``door_wait_s`` in all
         on this leg (someone in front of a door steps aside), then rule a -- unless the robot
-        has come through the door to the point already: then it is skipped (rule b.2)."""
+        has come through the door to the point already: then it is skipped (rule b.2).
+        When the only positions lie out of sight (beyond the box on the point) the robot goes
+        to look: to a vantage point beside it, then towards the nearest of them
+        (``looking`` event); once it and its way to the door are in view (``looked``) it is
+        judged again, on what the laser sees."""
         cfg, est, f = self.config, self.estimate, self.follower
         point = self.waypoints.points[f.next_point]
+        door = self._goal_door()
         found = None
-        if self._displacements < cfg.displace_tries:
+        if self._displacements < cfg.displace_tries or looked:
             win = self.grid.window((est.x, est.y), self._time)
-            found = displaced_point(win, self.gradient.cost(win), (est.x, est.y),
-                                    (point.x, point.y), self._goal_door(),
+            cost, scan = self.gradient.cost(win), self._scan_in_map()
+            found = displaced_point(win, cost, (est.x, est.y), (point.x, point.y), door,
                                     clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
-                                    door_min=cfg.displace_door_min_m)
+                                    door_min=cfg.displace_door_min_m, unseen=True, scan=scan)
         xy = self.movers.movers(self._time)   # a beam grazing a box marks a cell or two
         came = np.count_nonzero(np.hypot(xy[:, 0] - point.x, xy[:, 1] - point.y) <=
                                 cfg.clearance_radius + cfg.passerby_near) >= cfg.mover_cells
         goal = self._goal()
         distance = math.hypot(goal.x - est.x, goal.y - est.y)
         if found is not None and (waited_out or not came or self._wait_left() <= 0.0):
-            self._displaced = (point.number, found.x, found.y)
+            vantage = None if found.seen else vantage_point(
+                win, cost, (est.x, est.y), (found.x, found.y), door,
+                clearance=cfg.clearance_radius, scan=scan)
+            self._displaced = Aim(point.number, found.x, found.y, found.seen, vantage)
             self._displacements += 1
             what = "something that stays" if waited_out else \
                 "something standing there since it was first seen"
             where = "nearer the door" if found.toward_door else "farther from the door"
-            self._event("displaced", f"point {point.number} is occupied by {what}: aiming "
-                        f"{found.shift:.2f} m {where} on its axis, at ({found.x:.2f}, "
-                        f"{found.y:.2f})", point=point.number, x=round(found.x, 3),
-                        y=round(found.y, 3), shift_m=round(found.shift, 3),
-                        toward_door=found.toward_door)
+            data = dict(point=point.number, x=round(found.x, 3), y=round(found.y, 3),
+                        shift_m=round(found.shift, 3), toward_door=found.toward_door)
+            if not found.seen:      # beyond what hides it: go and look (core/displacement.py)
+                frm = "" if vantage is None else \
+                    f"from ({vantage[0]:.2f}, {vantage[1]:.2f}) "
+                self._event("looking", f"point {point.number} is occupied by {what} and its "
+                            f"door's axis beyond it is out of sight: going to look {frm}at "
+                            f"({found.x:.2f}, {found.y:.2f}), {found.shift:.2f} m {where}, "
+                            "where the map is free", **data,
+                            vantage=None if vantage is None else [round(v, 3) for v in vantage])
+            else:
+                self._event("displaced", f"point {point.number} is occupied by {what}: aiming "
+                            f"{found.shift:.2f} m {where} on its axis, at ({found.x:.2f}, "
+                            f"{found.y:.2f}){', now in sight' if looked else ''}", **data)
             f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
         seq, i = f.sequence, f.index
-        door = self._goal_door()
+        if looked and found is None:
+            self._event("looked", f"the axis of point {point.number}'s door is in view: no "
+                        "free position on it", point=point.number)
         if found is None and self._is_door_edge(seq[i - 1], seq[i]) and \
                 past_door((est.x, est.y), (point.x, point.y), door, _THROUGH):
             self._event("occupied", f"point {point.number} is occupied (I am through its door)")
@@ -576,6 +610,27 @@ class Navigator:
                                        f"point {point.number} is occupied", distance)
         self._event("occupied", f"point {point.number} is occupied")
         return self._alternative(Situation.POINT_OCCUPIED, distance)
+
+    def _looked(self, frame: SensorFrame) -> bool:
+        """Whether a provisional displaced position (out of sight when it was chosen) and
+        its way along the axis to the door are in view now: in sight in the grid and seen
+        free by this cycle's scan (:func:`core.displacement.in_view`); then it is judged
+        again. Only while such a position is aimed at, and not in the cycle a fix emptied
+        the grid of what was seen."""
+        aim, fix = self._displaced, self.est.fix
+        if aim is None or aim.seen or frame.laser is None or not frame.laser_ok or \
+                aim.point != self.follower.next_point or self._goal_door() is None:
+            return False
+        if fix is not None and fix.cycle == self._cycle and fix.correction_m > 0.03:
+            return False
+        ranges, pose = self._scan_in_map()
+        return in_view(self.grid.window((pose.x, pose.y), self._time), (pose.x, pose.y),
+                       (aim.x, aim.y), self._goal_door(), (ranges, pose))
+
+    def _scan_in_map(self) -> tuple[np.ndarray, Pose] | None:
+        """The last laser scan's ranges and the pose it was taken at, in the map frame."""
+        scan = self._scan
+        return None if scan is None else (scan.ranges, self.est.at(scan.pose))
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
@@ -802,7 +857,9 @@ class Navigator:
         """The next point, where it is aimed at: displaced when something stays on it."""
         point = self.waypoints.points[self.follower.next_point]
         d = self._displaced
-        return point if d is None or d[0] != point.number else replace(point, x=d[1], y=d[2])
+        if d is None or d.point != point.number:
+            return point
+        return replace(point, x=d.goal[0], y=d.goal[1])
 
     def _is_door_edge(self, a: int, b: int) -> bool:
         return self._work.has_edge(a, b) and self._work.edges[a, b].get("door") is not None
