@@ -68,6 +68,8 @@ __all__ = ["Aim", "Displacement", "axis_positions", "beams_reach", "displaced_po
            "in_view", "past_door", "square_distance", "vantage_point"]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
+_RING = np.column_stack((np.cos(np.arange(12) * np.pi / 6), np.sin(np.arange(12) * np.pi / 6)))
+"""Unit directions every 30 deg: the clearance circle of a vantage point, sampled."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,6 +113,9 @@ class Aim:
     vantage : tuple of float or None
         Where the robot goes first to look at a provisional position (:func:`vantage_point`),
         None once there (or when there was none): then it aims at the position itself.
+    since : float
+        When it was chosen (s, simulated): a provisional position not seen within a bounded
+        time is given up.
 
     >>> Aim(43, 16.2, 7.5, False, (16.9, 7.2)).goal, Aim(43, 16.2, 7.5, True).goal
     ((16.9, 7.2), (16.2, 7.5))
@@ -121,6 +126,7 @@ class Aim:
     y: float
     seen: bool
     vantage: tuple[float, float] | None = None
+    since: float = 0.0
 
     @property
     def goal(self) -> tuple[float, float]:
@@ -416,10 +422,10 @@ def vantage_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, float
 
     Candidates, every other cell: a finite intrinsic cost (the robot does not touch
     anything there), its clearance circle free (every occupied cell farther than
-    ``clearance``, m, to its square: the navigator checks a goal's circle as it comes),
-    joined to the robot's cell (8-connected), in sight of the robot (not
-    behind the seen face of the box, where the grid is empty only because no beam reached
-    it), within ``reach`` (m) of
+    ``clearance``, m, to its square: the navigator checks a goal's circle as it comes) and
+    wholly in sight of the robot (its centre and 12 points of its rim: not in the shadow of
+    the box's seen face, where the grid is empty only because no beam reached it and where
+    the rest of the box is), joined to the robot's cell (8-connected), within ``reach`` (m) of
     ``xy`` (the laser then sees it well) and not nearer than one cell to it, on ``xy``'s side
     of the door at least ``side_margin`` (m) off the door line. Vectorised over candidates
     and sight lines; run only when a provisional position is chosen.
@@ -459,10 +465,15 @@ def vantage_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, float
     here = np.column_stack((cx, cy))
     roomy = square_distance(window.occ, window, here) > clearance
     cx, cy, d, here = cx[roomy], cy[roomy], d[roomy], here[roomy]
-    known = _lines_clear(window, np.broadcast_to(np.asarray(robot_xy, dtype=float), here.shape),
-                         here)
+    # the whole clearance circle in sight: what is unseen of the box lies in its seen face's
+    # shadow, and a circle out of the shadow keeps clear of it
+    ring = here[:, None, :] + clearance * _RING[None, :, :]
+    ring = np.concatenate((here[:, None, :], ring), axis=1).reshape(-1, 2)
+    known = _lines_clear(window, np.broadcast_to(np.asarray(robot_xy, dtype=float), ring.shape),
+                         ring)
     if scan is not None:
-        known &= beams_reach(scan[0], scan[1], here)
+        known &= beams_reach(scan[0], scan[1], ring)
+    known = known.reshape(here.shape[0], -1).all(axis=1)
     cx, cy, d = cx[known], cy[known], d[known]
     if cx.size == 0:
         return None

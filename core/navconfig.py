@@ -63,6 +63,8 @@ class NavConfig:
                                          # circle: the robot is through the door when it is in it)
     displace_tries: int = 3              # displacements per leg at most; at once unless ...
     mover_cells: int = 3                 # ... this many mover cells near the point (someone came)
+    displace_look_s: float = 30.0        # a position on the axis out of sight (beyond the box on
+                                         # the point): go and look, give it up after this (s)
     door_wait_s: float = 60.0            # what blocks the way to a door (no such position): wait
                                          # this long per leg for it (s), then rule a
     passerby_near: float = 0.6           # a passer-by this close (m) to the robot or to the

@@ -372,8 +372,9 @@ class Navigator:
                 return self._alternative(Situation.WAY_BLOCKED)
             self._set(NavState.BACKING_OFF)
             return self._backoff_command()
-        if self._looked(frame):
-            return self._door_point_occupied(waited_out=True, looked=True)
+        looked = self._looked(frame)
+        if looked:
+            return self._door_point_occupied(waited_out=True, looked=looked)
         goal = self._goal()
         verdict = f.step(self.estimate, goal, self.grid, self.gradient, self._time)
         if verdict.leg is Leg.APPROACH:
@@ -539,7 +540,7 @@ class Navigator:
                  if self._is_door_edge(a, b)]
         return doors[0] if len(doors) == 1 else None
 
-    def _door_point_occupied(self, waited_out: bool, looked: bool = False) -> VelocityCommand:
+    def _door_point_occupied(self, waited_out: bool, looked: str = "") -> VelocityCommand:
         """The next point, a door point, is occupied: aim at the nearest position on its
         door's axis that keeps its purpose (:func:`core.displacement.displaced_point`) -- at
         once when nothing near the point came moving (it has stood there since it was first
@@ -549,19 +550,23 @@ class Navigator:
         has come through the door to the point already: then it is skipped (rule b.2).
         When the only positions lie out of sight (beyond the box on the point) the robot goes
         to look: to a vantage point beside it, then towards the nearest of them
-        (``looking`` event); once it and its way to the door are in view (``looked``) it is
-        judged again, on what the laser sees."""
+        (``looking`` event); once it and its way to the door are in view (``looked`` "view")
+        it is judged again, on what the laser sees; not in view within ``displace_look_s``
+        (``looked`` "late"), there is none."""
         cfg, est, f = self.config, self.estimate, self.follower
         point = self.waypoints.points[f.next_point]
         door = self._goal_door()
         found = None
-        if self._displacements < cfg.displace_tries or looked:
+        if looked != "late" and (self._displacements < cfg.displace_tries or looked):
             win = self.grid.window((est.x, est.y), self._time)
             cost, scan = self.gradient.cost(win), self._scan_in_map()
             found = displaced_point(win, cost, (est.x, est.y), (point.x, point.y), door,
                                     clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
                                     door_min=cfg.displace_door_min_m, unseen=True, scan=scan)
+            if found is not None and not found.seen and \
+                    self._displacements >= cfg.displace_tries:
+                found = None    # judged in view beyond the tries: no new look
         xy = self.movers.movers(self._time)   # a beam grazing a box marks a cell or two
         came = np.count_nonzero(np.hypot(xy[:, 0] - point.x, xy[:, 1] - point.y) <=
                                 cfg.clearance_radius + cfg.passerby_near) >= cfg.mover_cells
@@ -571,7 +576,8 @@ class Navigator:
             vantage = None if found.seen else vantage_point(
                 win, cost, (est.x, est.y), (found.x, found.y), door,
                 clearance=cfg.clearance_radius, scan=scan)
-            self._displaced = Aim(point.number, found.x, found.y, found.seen, vantage)
+            self._displaced = Aim(point.number, found.x, found.y, found.seen, vantage,
+                                  self._time)
             self._displacements += 1
             what = "something that stays" if waited_out else \
                 "something standing there since it was first seen"
@@ -596,7 +602,9 @@ class Navigator:
         seq, i = f.sequence, f.index
         if looked and found is None:
             self._event("looked", f"the axis of point {point.number}'s door is in view: no "
-                        "free position on it", point=point.number)
+                        "free position on it" if looked == "view" else "I could not see the "
+                        f"axis of point {point.number}'s door within {cfg.displace_look_s:.0f} "
+                        "s: no free position known on it", point=point.number)
         if found is None and self._is_door_edge(seq[i - 1], seq[i]) and \
                 past_door((est.x, est.y), (point.x, point.y), door, _THROUGH):
             self._event("occupied", f"point {point.number} is occupied (I am through its door)")
@@ -611,21 +619,25 @@ class Navigator:
         self._event("occupied", f"point {point.number} is occupied")
         return self._alternative(Situation.POINT_OCCUPIED, distance)
 
-    def _looked(self, frame: SensorFrame) -> bool:
-        """Whether a provisional displaced position (out of sight when it was chosen) and
-        its way along the axis to the door are in view now: in sight in the grid and seen
-        free by this cycle's scan (:func:`core.displacement.in_view`); then it is judged
-        again. Only while such a position is aimed at, and not in the cycle a fix emptied
-        the grid of what was seen."""
+    def _looked(self, frame: SensorFrame) -> str:
+        """While a provisional displaced position (out of sight when it was chosen) is aimed
+        at: "view" when it and its way along the axis to the door are in view now (in sight
+        in the grid and seen free by this cycle's scan, :func:`core.displacement.in_view`;
+        not in the cycle a fix emptied the grid of what was seen), "late" when that has not
+        happened within ``displace_look_s``; else ""."""
         aim, fix = self._displaced, self.est.fix
-        if aim is None or aim.seen or frame.laser is None or not frame.laser_ok or \
-                aim.point != self.follower.next_point or self._goal_door() is None:
-            return False
-        if fix is not None and fix.cycle == self._cycle and fix.correction_m > 0.03:
-            return False
+        if aim is None or aim.seen or aim.point != self.follower.next_point or \
+                self._goal_door() is None:
+            return ""
+        if self._time - aim.since > self.config.displace_look_s:
+            return "late"
+        if frame.laser is None or not frame.laser_ok or \
+                (fix is not None and fix.cycle == self._cycle and fix.correction_m > 0.03):
+            return ""
         ranges, pose = self._scan_in_map()
-        return in_view(self.grid.window((pose.x, pose.y), self._time), (pose.x, pose.y),
+        seen = in_view(self.grid.window((pose.x, pose.y), self._time), (pose.x, pose.y),
                        (aim.x, aim.y), self._goal_door(), (ranges, pose))
+        return "view" if seen else ""
 
     def _scan_in_map(self) -> tuple[np.ndarray, Pose] | None:
         """The last laser scan's ranges and the pose it was taken at, in the map frame."""
