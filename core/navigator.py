@@ -96,6 +96,7 @@ class Navigator:
         self._backoff_v = 0.0
         self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
         self._waited = 0.0                 # seconds waited for passers-by on this leg
+        self._door_waited = False          # ... and whether for a blocked doorway (once a leg)
         self._clear_since: float | None = None
         self._wait_limit = 0.0             # the running wait's bound (s)
         self._displaced: Aim | None = None  # an occupied door point aimed past, and where
@@ -219,7 +220,7 @@ class Navigator:
             self.target = station
             self._work = self.graph
             self.follower.bumps = 0
-            self._waited = 0.0
+            self._waited, self._door_waited = 0.0, False
             self._event("goto", f"GoTo({station})", station=station)
             if frame.missing:
                 self._event("sensor", f"the {frame.missing} is missing: cannot start")
@@ -234,7 +235,7 @@ class Navigator:
                 self._event("resume", "Resume(true): continuing")
                 self._work = self.graph
                 self.follower.bumps = 0
-                self._waited = 0.0
+                self._waited, self._door_waited = 0.0, False
                 self._plan()
             else:
                 self._event("resume", "Resume(false): the tour ends here")
@@ -399,6 +400,12 @@ class Navigator:
             if self._passerby_in(verdict.situation, goal):
                 return self._enter_waiting(verdict.situation, verdict.event[1],
                                            verdict.distance_to_target)
+            if verdict.leg is Leg.NO_PATH and self._door_way_blocked():
+                self._door_waited = True
+                return self._enter_waiting(verdict.situation, f"{verdict.event[1]} through the "
+                                           f"door between {f.last_point} and {goal.number}",
+                                           verdict.distance_to_target,
+                                           limit=self.config.door_wait_s)
             self._event(*verdict.event)
             return self._alternative(verdict.situation, verdict.distance_to_target)
         command = self._passerby_guard(verdict.command)
@@ -619,6 +626,17 @@ class Navigator:
         self._event("occupied", f"point {point.number} is occupied")
         return self._alternative(Situation.POINT_OCCUPIED, distance)
 
+    def _door_way_blocked(self) -> bool:
+        """Whether to wait, no free path being left on a door's own leg (between its two
+        points): once a leg, with wait left of ``door_wait_s`` on it. What stands in a doorway
+        or just before it is most often someone, who steps aside (as for an occupied door
+        point without a displaced position), and rule c would cut the door."""
+        f = self.follower
+        seq, i = f.sequence, f.index
+        return not self._door_waited and 0 < i < len(seq) and \
+            self._is_door_edge(seq[i - 1], seq[i]) and \
+            self._wait_left(self.config.door_wait_s) > 0.0
+
     def _looked(self, frame: SensorFrame) -> str:
         """While a provisional displaced position (out of sight when it was chosen) is aimed
         at: "view" when it and its way along the axis to the door are in view now (in sight
@@ -646,7 +664,7 @@ class Navigator:
 
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
-        self._waited = 0.0  # a new leg: its own wait for passers-by
+        self._waited, self._door_waited = 0.0, False  # a new leg: its own waits
         self._displaced, self._displacements = None, 0
         goal = self.waypoints.points[goal.number]  # a displaced point localizes as declared
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)
