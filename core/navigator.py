@@ -607,6 +607,8 @@ class Navigator:
             self._set(NavState.FOLLOWING)
             return STOP
         seq, i = f.sequence, f.index
+        if found is None:
+            self._displaced = None  # what was aimed at is taken too: wait for the point itself
         if looked and found is None:
             self._event("looked", f"the axis of point {point.number}'s door is in view: no "
                         "free position on it" if looked == "view" else "I could not see the "
