@@ -96,7 +96,8 @@ def test_a_descent_through_tied_cells_takes_scipys_predecessors():
     assert np.array_equal(wave.resolved_predecessors()[way], their_pred[way])
 
 
-def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit():
+@pytest.mark.parametrize("n", [60, 61, 62])      # rows compared in words, cell by cell
+def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit(n):
     """Windows cut from a floor as a robot moves (shifts of a cell or two) while a few cells
     change: the incremental cost equals the transform of the whole window."""
     rng = np.random.default_rng(4)
@@ -104,7 +105,6 @@ def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit
     floor[70, 10:120] = True
     floor[20:90, 50] = True
     cfg = GradientConfig()
-    n = 60
     i0, j0 = 30, 30
     occ = floor[i0:i0 + n, j0:j0 + n].copy()
     cost = intrinsic_cost(occ, RES, cfg)
@@ -114,6 +114,8 @@ def test_a_cost_updated_from_the_last_window_is_the_whole_transforms_bit_for_bit
         i0, j0 = i0 + di, j0 + dj
         for _ in range(int(rng.integers(0, 4))):          # someone walks, a reading flickers
             floor[rng.integers(0, 140), rng.integers(0, 140)] ^= True
+        for _ in range(int(rng.integers(0, 2))):          # and one near the window's edge
+            floor[i0 + rng.choice([0, 1, n - 1]), j0 + rng.integers(0, n)] ^= True
         now = floor[i0:i0 + n, j0:j0 + n].copy()
         new = updated_cost(occ, cost, (di, dj), now, RES, cfg)
         whole = intrinsic_cost(now, RES, cfg)
@@ -170,3 +172,31 @@ def test_a_lazy_wavefront_holds_the_whole_ones_values_where_it_has_scanned():
         assert np.array_equal(lazy.resolved_predecessors()[way], whole.resolved_predecessors()[way])
         assert lazy.ties == whole.ties
     assert partial > 20
+
+
+def test_the_range_of_half_costs_is_the_one_a_loop_over_the_doubles_finds():
+    """wave_start's bucket width and count come from the least and the greatest finite
+    half cost, found on the costs' bits: as the plain loop over the doubles finds them, for
+    costs with infinities, without a finite one, and with a sign bit set (-0.0, negative)."""
+    from core.fieldkernels import _half_range
+
+    def plain(cost):
+        hmin, hmax = np.inf, 0.0
+        for c in cost.ravel():
+            h = 0.5 + 0.5 * c
+            hmin = h if h < hmin else hmin
+            hmax = h if hmax < h < np.inf else hmax
+        return hmin, hmax
+
+    rng = np.random.default_rng(15)
+    for case in range(600):
+        cost = rng.uniform(0.0, 5.0, (7, 9))
+        if case % 5 == 1:
+            cost[rng.random(cost.shape) < 0.5] = np.inf
+        elif case % 5 == 2:
+            cost[:] = np.inf
+        elif case % 5 == 3:
+            cost[0, 0] = -0.0
+        elif case % 5 == 4:
+            cost[1, 1] = -2.0
+        assert _half_range(cost) == plain(cost)
