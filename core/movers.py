@@ -46,7 +46,7 @@ import numpy as np
 from core import moverkernels as mk
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
-from core.wavefront import obstacle_distance
+from core.localgrid import lattice_walls, near_walls
 from core.world import World
 
 _EMPTY = np.zeros((0, 2))
@@ -105,19 +105,8 @@ class MotionMap:
         shape = (int(math.ceil(world.width / res)) + 2 * self._pad + 1,
                  int(math.ceil(world.height / res)) + 2 * self._pad + 1)
         self._shape = shape
-        walls = np.zeros(shape, dtype=bool)
-        segs = np.asarray(world.segments, dtype=float).reshape(-1, 4)
-        if len(segs):
-            a, b = segs[:, :2], segs[:, 2:]
-            k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
-            seg = np.repeat(np.arange(len(segs)), k)
-            first = np.repeat(np.cumsum(k) - k, k)
-            t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
-            pts = a[seg] + t[:, None] * (b - a)[seg]
-            i, j, ok = self._cells(pts)
-            walls[i[ok], j[ok]] = True
-        # SciPy's Euclidean distance transform, bit for bit (compiled: core.fieldkernels)
-        self._wall_dist = obstacle_distance(walls, res)
+        walls = lattice_walls(world.segments, res, self._pad, shape)
+        self._wall_near = near_walls(walls, res, config.map_gate)   # returns there: the wall
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
@@ -134,12 +123,17 @@ class MotionMap:
         self._sin = np.empty(LASER_ANGLES.shape)
         self._came = np.empty(LASER_ANGLES.shape, dtype=np.int64)
 
-    def _cells(self, xy: np.ndarray):
-        res = self.config.resolution
-        i = np.floor(xy[:, 0] / res + 0.5).astype(np.int64) + self._pad
-        j = np.floor(xy[:, 1] / res + 0.5).astype(np.int64) + self._pad
-        ok = (i >= 0) & (i < self._shape[0]) & (j >= 0) & (j < self._shape[1])
-        return i, j, ok
+    @property
+    def lattice(self) -> tuple[np.ndarray, int, float]:
+        """When something last came into each cell (``moved_at``, s), with the lattice's
+        padding (cells) and resolution (m): what :func:`core.contacts.came_near` reads."""
+        return self._moved, self._pad, self._res
+
+    @property
+    def walls(self) -> tuple[np.ndarray, float, int]:
+        """The cells (this map's lattice, ``bool``) within the map gate of a wall, where a
+        return is the wall, with the lattice's resolution (m) and padding (cells)."""
+        return self._wall_near, self._res, self._pad
 
     def shifted(self) -> None:
         """The pose estimate jumped: what was seen free or occupied was placed with the old
@@ -167,7 +161,7 @@ class MotionMap:
         # 3.5 m) are freed
         came = mk.scan_update(r, self._cos, self._sin, float(ox), float(oy), LASER_MAX_RANGE,
                               _EVERY, self._d, float(cfg.clear_margin), float(cfg.pass_range),
-                              self._res, self._pad, self._wall_dist, float(cfg.map_gate),
+                              self._res, self._pad, self._wall_near,
                               self._free, self._hit, self._moved, float(time),
                               float(time - cfg.free_window_s), float(time - cfg.hit_window_s),
                               self._came)
@@ -227,8 +221,6 @@ class MotionMap:
         return bool(mk.any_within(self._recent, self._moved_flat, self._free_flat, float(time),
                                   float(self.config.memory_s), self._pad, self._res,
                                   self._shape[1], float(x), float(y), float(radius)))
-
-    lattice = property(lambda self: (self._moved, self._pad, self._res))  # core.contacts reads
 
 
 def _cells_of(xy: np.ndarray) -> np.ndarray:

@@ -7,12 +7,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.ndimage import distance_transform_edt
 
 from core import stepkernels as sk
 from core.frames import LASER_ANGLES
 from core.geometry import Pose
 from core.gradient import GradientPlanner
-from core.localgrid import GridConfig, LocalGrid, laser_points
+from core.localgrid import GridConfig, LocalGrid, laser_points, lattice_walls, near_walls
 from core.steering import clearance_at, pull_string
 from core.world import parse_world
 from tests.scanhelpers import cast_scan
@@ -76,8 +79,34 @@ def test_laser_insertion_marks_and_clears_the_cells_the_numpy_code_did():
         ranges[rng.random(ranges.size) < 0.05] = np.nan          # readings that say nothing
         ranges[rng.random(ranges.size) < 0.05] = 0.0
         ranges[rng.random(ranges.size) < 0.05] = np.inf           # no return
+        if k == 25:   # a large pose correction: every sensor obstacle forgotten
+            ours.clear_sensors()
+            theirs.clear_sensors()
         ours.add_laser(ranges, pose, 0.2 * k)
         numpy_add_laser(theirs, ranges, pose, 0.2 * k)
+        assert np.array_equal(ours._seen, theirs._seen)
+        # the kernel forgets only the cells it knows to hold a return
+        assert np.array_equal(ours._seen_live == 1, np.isfinite(ours._seen))
+
+
+def test_a_scan_forgets_returns_close_to_the_laser_as_the_numpy_code_did():
+    # returns a few cells from the laser, at every distance the kernel's free square around
+    # the laser may end at
+    rng = np.random.default_rng(31)
+    cfg = GridConfig()
+    for k in range(60):
+        ours, theirs = LocalGrid(WORLD, cfg), LocalGrid(WORLD, cfg)
+        pose = Pose(float(rng.uniform(1.5, 6.5)), float(rng.uniform(1.0, 5.0)),
+                    float(rng.uniform(-math.pi, math.pi)))
+        near = rng.normal(0.0, 0.15 + 0.05 * (k % 10), (int(rng.integers(1, 6)), 2))
+        for grid in (ours, theirs):
+            i = np.floor((pose.x + near[:, 0]) / cfg.resolution + 0.5).astype(int) + grid._pad
+            j = np.floor((pose.y + near[:, 1]) / cfg.resolution + 0.5).astype(int) + grid._pad
+            grid._seen[i, j] = 0.5
+            grid._seen_live[i, j] = 1
+        ranges = scan(pose)
+        ours.add_laser(ranges, pose, 1.0)
+        numpy_add_laser(theirs, ranges, pose, 1.0)
         assert np.array_equal(ours._seen, theirs._seen)
 
 
@@ -129,6 +158,7 @@ def test_occupied_near_is_the_circle_test_of_the_window_cut_around_the_point():
         grid.add_points(rng.uniform(0.0, 8.0, (5, 2)), t)
         marks = rng.integers(0, grid._sonar.until.shape, (40, 2))
         grid._sonar.until[marks[:, 0], marks[:, 1]] = t + rng.uniform(-0.3, 0.3, 40)
+        grid._sonar.last_until = float(grid._sonar.until.max())   # as SonarLayer.add keeps it
         grid.time = t
         for _ in range(5):
             x, y = float(rng.uniform(-0.5, 8.5)), float(rng.uniform(-0.5, 6.5))
@@ -161,6 +191,7 @@ def test_window_cut_agrees_with_numpy_inside_and_across_the_lattice_border():
         grid.add_laser(scan(pose), pose, t)
         marks = rng.integers(0, grid._sonar.until.shape, (60, 2))
         grid._sonar.until[marks[:, 0], marks[:, 1]] = t + rng.uniform(-0.3, 0.3, 60)
+        grid._sonar.last_until = float(grid._sonar.until.max())   # as SonarLayer.add keeps it
         for _ in range(4):
             x, y = float(rng.uniform(-4.0, 12.0)), float(rng.uniform(-4.0, 10.0))
             win = grid.window((x, y), t)
@@ -176,11 +207,34 @@ def test_window_cut_holds_the_live_sonar_marks_as_sensor_cells():
     i, j = grid._index(4.0), grid._index(3.0)
     grid._sonar.until[i, j] = 1.0             # live until t = 1 s
     grid._sonar.until[i + 1, j] = 0.5         # faded at t = 0.7 s
+    grid._sonar.last_until = 1.0              # the latest written, as SonarLayer.add keeps it
     win = grid.window((4.0, 3.0), 0.7)
     a, b = i - grid._pad - win.cell0[0], j - grid._pad - win.cell0[1]
     assert win.sensor_occ[a, b] and win.occ[a, b] and not win.map_occ[a, b]
     assert not win.sensor_occ[a + 1, b]
     assert int(win.sensor_occ.sum()) == 1
+
+
+def test_window_cut_skips_the_contacts_and_marks_only_once_all_of_them_are_stale():
+    grid = LocalGrid(WORLD, GridConfig(size_m=3.0))
+    rng = np.random.default_rng(21)
+    pose = Pose(4.0, 3.0, 0.3)
+    grid.add_laser(scan(pose), pose, 0.0)
+    grid.add_points(rng.uniform(3.0, 5.0, (30, 2)), 0.0)       # young until t = 1 s
+    grid.add_points(rng.uniform(3.0, 5.0, (30, 2)), 0.6)       # ... until t = 1.6 s
+    sonar = np.full(16, np.inf)
+    sonar[[0, 3, 7, 12]] = [0.6, 0.9, 0.5, 1.1]                # echoes of nothing: marks
+    grid.add_sonar(sonar, pose, 0.6)
+    assert grid._sonar.last_until > 0.6
+    sensed = []
+    for t in (0.3, 0.9, 1.2, 1.59, 1.7, 3.0, 4.5):
+        win = grid.window((pose.x, pose.y), t)
+        i0, j0 = win.cell0[0] + grid._pad, win.cell0[1] + grid._pad
+        map_occ, sensor = numpy_cut(grid, i0, j0, win.shape[0], t)
+        assert np.array_equal(win.sensor_occ, sensor) and np.array_equal(win.occ,
+                                                                          map_occ | sensor)
+        sensed.append(int(sensor.sum()))
+    assert sensed[0] > sensed[-1] and len(set(sensed)) >= 4    # contacts and marks faded
 
 
 def numpy_line_free(cost, a, b, zero):
@@ -275,3 +329,54 @@ def test_line_split_points_are_the_numpy_codes():
         assert _split_index(pts, i, j, alpha, d, sigma, DEFAULT_LINE_PARAMS) == want
         kinds.add(want is None)
     assert kinds == {True, False}
+
+
+def numpy_walls(segments: np.ndarray, res: float, pad: int, shape) -> np.ndarray:
+    """The map raster as LocalGrid built it: samples every quarter cell, their lattice cells."""
+    occ = np.zeros(shape, dtype=bool)
+    segs = np.asarray(segments, dtype=float).reshape(-1, 4)
+    a, b = segs[:, :2], segs[:, 2:]
+    k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
+    seg = np.repeat(np.arange(len(segs)), k)
+    first = np.repeat(np.cumsum(k) - k, k)
+    t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
+    pts = a[seg] + t[:, None] * (b - a)[seg]
+    ix = np.floor(pts[:, 0] / res + 0.5).astype(np.int64) + pad
+    iy = np.floor(pts[:, 1] / res + 0.5).astype(np.int64) + pad
+    ok = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
+    occ[ix[ok], iy[ok]] = True
+    return occ
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(*[st.floats(-1.0, 9.0) for _ in range(4)]), min_size=1, max_size=8),
+       st.sampled_from([0.05, 0.1, 0.25]), st.integers(0, 3))
+def test_map_raster_marks_the_cells_the_numpy_sampling_did(segs, res, pad):
+    segs = np.array(segs)
+    shape = (int(8.0 / res) + 2 * pad, int(6.0 / res) + 2 * pad)   # some samples fall outside
+    assert (lattice_walls(segs, res, pad, shape) == numpy_walls(segs, res, pad, shape)).all()
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.floats(0.0, 0.6), st.integers(0, 2**32 - 1),
+       st.sampled_from([0.05, 0.1, 0.3]), st.one_of(st.floats(-0.1, 0.7), st.integers(0, 20)))
+def test_cells_near_walls_are_those_scipys_distance_transform_puts_within_the_gate(
+        n, m, density, seed, res, gate):
+    if isinstance(gate, int):  # a gate exactly at the distance of cells sqrt(gate) apart
+        gate = math.sqrt(gate) * res
+    occ = np.random.default_rng(seed).random((n, m)) < density
+    want = distance_transform_edt(~occ) * res <= gate if occ.any() else np.zeros((n, m), bool)
+    assert (near_walls(occ, res, gate) == want).all()
+
+
+def test_the_map_gates_of_the_ias_floor_are_those_of_the_whole_distance_transform():
+    from core.movers import MotionMap
+    from robias_console.mapfiles import load_map
+
+    world = load_map(None).world
+    grid, movers = LocalGrid(world), MotionMap(world)
+    dist = distance_transform_edt(~grid._map) * grid.config.resolution
+    assert (grid._map_near == (dist <= grid.config.sonar_map_gate)).all()
+    walls = numpy_walls(world.segments, 0.1, 2, movers._wall_near.shape)
+    wall_dist = distance_transform_edt(~walls) * 0.1
+    assert (movers._wall_near == ~(wall_dist > movers.config.map_gate)).all()
