@@ -33,13 +33,13 @@ import numpy as np
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
 from core.contacts import ContactReader, came_near, contact_marks, someone_near
-from core.displacement import displaced_point, past_door
+from core.displacement import Aim, displaced_point, in_view, past_door, vantage_point
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
 from core.following import Follower, Leg, backoff_clear, point_at
-from core.frames import STOP, SensorFrame, VelocityCommand
+from core.frames import STOP, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
 from core.interpoints import Door, Orientation, Point, Waypoints
@@ -101,10 +101,12 @@ class Navigator:
         self._backoff_v = 0.0
         self._wait_for: tuple[Situation | None, float] = (None, math.inf)  # None: in the way
         self._waited = 0.0                 # seconds waited for passers-by on this leg
+        self._door_waited = False          # ... and whether for a blocked doorway (once a leg)
         self._in_way = 0.0                 # seconds stood for someone in the way on this leg
         self._clear_since: float | None = None
         self._wait_limit = 0.0             # the running wait's bound (s)
-        self._displaced: tuple[int, float, float] | None = None  # point aimed past, where
+        self._displaced: Aim | None = None  # an occupied door point aimed past, and where
+        self._scan: LaserScan | None = None  # the last laser scan (a displacement looks at it)
         self._displacements = 0            # displacements on this leg
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
@@ -175,6 +177,7 @@ class Navigator:
             laser_pose = self.est.at(frame.laser.pose)
             self.movers.update(frame.laser.ranges, laser_pose, frame.laser.stamp)
             self.oncoming.update(frame.laser.ranges, laser_pose, frame.laser.stamp)
+            self._scan = frame.laser
         command = STOP
         if self.state in _WAITING:
             pass
@@ -226,7 +229,7 @@ class Navigator:
             self.target = station
             self._work = self.graph
             self.follower.bumps = 0
-            self._waited = self._in_way = 0.0
+            self._waited, self._door_waited, self._in_way = 0.0, False, 0.0
             self._event("goto", f"GoTo({station})", station=station)
             if frame.missing:
                 self._event("sensor", f"the {frame.missing} is missing: cannot start")
@@ -241,7 +244,7 @@ class Navigator:
                 self._event("resume", "Resume(true): continuing")
                 self._work = self.graph
                 self.follower.bumps = 0
-                self._waited = self._in_way = 0.0
+                self._waited, self._door_waited, self._in_way = 0.0, False, 0.0
                 self._plan()
             else:
                 self._event("resume", "Resume(false): the tour ends here")
@@ -419,14 +422,28 @@ class Navigator:
             return self._door_closed_late()
         if frame.bumped:
             return self._contact(frame)
+        looked = self._looked(frame)
+        if looked:
+            return self._door_point_occupied(waited_out=True, looked=looked)
         goal = self._goal()
         verdict = f.step(self.estimate, goal, self.grid, self.gradient, self._time)
         if verdict.leg is Leg.APPROACH:
             self._enter_correcting()
             return STOP
         if verdict.leg is Leg.REACHED:
+            aim = self._displaced
+            if aim is not None and aim.vantage is not None and aim.point == goal.number:
+                self._displaced = replace(aim, vantage=None)  # looked from there: go on to it
+                f.reset_leg(self._time)
+                return STOP
             return self._reached_intermediate(goal)
         if verdict.situation is not None:
+            aim = self._displaced
+            if verdict.situation is Situation.POINT_OCCUPIED and aim is not None and \
+                    aim.vantage is not None and aim.point == goal.number:
+                self._displaced = replace(aim, vantage=None)  # no room to look from there
+                f.reset_leg(self._time)
+                return STOP
             if verdict.situation is Situation.POINT_OCCUPIED and self._goal_door() is not None:
                 return self._door_point_occupied(waited_out=False)
             if verdict.situation is Situation.POINT_OCCUPIED and self.follower.final and \
@@ -437,6 +454,12 @@ class Navigator:
             if self._passerby_in(verdict.situation, goal):
                 return self._enter_waiting(verdict.situation, verdict.event[1],
                                            verdict.distance_to_target)
+            if verdict.leg is Leg.NO_PATH and self._door_way_blocked():
+                self._door_waited = True
+                return self._enter_waiting(verdict.situation, f"{verdict.event[1]} through the "
+                                           f"door between {f.last_point} and {goal.number}",
+                                           verdict.distance_to_target,
+                                           limit=self.config.door_wait_s)
             self._event(*verdict.event)
             return self._alternative(verdict.situation, verdict.distance_to_target)
         command = self._passerby_guard(verdict.command)
@@ -597,45 +620,73 @@ class Navigator:
                  if self._is_door_edge(a, b)]
         return doors[0] if len(doors) == 1 else None
 
-    def _door_point_occupied(self, waited_out: bool) -> VelocityCommand:
+    def _door_point_occupied(self, waited_out: bool, looked: str = "") -> VelocityCommand:
         """The next point, a door point, is occupied: aim at the nearest position on its
         door's axis that keeps its purpose (:func:`core.displacement.displaced_point`) -- at
         once when nothing near the point came moving (it has stood there since it was first
         seen), after the wait for passers-by otherwise (``waited_out``: that wait is over).
         Without such a position the way to the door is blocked: wait ``door_wait_s`` in all
         on this leg (someone in front of a door steps aside), then rule a -- unless the robot
-        has come through the door to the point already: then it is skipped (rule b.2)."""
+        has come through the door to the point already: then it is skipped (rule b.2).
+        When the only positions lie out of sight (beyond the box on the point) the robot goes
+        to look: to a vantage point beside it, then towards the nearest of them
+        (``looking`` event); once it and its way to the door are in view (``looked`` "view")
+        it is judged again, on what the laser sees; not in view within ``displace_look_s``
+        (``looked`` "late"), there is none."""
         cfg, est, f = self.config, self.estimate, self.follower
         point = self.waypoints.points[f.next_point]
+        door = self._goal_door()
         found = None
-        if self._displacements < cfg.displace_tries:
+        if looked != "late" and (self._displacements < cfg.displace_tries or looked):
             win = self.grid.window((est.x, est.y), self._time)
-            found = displaced_point(win, self.gradient.cost(win), (est.x, est.y),
-                                    (point.x, point.y), self._goal_door(),
+            cost, scan = self.gradient.cost(win), self._scan_in_map()
+            found = displaced_point(win, cost, (est.x, est.y), (point.x, point.y), door,
                                     clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
-                                    door_min=cfg.displace_door_min_m)
+                                    door_min=cfg.displace_door_min_m, unseen=True, scan=scan)
+            if found is not None and not found.seen and \
+                    self._displacements >= cfg.displace_tries:
+                found = None    # judged in view beyond the tries: no new look
         xy = self.movers.movers(self._time)   # a beam grazing a box marks a cell or two
         came = np.count_nonzero(np.hypot(xy[:, 0] - point.x, xy[:, 1] - point.y) <=
                                 cfg.clearance_radius + cfg.passerby_near) >= cfg.mover_cells
         goal = self._goal()
         distance = math.hypot(goal.x - est.x, goal.y - est.y)
         if found is not None and (waited_out or not came or self._wait_left() <= 0.0):
-            self._displaced = (point.number, found.x, found.y)
+            vantage = None if found.seen else vantage_point(
+                win, cost, (est.x, est.y), (found.x, found.y), door,
+                clearance=cfg.clearance_radius, scan=scan)
+            self._displaced = Aim(point.number, found.x, found.y, found.seen, vantage,
+                                  self._time)
             self._displacements += 1
             what = "something that stays" if waited_out else \
                 "something standing there since it was first seen"
             where = "nearer the door" if found.toward_door else "farther from the door"
-            self._event("displaced", f"point {point.number} is occupied by {what}: aiming "
-                        f"{found.shift:.2f} m {where} on its axis, at ({found.x:.2f}, "
-                        f"{found.y:.2f})", point=point.number, x=round(found.x, 3),
-                        y=round(found.y, 3), shift_m=round(found.shift, 3),
-                        toward_door=found.toward_door)
+            data = dict(point=point.number, x=round(found.x, 3), y=round(found.y, 3),
+                        shift_m=round(found.shift, 3), toward_door=found.toward_door)
+            if not found.seen:      # beyond what hides it: go and look (core/displacement.py)
+                frm = "" if vantage is None else \
+                    f"from ({vantage[0]:.2f}, {vantage[1]:.2f}) "
+                self._event("looking", f"point {point.number} is occupied by {what} and its "
+                            f"door's axis beyond it is out of sight: going to look {frm}at "
+                            f"({found.x:.2f}, {found.y:.2f}), {found.shift:.2f} m {where}, "
+                            "where the map is free", **data,
+                            vantage=None if vantage is None else [round(v, 3) for v in vantage])
+            else:
+                self._event("displaced", f"point {point.number} is occupied by {what}: aiming "
+                            f"{found.shift:.2f} m {where} on its axis, at ({found.x:.2f}, "
+                            f"{found.y:.2f}){', now in sight' if looked else ''}", **data)
             f.reset_leg(self._time)
             self._set(NavState.FOLLOWING)
             return STOP
         seq, i = f.sequence, f.index
-        door = self._goal_door()
+        if found is None:
+            self._displaced = None  # what was aimed at is taken too: wait for the point itself
+        if looked and found is None:
+            self._event("looked", f"the axis of point {point.number}'s door is in view: no "
+                        "free position on it" if looked == "view" else "I could not see the "
+                        f"axis of point {point.number}'s door within {cfg.displace_look_s:.0f} "
+                        "s: no free position known on it", point=point.number)
         if found is None and self._is_door_edge(seq[i - 1], seq[i]) and \
                 past_door((est.x, est.y), (point.x, point.y), door, _THROUGH):
             self._event("occupied", f"point {point.number} is occupied (I am through its door)")
@@ -650,9 +701,45 @@ class Navigator:
         self._event("occupied", f"point {point.number} is occupied")
         return self._alternative(Situation.POINT_OCCUPIED, distance)
 
+    def _door_way_blocked(self) -> bool:
+        """Whether to wait, no free path being left on a door's own leg (between its two
+        points): once a leg, with wait left of ``door_wait_s`` on it. What stands in a doorway
+        or just before it is most often someone, who steps aside (as for an occupied door
+        point without a displaced position), and rule c would cut the door."""
+        f = self.follower
+        seq, i = f.sequence, f.index
+        return not self._door_waited and 0 < i < len(seq) and \
+            self._is_door_edge(seq[i - 1], seq[i]) and \
+            self._wait_left(self.config.door_wait_s) > 0.0
+
+    def _looked(self, frame: SensorFrame) -> str:
+        """While a provisional displaced position (out of sight when it was chosen) is aimed
+        at: "view" when it and its way along the axis to the door are in view now (in sight
+        in the grid and seen free by this cycle's scan, :func:`core.displacement.in_view`;
+        not in the cycle a fix emptied the grid of what was seen), "late" when that has not
+        happened within ``displace_look_s``; else ""."""
+        aim, fix = self._displaced, self.est.fix
+        if aim is None or aim.seen or aim.point != self.follower.next_point or \
+                self._goal_door() is None:
+            return ""
+        if self._time - aim.since > self.config.displace_look_s:
+            return "late"
+        if frame.laser is None or not frame.laser_ok or \
+                (fix is not None and fix.cycle == self._cycle and fix.correction_m > 0.03):
+            return ""
+        ranges, pose = self._scan_in_map()
+        seen = in_view(self.grid.window((pose.x, pose.y), self._time), (pose.x, pose.y),
+                       (aim.x, aim.y), self._goal_door(), (ranges, pose))
+        return "view" if seen else ""
+
+    def _scan_in_map(self) -> tuple[np.ndarray, Pose] | None:
+        """The last laser scan's ranges and the pose it was taken at, in the map frame."""
+        scan = self._scan
+        return None if scan is None else (scan.ranges, self.est.at(scan.pose))
+
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
-        self._waited = self._in_way = 0.0  # a new leg: its own wait for passers-by
+        self._waited, self._door_waited, self._in_way = 0.0, False, 0.0  # a new leg: its own waits
         self._displaced, self._displacements = None, 0
         goal = self.waypoints.points[goal.number]  # a displaced point localizes as declared
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)
@@ -901,7 +988,9 @@ class Navigator:
         """The next point, where it is aimed at: displaced when something stays on it."""
         point = self.waypoints.points[self.follower.next_point]
         d = self._displaced
-        return point if d is None or d[0] != point.number else replace(point, x=d[1], y=d[2])
+        if d is None or d.point != point.number:
+            return point
+        return replace(point, x=d.goal[0], y=d.goal[1])
 
     def _is_door_edge(self, a: int, b: int) -> bool:
         return self._work.has_edge(a, b) and self._work.edges[a, b].get("door") is not None
