@@ -24,52 +24,32 @@ from core.displacement import (
 )
 from core.events import Event, Reason
 from core.interpoints import Door, Orientation
-from core.localgrid import Window
 from core.robot import CLEARANCE_RADIUS
 from core.wavefront import intrinsic_cost
 from robias_console.legs import LegResult, run_leg
 from robias_console.paths import default_map_dir
 from robias_console.record import CycleRecord
 from robias_console.session import Session
+from tests.roomhelpers import DOOR, POINT, RES, room, window
 
 DATA = Path(__file__).parent / "data" / "displacement"
 MAP = default_map_dir()
-RES = 0.1
-DOOR = Door(2.0, 5.0, Orientation.HORIZONTAL)   # in the wall y = 5.0 of the windows below
-POINT = (2.0, 3.5)                              # its point on the room side, 1.5 m off
 
 
 # --------------------------------------------------------------------------- core.displacement
-def _room(*boxes: tuple[float, float, float, float]) -> np.ndarray:
-    """A 4 x 8 m window: the wall y = 5.0 with a 1 m opening at x = 1.5 .. 2.5, and boxes
-    (x1, y1, x2, y2) in m; cell (i, j) is centred at (i, j) * 0.1."""
-    occ = np.zeros((40, 80), dtype=bool)
-    occ[:, 50] = True
-    occ[15:26, 50] = False
-    x = np.arange(40)[:, None] * RES
-    y = np.arange(80)[None, :] * RES
-    for x1, y1, x2, y2 in boxes:
-        occ |= (x >= x1 - 1e-9) & (x <= x2 + 1e-9) & (y >= y1 - 1e-9) & (y <= y2 + 1e-9)
-    return occ
-
-
-def _window(occ: np.ndarray) -> Window:
-    return Window(occ, np.zeros_like(occ), occ, (-0.05, -0.05), RES, (0, 0), 0.0)
-
-
 def _displace(occ: np.ndarray, robot=(2.0, 6.5), point=POINT, **kw):
-    return displaced_point(_window(occ), intrinsic_cost(occ, RES), robot, point, DOOR,
+    return displaced_point(window(occ), intrinsic_cost(occ, RES), robot, point, DOOR,
                            clearance=kw.pop("clearance", CLEARANCE_RADIUS), **kw)
 
 
 def test_a_box_on_a_door_point_moves_the_point_to_the_nearest_free_position_on_the_axis():
-    d = _displace(_room((1.7, 3.2, 2.3, 3.6)))           # the box's top is 0.1 m above 3.5
+    d = _displace(room((1.7, 3.2, 2.3, 3.6)))           # the box's top is 0.1 m above 3.5
     assert (d.x, round(d.y, 2)) == (2.0, 4.05)           # beyond 3.6 + half a cell + 0.35
     assert d.toward_door and math.isclose(d.shift, 0.55)
 
 
 def test_a_box_nearer_the_door_side_moves_the_point_away_from_the_door():
-    d = _displace(_room((2.25, 3.6, 2.6, 4.2)))          # beside the axis, door side of 3.5
+    d = _displace(room((2.25, 3.6, 2.6, 4.2)))          # beside the axis, door side of 3.5
     assert d is not None and not d.toward_door
     assert d.x == 2.0 and d.y < POINT[1]
 
@@ -77,23 +57,23 @@ def test_a_box_nearer_the_door_side_moves_the_point_away_from_the_door():
 def test_no_displacement_when_what_occupies_the_point_stands_on_its_way_to_the_door():
     # a box across the axis between the point and the door: the robot could stand beside it
     # but could not come through the door straight from there
-    assert _displace(_room((1.6, 3.7, 2.4, 4.3)), robot=(3.5, 2.0)) is None
+    assert _displace(room((1.6, 3.7, 2.4, 4.3)), robot=(3.5, 2.0)) is None
 
 
 def test_no_displacement_nearer_the_door_than_door_min():
-    occ = _room((1.6, 3.0, 2.4, 4.2))                    # free only beyond 4.6, 0.4 m off
+    occ = room((1.6, 3.0, 2.4, 4.2))                    # free only beyond 4.6, 0.4 m off
     assert _displace(occ) is None
     assert _displace(occ, door_min=0.3) is not None
 
 
 def test_no_displacement_farther_than_max_shift():
-    occ = _room((1.6, 3.0, 2.4, 3.8))                    # free beyond 4.2: 0.75 m off
+    occ = room((1.6, 3.0, 2.4, 3.8))                    # free beyond 4.2: 0.75 m off
     assert _displace(occ, max_shift=0.7) is None
     assert math.isclose(_displace(occ, max_shift=0.8).shift, 0.75)
 
 
 def test_no_displacement_to_a_position_the_robot_cannot_reach():
-    occ = _room((1.7, 3.2, 2.3, 3.6))
+    occ = room((1.7, 3.2, 2.3, 3.6))
     occ[:, 70] = True                                    # the robot walled in beyond the door
     assert _displace(occ, robot=(2.0, 7.5)) is None
 
@@ -101,14 +81,14 @@ def test_no_displacement_to_a_position_the_robot_cannot_reach():
 def test_no_displacement_to_a_position_out_of_sight():
     # only the near face of a crate is seen (y = 3.2): the grid is empty behind it, where
     # no beam has been; the robot looks from below, the point is above the crate's face
-    occ = _room((1.6, 3.2, 2.4, 3.2))
+    occ = room((1.6, 3.2, 2.4, 3.2))
     assert _displace(occ, robot=(2.0, 1.0), point=(2.0, 3.45)) is None
 
 
 def test_in_sight_is_blocked_by_an_occupied_cell_on_the_line():
     occ = np.zeros((20, 5), dtype=bool)
     occ[10, 2] = True
-    win = _window(occ)
+    win = window(occ)
     seen = in_sight(win, (0.2, 0.2), np.array([[1.5, 0.2], [1.5, 0.4], [1.0, 0.2], [5.0, 0.2]]))
     assert seen.tolist() == [False, True, True, False]   # the last one is outside
 
@@ -118,7 +98,7 @@ def test_in_sight_is_blocked_by_an_occupied_cell_on_the_line():
        st.floats(0.5, 1.5), st.floats(0.3, 0.9))
 def test_a_displaced_point_is_always_on_the_axis_free_and_within_its_bounds(
         bx, by, w, h, max_shift, door_min):
-    occ = _room((bx - w / 2, by - h / 2, bx + w / 2, by + h / 2))
+    occ = room((bx - w / 2, by - h / 2, bx + w / 2, by + h / 2))
     d = _displace(occ, max_shift=max_shift, door_min=door_min)
     if d is None:
         return
@@ -126,7 +106,7 @@ def test_a_displaced_point_is_always_on_the_axis_free_and_within_its_bounds(
     assert d.shift <= max_shift + 1e-9
     assert DOOR.y - d.y >= door_min - 1e-9
     xy = np.array([[d.x, d.y]])
-    assert square_distance(occ, _window(occ), xy)[0] > CLEARANCE_RADIUS
+    assert square_distance(occ, window(occ), xy)[0] > CLEARANCE_RADIUS
     cost = intrinsic_cost(occ, RES)
     lane = np.arange(round(d.y / RES), 51)
     assert np.isfinite(cost[20, lane]).all()             # the straight way to the door

@@ -20,49 +20,28 @@ from core.displacement import beams_reach, displaced_point, in_sight, in_view, v
 from core.events import Event, Reason
 from core.frames import LASER_ANGLES
 from core.geometry import Pose
-from core.interpoints import Door, Orientation
-from core.localgrid import Window
 from core.robot import CLEARANCE_RADIUS
 from core.wavefront import intrinsic_cost
 from robias_console.legs import LegResult, run_leg
 from robias_console.paths import default_map_dir
 from robias_console.record import CycleRecord
 from robias_console.session import Session
+from tests.roomhelpers import DOOR, POINT, RES, room, window
 
 DATA = Path(__file__).parent / "data" / "displacement"
 MAP = default_map_dir()
-RES = 0.1
-DOOR = Door(2.0, 5.0, Orientation.HORIZONTAL)   # in the wall y = 5.0 of the windows below
-POINT = (2.0, 3.5)                              # its point on the room side, 1.5 m off
 BELOW = (2.0, 1.5)                              # the robot, below the box on the point
 NO_RETURN = np.full(LASER_ANGLES.size, np.inf)
 
 
 # --------------------------------------------------------------------------- core.displacement
-def _room(*boxes: tuple[float, float, float, float]) -> np.ndarray:
-    """A 4 x 8 m window: the wall y = 5.0 with a 1 m opening at x = 1.5 .. 2.5, and boxes
-    (x1, y1, x2, y2) in m; cell (i, j) is centred at (i, j) * 0.1."""
-    occ = np.zeros((40, 80), dtype=bool)
-    occ[:, 50] = True
-    occ[15:26, 50] = False
-    x = np.arange(40)[:, None] * RES
-    y = np.arange(80)[None, :] * RES
-    for x1, y1, x2, y2 in boxes:
-        occ |= (x >= x1 - 1e-9) & (x <= x2 + 1e-9) & (y >= y1 - 1e-9) & (y <= y2 + 1e-9)
-    return occ
-
-
-def _window(occ: np.ndarray) -> Window:
-    return Window(occ, np.zeros_like(occ), occ, (-0.05, -0.05), RES, (0, 0), 0.0)
-
-
 # the seen face of a box on the point: the grid is empty behind it, where no beam has been
 FACE = (1.6, 3.2, 2.4, 3.2)
 
 
 def test_a_free_position_hidden_beyond_the_box_is_taken_only_as_provisional():
-    occ = _room(FACE)
-    args = (_window(occ), intrinsic_cost(occ, RES), BELOW, POINT, DOOR)
+    occ = room(FACE)
+    args = (window(occ), intrinsic_cost(occ, RES), BELOW, POINT, DOOR)
     assert displaced_point(*args, clearance=CLEARANCE_RADIUS) is None
     d = displaced_point(*args, clearance=CLEARANCE_RADIUS, unseen=True)
     assert d is not None and not d.seen
@@ -72,16 +51,16 @@ def test_a_free_position_hidden_beyond_the_box_is_taken_only_as_provisional():
 def test_a_position_in_sight_is_taken_before_a_nearer_hidden_one():
     # the robot beside the box, to its left: the axis above the box is in sight from there,
     # the positions below the box are nearer the point but their way to the door is not free
-    occ = _room((1.7, 3.2, 2.3, 3.6))
-    d = displaced_point(_window(occ), intrinsic_cost(occ, RES), (0.6, 4.2), POINT, DOOR,
+    occ = room((1.7, 3.2, 2.3, 3.6))
+    d = displaced_point(window(occ), intrinsic_cost(occ, RES), (0.6, 4.2), POINT, DOOR,
                         clearance=CLEARANCE_RADIUS, unseen=True)
     assert d is not None and d.seen and d.y > 3.6
 
 
 def test_the_grid_alone_is_no_sight_when_the_scan_ends_short_of_the_position():
     # the grid has forgotten the box's face (the laser turned away), the scan has not
-    occ = _room()
-    win, robot = _window(occ), Pose(2.0, 1.5, math.pi / 2)
+    occ = room()
+    win, robot = window(occ), Pose(2.0, 1.5, math.pi / 2)
     short = np.full(LASER_ANGLES.size, 1.7)               # the box's face 1.7 m ahead
     assert in_view(win, (robot.x, robot.y), (2.0, 4.0), DOOR)
     assert in_view(win, (robot.x, robot.y), (2.0, 4.0), DOOR, (NO_RETURN, robot))
@@ -103,11 +82,11 @@ def test_the_laser_sees_a_position_free_only_in_its_field_of_view(x, y, theta, r
 
 
 def test_the_vantage_point_lies_beside_the_box_in_sight_of_the_robot_and_of_the_axis():
-    occ = _room(FACE)
+    occ = room(FACE)
     cost = intrinsic_cost(occ, RES)
-    v = vantage_point(_window(occ), cost, BELOW, (2.0, 4.0), DOOR, clearance=CLEARANCE_RADIUS)
+    v = vantage_point(window(occ), cost, BELOW, (2.0, 4.0), DOOR, clearance=CLEARANCE_RADIUS)
     assert v is not None
-    win = _window(occ)
+    win = window(occ)
     assert in_sight(win, BELOW, np.array([v]))[0]                   # known free: seen now
     assert in_view(win, v, (2.0, 4.0), DOOR)                         # the axis beyond the box
     assert not (1.6 - CLEARANCE_RADIUS < v[0] < 2.4 + CLEARANCE_RADIUS and v[1] > 3.2)
@@ -115,10 +94,10 @@ def test_the_vantage_point_lies_beside_the_box_in_sight_of_the_robot_and_of_the_
 
 
 def test_no_vantage_point_when_nothing_in_sight_of_the_robot_sees_the_axis():
-    occ = _room(FACE)
+    occ = room(FACE)
     occ[:, 25] = True                                     # a wall across the room at y = 2.5
     occ[19:22, 25] = False                                # ... with a slot the robot cannot use
-    assert vantage_point(_window(occ), intrinsic_cost(occ, RES), BELOW, (2.0, 4.0), DOOR,
+    assert vantage_point(window(occ), intrinsic_cost(occ, RES), BELOW, (2.0, 4.0), DOOR,
                          clearance=CLEARANCE_RADIUS) is None
 
 

@@ -18,6 +18,7 @@ from core.gradient import GradientPlanner
 from core.localgrid import GridConfig, LocalGrid, laser_points, lattice_walls, near_walls
 from core.steering import clearance_at, pull_string
 from core.world import parse_world
+from tests.rasterhelpers import numpy_walls
 from tests.scanhelpers import cast_scan
 
 WORLD = parse_world("width 8000\nheight 6000\n0 0 8000 0\n0 6000 8000 6000\n0 0 0 6000\n"
@@ -329,23 +330,6 @@ def test_line_split_points_are_the_numpy_codes():
         assert _split_index(pts, i, j, alpha, d, sigma, DEFAULT_LINE_PARAMS) == want
         kinds.add(want is None)
     assert kinds == {True, False}
-
-
-def numpy_walls(segments: np.ndarray, res: float, pad: int, shape) -> np.ndarray:
-    """The map raster as LocalGrid built it: samples every quarter cell, their lattice cells."""
-    occ = np.zeros(shape, dtype=bool)
-    segs = np.asarray(segments, dtype=float).reshape(-1, 4)
-    a, b = segs[:, :2], segs[:, 2:]
-    k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
-    seg = np.repeat(np.arange(len(segs)), k)
-    first = np.repeat(np.cumsum(k) - k, k)
-    t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
-    pts = a[seg] + t[:, None] * (b - a)[seg]
-    ix = np.floor(pts[:, 0] / res + 0.5).astype(np.int64) + pad
-    iy = np.floor(pts[:, 1] / res + 0.5).astype(np.int64) + pad
-    ok = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
-    occ[ix[ok], iy[ok]] = True
-    return occ
 
 
 @settings(max_examples=60, deadline=None)

@@ -18,6 +18,7 @@ from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
 from core.movers import MotionMap, passerby_speed, standing_speed
 from core.world import parse_world
+from tests.rasterhelpers import numpy_walls
 from tests.scanhelpers import box, cast_scan
 
 WORLD = parse_world("width 8000\nheight 6000\n0 0 8000 0\n0 6000 8000 6000\n0 0 0 6000\n"
@@ -35,16 +36,7 @@ class NumpyMotionMap:
         shape = (int(math.ceil(world.width / res)) + 2 * self._pad + 1,
                  int(math.ceil(world.height / res)) + 2 * self._pad + 1)
         self._shape = shape
-        walls = np.zeros(shape, dtype=bool)
-        segs = np.asarray(world.segments, dtype=float).reshape(-1, 4)
-        a, b = segs[:, :2], segs[:, 2:]
-        k = np.ceil(np.hypot(*(b - a).T) / (0.25 * res)).astype(np.int64) + 1
-        seg = np.repeat(np.arange(len(segs)), k)
-        first = np.repeat(np.cumsum(k) - k, k)
-        t = (np.arange(seg.size) - first) / np.maximum(k[seg] - 1, 1)
-        pts = a[seg] + t[:, None] * (b - a)[seg]
-        i, j, ok = self._cells(pts)
-        walls[i[ok], j[ok]] = True
+        walls = numpy_walls(world.segments, res, self._pad, shape)
         self._wall_dist = distance_transform_edt(~walls) * res
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
