@@ -255,6 +255,9 @@ class Follower:
         The next point's index in ``sequence``.
     last_point : int | None
         The point reached last (also between GoTos).
+    leg_started : float
+        When the leg towards the next point began (s): it makes no progress after
+        ``leg_limit_s``, whatever its checkers say.
     bumps : int
         Bumper contacts the robot made since the GoTo (or Resume): those that count towards
         ``bump_limit`` (:mod:`core.contacts`).
@@ -265,6 +268,7 @@ class Follower:
         self.sequence: tuple[int, ...] = ()
         self.index = 0
         self.last_point: int | None = None
+        self.leg_started = 0.0
         self.bumps = 0
         self.progress = ProgressChecker(config.progress_min_m, config.progress_window_s)
         self.way_progress = WayProgressChecker(config.progress_min_m, config.progress_window_s)
@@ -288,16 +292,19 @@ class Follower:
         self.sequence = sequence
         self.index = 1 if len(sequence) > 1 else 0
         self.last_point = sequence[0]
+        self.leg_started = time
         self.reset_leg(time)
 
     def advance(self, time: float) -> None:
         """The next point is reached: the leg after it starts."""
         self.last_point = self.sequence[self.index]
         self.index += 1
+        self.leg_started = time
         self.reset_leg(time)
 
     def skip_to(self, index: int, time: float) -> None:
         self.index = index
+        self.leg_started = time
         self.reset_leg(time)
 
     def clear(self) -> None:
@@ -332,7 +339,9 @@ class Follower:
         if not result.path_exists:
             return Verdict(Leg.DRIVE, escape_command(result.window, est, cfg.escape_distance,
                                                      cfg.escape_speed), d, n)
-        if self._stuck(d, result, time):
+        # the leg's checkers start over after every wait and whenever the way grew (a box's
+        # side came into view): a robot dithering between two ways resets them for ever
+        if self._stuck(d, result, time) or time - self.leg_started > cfg.leg_limit_s:
             return Verdict(Leg.NO_PROGRESS, STOP, d, n)
         return Verdict(Leg.DRIVE, result.command, d, n)
 

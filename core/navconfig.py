@@ -30,6 +30,8 @@ class NavConfig:
     no_path_s: float = 6.0
     progress_window_s: float = 25.0
     progress_min_m: float = 0.3
+    leg_limit_s: float = 300.0           # a leg between two points taking longer (s, its waits
+                                         # included) makes no progress: rule c
     bump_limit: int = 3
     backoff_s: float = 1.2
     backoff_speed: float = 0.15

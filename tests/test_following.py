@@ -76,6 +76,18 @@ def test_a_far_point_is_driven_to_with_the_gradient_command():
     assert v.leg is Leg.DRIVE and v.command.v > 0.3 and v.distance == 7.0
 
 
+def test_a_leg_that_lasts_past_its_limit_makes_no_progress_whatever_its_checkers_say():
+    f = _follower((1, 32, 2))
+    grid, planner, goal = LocalGrid(WORLD), GradientPlanner(), Point(32, 8.0, 3.0)
+    legs = []
+    for k in range(32):                       # waits restart the checkers every 10 s, for ever
+        t = 10.0 * k
+        f.reset_leg(t)
+        legs.append(f.step(Pose(1.0 + 0.5 * (k % 2), 3.0, 0.0), goal, grid, planner, t).leg)
+    assert set(legs[:30]) == {Leg.DRIVE}      # 0 .. 290 s
+    assert legs[31] is Leg.NO_PROGRESS        # 310 s: past leg_limit_s (300 s)
+
+
 def test_an_occupied_point_calls_for_an_alternative_with_its_distance():
     f = _follower((1, 32, 2))
     grid = LocalGrid(WORLD)
