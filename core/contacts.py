@@ -42,8 +42,7 @@ from core.geometry import Pose
 BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
                                       -108.0, -144.0, 180.0, 144.0, 108.0]))
 """Bearing (rad, robot frame) of the middle of each bumper: 0..4 the front from left to right,
-5..9 the rear from right to left (the simulator's layout, :mod:`core.localgrid` marks the
-same)."""
+5..9 the rear from right to left (the simulator's layout)."""
 BUMPER_HALF_WIDTH = math.radians(18.0)
 """Half the angle (rad) one bumper spans: ten bumpers round the robot."""
 TOWARD_SPEED = 0.005
@@ -102,10 +101,10 @@ def contact_marks(pose: Pose, bumpers: tuple[bool, ...], robot_radius: float,
 
     The planner keeps the robot's centre ``robot_radius`` from the centres of occupied cells,
     and a surface anywhere in a cell can be half a cell nearer. A mark on the circle (or beyond
-    it, as :meth:`core.localgrid.LocalGrid.mark_contact` marks ``bumper_reach`` = 0.33 m out)
-    falls into the cell the laser already holds: the next plan takes the same line past the
-    corner and touches it again (obstacles seed 7050: four contacts on the circle). Half a cell
-    inside, the mark closes a 0.66 m gap between a box corner and a cabinet for its 30 s
+    it, 0.33 m out, where the grid marked contacts before) falls into the cell the laser
+    already holds: the next plan takes the same line past the corner and touches it again
+    (obstacles seed 7050: four contacts on the circle). Half a cell inside, the mark closes a
+    0.66 m gap between a box corner and a cabinet for its 30 s
     (tests/data/contacts/box_corner_behind_door.toml, seed 45: "no progress"). A quarter of a
     cell keeps the robot off the place it touched and the gap open. The arc spans the bumpers'
     sector only: none of it lies on the far side, where the robot backs off to.

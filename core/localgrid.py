@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import gridkernels as gk
+from core.contacts import contact_marks
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE, SensorFrame
 from core.geometry import Pose
 from core.sonarmodel import SonarLayer, sonar_arcs
@@ -54,8 +55,6 @@ _BEAM_SIN.setflags(write=False)
 _LAYERS = {"all": 0, "map": 1, "sensor": 2}
 """The layers of :meth:`LocalGrid.occupied_near` as :func:`core.gridkernels.near_square_d2`
 numbers them."""
-_BUMPER_BEARING = np.radians(np.array([72.0, 36.0, 0.0, -36.0, -72.0,
-                                       -108.0, -144.0, 180.0, 144.0, 108.0]))
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,10 +114,6 @@ class GridConfig:
     contact_memory_s : float
         How long a bumper contact stays an obstacle (s): what the bumpers feel may be
         invisible to every other sensor.
-    contact_width : float
-        Length (m) of the piece of surface marked across each pressed bumper.
-    bumper_reach : float
-        Distance (m) from the robot centre at which a pressed bumper marks its obstacle.
     """
 
     size_m: float = 10.0
@@ -141,8 +136,6 @@ class GridConfig:
     sonar_half_life_s: float = 0.5
     sonar_confirm_cap: float = 8.0
     contact_memory_s: float = 30.0
-    bumper_reach: float = 0.33
-    contact_width: float = 0.5
 
     def __post_init__(self) -> None:
         if not (self.resolution > 0 and self.size_m >= 2 * self.resolution):
@@ -489,28 +482,17 @@ class LocalGrid:
             self.add_sonar(frame.sonar, estimate_at(frame.odometry), frame.time)
         self.time = frame.time
 
-    def mark_contact(self, pose: Pose, bumpers: tuple[bool, ...], time: float | None = None,
-                     ) -> None:
-        """Mark the obstacle a pressed bumper touches, ``bumper_reach`` from the centre.
-
-        Bumpers 0..4 span the front from left (+72 deg) to right (-72 deg), 5..9 the rear from
-        right to left (the simulator's layout). The mark lasts ``contact_memory_s`` from
-        ``time`` (default :attr:`time`).
-        """
+    def mark_contact(self, pose: Pose, bumpers: tuple[bool, ...], robot_radius: float,
+                     time: float | None = None) -> None:
+        """Mark what the pressed bumpers touch where they felt it
+        (:func:`core.contacts.contact_marks`: their arcs a quarter of a cell inside the
+        robot's circle of ``robot_radius``, m) for ``contact_memory_s`` from ``time``
+        (default :attr:`time`)."""
         t = self.time if time is None else time
-        pressed = np.flatnonzero(np.asarray(bumpers, dtype=bool)[:len(_BUMPER_BEARING)])
-        if pressed.size == 0:
-            return
-        ang = _BUMPER_BEARING[pressed]
-        r = self.config.bumper_reach
-        # a bumper feels a surface, not a point: mark a short piece of it, tangent to the robot
-        half = 0.5 * self.config.contact_width
-        s = np.arange(-half, half + 1e-9, 0.5 * self.config.resolution)
-        c, n = np.cos(ang)[:, None], np.sin(ang)[:, None]
-        px = (r * c - s[None, :] * n).ravel()
-        py = (r * n + s[None, :] * c).ravel()
-        pts = _to_world(pose, px, py)
-        self.add_points(pts, t + max(self.config.contact_memory_s - self.config.memory_s, 0.0))
+        marks = contact_marks(pose, bumpers, robot_radius, self.config.resolution)
+        if marks.shape[0]:
+            self.add_points(marks, t + max(self.config.contact_memory_s - self.config.memory_s,
+                                           0.0))
 
     def occupied_near(self, x: float, y: float, radius: float, which: str = "all") -> bool:
         """Whether an occupied cell (now, see :attr:`time`) touches the circle around ``(x, y)``.

@@ -32,7 +32,7 @@ import numpy as np
 
 from core.alternatives import Situation, find_alternative
 from core.approach import FinalApproach
-from core.contacts import ContactReader, came_near, contact_marks, someone_near
+from core.contacts import ContactReader, came_near, someone_near
 from core.displacement import Aim, displaced_point, in_view, past_door, vantage_point
 from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
@@ -391,9 +391,7 @@ class Navigator:
                 self._event("bumped", "someone is pressing on me: moving away", bumpers=pressed)
         elif contact.by_robot:
             if contact.begun:
-                grid = self.grid.config
-                self.grid.add_points(contact_marks(est, bumpers, ROBOT_RADIUS, grid.resolution),
-                                     self._time + max(grid.contact_memory_s - grid.memory_s, 0.0))
+                self.grid.mark_contact(est, bumpers, ROBOT_RADIUS, self._time)
             blocked, self._backoff_v = f.bumped(bumpers, self._time, count=contact.begun)
             self._event("bump", f"bumper contact ({f.bumps}): backing off", bumpers=pressed)
             if blocked and contact.begun:

@@ -8,6 +8,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
 from core import tourguide
+from core.contacts import toward_speed
 from core.events import Reason, Result
 from core.frames import CYCLE_S
 from core.geometry import wrap_angle
@@ -66,7 +67,6 @@ class LegStats:
 
 FORWARD_V = 0.02
 """Speed (m/s) towards a contact above which the robot counts as driving into it."""
-_BUMPER_COS = tuple(math.cos(math.radians(a)) for a in (72.0, 36.0, 0.0, -36.0, -72.0))
 
 
 def driving_into(bumpers: tuple[bool, ...], commanded_v: float, measured_v: float) -> bool:
@@ -80,8 +80,8 @@ def driving_into(bumpers: tuple[bool, ...], commanded_v: float, measured_v: floa
     >>> driving_into(front, 0.0, 0.0), driving_into(front, 0.3, 0.0), driving_into(side, 0.0, 0.04)
     (False, True, False)
     """
-    v = max(commanded_v, measured_v)
-    return any(b and v * c > FORWARD_V for b, c in zip(bumpers[:5], _BUMPER_COS, strict=False))
+    front = tuple(bumpers[:5]) + (False,) * (len(bumpers) - 5)
+    return toward_speed(front, max(commanded_v, measured_v)) > FORWARD_V
 
 
 def sequence_length(session: Session, sequence: list[int]) -> float:

@@ -113,10 +113,15 @@ def test_the_same_family_and_seed_give_the_same_file_and_another_seed_another():
     assert a == b and a != c
 
 
-def test_a_box_leaves_the_free_width_beside_it_in_the_corridor():
-    spec = parse_spec('name = "b"\nseeds = [1]\ngoto = 2\n[[family]]\nname = "b"\n'
+def _corridor_boxes():
+    """A spec of one family: three boxes 0.6-0.9 m a side along the corridor, 1.2 m left free."""
+    return parse_spec('name = "b"\nseeds = [1]\ngoto = 2\n[[family]]\nname = "b"\n'
                       'scenario = "nominal"\n[family.boxes]\ncount = 3\nsize = [600, 900]\n'
                       'free = 1200\nwhere = [1, 37]\n', FILES, MAP, "b.toml")
+
+
+def test_a_box_leaves_the_free_width_beside_it_in_the_corridor():
+    spec = _corridor_boxes()
     for seed in range(10):
         sc = parse_scenario(scenario_text(spec.families[0], seed, FILES), FILES.waypoints)
         for o in sc.obstacles:
@@ -135,9 +140,7 @@ def _widest_gap_across_the_corridor(boxes, x: float) -> float:
 
 
 def test_boxes_leave_the_free_width_beside_them_together_not_only_each_alone():
-    spec = parse_spec('name = "b"\nseeds = [1]\ngoto = 2\n[[family]]\nname = "b"\n'
-                      'scenario = "nominal"\n[family.boxes]\ncount = 3\nsize = [600, 900]\n'
-                      'free = 1200\nwhere = [1, 37]\n', FILES, MAP, "b.toml")
+    spec = _corridor_boxes()
     for seed in range(40):
         sc = parse_scenario(scenario_text(spec.families[0], seed, FILES), FILES.waypoints)
         boxes = [o.geometry for o in sc.obstacles]

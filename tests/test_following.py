@@ -91,7 +91,7 @@ def test_a_leg_that_lasts_past_its_limit_makes_no_progress_whatever_its_checkers
 def test_an_occupied_point_calls_for_an_alternative_with_its_distance():
     f = _follower((1, 32, 2))
     grid = LocalGrid(WORLD)
-    grid.mark_contact(Pose(6.0, 3.0, 0.0), (True,) * 5 + (False,) * 5)  # something at 6.3
+    grid.mark_contact(Pose(6.05, 3.0, 0.0), (True,) * 5 + (False,) * 5, 0.27)  # at 6.3
     goal = Point(32, 6.3, 3.0)
     for t in (0.1, 1.0, 2.2):
         v = f.step(Pose(4.5, 3.0, 0.0), goal, grid, GradientPlanner(), t)

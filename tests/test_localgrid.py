@@ -344,11 +344,11 @@ def test_update_without_laser_or_sonar_adds_nothing():
 
 
 def test_a_pressed_front_bumper_marks_the_obstacle_ahead_for_the_contact_memory():
-    grid = LocalGrid(world(), GridConfig(contact_memory_s=5.0, bumper_reach=0.33))
+    grid = LocalGrid(world(), GridConfig(contact_memory_s=5.0))
     grid.time = 2.0
     bumpers = (False, False, True) + (False,) * 7
-    grid.mark_contact(Pose(5.0, 5.0, math.pi), bumpers)
-    cell = lattice(5.0 - 0.33, 5.0)
+    grid.mark_contact(Pose(5.0, 5.0, math.pi), bumpers, 0.27)
+    cell = lattice(5.0 - 0.245, 5.0)          # a quarter cell inside the robot's circle
     assert cell in occupied_world_cells(grid.window((5.0, 5.0), 6.9), "sensor_occ")
     assert cell not in occupied_world_cells(grid.window((5.0, 5.0), 7.0), "sensor_occ")
 
