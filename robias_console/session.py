@@ -27,6 +27,7 @@ True
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 
 from core.events import Event, NavOutput, NavState, Outcome, Reason, Result
@@ -203,6 +204,9 @@ class Session:
         self._applied: list[Command] = []  # applied between cycles, recorded with the next
         self._listeners: list[Callable[[CycleRecord], None]] = []
         self._command = STOP
+        #: What each cycle runs inside (a context manager factory): a signal guard's
+        #: ``critical`` makes a signal wait for the cycle's end (see ``headless_run``).
+        self.cycle_section: Callable[[], AbstractContextManager[None]] = nullcontext
 
     # -- commands (queued, applied at the next cycle boundary) ---------------------------
     def submit(self, command: Command) -> None:
@@ -292,12 +296,16 @@ class Session:
 
     # -- one cycle -----------------------------------------------------------------------
     def step(self, frame: SensorFrame | None = None) -> CycleRecord:
-        """Run one cycle and hand its record to every listener.
+        """Run one cycle and hand its record to every listener, inside ``cycle_section``.
 
         ``frame`` is what the robot reported, for a session without a simulator (a replay
         check); a simulated session makes its own and must not be handed one. A driven
         robot whose link dropped raises :class:`RobotLost` (its outcome is in ``outcomes``).
         """
+        with self.cycle_section():
+            return self._step(frame)
+
+    def _step(self, frame: SensorFrame | None) -> CycleRecord:
         if self.lost is not None:
             raise self.lost
         if (frame is None) == (self.sim is None):

@@ -6,8 +6,10 @@ service manager stopping us) and SIGHUP (the SSH link drops) kill the process ou
 default, leaving the recording without its summary. :func:`interrupts_as_exceptions`
 makes all three raise :class:`Interrupted` (a ``KeyboardInterrupt``) instead; after the first
 one, further signals are only remembered, so that the clean-up they start is not itself
-interrupted, and within a critical section (writing a cycle, closing the file) the signal
-waits for the section's end, so that no cycle is recorded in part. :func:`exit_code` is the
+interrupted, and within a critical section (a cycle of a headless run, closing the file)
+the signal waits for the section's end, so that no cycle is recorded in part and no
+exception is raised from inside compiled code (where a numba dispatcher would turn it into
+a ``SystemError``). :func:`exit_code` is the
 shell's convention, 128 + the signal number (130 for Ctrl-C, 143 for SIGTERM, 129 for
 SIGHUP).
 

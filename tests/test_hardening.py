@@ -383,6 +383,30 @@ def test_a_signal_waits_for_the_end_of_a_critical_section():
     assert done and caught.value.signum == signal.SIGTERM
 
 
+def test_a_signal_during_a_headless_cycle_waits_for_the_cycle_to_end():
+    import signal
+
+    import typer
+
+    from robias_console.commands._run import headless_run
+
+    session = Session()
+    session.goto(2)
+    seen: list[int] = []
+
+    def signal_once(rec) -> None:  # the signal comes in the middle of cycle 5
+        if rec.cycle == 5:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.01)  # the handler has run by now: it must not have raised
+
+    session.add_listener(signal_once)
+    session.add_listener(lambda rec: seen.append(rec.cycle))
+    with pytest.raises(typer.Exit) as caught, headless_run(session, None):
+        session.run_until_outcome(60.0)
+    assert caught.value.exit_code == 128 + signal.SIGTERM
+    assert seen == list(range(6))  # cycle 5 reached every listener, and none came after
+
+
 @pytest.mark.parametrize(("command", "code"), [(["goto", "2"], 2), (["plan", "1", "2"], 1),
                                                (["map"], 1)])
 def test_a_world_of_1e300_mm_is_an_error_not_a_traceback(command, code):

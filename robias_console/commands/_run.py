@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -158,10 +158,11 @@ def headless_run(session: Session, record: Path | None, force: bool = False,
                     fail(f"{record}: cannot write the recording: {exc.strerror or exc}"
                          if exc.strerror else str(exc))
 
-                def write(rec) -> None:  # a signal waits until the cycle is recorded whole
-                    with guard.critical():
-                        recorder.write(rec)
-                session.add_listener(write)
+                session.add_listener(recorder.write)
+            # a signal waits for the cycle's end: no cycle is recorded in part, and none
+            # lands in the middle of compiled code (a numba dispatcher loading its cache
+            # turns an exception raised there into a SystemError)
+            session.cycle_section = guard.critical
             with foxglove_live(session, foxglove, pace=1.0):
                 yield
         except NavigationTimeout as exc:
@@ -169,6 +170,7 @@ def headless_run(session: Session, record: Path | None, force: bool = False,
         except KeyboardInterrupt as exc:
             interrupted = exc
         finally:
+            session.cycle_section = nullcontext
             session.close()  # a driven robot: motors stopped, CLOSE sent, link closed
             if recorder is not None:
                 try:
