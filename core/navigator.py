@@ -38,6 +38,7 @@ from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
+from core.forwardguard import ForwardGuard
 from core.following import Follower, Leg, backoff_clear, point_at
 from core.frames import STOP, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
@@ -85,6 +86,9 @@ class Navigator:
         self.oncoming = OncomingWatch(self.movers.walls, ROBOT_RADIUS, cfg.passerby_lane,
                                       cfg.oncoming_reach)
         self.gradient = GradientPlanner()
+        self.forward = ForwardGuard(ROBOT_RADIUS, cfg.guard_margin, cfg.passerby_decel,
+                                    cfg.guard_latency_s, self.gradient.config.w_max)
+        self._odometry: Pose | None = None  # the frame's odometric pose (the guard's frame)
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
         self.contacts = ContactReader()
@@ -162,6 +166,7 @@ class Navigator:
     def step(self, frame: SensorFrame) -> NavOutput:
         """Consume one sensor frame and answer with a command and what happened."""
         self._cycle, self._time = frame.cycle, frame.time
+        self._odometry = frame.odometry
         self._events = []
         self._outcome = None
         if self.est.begin(frame):
@@ -177,6 +182,7 @@ class Navigator:
             laser_pose = self.est.at(frame.laser.pose)
             self.movers.update(frame.laser.ranges, laser_pose, frame.laser.stamp)
             self.oncoming.update(frame.laser.ranges, laser_pose, frame.laser.stamp)
+            self.forward.see(frame.laser.ranges, frame.laser.pose)
             self._scan = frame.laser
         command = STOP
         if self.state in _WAITING:
@@ -468,7 +474,16 @@ class Navigator:
                             waited_s=round(self._in_way, 1))
                 return self._alternative(Situation.WAY_BLOCKED)
             return self._enter_waiting(None, "someone is crossing my way")
-        return command
+        return self._forward_guard(command)
+
+    def _forward_guard(self, command: VelocityCommand) -> VelocityCommand:
+        """Keep the robot's circle, swept along the commanded arc, off the laser's returns
+        (:class:`core.forwardguard.ForwardGuard`): slower, sliding along, or turning on the
+        spot where the planned way hugs a corner closer than the robot fits."""
+        if command.v <= 0.0 or self._odometry is None:
+            return command
+        v, w = self.forward.command(command.v, command.w, self._odometry)
+        return command if (v, w) == (command.v, command.w) else VelocityCommand(v, w)
 
     # ------------------------------------------------------------------ passers-by
     def _wait_left(self, limit: float | None = None) -> float:
