@@ -174,6 +174,7 @@ class ForwardGuard:
         self.radius, self.margin, self.decel, self.latency = radius, margin, decel, latency
         self.w_max, self.reach = w_max, reach
         self._scans: deque[np.ndarray] = deque(maxlen=keep)
+        self.acted = 0     # cycles whose command the guard changed (what tests and traces read)
 
     def clear(self) -> None:
         self._scans.clear()
@@ -200,8 +201,10 @@ class ForwardGuard:
         """``(v, w)`` guarded for the robot at the odometric ``pose``."""
         if v <= 0.0:
             return v, w
-        return guarded_command(self.points(pose), v, w, self.radius, self.margin, self.decel,
-                               self.latency, self.w_max)
+        out = guarded_command(self.points(pose), v, w, self.radius, self.margin, self.decel,
+                              self.latency, self.w_max)
+        self.acted += out != (v, w)
+        return out
 
 
 __all__ = ["ForwardGuard", "free_travel", "guarded_command", "stopping_speed"]

@@ -93,6 +93,7 @@ class NavConfig:
     oncoming_latency_s: float = 0.3      # ... this long (s: the scan's age and the command's)
     oncoming_reach: float = 4.0          # returns this far ahead (m) and nearer count
     # driving forward (core/forwardguard.py): the robot's circle swept along the commanded arc
+    forward_guard: bool = True           # off: the planner's command as it is (tests compare)
     guard_margin: float = 0.02           # stops this far (m) from the laser's returns ...
     guard_latency_s: float = 0.1         # ... going on this long (s: one cycle) before braking
                                          # at passerby_decel

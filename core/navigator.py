@@ -38,8 +38,8 @@ from core.doorcheck import DoorCheck, DoorVerdict, blocked_ends, door_shut
 from core.doors import DoorGap, door_gaps
 from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
-from core.forwardguard import ForwardGuard
 from core.following import Follower, Leg, backoff_clear, point_at
+from core.forwardguard import ForwardGuard
 from core.frames import STOP, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
@@ -480,7 +480,7 @@ class Navigator:
         """Keep the robot's circle, swept along the commanded arc, off the laser's returns
         (:class:`core.forwardguard.ForwardGuard`): slower, sliding along, or turning on the
         spot where the planned way hugs a corner closer than the robot fits."""
-        if command.v <= 0.0 or self._odometry is None:
+        if command.v <= 0.0 or self._odometry is None or not self.config.forward_guard:
             return command
         v, w = self.forward.command(command.v, command.w, self._odometry)
         return command if (v, w) == (command.v, command.w) else VelocityCommand(v, w)
