@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from core.contacts import BUMPER_BEARING, ContactReader, came_near, contact_marks, made_by_robot
 from core.frames import BUMPER_COUNT
 from core.geometry import Pose
+from core.navconfig import NavConfig
 from robias_console.legs import run_leg
 from robias_console.paths import default_map_dir
 from robias_console.session import Session
@@ -24,8 +25,8 @@ DATA = Path(__file__).parent / "data" / "contacts"
 MAP = default_map_dir()
 
 
-def _leg(name: str, station: int):
-    session = Session(MAP, DATA / f"{name}.toml")
+def _leg(name: str, station: int, config: NavConfig | None = None):
+    session = Session(MAP, DATA / f"{name}.toml", config=config)
     return run_leg(session, station, max_time_s=300.0), session
 
 
@@ -35,14 +36,18 @@ def _kinds(result) -> list[str]:
 
 # --------------------------------------------------------------------------- the robot
 def test_a_box_corner_touched_while_creeping_past_it_is_marked_and_passed_round():
-    result, _ = _leg("box_corner_behind_door", 4)
+    # the forward guard (core/forwardguard.py) keeps the robot off that corner: off here, so
+    # that the contact and its mark are what is tested
+    result, _ = _leg("box_corner_behind_door", 4, NavConfig(forward_guard=False))
     assert result.ok, result.events[-5:]
     assert _kinds(result).count("bump") == 1     # touched once: the next plan keeps off it
     assert "alternative" not in _kinds(result)   # no rule c from the bump limit
 
 
 def test_contacts_people_made_on_the_robot_do_not_count_towards_the_bump_limit():
-    result, session = _leg("laps_across_the_corridor", 4)
+    # without the forward guard: with it the robot stands a moment sooner beside the walker,
+    # who then meets it while it waits (no contact handled, none counted): "bumped" untested
+    result, session = _leg("laps_across_the_corridor", 4, NavConfig(forward_guard=False))
     assert result.ok, result.events[-5:]
     assert result.bumper_contacts >= 1 and result.forward_contacts == 0
     assert "bumped" in _kinds(result)            # "someone bumped into me: moving away"

@@ -1,0 +1,99 @@
+"""The forward-motion guard (issue 11, "0 contacts while the robot drives forward"): the robot's
+circle swept along the commanded arc stays off the laser's returns (core/forwardguard.py).
+
+The navigation cases have their scenario files in ``tests/data/forwardguard/``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from core.forwardguard import SAMPLE_STEP, free_travel, guarded_command
+from core.navconfig import NavConfig
+from robias_console.legs import run_leg
+from robias_console.paths import default_map_dir
+from robias_console.session import Session
+
+DATA = Path(__file__).parent / "data" / "forwardguard"
+MAP = default_map_dir()
+R, MARGIN, DECEL, LATENCY, W_MAX = 0.27, 0.02, 0.5, 0.1, 1.0
+
+
+def _leg(name: str, station: int, guard: bool = True):
+    session = Session(MAP, DATA / f"{name}.toml", config=NavConfig(forward_guard=guard))
+    return run_leg(session, station, max_time_s=300.0), session
+
+
+# --------------------------------------------------------------------------- the robot
+def test_a_box_corner_in_a_narrow_diagonal_gap_is_passed_without_touching_it():
+    result, session = _leg("box_corner_in_diagonal_gap", 2)
+    assert result.ok, result.events[-5:]
+    assert result.bumper_contacts == 0
+    assert session.navigator.forward.acted > 0       # the planned way did hug the corner
+
+
+def test_without_the_guard_the_robot_creeps_into_that_box_corner():
+    # what main did before the guard (obstacles seed 9202): the scenario shows the case
+    result, _ = _leg("box_corner_in_diagonal_gap", 2, guard=False)
+    assert result.forward_contacts >= 1
+
+
+def test_a_door_narrowed_to_80_cm_is_passed_without_the_guard_stepping_in():
+    result, session = _leg("door_narrowed_to_80cm", 2)
+    assert result.ok, result.events[-5:]
+    assert result.bumper_contacts == 0
+    assert session.navigator.forward.acted == 0      # 13 cm a side: nothing to guard against
+
+
+# --------------------------------------------------------------------------- the functions
+_points = st.lists(st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)), min_size=1,
+                   max_size=12)
+
+
+def _arc(v: float, w: float, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if abs(w) < 1e-9:
+        return s, np.zeros_like(s)
+    k = w / v
+    return np.sin(k * s) / k, (1.0 - np.cos(k * s)) / k
+
+
+@settings(max_examples=200, deadline=None)
+@given(_points, st.floats(0.02, 0.4), st.floats(-1.0, 1.0))
+def test_from_the_guarded_command_the_robot_stops_before_touching_what_it_sees(pts, v, w):
+    points = np.array(pts, dtype=float)
+    points = points[np.hypot(points[:, 0], points[:, 1]) > R + MARGIN]   # none touching now
+    gv, gw = guarded_command(points, v, w, R, MARGIN, DECEL, LATENCY, W_MAX)
+    assert 0.0 <= gv <= v
+    if gv == 0.0 or points.shape[0] == 0:
+        return                                  # standing or turning on the spot: no sweep
+    # go on at (gv, gw) for the latency, then brake at DECEL along the same arc
+    stop = gv * LATENCY + gv * gv / (2.0 * DECEL)
+    x, y = _arc(gv, gw, np.linspace(0.0, stop, 200))
+    d = np.hypot(x[:, None] - points[:, 0], y[:, None] - points[:, 1])
+    # the sweep is checked SAMPLE_STEP apart: between two checks it dips at most half of it
+    assert d.min() >= R + MARGIN - SAMPLE_STEP / 2 - 1e-9
+
+
+@given(st.floats(0.0, 1.0), st.floats(-0.28, 0.28))
+def test_the_free_travel_straight_ahead_is_the_distance_to_the_circle_touching_a_point(ax, lat):
+    reach = R + MARGIN
+    point = np.array([[R + MARGIN + ax, lat]])
+    travel = float(free_travel(point, 0.2, np.zeros(1), R, MARGIN, 2.0)[0])
+    exact = point[0, 0] - math.sqrt(reach * reach - lat * lat)
+    assert exact - SAMPLE_STEP - 1e-9 <= travel <= exact + 1e-9
+
+
+def test_a_point_beside_the_robot_is_no_obstacle_to_driving_on_past_it():
+    beside = np.array([[0.0, -0.28], [-0.1, 0.285]])  # within the margin, not ahead
+    assert guarded_command(beside, 0.3, 0.0, R, MARGIN, DECEL, LATENCY, W_MAX) == (0.3, 0.0)
+
+
+def test_a_corner_just_ahead_turns_the_robot_on_the_spot_away_from_it():
+    corner = np.array([[0.24, -0.17]])                # to the right, 5 mm from the margin
+    v, w = guarded_command(corner, 0.06, 0.0, R, MARGIN, DECEL, LATENCY, W_MAX)
+    assert v == 0.0 and w > 0.0
