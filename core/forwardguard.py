@@ -46,28 +46,36 @@ _COS, _SIN = np.cos(LASER_ANGLES), np.sin(LASER_ANGLES)
 SAMPLE_STEP = 0.01
 """Spacing (m) of the poses along an arc at which the circle is checked."""
 
+GRAZE = 0.005
+"""The circle grows by this much (m, the laser's range noise) for the sweep: what passes
+beside the robot farther than that is no obstacle, however close."""
+
 
 def free_travel(points: np.ndarray, v: float, w: np.ndarray, radius: float, margin: float,
                 horizon: float) -> np.ndarray:
-    """How far (m) the robot's circle can travel along each arc ``(v, w[k])`` before it comes
-    within ``margin`` of one of ``points``, at most ``horizon``.
+    """How far (m) the robot can travel along each arc ``(v, w[k])`` and still be ``margin``
+    (m, along the arc) short of where its circle of ``radius`` first comes within ``GRAZE``
+    of one of ``points``; at most ``horizon``, at least 0.
 
     ``points`` are ``(N, 2)`` in the robot's frame (x ahead, y to the left, the centre at the
     origin), ``v`` > 0 the forward speed (m/s) and ``w`` the turn rates (rad/s) of the arcs.
-    The circle is checked at poses ``SAMPLE_STEP`` apart along each arc. A point already
-    within ``radius + margin`` of the centre stops the robot only if the arc brings it
-    nearer (by 5 mm, or to within 2 mm of the circle): moving away from, or along past, what
-    the robot stands beside is free.
+    The circle is checked at poses ``SAMPLE_STEP`` apart along each arc. The margin lies
+    along the way only: a wall the robot drives along 1.5 cm off is passed. A point already
+    within ``radius + GRAZE`` of the centre stops the robot only if the arc brings it
+    nearer (by ``GRAZE``, or to within 2 mm of the circle, or at all nearer than that):
+    moving away from, or along past,
+    what the robot stands beside is free.
 
-    >>> pts = np.array([[0.4, -0.1], [0.0, 0.285]])   # ahead to the right; beside, left
+    >>> pts = np.array([[0.4, -0.1], [0.0, 0.275]])   # ahead to the right; beside, left
     >>> [round(float(f), 2) for f in free_travel(pts, 0.1, np.array([0.0, 1.0]), 0.27, 0.02,
     ...                                          0.5)]
-    [0.12, 0.03]
+    [0.12, 0.01]
     """
     w = np.asarray(w, dtype=float)
     if points.shape[0] == 0 or v <= 0.0:
         return np.full(w.shape, horizon)
-    s = np.arange(1, int(math.ceil(horizon / SAMPLE_STEP)) + 1) * SAMPLE_STEP    # (S,)
+    look = horizon + margin
+    s = np.arange(1, int(math.ceil(look / SAMPLE_STEP)) + 1) * SAMPLE_STEP       # (S,)
     k = (w / v)[:, None]                                                          # (K, 1)
     ks = k * s[None, :]
     small = np.abs(k) < 1e-6
@@ -76,13 +84,13 @@ def free_travel(points: np.ndarray, v: float, w: np.ndarray, radius: float, marg
     y = np.where(small, 0.0, (1.0 - np.cos(ks)) / safe)
     px, py = points[:, 0], points[:, 1]
     d0 = np.hypot(px, py)                                                         # (N,)
-    reach = radius + margin
-    limit = np.minimum(reach, np.maximum(d0 - 0.005, radius + 0.002))
+    floor = np.minimum(d0 - 1e-4, radius + 0.002)
+    limit = np.minimum(radius + GRAZE, np.maximum(d0 - GRAZE, floor))
     d = np.hypot(x[:, :, None] - px, y[:, :, None] - py)                          # (K, S, N)
     hit = (d < limit).any(axis=2)                                                 # (K, S)
     first = np.argmax(hit, axis=1)
-    travel = np.where(hit.any(axis=1), (first) * SAMPLE_STEP, horizon)
-    return np.minimum(travel, horizon)
+    travel = np.where(hit.any(axis=1), first * SAMPLE_STEP - margin, horizon)
+    return np.clip(travel, 0.0, horizon)
 
 
 def stopping_speed(distance: float, decel: float, latency: float) -> float:
@@ -113,7 +121,7 @@ def guarded_command(points: np.ndarray, v: float, w: float, radius: float, margi
     ``turn`` (rad) from which the way straight ahead is free for ``go`` (m); of two equally
     near, the side ``w`` turns to. Without one it stands, turning at ``w``.
 
-    >>> corner = np.array([[0.24, -0.17]])      # just ahead, to the right (9202's box corner)
+    >>> corner = np.array([[0.22, -0.17]])      # just ahead, to the right (9202's box corner)
     >>> v, w = guarded_command(corner, 0.06, 0.0, 0.27, 0.02, 0.5, 0.1, 1.0)
     >>> v, w > 0.0                              # stands, turning left of it
     (0.0, True)
@@ -124,15 +132,19 @@ def guarded_command(points: np.ndarray, v: float, w: float, radius: float, margi
     if v <= 0.0 or points.shape[0] == 0:
         return v, w
     horizon = v * latency + v * v / (2.0 * decel) + SAMPLE_STEP
-    near = np.einsum("ij,ij->i", points, points) < (max(horizon, go) + radius + margin) ** 2
+    reach = max(horizon, go) + margin + SAMPLE_STEP + radius + GRAZE   # what a sweep can meet
+    near = np.einsum("ij,ij->i", points, points) < reach * reach
     points = points[near]
     if points.shape[0] == 0:
         return v, w
+    cap = stopping_speed(float(free_travel(points, v, np.array([w]), radius, margin,
+                                           horizon)[0]), decel, latency)
+    if cap >= v:
+        return v, w
     ws = np.concatenate(([w], np.linspace(-w_max, w_max, 17)))
     caps = np.array([stopping_speed(float(f), decel, latency)
-                     for f in free_travel(points, v, ws, radius, margin, horizon)])
-    if caps[0] >= v:
-        return v, w
+                     for f in free_travel(points, v, ws[1:], radius, margin, horizon)])
+    caps = np.concatenate(([cap], caps))
     speed = np.minimum(caps, v)
     best = float(speed.max())
     if best >= stand:

@@ -13,7 +13,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from core.forwardguard import SAMPLE_STEP, free_travel, guarded_command
+from core.forwardguard import GRAZE, SAMPLE_STEP, free_travel, guarded_command
 from core.navconfig import NavConfig
 from robias_console.legs import run_leg
 from robias_console.paths import default_map_dir
@@ -76,16 +76,21 @@ def test_from_the_guarded_command_the_robot_stops_before_touching_what_it_sees(p
     x, y = _arc(gv, gw, np.linspace(0.0, stop, 200))
     d = np.hypot(x[:, None] - points[:, 0], y[:, None] - points[:, 1])
     # the sweep is checked SAMPLE_STEP apart: between two checks it dips at most half of it
-    assert d.min() >= R + MARGIN - SAMPLE_STEP / 2 - 1e-9
+    assert d.min() >= R + GRAZE - SAMPLE_STEP / 2 - 1e-9
 
 
-@given(st.floats(0.0, 1.0), st.floats(-0.28, 0.28))
-def test_the_free_travel_straight_ahead_is_the_distance_to_the_circle_touching_a_point(ax, lat):
-    reach = R + MARGIN
-    point = np.array([[R + MARGIN + ax, lat]])
+@given(st.floats(0.0, 1.0), st.floats(-0.27, 0.27))
+def test_the_free_travel_straight_ahead_stops_the_margin_short_of_touching_a_point(ax, lat):
+    reach = R + GRAZE
+    point = np.array([[reach + MARGIN + ax, lat]])
     travel = float(free_travel(point, 0.2, np.zeros(1), R, MARGIN, 2.0)[0])
-    exact = point[0, 0] - math.sqrt(reach * reach - lat * lat)
+    exact = point[0, 0] - math.sqrt(reach * reach - lat * lat) - MARGIN
     assert exact - SAMPLE_STEP - 1e-9 <= travel <= exact + 1e-9
+
+
+def test_a_wall_the_robot_drives_along_closer_than_the_margin_is_no_obstacle():
+    wall = np.column_stack((np.arange(-0.3, 1.0, 0.01), np.full(130, 0.285)))  # 1.5 cm off
+    assert guarded_command(wall, 0.3, 0.0, R, MARGIN, DECEL, LATENCY, W_MAX) == (0.3, 0.0)
 
 
 def test_a_point_beside_the_robot_is_no_obstacle_to_driving_on_past_it():
@@ -94,6 +99,6 @@ def test_a_point_beside_the_robot_is_no_obstacle_to_driving_on_past_it():
 
 
 def test_a_corner_just_ahead_turns_the_robot_on_the_spot_away_from_it():
-    corner = np.array([[0.24, -0.17]])                # to the right, 5 mm from the margin
+    corner = np.array([[0.22, -0.17]])                # to the right, 4 mm from the circle
     v, w = guarded_command(corner, 0.06, 0.0, R, MARGIN, DECEL, LATENCY, W_MAX)
     assert v == 0.0 and w > 0.0
