@@ -196,6 +196,25 @@ class GradientPlanner:
         blocked = not math.isfinite(cost[cell]) if clipped else forbidden
         return cell, (gx, gy), clipped, blocked
 
+    @staticmethod
+    def _start_cell(wave: Wavefront, cost: np.ndarray, ri: int, rj: int) -> tuple[int, int]:
+        """The cell a way starts from when the robot's own cell ``(ri, rj)`` has none though
+        the robot itself is a radius clear of every occupied cell centre: of its 8 neighbours
+        with a way, the one with the cheapest way (the first of equals), else the robot's
+        cell. Its cell is forbidden only because the obstacle distance is measured from cell
+        centres: a robot on the border of a one-cell gap's cell flipped between a way and
+        none, backing out and creeping in again (obstacles seed 7040)."""
+        n, m = cost.shape
+        best, cell = math.inf, (ri, rj)
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                i, j = ri + di, rj + dj
+                if (di or dj) and 0 <= i < n and 0 <= j < m and math.isfinite(cost[i, j]):
+                    wave.settle(i, j)
+                    if wave.field[i, j] < best:
+                        best, cell = float(wave.field[i, j]), (i, j)
+        return cell
+
     # .................................................................... update
     def update(self, grid: LocalGrid | Window, pose: Pose,
                goal_xy: tuple[float, float]) -> GradientResult:
@@ -248,6 +267,10 @@ class GradientPlanner:
                 wave = Wavefront(cost, goal_cell, win.resolution, limit, lazy=True)
                 wave.settle(ri, rj)
         fld = wave.field
+        if not math.isfinite(fld[ri, rj]) and sk.clearance_at(
+                win.occ, ri, rj, ru, rv, win.resolution, cfg.robot_radius + 0.5) - \
+                cfg.distance_margin >= cfg.robot_radius:
+            ri, rj = self._start_cell(wave, cost, ri, rj)
         self._cache = (win.cell0, win.occ, cost, goal_cell, wave, limit)
         self._hint = (goal_key, float(fld[ri, rj]))
         at_robot = float(fld[ri, rj])

@@ -255,6 +255,17 @@ def test_robot_within_its_radius_of_an_obstacle_stops_without_a_path():
     assert not res.path_exists and res.command == STOP
 
 
+def test_a_robot_a_radius_clear_on_a_forbidden_cell_keeps_its_way_from_a_neighbour_cell():
+    # its cell centre is 0.22 m from the obstacle cell, the robot itself 0.285 m: the cell is
+    # forbidden by the cell-centre rounding only (in a one-cell gap the robot flipped between
+    # a way and none, backing out and creeping in again: obstacles seed 7040)
+    occ = np.zeros((60, 60), dtype=bool)
+    occ[32, 31] = True
+    res = GradientPlanner().update(window_of(occ), Pose(2.955, 2.955, 0.0), (5.0, 3.0))
+    assert res.clearance >= 0.27
+    assert res.path_exists and res.command != STOP
+
+
 def test_goal_on_an_obstacle_is_reported_blocked_and_approached_to_the_nearest_free_cell():
     occ = np.zeros((60, 60), dtype=bool)
     occ[45, 30] = True                               # someone standing on the waypoint
