@@ -51,6 +51,11 @@ GRAZE = 0.005
 beside the robot farther than that is no obstacle, however close."""
 
 
+GO = 0.1
+"""How far (m) the way straight ahead must be free for a heading the robot turns to on the
+spot (:func:`guarded_command`)."""
+
+
 def free_travel(points: np.ndarray, v: float, w: np.ndarray, radius: float, margin: float,
                 horizon: float) -> np.ndarray:
     """How far (m) the robot can travel along each arc ``(v, w[k])`` and still be ``margin``
@@ -108,7 +113,7 @@ def stopping_speed(distance: float, decel: float, latency: float) -> float:
 
 def guarded_command(points: np.ndarray, v: float, w: float, radius: float, margin: float,
                     decel: float, latency: float, w_max: float, stand: float = 0.01,
-                    turn: float = math.radians(60.0), go: float = 0.1,
+                    turn: float = math.radians(60.0), go: float = GO,
                     ) -> tuple[float, float]:
     """The command ``(v, w)`` (m/s, rad/s) made safe against ``points`` (robot frame, see
     :func:`free_travel`).
@@ -172,6 +177,12 @@ class ForwardGuard:
     """The returns of the last ``keep`` laser scans in the odometry frame, within ``reach``
     (m) of where each was taken, and the guarded command (:func:`guarded_command`).
 
+    ``reach`` bounds what a sweep can meet: at the planner's 0.4 m/s the robot stops within
+    0.21 m, the sweep looks ``margin`` and a sample beyond and the circle reaches 0.275 m
+    aside (0.52 m in all), and the robot drove up to 0.16 m since the older scan was taken
+    (0.4 s before): 0.8 m keeps every return that matters. A scan with none that near costs
+    one ``min``; the returns are placed only when a command asks for them.
+
     >>> g = ForwardGuard(radius=0.27, margin=0.02, decel=0.5, latency=0.1, w_max=1.0)
     >>> ranges = np.full(LASER_ANGLES.shape, np.inf); ranges[180] = 0.29  # 0.29 m ahead
     >>> g.see(ranges, Pose(1.0, 1.0, 0.0))
@@ -182,36 +193,60 @@ class ForwardGuard:
     """
 
     def __init__(self, radius: float, margin: float, decel: float, latency: float,
-                 w_max: float, reach: float = 1.0, keep: int = 2) -> None:
+                 w_max: float, reach: float = 0.8, keep: int = 2) -> None:
         self.radius, self.margin, self.decel, self.latency = radius, margin, decel, latency
         self.w_max, self.reach = w_max, reach
-        self._scans: deque[np.ndarray] = deque(maxlen=keep)
+        self._scans: deque[tuple[np.ndarray, Pose, float] | None] = deque(maxlen=keep)
+        self._world: np.ndarray | None = None   # the kept returns placed, (N, 2); None: not yet
         self.acted = 0     # cycles whose command the guard changed (what tests and traces read)
 
     def clear(self) -> None:
         self._scans.clear()
+        self._world = None
 
     def see(self, ranges: np.ndarray, pose: Pose) -> None:
-        """A scan taken at the odometric ``pose``: keep its returns within ``reach``."""
-        near = np.isfinite(ranges) & (ranges < self.reach)
-        r = ranges[near]
-        a = pose.theta
-        c, s = math.cos(a), math.sin(a)
-        lx, ly = r * _COS[near], r * _SIN[near]
-        self._scans.append(np.column_stack((pose.x + c * lx - s * ly, pose.y + s * lx + c * ly)))
+        """A scan taken at the odometric ``pose``: kept if a return lies within ``reach``."""
+        nearest = float(ranges.min())
+        self._scans.append((ranges, pose, nearest) if nearest < self.reach else None)
+        self._world = None
+
+    def _placed(self) -> np.ndarray:
+        """The kept returns within ``reach`` in the odometry frame, (N, 2)."""
+        if self._world is None:
+            parts = []
+            for scan in self._scans:
+                if scan is None:
+                    continue
+                ranges, pose, _ = scan
+                near = ranges < self.reach               # inf (no return) is never near
+                r = ranges[near]
+                c, s = math.cos(pose.theta), math.sin(pose.theta)
+                lx, ly = r * _COS[near], r * _SIN[near]
+                parts.append(np.column_stack((pose.x + c * lx - s * ly,
+                                              pose.y + s * lx + c * ly)))
+            self._world = np.concatenate(parts) if parts else np.zeros((0, 2))
+        return self._world
 
     def points(self, pose: Pose) -> np.ndarray:
         """The kept returns in the frame of the robot at the odometric ``pose``, (N, 2)."""
-        if not self._scans:
-            return np.zeros((0, 2))
-        p = np.concatenate(self._scans) if len(self._scans) > 1 else self._scans[0]
+        p = self._placed()
+        if p.shape[0] == 0:
+            return p
         dx, dy = p[:, 0] - pose.x, p[:, 1] - pose.y
         c, s = math.cos(pose.theta), math.sin(pose.theta)
         return np.column_stack((c * dx + s * dy, -s * dx + c * dy))
 
     def command(self, v: float, w: float, pose: Pose) -> tuple[float, float]:
-        """``(v, w)`` guarded for the robot at the odometric ``pose``."""
+        """``(v, w)`` guarded for the robot at the odometric ``pose``; at once unchanged when
+        no kept scan's nearest return can be within what :func:`guarded_command` looks at
+        (its nearest range less the way driven since)."""
         if v <= 0.0:
+            return v, w
+        look = max(v * self.latency + v * v / (2.0 * self.decel) + SAMPLE_STEP, GO) + \
+            self.margin + SAMPLE_STEP + self.radius + GRAZE
+        if not any(scan is not None and scan[2] - math.hypot(pose.x - scan[1].x,
+                                                             pose.y - scan[1].y) < look
+                   for scan in self._scans):
             return v, w
         out = guarded_command(self.points(pose), v, w, self.radius, self.margin, self.decel,
                               self.latency, self.w_max)
