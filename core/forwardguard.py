@@ -7,17 +7,18 @@ inside its cell is 5 cm nearer than the plan believes; in a gap hardly wider tha
 between a box corner and a wall corner for a robot 0.54 m across) the plan's way touches the
 corner, and the planner's creeping speed (``v_min``) carries the robot into it.
 
-:class:`ForwardGuard` keeps the returns of the last few laser scans in the odometry frame
+:class:`ForwardGuard` keeps the returns of the last two laser scans in the odometry frame
 (static things stay where they are in it for the seconds that matter; the pose estimate's
-jumps do not move them) and, for a command ``(v, w)``, measures in the robot's own frame how
-far its circle of ``radius`` can travel along the commanded arc before it comes within
-``margin`` of a return (:func:`free_travel`). The command's speed is capped so that the
-robot, going on for ``latency`` and then braking at ``decel``, stops within that distance
-(:func:`stopping_speed`). When the cap cuts the speed, the turn rates near the commanded one
-are tried too (:func:`guarded_command`): the robot slides along the corner into the gap
-instead of creeping into it; when none lets it go on, it stands (turning on the spot, as
-the planner asks: a circle that turns in place touches nothing new) and the leg's checkers
-decide.
+jumps do not move them) and, for a command ``(v, w)``, sweeps the robot's circle of
+``radius`` along the commanded arc in the robot's own frame (:func:`free_travel`): how far
+it can go and still be ``margin`` (along the way) short of touching a return, the circle
+grown by the laser's noise (``GRAZE``). The command's speed is capped so that the robot,
+going on for ``latency`` and then braking at ``decel``, stops within that distance
+(:func:`stopping_speed`). When the cap cuts the speed, the other turn rates are tried
+(:func:`guarded_command`): the robot slides along the corner into the gap instead of
+creeping into it; when none lets it go on, it turns on the spot (a circle that turns in
+place touches nothing new) towards a heading whose way ahead is free, or stands, and the
+leg's checkers decide.
 
 Units: metres, radians, seconds.
 
@@ -199,10 +200,6 @@ class ForwardGuard:
         self._scans: deque[tuple[np.ndarray, Pose, float] | None] = deque(maxlen=keep)
         self._world: np.ndarray | None = None   # the kept returns placed, (N, 2); None: not yet
         self.acted = 0     # cycles whose command the guard changed (what tests and traces read)
-
-    def clear(self) -> None:
-        self._scans.clear()
-        self._world = None
 
     def see(self, ranges: np.ndarray, pose: Pose) -> None:
         """A scan taken at the odometric ``pose``: kept if a return lies within ``reach``."""
