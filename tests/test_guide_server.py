@@ -34,6 +34,17 @@ def nominal(tmp_path_factory):
     server.close()
 
 
+@pytest.fixture(scope="module")
+def paced(tmp_path_factory):
+    """A server on the hall at 10x real time: its far leg (about 19 s simulated) runs for
+    seconds, so that a test can reach it while it runs, however busy the machine (at full
+    speed it ends in a tenth of a second)."""
+    path = tmp_path_factory.mktemp("guide") / "run" / "guide.sock"
+    server = Served(path, "--map", str(HALL), speed="10").wait_ready()
+    yield path
+    server.close()
+
+
 def far_station(c: RawClient) -> int:
     """The hall's station farthest from the robot: a leg that takes a while."""
     return 4 if c.call("status")["result"]["pose"]["x_mm"] < 5000 else 2
@@ -100,8 +111,8 @@ def test_resume_with_nothing_to_resume_is_the_not_waiting_error(nominal):
     assert "not waiting for resume" in reply["error"]["message"]
 
 
-def test_a_second_goto_while_one_runs_is_busy_with_the_running_target(nominal):
-    a, b = RawClient(nominal), RawClient(nominal)
+def test_a_second_goto_while_one_runs_is_busy_with_the_running_target(paced):
+    a, b = RawClient(paced), RawClient(paced)
     target = far_station(a)
     a.send("goto", {"station": target})
     running = b.wait_busy()
@@ -131,8 +142,8 @@ def test_status_answers_at_once_in_mm_and_degrees(nominal):
     assert s["pid"] > 0
 
 
-def test_stop_ends_the_running_goto_with_stopped_by_operator(nominal):
-    a, b = RawClient(nominal), RawClient(nominal)
+def test_stop_ends_the_running_goto_with_stopped_by_operator(paced):
+    a, b = RawClient(paced), RawClient(paced)
     target = far_station(a)
     a.send("goto", {"station": target})
     b.wait_busy()
@@ -175,11 +186,11 @@ def test_the_project_client_yields_the_events_of_a_goto_from_another_client(nomi
     assert answer["outcome"] == "OK" and "command" in kinds and "plan" in kinds
 
 
-def test_a_client_that_leaves_during_its_goto_leaves_the_server_and_the_navigation_on(nominal):
-    a = RawClient(nominal)
+def test_a_client_that_leaves_during_its_goto_leaves_the_server_and_the_navigation_on(paced):
+    a = RawClient(paced)
     target = far_station(a)
     a.send("goto", {"station": target})
-    b = RawClient(nominal)
+    b = RawClient(paced)
     b.wait_busy()
     a.sock.shutdown(socket.SHUT_RDWR)
     a.close()
@@ -311,12 +322,12 @@ def test_robias_guide_goto_exits_1_on_error(nominal):
     assert r.exit_code == 1 and "invalid target" in r.stdout
 
 
-def test_robias_guide_goto_while_busy_exits_2_naming_the_running_target(nominal):
-    a, b = RawClient(nominal), RawClient(nominal)
+def test_robias_guide_goto_while_busy_exits_2_naming_the_running_target(paced):
+    a, b = RawClient(paced), RawClient(paced)
     target = far_station(a)
     a.send("goto", {"station": target})
     b.wait_busy()
-    r = guide("goto", "3", socket_path=nominal)
+    r = guide("goto", "3", socket_path=paced)
     assert r.exit_code == 2 and "busy" in r.stderr and f"station {target}" in r.stderr
     assert a.recv_response()["result"]["outcome"] == "OK"
 
