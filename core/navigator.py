@@ -872,7 +872,8 @@ class Navigator:
             return STOP
         if frame.bumped:
             return self._contact_at_station(frame)
-        return self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
+        command = self._passerby_guard(self.approach.drive_command(est, (goal.x, goal.y)))
+        return self._forward_guard(command)
 
     def _contact_at_station(self, frame: SensorFrame) -> VelocityCommand:
         """A bumper contact on the way to the exact station point. The robot drove into
