@@ -13,9 +13,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from core.events import NavState
 from core.forwardguard import GRAZE, SAMPLE_STEP, free_travel, guarded_command
 from core.navconfig import NavConfig
-from robias_console.legs import run_leg
+from robias_console.legs import LegStats, run_leg
 from robias_console.paths import default_map_dir
 from robias_console.session import Session
 
@@ -48,6 +49,36 @@ def test_a_door_narrowed_to_80_cm_is_passed_without_the_guard_stepping_in():
     assert result.ok, result.events[-5:]
     assert result.bumper_contacts == 0
     assert session.navigator.forward.acted == 0      # 13 cm a side: nothing to guard against
+
+
+def _post_on_the_approach(guard: bool) -> LegStats:
+    """GoTo(2) in the nominal scenario; when the exact approach begins, a post (0.05 m radius)
+    is dropped 0.10 m beyond the robot's front on its heading, on its way to the station."""
+    session = Session(MAP, MAP / "scenarios" / "nominal.toml", seed=3,
+                      config=NavConfig(forward_guard=guard))
+    stats = LegStats()
+    session.add_listener(lambda rec: stats(rec, session))
+    session.goto(2)
+    dropped = False
+    for _ in range(1500):
+        rec = session.step()
+        if not dropped and rec.output.state is NavState.CORRECTING:
+            p, ahead = rec.truth.pose, R + 0.10 + 0.05
+            session.add_obstacle(circle=(p.x + ahead * math.cos(p.theta),
+                                         p.y + ahead * math.sin(p.theta), 0.05), name="post")
+            dropped = True
+        if rec.output.outcome is not None:
+            break
+    assert dropped
+    return stats
+
+
+def test_the_exact_approach_to_a_station_stops_before_what_steps_into_its_way():
+    assert _post_on_the_approach(guard=True).forward_contacts == 0
+
+
+def test_without_the_guard_the_exact_approach_drives_into_that_post():
+    assert _post_on_the_approach(guard=False).forward_contacts >= 1
 
 
 # --------------------------------------------------------------------------- the functions
