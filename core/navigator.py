@@ -294,6 +294,7 @@ class Navigator:
             f.skip_to(decision.skip_to, self._time)
             self._set(NavState.FOLLOWING)
         else:
+            self._in_way = 0.0  # another way: its own patience with people in it
             self._start_sequence(decision.sequence)
         return STOP
 

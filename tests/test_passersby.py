@@ -264,3 +264,11 @@ def test_people_who_keep_crossing_the_way_end_the_leg_way_blocked_after_the_pati
     assert result.reason == Reason.WAY_BLOCKED.value, result.events[-5:]
     assert any(t.startswith("people keep crossing my way: stood 1") for t in stood)
     assert result.forward_contacts == 0
+
+
+def test_the_way_round_after_the_patience_ran_out_has_its_own_patience():
+    session = Session(MAP, DATA / "corridor_pacers.toml")
+    legs = [run_leg(session, s, max_time_s=600.0, on_error="skip") for s in (2, 3, 4)]
+    texts = [e["text"] for e in legs[2].events]
+    assert any(t.startswith("people keep crossing my way") for t in texts)   # it ran out once
+    assert legs[2].ok, texts[-6:]
