@@ -25,8 +25,13 @@ MAP = default_map_dir()
 R, MARGIN, DECEL, LATENCY, W_MAX = 0.27, 0.02, 0.5, 0.1, 1.0
 
 
+def _config(guard: bool) -> NavConfig | None:
+    """The navigator as shipped (its default configuration guards), or without the guard."""
+    return None if guard else NavConfig(forward_guard=False)
+
+
 def _leg(name: str, station: int, guard: bool = True):
-    session = Session(MAP, DATA / f"{name}.toml", config=NavConfig(forward_guard=guard))
+    session = Session(MAP, DATA / f"{name}.toml", config=_config(guard))
     return run_leg(session, station, max_time_s=300.0), session
 
 
@@ -55,7 +60,7 @@ def _post_on_the_approach(guard: bool) -> LegStats:
     """GoTo(2) in the nominal scenario; when the exact approach begins, a post (0.05 m radius)
     is dropped 0.10 m beyond the robot's front on its heading, on its way to the station."""
     session = Session(MAP, MAP / "scenarios" / "nominal.toml", seed=3,
-                      config=NavConfig(forward_guard=guard))
+                      config=_config(guard))
     stats = LegStats()
     session.add_listener(lambda rec: stats(rec, session))
     session.goto(2)
