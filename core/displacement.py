@@ -59,7 +59,7 @@ import numpy as np
 from scipy.ndimage import label
 
 from core.frames import LASER_ANGLES
-from core.geometry import Pose
+from core.geometry import Pose, wrap_angle
 from core.gridkernels import nearest_square_d2
 from core.interpoints import Door, Orientation
 from core.localgrid import Window
@@ -321,8 +321,8 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
         lane_seen &= beams_reach(scan[0], scan[1], lane_xy)
     at = np.minimum(np.searchsorted(lane_t, t - 1e-9), lane_t.size - 1)
     # free (and in sight) from the door out to here
-    ok = np.logical_and.accumulate(lane_free)[at] if unseen else \
-        np.logical_and.accumulate(lane_seen)[at]
+    seen_out = np.logical_and.accumulate(lane_seen)[at]  # seen free from the door out to here
+    ok = np.logical_and.accumulate(lane_free)[at] if unseen else seen_out.copy()
     ok &= square_distance(window.occ, window, xy) > clearance
     ci, cj = _cells(window, xy)
     ok &= (ci >= 0) & (ci < n) & (cj >= 0) & (cj < m)
@@ -334,7 +334,7 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
     ok &= labels[np.clip(ci, 0, n - 1), np.clip(cj, 0, m - 1)] == labels[ri, rj]
     if not ok.any():
         return None
-    seen = np.logical_and.accumulate(lane_seen)[at] & in_sight(window, robot_xy, xy)
+    seen = seen_out & in_sight(window, robot_xy, xy)
     if scan is not None:
         seen &= beams_reach(scan[0], scan[1], xy)
     if unseen and (ok & seen).any():
@@ -377,10 +377,9 @@ def in_view(window: Window, robot_xy: tuple[float, float], xy: tuple[float, floa
     return bool(seen.all())
 
 
-def beams_reach(ranges: np.ndarray, pose: Pose, xy: np.ndarray, offset: float = 0.0,
-                ) -> np.ndarray:
+def beams_reach(ranges: np.ndarray, pose: Pose, xy: np.ndarray) -> np.ndarray:
     """Whether the laser scan ``ranges`` (along :data:`core.frames.LASER_ANGLES`, ``inf``: no
-    return) taken at ``pose`` (map frame; the laser ``offset`` m ahead of its centre) saw each
+    return) taken at ``pose`` (map frame) saw each
     position ``(K, 2)`` (m) free: it lies in the field of view and the beam nearest its
     bearing ends beyond it. What the grid holds is what was seen at some time; this is what
     the laser sees now.
@@ -392,10 +391,8 @@ def beams_reach(ranges: np.ndarray, pose: Pose, xy: np.ndarray, offset: float = 
     ...                                                [-1.0, 0.0]])).tolist()
     [True, False, True, False]
     """
-    ox = pose.x + offset * np.cos(pose.theta)
-    oy = pose.y + offset * np.sin(pose.theta)
-    dx, dy = xy[:, 0] - ox, xy[:, 1] - oy
-    bearing = (np.arctan2(dy, dx) - pose.theta + np.pi) % (2.0 * np.pi) - np.pi  # wrap_angle
+    dx, dy = xy[:, 0] - pose.x, xy[:, 1] - pose.y
+    bearing = wrap_angle(np.arctan2(dy, dx) - pose.theta)
     step = (LASER_ANGLES[-1] - LASER_ANGLES[0]) / (LASER_ANGLES.size - 1)
     k = np.rint((bearing - LASER_ANGLES[0]) / step).astype(np.int64)
     inside = (k >= 0) & (k < LASER_ANGLES.size)

@@ -39,10 +39,8 @@ from collections import deque
 
 import numpy as np
 
-from core.frames import LASER_ANGLES
 from core.geometry import Pose
-
-_COS, _SIN = np.cos(LASER_ANGLES), np.sin(LASER_ANGLES)
+from core.localgrid import laser_points
 
 SAMPLE_STEP = 0.01
 """Spacing (m) of the poses along an arc at which the circle is checked."""
@@ -185,6 +183,7 @@ class ForwardGuard:
     one ``min``; the returns are placed only when a command asks for them.
 
     >>> g = ForwardGuard(radius=0.27, margin=0.02, decel=0.5, latency=0.1, w_max=1.0)
+    >>> from core.frames import LASER_ANGLES
     >>> ranges = np.full(LASER_ANGLES.shape, np.inf); ranges[180] = 0.29  # 0.29 m ahead
     >>> g.see(ranges, Pose(1.0, 1.0, 0.0))
     >>> g.command(0.1, 0.0, Pose(1.0, 1.0, 0.0))[0]
@@ -215,12 +214,7 @@ class ForwardGuard:
                 if scan is None:
                     continue
                 ranges, pose, _ = scan
-                near = ranges < self.reach               # inf (no return) is never near
-                r = ranges[near]
-                c, s = math.cos(pose.theta), math.sin(pose.theta)
-                lx, ly = r * _COS[near], r * _SIN[near]
-                parts.append(np.column_stack((pose.x + c * lx - s * ly,
-                                              pose.y + s * lx + c * ly)))
+                parts.append(laser_points(ranges, pose, max_range=self.reach))
             self._world = np.concatenate(parts) if parts else np.zeros((0, 2))
         return self._world
 

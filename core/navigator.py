@@ -88,7 +88,6 @@ class Navigator:
         self.gradient = GradientPlanner()
         self.forward = ForwardGuard(ROBOT_RADIUS, cfg.guard_margin, cfg.passerby_decel,
                                     cfg.guard_latency_s, self.gradient.config.w_max)
-        self._odometry: Pose | None = None  # the frame's odometric pose (the guard's frame)
         self.est = Estimate(world, cfg, self.grid, self._event)
         self.follower = Follower(cfg)
         self.contacts = ContactReader()
@@ -166,7 +165,6 @@ class Navigator:
     def step(self, frame: SensorFrame) -> NavOutput:
         """Consume one sensor frame and answer with a command and what happened."""
         self._cycle, self._time = frame.cycle, frame.time
-        self._odometry = frame.odometry
         self._events = []
         self._outcome = None
         if self.est.begin(frame):
@@ -235,7 +233,7 @@ class Navigator:
             self.target = station
             self._work = self.graph
             self.follower.bumps = 0
-            self._waited, self._door_waited, self._in_way = 0.0, False, 0.0
+            self._new_leg_waits()
             self._event("goto", f"GoTo({station})", station=station)
             if frame.missing:
                 self._event("sensor", f"the {frame.missing} is missing: cannot start")
@@ -250,7 +248,7 @@ class Navigator:
                 self._event("resume", "Resume(true): continuing")
                 self._work = self.graph
                 self.follower.bumps = 0
-                self._waited, self._door_waited, self._in_way = 0.0, False, 0.0
+                self._new_leg_waits()
                 self._plan()
             else:
                 self._event("resume", "Resume(false): the tour ends here")
@@ -481,9 +479,9 @@ class Navigator:
         """Keep the robot's circle, swept along the commanded arc, off the laser's returns
         (:class:`core.forwardguard.ForwardGuard`): slower, sliding along, or turning on the
         spot where the planned way hugs a corner closer than the robot fits."""
-        if command.v <= 0.0 or self._odometry is None or not self.config.forward_guard:
+        if command.v <= 0.0 or not self.config.forward_guard:
             return command
-        v, w = self.forward.command(command.v, command.w, self._odometry)
+        v, w = self.forward.command(command.v, command.w, self.est.odometry)
         return command if (v, w) == (command.v, command.w) else VelocityCommand(v, w)
 
     # ------------------------------------------------------------------ passers-by
@@ -751,9 +749,13 @@ class Navigator:
         scan = self._scan
         return None if scan is None else (scan.ranges, self.est.at(scan.pose))
 
+    def _new_leg_waits(self) -> None:
+        """A new leg (a GoTo, a Resume, a point reached): its own waits and patience."""
+        self._waited, self._door_waited, self._in_way = 0.0, False, 0.0
+
     def _reached_intermediate(self, goal: Point) -> VelocityCommand:
         f = self.follower
-        self._waited, self._door_waited, self._in_way = 0.0, False, 0.0  # a new leg: its own waits
+        self._new_leg_waits()
         self._displaced, self._displacements = None, 0
         goal = self.waypoints.points[goal.number]  # a displaced point localizes as declared
         self._event("waypoint", f"point {goal.number} reached", point=goal.number)

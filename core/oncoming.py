@@ -39,6 +39,7 @@ import math
 import numpy as np
 from numba import njit
 
+from core.forwardguard import stopping_speed
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
 
@@ -186,10 +187,6 @@ def oncoming_speed(gap: float, closing: float, decel: float, latency_s: float, m
     """
     if closing <= 0.0:
         return v_max
+    # v**2 / (2 a) + v (latency + closing / a) = room: the robot's stop within what is left
     room = gap - margin - closing * latency_s
-    if room <= 0.0:
-        return 0.0
-    # v**2 / (2 a) + v (latency + closing / a) - room = 0
-    b = latency_s + closing / decel
-    v = decel * (-b + math.sqrt(b * b + 2.0 * room / decel))
-    return min(v_max, max(v, 0.0))
+    return min(v_max, stopping_speed(room, decel, latency_s + closing / decel))
