@@ -25,6 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
+from core import fieldkernels as fk
 from core import pathkernels as pk
 from core.gradientconfig import GradientConfig
 
@@ -220,21 +221,9 @@ def line_of_sight(cost, a0, a1, b0, b1, zero):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def _descend(pred, tie, m, i, j, max_steps, out, at):  # pragma: no cover - compiled
     """The descent path's flat cells from ``(i, j)`` into ``out[at:]``; its length, negated
-    when it left a tied cell (:func:`core.fieldkernels.descend`)."""
-    p = i * m + j
-    out[at] = p
-    count = 1
-    crossed = False
-    for _ in range(max_steps):
-        q = pred[p // m, p % m]
-        if q < 0:
-            break
-        if tie[p // m, p % m]:
-            crossed = True
-        p = q
-        out[at + count] = p
-        count += 1
-    return -count if crossed else count
+    when it left a tied cell: :func:`core.fieldkernels.descend` on the flat views of the
+    (C-contiguous) 2-D ``pred`` and ``tie``."""
+    return fk.descend(pred.reshape(-1), tie.reshape(-1), i * m + j, max_steps, out[at:])
 
 
 @njit(cache=True, nogil=True)
