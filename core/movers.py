@@ -9,13 +9,19 @@ of one world lattice (the local grid's: cell centres at the multiples of the res
 - ``hit_at``: when a return last fell into the cell;
 - ``moved_at``: when a return last *appeared* in the cell: a beam had passed through it
   within ``free_window_s`` before and no return had fallen into it for ``hit_window_s``
-  (something came where there was nothing).
+  (something came where there was nothing);
+- ``arrived_at``: when a return last fell into the cell that a beam had passed through
+  within ``free_window_s`` and at least ``settle_s`` after the cell's last return: what
+  came, and also someone stepping where someone else (or their own back) was seen a moment
+  before, which ``hit_window_s`` hides from ``moved_at``.
 
 Returns within ``map_gate`` of a map wall are the wall and never count. A cell stays a
 *mover cell* until a later scan sees through it again, ``memory_s`` at most: someone who
 walked up and stands still is still someone who came, and someone who walked on is gone. The
 navigator slows down near mover cells ahead (:func:`passerby_speed`) and waits for them
-before it edits its graph (:mod:`core.navigator`, state ``waiting``). Everything in metres,
+before it edits its graph (:mod:`core.navigator`, state ``waiting``), and keeps the speed from
+which it stops before someone who arrived near it could walk into it (:func:`walker_speed`).
+Everything in metres,
 radians and seconds; the loops over beams, samples and cells are compiled
 (:mod:`core.moverkernels`).
 
@@ -76,6 +82,8 @@ class MotionConfig:
         Beams free cells up to this range (m); farther movers do not matter.
     laser_offset : float
         Forward distance of the laser from the robot centre (m).
+    settle_s : float
+        A return arrived in a cell seen through at least this long (s) after its last return.
     """
 
     resolution: float = 0.1
@@ -86,6 +94,7 @@ class MotionConfig:
     clear_margin: float = 0.15
     pass_range: float = 3.5
     laser_offset: float = 0.0
+    settle_s: float = 0.3
 
 
 class MotionMap:
@@ -110,6 +119,7 @@ class MotionMap:
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
+        self._arrived = np.full(shape, -np.inf)
         self._res = float(res)                         # the kernels take floats
         self._free_flat = self._free.reshape(-1)       # views: the kernels' flat indices
         self._moved_flat = self._moved.reshape(-1)
@@ -162,9 +172,9 @@ class MotionMap:
         came = mk.scan_update(r, self._cos, self._sin, float(ox), float(oy), LASER_MAX_RANGE,
                               _EVERY, self._d, float(cfg.clear_margin), float(cfg.pass_range),
                               self._res, self._pad, self._wall_near,
-                              self._free, self._hit, self._moved, float(time),
+                              self._free, self._hit, self._moved, self._arrived, float(time),
                               float(time - cfg.free_window_s), float(time - cfg.hit_window_s),
-                              self._came)
+                              float(cfg.settle_s), self._came)
         if came:
             self._recent = np.union1d(self._recent, self._came[:came])
         if self._recent.size:
@@ -213,6 +223,25 @@ class MotionMap:
         k = mk.standing_cells(self._hit, i0, i1, j0, j1, float(time - within_s), self._pad,
                               self._res, float(x), float(y), float(radius), xy)
         return xy[:k]
+
+    def returns_near(self, x: float, y: float, radius: float, time: float, within_s: float,
+                     arrived_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The cells :meth:`standing` finds (world coordinates ``(K, 2)``, m) and whether a
+        return *arrived* in each (see the module doc) within ``arrived_s`` (s) of ``time``
+        (``(K,)`` bool): someone who walked there, not a surface seen there all along."""
+        res = self.config.resolution
+        n = int(math.ceil(radius / res)) + 1
+        ci, cj = int(round(x / res)) + self._pad, int(round(y / res)) + self._pad
+        i0, i1 = max(ci - n, 0), min(ci + n + 1, self._shape[0])
+        j0, j1 = max(cj - n, 0), min(cj + n + 1, self._shape[1])
+        if i0 >= i1 or j0 >= j1:
+            return _EMPTY, np.zeros(0, dtype=bool)
+        size = (i1 - i0) * (j1 - j0)
+        xy, unsettled = np.empty((size, 2)), np.empty(size, dtype=bool)
+        k = mk.returns_near(self._hit, self._arrived, i0, i1, j0, j1, float(time - within_s),
+                            float(time - arrived_s), self._pad, self._res, float(x), float(y),
+                            float(radius), xy, unsettled)
+        return xy[:k], unsettled[:k]
 
     def near(self, x: float, y: float, radius: float, time: float) -> bool:
         """Whether a mover cell lies within ``radius`` (m) of ``(x, y)``."""
@@ -337,3 +366,43 @@ def standing_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: flo
     gap = nearest - robot_radius
     v = decel * max(gap / walk_speed - latency_s, 0.0)
     return min(v_max, max(v, creep))
+
+
+def walker_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: float,
+                 walk_speed: float, latency_s: float, harmless: float, creep: float,
+                 flank: float, v_max: float) -> float:
+    """The highest forward speed (m/s) from which the robot is all but stopped when someone
+    at ``cells`` ``(K, 2)`` (m; returns that arrived, in front of its centre) could have walked
+    into it, whichever way they turn.
+
+    With ``gap`` a cell's distance from the robot's edge, someone walking at ``walk_speed``
+    (m/s) closes it in ``gap / walk_speed`` s; the robot goes on for ``latency_s`` (s: the
+    scan's age, the command's cycle, and the cycle before a contact, whose speed tells who
+    made it) and brakes at ``decel`` (m/s^2) the rest. It need not stop: it may still move at
+    ``harmless`` (m/s: no contact driven into, whatever bumper is pressed), or at ``creep``
+    (m/s) for a cell at ``flank`` (rad) or more off its heading, where a contact presses a
+    side bumper, which the creep does not drive into. Unlike :func:`standing_speed` nothing
+    bounds the gap that counts: the cap is ``v_max`` wherever the braking leaves room.
+
+    >>> cells = np.array([[0.1, -0.9]])                    # 0.64 m off its right side
+    >>> round(walker_speed(cells, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
+    ...                    math.radians(54.0), 0.4), 3)
+    0.168
+    >>> cells = np.array([[0.5, 0.0]])                      # 0.23 m ahead
+    >>> walker_speed(cells, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
+    ...              math.radians(54.0), 0.4)
+    0.015
+    """
+    if cells.shape[0] == 0:
+        return v_max
+    c, s = math.cos(est.theta), math.sin(est.theta)
+    dx, dy = cells[:, 0] - est.x, cells[:, 1] - est.y
+    fx, fy = c * dx + s * dy, -s * dx + c * dy
+    front = fx > 0.0
+    if not front.any():
+        return v_max
+    fx, fy = fx[front], fy[front]
+    gap = np.hypot(fx, fy) - robot_radius
+    brake = decel * np.maximum(gap / walk_speed - latency_s, 0.0)
+    floor = np.where(np.abs(np.arctan2(fy, fx)) >= flank, creep, harmless)
+    return min(v_max, float(np.min(np.maximum(brake, floor))))

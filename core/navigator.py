@@ -46,7 +46,14 @@ from core.gradient import GradientPlanner
 from core.interpoints import Door, Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
 from core.localization import localize_any
-from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
+from core.movers import (
+    MotionMap,
+    crossing_ahead,
+    mover_motion,
+    passerby_speed,
+    standing_speed,
+    walker_speed,
+)
 from core.navconfig import NavConfig
 from core.oncoming import OncomingWatch, oncoming_speed
 from core.planner import PlanError, build_graph
@@ -530,7 +537,20 @@ class Navigator:
                                                     self._time, 0.3), est, ROBOT_RADIUS,
                                cfg.passerby_decel, cfg.passerby_walk_speed,
                                cfg.passerby_latency_s, cfg.passerby_creep, v)
+        if v > 0.0:
+            v = self._walker_speed(v)
         return command if v >= command.v else VelocityCommand(v, command.w)
+
+    def _walker_speed(self, v: float) -> float:
+        """``v`` (m/s) or less: all but stopped by the time someone who walked up to the
+        robot could walk into it (:func:`core.movers.walker_speed`)."""
+        cfg, est = self.config, self.estimate
+        reach = ROBOT_RADIUS + cfg.walker_speed * (cfg.walker_latency_s + v / cfg.passerby_decel)
+        xy, arrived = self.movers.returns_near(est.x, est.y, reach + self.movers.config.resolution,
+                                               self._time, 0.3, cfg.walker_arrived_s)
+        return walker_speed(xy[arrived], est, ROBOT_RADIUS, cfg.passerby_decel, cfg.walker_speed,
+                            cfg.walker_latency_s, cfg.walker_harmless, cfg.passerby_creep,
+                            math.radians(cfg.walker_flank_deg), v)
 
     def _crosser_ahead(self) -> bool:
         """Whether the movers near the robot walk so as to cross its way ahead within
