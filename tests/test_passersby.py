@@ -20,7 +20,14 @@ from core.events import NavState, Reason
 from core.frames import LASER_ANGLES, VelocityCommand
 from core.geometry import Pose
 from core.interpoints import Waypoints
-from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
+from core.movers import (
+    MotionMap,
+    crossing_ahead,
+    mover_motion,
+    passerby_speed,
+    standing_speed,
+    walker_speed,
+)
 from core.navconfig import NavConfig
 from core.robot import ROBOT_RADIUS
 from core.world import parse_world
@@ -170,6 +177,54 @@ def test_beside_someone_standing_the_robot_can_stop_before_they_could_walk_into_
     v = standing_speed(cell, est, ROBOT_RADIUS, 0.5, 0.8, 0.2, 0.06, 0.4)
     braking_s = max(gap / 0.8 - 0.2, 0.0)
     assert v <= max(0.5 * braking_s, 0.06) + 1e-5 and 0.06 <= v <= 0.4
+
+
+@pytest.mark.parametrize("name", ["turn_at_the_flank", "retrace_the_trail"])
+def test_people_who_do_not_give_way_walking_at_the_robot_from_close_by_are_not_driven_into(name):
+    session = Session(MAP, DATA / f"{name}.toml")
+    legs = [run_leg(session, station, max_time_s=900.0) for station in (2, 3, 4)]
+    assert all(leg.ok for leg in legs), [leg.events[-3:] for leg in legs]
+    assert legs[2].bumper_contacts >= 1                       # they did walk into it ...
+    assert [leg.forward_contacts for leg in legs] == [0, 0, 0]  # ... and it was not moving
+
+
+def test_someone_stepping_where_someone_was_a_moment_before_arrives_though_nothing_came():
+    m = MotionMap(parse_world("width 10000\nheight 10000\n0 0 10000 0"))
+    pose, free = Pose(2.0, 5.0, 0.0), np.full(LASER_ANGLES.shape, np.inf)
+    ahead = free.copy()
+    ahead[170:191] = 2.0                                      # someone 2 m ahead
+    m.update(free, pose, 0.2)
+    m.update(ahead, pose, 0.4)                                # the first comes ...
+    for t in (0.6, 0.8, 1.0):
+        m.update(free, pose, t)                               # ... and walks off
+    m.update(ahead, pose, 1.2)                                # the second steps there
+    assert len(m.movers(1.2)) == 0                            # within the hit window: no mover
+    xy, arrived = m.returns_near(4.0, 5.0, 0.5, 1.2, 0.3, 0.5)
+    assert len(xy) > 0 and arrived.all()
+
+
+def test_what_is_seen_from_the_first_scan_on_never_arrives():
+    m = MotionMap(parse_world("width 10000\nheight 10000\n0 0 10000 0"))
+    pose, ranges = Pose(2.0, 5.0, 0.0), np.full(LASER_ANGLES.shape, np.inf)
+    ranges[170:191] = 2.0                                     # a chair 2 m ahead
+    for k in range(10):
+        m.update(ranges, pose, 0.2 * (k + 1))
+    xy, arrived = m.returns_near(4.0, 5.0, 0.5, 2.0, 0.3, 30.0)
+    assert len(xy) > 0 and not arrived.any()
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.0, 2.0), st.floats(-math.pi / 2 + 1e-3, math.pi / 2 - 1e-3))
+def test_near_someone_who_arrived_the_robot_is_all_but_stopped_before_they_could_reach_it(
+        gap, bearing):
+    d = ROBOT_RADIUS + gap
+    cell = np.array([[d * math.cos(bearing), d * math.sin(bearing)]])
+    flank = math.radians(54.0)
+    v = walker_speed(cell, Pose(0.0, 0.0, 0.0), ROBOT_RADIUS, 0.5, 1.0, 0.3, 0.015, 0.06,
+                     flank, 0.4)
+    braked = max(v - 0.5 * max(gap / 1.0 - 0.3, 0.0), 0.0)   # when they could be at it
+    assert 0.015 <= v <= 0.4
+    assert braked <= (0.06 if abs(bearing) >= flank else 0.015) + 1e-9
 
 
 def test_a_contact_counts_as_driving_into_only_on_a_front_bumper_while_driving_forward():
