@@ -377,9 +377,12 @@ class Navigator:
         if not backoff_clear(window, est, self._backoff_v, left, ROBOT_RADIUS):
             return STOP
         # away from a contact at the back is forward: with anyone or anything standing or
-        # coming ahead (the passer-by guard would slow down) the robot stands instead
+        # coming ahead (the passer-by guard would slow down) the robot stands instead, and
+        # it keeps off what the laser sees ahead (the grid's cells are a cell coarse)
         command = VelocityCommand(self._backoff_v, 0.0)
-        return command if self._passerby_guard(command).v >= command.v else STOP
+        if self._passerby_guard(command).v < command.v:
+            return STOP
+        return self._forward_guard(command)
 
     def _contact(self, frame: SensorFrame) -> VelocityCommand:
         """A bumper contact while following (:mod:`core.contacts`). Someone beside the robot
