@@ -34,8 +34,8 @@ from core.gridkernels import beam_reach, mark_along
 
 @njit(cache=True, nogil=True)
 def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, pass_range,
-                res, pad, wall_near, free, hit, moved, arrived, time, free_since, hit_before,
-                settle_s, came):  # pragma: no cover - compiled
+                res, pad, wall_near, free, hit, moved, time, free_since, hit_before,
+                came):  # pragma: no cover - compiled
     """Take one scan into the motion map, as :meth:`core.movers.MotionMap.update` does.
 
     ``ca, sa`` are the cosines and sines of every beam's world angle, ``(ox, oy)`` the laser's
@@ -43,10 +43,7 @@ def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, p
     cells of ``wall_near``, those within the map gate of a wall): a return *came* into its
     cell when a beam passed the cell after ``free_since`` and no return fell into it after
     ``hit_before``; such cells are marked
-    ``moved`` and their flat indices written to ``came``. A return *arrived* in its cell
-    (``arrived`` set to ``time``) when a beam passed the cell after ``free_since`` and at
-    least ``settle_s`` after the last return into it (what came, and someone stepping where
-    someone else was a moment before). Then every ``every``-th beam frees
+    ``moved`` and their flat indices written to ``came``. Then every ``every``-th beam frees
     the cells it passes (``steps`` along it, up to ``clear_margin`` short of its return or
     ``pass_range`` without one). Returns how many indices were written to ``came``.
     """
@@ -61,14 +58,10 @@ def scan_update(ranges, ca, sa, ox, oy, max_range, every, steps, clear_margin, p
         if not (0 <= i < n and 0 <= j < m) or wall_near[i, j]:
             continue
         # the first return into a cell decides (the later ones see this scan's hit)
-        f = free[i, j]
-        if f > free_since:
-            if hit[i, j] < hit_before:
-                moved[i, j] = time
-                came[count] = i * m + j
-                count += 1
-            if f - hit[i, j] >= settle_s:
-                arrived[i, j] = time
+        if free[i, j] > free_since and hit[i, j] < hit_before:
+            moved[i, j] = time
+            came[count] = i * m + j
+            count += 1
         hit[i, j] = time
     for b in range(0, ranges.shape[0], every):
         reach = beam_reach(ranges[b], max_range, clear_margin, pass_range)
@@ -140,26 +133,6 @@ def standing_cells(hit, i0, i1, j0, j1, after, pad, res, x, y, radius,
                 if math.hypot(px - x, py - y) <= radius:
                     xy[k, 0] = px
                     xy[k, 1] = py
-                    k += 1
-    return k
-
-
-@njit(cache=True, nogil=True)
-def returns_near(hit, arrived, i0, i1, j0, j1, after, arrived_after, pad, res, x, y, radius,
-                 xy, unsettled):  # pragma: no cover - compiled
-    """The cells of ``hit[i0:i1, j0:j1]`` a return fell into after ``after`` whose centres
-    lie within ``radius`` of ``(x, y)``, as :func:`standing_cells` finds them, and whether a
-    return arrived in each after ``arrived_after`` (into ``unsettled``). Returns how many."""
-    k = 0
-    for i in range(i0, i1):
-        for j in range(j0, j1):
-            if hit[i, j] > after:
-                px = (i - pad) * res
-                py = (j - pad) * res
-                if math.hypot(px - x, py - y) <= radius:
-                    xy[k, 0] = px
-                    xy[k, 1] = py
-                    unsettled[k] = arrived[i, j] > arrived_after
                     k += 1
     return k
 

@@ -9,18 +9,14 @@ of one world lattice (the local grid's: cell centres at the multiples of the res
 - ``hit_at``: when a return last fell into the cell;
 - ``moved_at``: when a return last *appeared* in the cell: a beam had passed through it
   within ``free_window_s`` before and no return had fallen into it for ``hit_window_s``
-  (something came where there was nothing);
-- ``arrived_at``: when a return last fell into the cell that a beam had passed through
-  within ``free_window_s`` and at least ``settle_s`` after the cell's last return: what
-  came, and also someone stepping where someone else (or their own back) was seen a moment
-  before, which ``hit_window_s`` hides from ``moved_at``.
+  (something came where there was nothing).
 
 Returns within ``map_gate`` of a map wall are the wall and never count. A cell stays a
 *mover cell* until a later scan sees through it again, ``memory_s`` at most: someone who
 walked up and stands still is still someone who came, and someone who walked on is gone. The
 navigator slows down near mover cells ahead (:func:`passerby_speed`) and waits for them
 before it edits its graph (:mod:`core.navigator`, state ``waiting``), and keeps the speed from
-which it stops before someone who arrived near it could walk into it (:func:`walker_speed`).
+which it stops before someone walking near it could walk into it (:func:`walker_speed`).
 Everything in metres,
 radians and seconds; the loops over beams, samples and cells are compiled
 (:mod:`core.moverkernels`).
@@ -82,8 +78,6 @@ class MotionConfig:
         Beams free cells up to this range (m); farther movers do not matter.
     laser_offset : float
         Forward distance of the laser from the robot centre (m).
-    settle_s : float
-        A return arrived in a cell seen through at least this long (s) after its last return.
     """
 
     resolution: float = 0.1
@@ -94,7 +88,6 @@ class MotionConfig:
     clear_margin: float = 0.15
     pass_range: float = 3.5
     laser_offset: float = 0.0
-    settle_s: float = 0.3
 
 
 class MotionMap:
@@ -119,7 +112,6 @@ class MotionMap:
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
-        self._arrived = np.full(shape, -np.inf)
         self._res = float(res)                         # the kernels take floats
         self._free_flat = self._free.reshape(-1)       # views: the kernels' flat indices
         self._moved_flat = self._moved.reshape(-1)
@@ -172,9 +164,9 @@ class MotionMap:
         came = mk.scan_update(r, self._cos, self._sin, float(ox), float(oy), LASER_MAX_RANGE,
                               _EVERY, self._d, float(cfg.clear_margin), float(cfg.pass_range),
                               self._res, self._pad, self._wall_near,
-                              self._free, self._hit, self._moved, self._arrived, float(time),
+                              self._free, self._hit, self._moved, float(time),
                               float(time - cfg.free_window_s), float(time - cfg.hit_window_s),
-                              float(cfg.settle_s), self._came)
+                              self._came)
         if came:
             self._recent = np.union1d(self._recent, self._came[:came])
         if self._recent.size:
@@ -223,25 +215,6 @@ class MotionMap:
         k = mk.standing_cells(self._hit, i0, i1, j0, j1, float(time - within_s), self._pad,
                               self._res, float(x), float(y), float(radius), xy)
         return xy[:k]
-
-    def returns_near(self, x: float, y: float, radius: float, time: float, within_s: float,
-                     arrived_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """The cells :meth:`standing` finds (world coordinates ``(K, 2)``, m) and whether a
-        return *arrived* in each (see the module doc) within ``arrived_s`` (s) of ``time``
-        (``(K,)`` bool): someone who walked there, not a surface seen there all along."""
-        res = self.config.resolution
-        n = int(math.ceil(radius / res)) + 1
-        ci, cj = int(round(x / res)) + self._pad, int(round(y / res)) + self._pad
-        i0, i1 = max(ci - n, 0), min(ci + n + 1, self._shape[0])
-        j0, j1 = max(cj - n, 0), min(cj + n + 1, self._shape[1])
-        if i0 >= i1 or j0 >= j1:
-            return _EMPTY, np.zeros(0, dtype=bool)
-        size = (i1 - i0) * (j1 - j0)
-        xy, unsettled = np.empty((size, 2)), np.empty(size, dtype=bool)
-        k = mk.returns_near(self._hit, self._arrived, i0, i1, j0, j1, float(time - within_s),
-                            float(time - arrived_s), self._pad, self._res, float(x), float(y),
-                            float(radius), xy, unsettled)
-        return xy[:k], unsettled[:k]
 
     def near(self, x: float, y: float, radius: float, time: float) -> bool:
         """Whether a mover cell lies within ``radius`` (m) of ``(x, y)``."""
@@ -372,8 +345,9 @@ def walker_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: float
                  walk_speed: float, latency_s: float, harmless: float, creep: float,
                  flank: float, v_max: float) -> float:
     """The highest forward speed (m/s) from which the robot is all but stopped when someone
-    at ``cells`` ``(K, 2)`` (m; returns that arrived, in front of its centre) could have walked
-    into it, whichever way they turn.
+    at ``cells`` ``(K, 2)`` (m; returns of someone walking, those in front of its centre count:
+    :attr:`core.oncoming.OncomingWatch.arrived`) could have walked into it, whichever way
+    they turn.
 
     With ``gap`` a cell's distance from the robot's edge, someone walking at ``walk_speed``
     (m/s) closes it in ``gap / walk_speed`` s; the robot goes on for ``latency_s`` (s: the

@@ -94,8 +94,6 @@ class NavConfig:
                                          # before a contact, whose speed tells who made it) ...
     walker_harmless: float = 0.015       # ... down to this (m/s), or passerby_creep for
     walker_flank_deg: float = 54.0       # ... someone this far (deg) or more off the heading
-    walker_arrived_s: float = 30.0       # someone arrived: a return came into a cell seen
-                                         # through a moment before, within this (s)
     # what comes at the robot in its lane (core/oncoming.py): stop before it is nearer than
     oncoming_margin: float = 0.15        # ... this (m) to the robot's edge, braking at
                                          # passerby_decel after ...

@@ -203,6 +203,7 @@ class Navigator:
         fix = self.est.fix
         if fix is not None and fix.correction_m > 0.03:
             self.movers.shifted()  # what was seen was placed with the old estimate
+            self.oncoming.shifted()
         f = self.follower
         return NavOutput(command=command, state=self.state, estimate=self.estimate,
                          target=self.target, waypoint=f.next_point if f.sequence else None,
@@ -547,11 +548,9 @@ class Navigator:
     def _walker_speed(self, v: float) -> float:
         """``v`` (m/s) or less: all but stopped by the time someone who walked up to the
         robot could walk into it (:func:`core.movers.walker_speed`)."""
-        cfg, est = self.config, self.estimate
-        reach = ROBOT_RADIUS + cfg.walker_speed * (cfg.walker_latency_s + v / cfg.passerby_decel)
-        xy, arrived = self.movers.returns_near(est.x, est.y, reach + self.movers.config.resolution,
-                                               self._time, 0.3, cfg.walker_arrived_s)
-        return walker_speed(xy[arrived], est, ROBOT_RADIUS, cfg.passerby_decel, cfg.walker_speed,
+        cfg = self.config
+        return walker_speed(self.oncoming.arrived, self.estimate, ROBOT_RADIUS,
+                            cfg.passerby_decel, cfg.walker_speed,
                             cfg.walker_latency_s, cfg.walker_harmless, cfg.passerby_creep,
                             math.radians(cfg.walker_flank_deg), v)
 

@@ -14,6 +14,13 @@ robot does; the returns within the map gate of a wall are the wall) and
 :func:`oncoming_speed` is the highest forward speed from which the robot stops before the
 gap is gone.
 
+The same comparison, with the scan ``lag`` scans before, tells who walks near the robot from
+any side: :attr:`OncomingWatch.arrived` holds the returns within ``near`` of the laser, off
+the walls, that came where that scan saw through (a surface that stands was there; a walker
+has moved on by more than ``still`` since, whichever way, even into a place where someone was
+seen a moment before, which the motion map cannot tell from a surface seen all along).
+:func:`core.movers.walker_speed` keeps the robot slow enough near them.
+
 Everything in metres, radians and seconds.
 
 Examples
@@ -35,6 +42,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 from numba import njit
@@ -93,6 +101,29 @@ def came_into(x, y, wx, wy, count, ox, oy, theta, ranges, still, first,
     return r == np.inf or (math.isfinite(r) and r > d + still)
 
 
+@njit(cache=True, nogil=True)
+def arrivals(wx, wy, count, x, y, near, wall_near, res, pad, px, py, pcount, pox, poy, ptheta,
+             pranges, still, first, step, ax, ay):  # pragma: no cover - compiled
+    """The returns ``wx, wy`` (up to ``count``) within ``near`` of ``(x, y)``, off the walls
+    (their cells of the lattice ``(res, pad)`` not ``wall_near``), that came where an earlier
+    scan (its returns ``px, py`` up to ``pcount``, its ``pranges``, taken at ``(pox, poy)``
+    heading ``ptheta``) saw through (:func:`came_into`): into ``ax, ay``. Returns how many."""
+    n, m = wall_near.shape
+    k = 0
+    for q in range(count):
+        x_, y_ = wx[q], wy[q]
+        if math.hypot(x_ - x, y_ - y) > near:
+            continue
+        i = math.floor(x_ / res + 0.5) + pad
+        j = math.floor(y_ / res + 0.5) + pad
+        if not (0 <= i < n and 0 <= j < m) or wall_near[i, j]:
+            continue
+        if came_into(x_, y_, px, py, pcount, pox, poy, ptheta, pranges, still, first, step):
+            ax[k], ay[k] = x_, y_
+            k += 1
+    return k
+
+
 class OncomingWatch:
     """The nearest return in the robot's lane ahead and the speed it comes closer at.
 
@@ -114,6 +145,10 @@ class OncomingWatch:
     max_closing : float
         A return that came nearer faster than this (m/s) between two scans is something new
         in the lane (someone stepped in from the side), not one walking at the robot.
+    near : float
+        Returns this near the laser (m) count for :attr:`arrived` ...
+    lag : int
+        ... compared with the scan this many scans before.
 
     Attributes
     ----------
@@ -123,50 +158,65 @@ class OncomingWatch:
     closing : float
         The speed (m/s) it came at the robot since the scan before, 0 when it stands, moves
         away or is new in the lane.
+    arrived : numpy.ndarray
+        World points ``(K, 2)`` (m) of this scan's returns within ``near``, off the walls,
+        where the scan ``lag`` scans before saw through: someone walking, from any side.
     """
 
     def __init__(self, walls: tuple[np.ndarray, float, int], robot_radius: float,
                  lane: float, reach: float, still: float = 0.08,
-                 max_closing: float = 2.5) -> None:
+                 max_closing: float = 2.5, near: float = 2.0, lag: int = 2) -> None:
         self._walls = walls
         self.robot_radius = robot_radius
         self.lane = robot_radius + lane
         self.reach = reach
         self.still = still
         self.max_closing = max_closing
+        self.near = near
         self.gap = math.inf
         self.closing = 0.0
-        self._wx, self._wy = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
-        self._px, self._py = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
-        self._count = 0
-        # the scan before: its pose, time, ranges and nearest return ahead (or None)
-        self._last: tuple[Pose, float, np.ndarray, tuple[float, float] | None] | None = None
+        self.arrived = np.zeros((0, 2))
+        self._ax, self._ay = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
+        # the scans before, oldest first: pose, time, ranges, returns' world points and how
+        # many, nearest return ahead (or None)
+        self._before: deque[tuple[Pose, float, np.ndarray, np.ndarray, np.ndarray, int,
+                                  tuple[float, float] | None]] = deque(maxlen=lag)
+
+    def shifted(self) -> None:
+        """The pose estimate jumped: the scans before were placed with the old estimate, and
+        what stands would look as if it came."""
+        self._before.clear()
 
     def update(self, ranges: np.ndarray, pose: Pose, time: float) -> None:
         """Take a laser scan (``LASER_ANGLES`` ranges, m) taken at ``pose`` (the laser's,
         map frame) and simulated ``time`` (s)."""
-        r = np.ascontiguousarray(ranges, dtype=np.float64)
+        r = np.array(ranges, dtype=np.float64)      # a copy: kept for the scans after
         c, s = math.cos(pose.theta), math.sin(pose.theta)
         near, res, pad = self._walls
-        # this scan's points go where the scan before's were not: swap the buffers after
+        wx, wy = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
         count, best, fx = scan_front(r, _COS, _SIN, pose.x, pose.y, c, s,
                                      0.5 * self.robot_radius, self.lane, self.reach, near, res,
-                                     pad, self._wx, self._wy)
-        ahead = (float(self._wx[best]), float(self._wy[best])) if best >= 0 else None
+                                     pad, wx, wy)
+        ahead = (float(wx[best]), float(wy[best])) if best >= 0 else None
         self.gap = fx - self.robot_radius if best >= 0 else math.inf
         self.closing = 0.0
-        last = self._last
-        if ahead is not None and last is not None and last[3] is not None and time > last[1]:
-            before = last[3]
-            speed = ((before[0] - ahead[0]) * c + (before[1] - ahead[1]) * s) / (time - last[1])
-            if 0.0 < speed <= self.max_closing and came_into(
-                    ahead[0], ahead[1], self._px, self._py, self._count, last[0].x, last[0].y,
-                    last[0].theta, last[2], self.still, _FIRST, _STEP):
-                self.closing = speed
-        self._wx, self._px = self._px, self._wx
-        self._wy, self._py = self._py, self._wy
-        self._count = count
-        self._last = (pose, time, r.copy(), ahead)
+        if ahead is not None and self._before:
+            lpose, ltime, lranges, px, py, pcount, before = self._before[-1]
+            if before is not None and time > ltime:
+                speed = ((before[0] - ahead[0]) * c + (before[1] - ahead[1]) * s) / (time - ltime)
+                if 0.0 < speed <= self.max_closing and came_into(
+                        ahead[0], ahead[1], px, py, pcount, lpose.x, lpose.y, lpose.theta,
+                        lranges, self.still, _FIRST, _STEP):
+                    self.closing = speed
+        self.arrived = np.zeros((0, 2))
+        if len(self._before) == self._before.maxlen:
+            opose, otime, oranges, ox, oy, ocount, _ = self._before[0]
+            if time > otime:
+                k = arrivals(wx, wy, count, pose.x, pose.y, self.near, near, res, pad, ox, oy,
+                             ocount, opose.x, opose.y, opose.theta, oranges, self.still, _FIRST,
+                             _STEP, self._ax, self._ay)
+                self.arrived = np.column_stack((self._ax[:k], self._ay[:k]))
+        self._before.append((pose, time, r, wx, wy, count, ahead))
 
 
 def oncoming_speed(gap: float, closing: float, decel: float, latency_s: float, margin: float,

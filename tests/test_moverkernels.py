@@ -41,7 +41,6 @@ class NumpyMotionMap:
         self._free = np.full(shape, -np.inf)
         self._hit = np.full(shape, -np.inf)
         self._moved = np.full(shape, -np.inf)
-        self._arrived = np.full(shape, -np.inf)
         self._recent = np.zeros(0, dtype=np.int64)
         step = 0.75 * res
         self._d = np.arange(step, config.pass_range + step, step)
@@ -72,11 +71,9 @@ class NumpyMotionMap:
         i, j = i[ok], j[ok]
         off_wall = self._wall_dist[i, j] > cfg.map_gate
         i, j = i[off_wall], j[off_wall]
-        seen_through = self._free[i, j] > time - cfg.free_window_s
-        came = seen_through & (self._hit[i, j] < time - cfg.hit_window_s)
-        arrived = seen_through & (self._free[i, j] - self._hit[i, j] >= cfg.settle_s)
+        came = (self._free[i, j] > time - cfg.free_window_s) & \
+            (self._hit[i, j] < time - cfg.hit_window_s)
         self._hit[i, j] = time
-        self._arrived[i[arrived], j[arrived]] = time
         if came.any():
             self._moved[i[came], j[came]] = time
             flat = np.ravel_multi_index((i[came], j[came]), self._free.shape)
@@ -127,13 +124,6 @@ class NumpyMotionMap:
         i, j = np.nonzero(self._hit[i0:i1, j0:j1] > time - within_s)
         xy = np.column_stack(((i + i0 - self._pad) * res, (j + j0 - self._pad) * res))
         return xy[np.hypot(xy[:, 0] - x, xy[:, 1] - y) <= radius]
-
-    def returns_near(self, x, y, radius, time, within_s, arrived_s):
-        xy = self.standing(x, y, radius, time, within_s)
-        res = self.config.resolution
-        i = np.rint(xy[:, 0] / res).astype(np.int64) + self._pad
-        j = np.rint(xy[:, 1] / res).astype(np.int64) + self._pad
-        return xy, self._arrived[i, j] > time - arrived_s
 
     def near(self, x, y, radius, time):
         xy = self.movers(time)
@@ -209,7 +199,7 @@ def test_a_walk_past_a_box_leaves_the_maps_and_answers_of_the_numpy_code():
             ref.shifted()
         ours.update(ranges.tolist() if k == 5 else ranges, pose, t)
         ref.update(ranges, pose, t)
-        for a in ("_free", "_hit", "_moved", "_arrived", "_recent"):
+        for a in ("_free", "_hit", "_moved", "_recent"):
             _same(getattr(ours, a), getattr(ref, a))
         _same(ours.movers(t), ref.movers(t))
         _same(ours.movers(t, 0.3), ref.movers(t, 0.3))
@@ -217,11 +207,7 @@ def test_a_walk_past_a_box_leaves_the_maps_and_answers_of_the_numpy_code():
             _same(x, y)
         _same(ours.standing(pose.x, pose.y, 1.5, t, 0.3), ref.standing(pose.x, pose.y, 1.5, t,
                                                                         0.3))
-        for a, b in zip(ours.returns_near(pose.x, pose.y, 1.5, t, 0.3, 2.0),
-                        ref.returns_near(pose.x, pose.y, 1.5, t, 0.3, 2.0), strict=True):
-            _same(a, b)
         assert ours.near(pose.x, pose.y, 1.2, t) == ref.near(pose.x, pose.y, 1.2, t)
-    assert np.isfinite(ref._arrived).sum() > 10                           # arrivals too
     assert ref._recent.size > 0 and (np.isfinite(ref._moved).sum() > 10)  # the walk was seen
 
 

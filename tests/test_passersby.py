@@ -188,31 +188,6 @@ def test_people_who_do_not_give_way_walking_at_the_robot_from_close_by_are_not_d
     assert [leg.forward_contacts for leg in legs] == [0, 0, 0]  # ... and it was not moving
 
 
-def test_someone_stepping_where_someone_was_a_moment_before_arrives_though_nothing_came():
-    m = MotionMap(parse_world("width 10000\nheight 10000\n0 0 10000 0"))
-    pose, free = Pose(2.0, 5.0, 0.0), np.full(LASER_ANGLES.shape, np.inf)
-    ahead = free.copy()
-    ahead[170:191] = 2.0                                      # someone 2 m ahead
-    m.update(free, pose, 0.2)
-    m.update(ahead, pose, 0.4)                                # the first comes ...
-    for t in (0.6, 0.8, 1.0):
-        m.update(free, pose, t)                               # ... and walks off
-    m.update(ahead, pose, 1.2)                                # the second steps there
-    assert len(m.movers(1.2)) == 0                            # within the hit window: no mover
-    xy, arrived = m.returns_near(4.0, 5.0, 0.5, 1.2, 0.3, 0.5)
-    assert len(xy) > 0 and arrived.all()
-
-
-def test_what_is_seen_from_the_first_scan_on_never_arrives():
-    m = MotionMap(parse_world("width 10000\nheight 10000\n0 0 10000 0"))
-    pose, ranges = Pose(2.0, 5.0, 0.0), np.full(LASER_ANGLES.shape, np.inf)
-    ranges[170:191] = 2.0                                     # a chair 2 m ahead
-    for k in range(10):
-        m.update(ranges, pose, 0.2 * (k + 1))
-    xy, arrived = m.returns_near(4.0, 5.0, 0.5, 2.0, 0.3, 30.0)
-    assert len(xy) > 0 and not arrived.any()
-
-
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.0, 2.0), st.floats(-math.pi / 2 + 1e-3, math.pi / 2 - 1e-3))
 def test_near_someone_who_arrived_the_robot_is_all_but_stopped_before_they_could_reach_it(
