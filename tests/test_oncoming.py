@@ -68,6 +68,43 @@ def test_someone_stepping_into_the_lane_from_the_side_is_not_taken_for_one_walki
     assert watch.gap < 1.0 and watch.closing == 0.0
 
 
+def test_someone_walking_at_the_robots_flank_arrives_scan_after_scan():
+    watch, pose = _watch(), Pose(1.0, 5.0, 0.0)
+    counts = []
+    for k in range(6):                          # from 1.5 m off its right side, 1 m/s, 10 scans/s
+        watch.update(_disc_scan(pose, (1.1, 3.5 + 0.1 * k), 0.25), pose, 0.1 * k)
+        counts.append(len(watch.arrived))
+    assert counts[:2] == [0, 0] and min(counts[2:]) > 0   # two scans to compare with
+    assert np.all(np.hypot(watch.arrived[:, 0] - 1.1, watch.arrived[:, 1] - 4.0) < 0.26)
+
+
+def test_a_chair_beside_a_robot_driving_past_it_never_arrives():
+    watch = _watch()
+    for k in range(20):                         # 0.4 m/s past a chair 0.6 m off its left
+        pose = Pose(1.0 + 0.04 * k, 5.0, 0.05 * math.sin(k))
+        watch.update(_disc_scan(pose, (1.8, 5.85), 0.25), pose, 0.1 * k)
+        assert len(watch.arrived) == 0
+
+
+def test_someone_stepping_where_someone_else_was_a_moment_before_arrives():
+    watch, pose = _watch(), Pose(1.0, 5.0, 0.0)
+    for k in range(8):                          # one walks off to the right, at 0.9 m/s ...
+        watch.update(_disc_scan(pose, (1.8, 5.0 - 0.09 * k), 0.25), pose, 0.1 * k)
+    for k in range(8, 11):                      # ... the other comes back along their line
+        watch.update(_disc_scan(pose, (1.8, 5.0 - 0.09 * (16 - k)), 0.25), pose, 0.1 * k)
+    assert len(watch.arrived) > 0
+
+
+def test_after_the_estimate_jumped_nothing_arrives_until_two_scans_more():
+    watch, pose = _watch(), Pose(1.0, 5.0, 0.0)
+    for k in range(3):
+        watch.update(_disc_scan(pose, (2.0, 5.0), 0.25), pose, 0.1 * k)
+    watch.shifted()
+    moved = Pose(1.0, 5.2, 0.0)                 # placed 0.2 m off: the chair seems to move
+    watch.update(_disc_scan(pose, (2.0, 5.0), 0.25), moved, 0.3)
+    assert len(watch.arrived) == 0
+
+
 def test_a_return_within_the_gate_of_a_map_wall_is_the_wall():
     near = np.zeros((300, 300), dtype=bool)
     near[40:48, 45:56] = True                   # a wall 0.8 m thick across the lane at x = 3.8 m
