@@ -15,11 +15,10 @@ Returns within ``map_gate`` of a map wall are the wall and never count. A cell s
 *mover cell* until a later scan sees through it again, ``memory_s`` at most: someone who
 walked up and stands still is still someone who came, and someone who walked on is gone. The
 navigator slows down near mover cells ahead (:func:`passerby_speed`) and waits for them
-before it edits its graph (:mod:`core.navigator`, state ``waiting``), and keeps the speed from
-which it stops before someone walking near it could walk into it (:func:`walker_speed`).
-Everything in metres,
-radians and seconds; the loops over beams, samples and cells are compiled
-(:mod:`core.moverkernels`).
+before it edits its graph (:mod:`core.navigator`, state ``waiting``), and keeps to the speed
+from which it stops before someone walking near it could walk into it
+(:func:`walker_speed`). Everything in metres, radians and seconds; the loops over beams,
+samples and cells are compiled (:mod:`core.moverkernels`).
 
 Examples
 --------
@@ -341,36 +340,36 @@ def standing_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: flo
     return min(v_max, max(v, creep))
 
 
-def walker_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: float,
+def walker_speed(points: np.ndarray, est: Pose, robot_radius: float, decel: float,
                  walk_speed: float, latency_s: float, harmless: float, creep: float,
                  flank: float, v_max: float) -> float:
     """The highest forward speed (m/s) from which the robot is all but stopped when someone
-    at ``cells`` ``(K, 2)`` (m; returns of someone walking, those in front of its centre count:
-    :attr:`core.oncoming.OncomingWatch.arrived`) could have walked into it, whichever way
-    they turn.
+    at ``points`` ``(K, 2)`` (m; returns of someone walking,
+    :attr:`core.oncoming.OncomingWatch.arrived`; those in front of its centre count) could
+    have walked into it, whichever way they turn.
 
-    With ``gap`` a cell's distance from the robot's edge, someone walking at ``walk_speed``
+    With ``gap`` a point's distance from the robot's edge, someone walking at ``walk_speed``
     (m/s) closes it in ``gap / walk_speed`` s; the robot goes on for ``latency_s`` (s: the
     scan's age, the command's cycle, and the cycle before a contact, whose speed tells who
     made it) and brakes at ``decel`` (m/s^2) the rest. It need not stop: it may still move at
     ``harmless`` (m/s: no contact driven into, whatever bumper is pressed), or at ``creep``
-    (m/s) for a cell at ``flank`` (rad) or more off its heading, where a contact presses a
+    (m/s) for a point at ``flank`` (rad) or more off its heading, where a contact presses a
     side bumper, which the creep does not drive into. Unlike :func:`standing_speed` nothing
     bounds the gap that counts: the cap is ``v_max`` wherever the braking leaves room.
 
-    >>> cells = np.array([[0.1, -0.9]])                    # 0.64 m off its right side
-    >>> round(walker_speed(cells, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
+    >>> points = np.array([[0.1, -0.9]])                   # 0.64 m off its right side
+    >>> round(walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
     ...                    math.radians(54.0), 0.4), 3)
     0.168
-    >>> cells = np.array([[0.5, 0.0]])                      # 0.23 m ahead
-    >>> walker_speed(cells, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
+    >>> points = np.array([[0.5, 0.0]])                     # 0.23 m ahead
+    >>> walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
     ...              math.radians(54.0), 0.4)
     0.015
     """
-    if cells.shape[0] == 0:
+    if points.shape[0] == 0:
         return v_max
     c, s = math.cos(est.theta), math.sin(est.theta)
-    dx, dy = cells[:, 0] - est.x, cells[:, 1] - est.y
+    dx, dy = points[:, 0] - est.x, points[:, 1] - est.y
     fx, fy = c * dx + s * dy, -s * dx + c * dy
     front = fx > 0.0
     if not front.any():

@@ -546,8 +546,9 @@ class Navigator:
         return command if v >= command.v else VelocityCommand(v, command.w)
 
     def _walker_speed(self, v: float) -> float:
-        """``v`` (m/s) or less: all but stopped by the time someone who walked up to the
-        robot could walk into it (:func:`core.movers.walker_speed`)."""
+        """``v`` (m/s) or less: all but stopped by the time someone walking near the robot
+        (:attr:`core.oncoming.OncomingWatch.arrived`) could walk into it
+        (:func:`core.movers.walker_speed`)."""
         cfg = self.config
         return walker_speed(self.oncoming.arrived, self.estimate, ROBOT_RADIUS,
                             cfg.passerby_decel, cfg.walker_speed,

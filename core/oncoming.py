@@ -192,11 +192,11 @@ class OncomingWatch:
         map frame) and simulated ``time`` (s)."""
         r = np.array(ranges, dtype=np.float64)      # a copy: kept for the scans after
         c, s = math.cos(pose.theta), math.sin(pose.theta)
-        near, res, pad = self._walls
+        wall_near, res, pad = self._walls
         wx, wy = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
         count, best, fx = scan_front(r, _COS, _SIN, pose.x, pose.y, c, s,
-                                     0.5 * self.robot_radius, self.lane, self.reach, near, res,
-                                     pad, wx, wy)
+                                     0.5 * self.robot_radius, self.lane, self.reach, wall_near,
+                                     res, pad, wx, wy)
         ahead = (float(wx[best]), float(wy[best])) if best >= 0 else None
         self.gap = fx - self.robot_radius if best >= 0 else math.inf
         self.closing = 0.0
@@ -212,9 +212,9 @@ class OncomingWatch:
         if len(self._before) == self._before.maxlen:
             opose, otime, oranges, ox, oy, ocount, _ = self._before[0]
             if time > otime:
-                k = arrivals(wx, wy, count, pose.x, pose.y, self.near, near, res, pad, ox, oy,
-                             ocount, opose.x, opose.y, opose.theta, oranges, self.still, _FIRST,
-                             _STEP, self._ax, self._ay)
+                k = arrivals(wx, wy, count, pose.x, pose.y, self.near, wall_near, res, pad, ox,
+                             oy, ocount, opose.x, opose.y, opose.theta, oranges, self.still,
+                             _FIRST, _STEP, self._ax, self._ay)
                 self.arrived = np.column_stack((self._ax[:k], self._ay[:k]))
         self._before.append((pose, time, r, wx, wy, count, ahead))
 
