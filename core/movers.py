@@ -45,12 +45,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import moverkernels as mk
+from core.contacts import BUMPER_BEARING
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
 from core.localgrid import lattice_walls, near_walls
 from core.world import World
 
 _EMPTY = np.zeros((0, 2))
+_FRONT_BUMPERS = BUMPER_BEARING[:5]
 _EVERY = 3
 """Every this many beams free the cells they pass through."""
 
@@ -341,8 +343,7 @@ def standing_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: flo
 
 
 def walker_speed(points: np.ndarray, est: Pose, robot_radius: float, decel: float,
-                 walk_speed: float, latency_s: float, harmless: float, creep: float,
-                 flank: float, v_max: float) -> float:
+                 walk_speed: float, latency_s: float, harmless: float, v_max: float) -> float:
     """The highest forward speed (m/s) from which the robot is all but stopped when someone
     at ``points`` ``(K, 2)`` (m; returns of someone walking,
     :attr:`core.oncoming.OncomingWatch.arrived`; those in front of its centre count) could
@@ -351,19 +352,17 @@ def walker_speed(points: np.ndarray, est: Pose, robot_radius: float, decel: floa
     With ``gap`` a point's distance from the robot's edge, someone walking at ``walk_speed``
     (m/s) closes it in ``gap / walk_speed`` s; the robot goes on for ``latency_s`` (s: the
     scan's age, the command's cycle, and the cycle before a contact, whose speed tells who
-    made it) and brakes at ``decel`` (m/s^2) the rest. It need not stop: it may still move at
-    ``harmless`` (m/s: no contact driven into, whatever bumper is pressed), or at ``creep``
-    (m/s) for a point at ``flank`` (rad) or more off its heading, where a contact presses a
-    side bumper, which the creep does not drive into. Unlike :func:`standing_speed` nothing
+    made it) and brakes at ``decel`` (m/s^2) the rest. It need not stop: it may still move
+    at a speed that carries the bumper on the point's side (:data:`core.contacts.BUMPER_BEARING`)
+    towards them at ``harmless`` (m/s) at most -- ``harmless`` straight ahead, more beside
+    (0.0485 m/s at the 72 deg bumpers for 0.015). Unlike :func:`standing_speed` nothing
     bounds the gap that counts: the cap is ``v_max`` wherever the braking leaves room.
 
     >>> points = np.array([[0.1, -0.9]])                   # 0.64 m off its right side
-    >>> round(walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
-    ...                    math.radians(54.0), 0.4), 3)
+    >>> round(walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.4), 3)
     0.168
     >>> points = np.array([[0.5, 0.0]])                     # 0.23 m ahead
-    >>> walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.06,
-    ...              math.radians(54.0), 0.4)
+    >>> walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.4)
     0.015
     """
     if points.shape[0] == 0:
@@ -377,5 +376,7 @@ def walker_speed(points: np.ndarray, est: Pose, robot_radius: float, decel: floa
     fx, fy = fx[front], fy[front]
     gap = np.hypot(fx, fy) - robot_radius
     brake = decel * np.maximum(gap / walk_speed - latency_s, 0.0)
-    floor = np.where(np.abs(np.arctan2(fy, fx)) >= flank, creep, harmless)
-    return min(v_max, float(np.min(np.maximum(brake, floor))))
+    # the front bumper nearest each point's bearing: the one a contact from there presses
+    bearing = np.arctan2(fy, fx)
+    bumper = _FRONT_BUMPERS[np.argmin(np.abs(bearing[:, None] - _FRONT_BUMPERS[None, :]), axis=1)]
+    return min(v_max, float(np.min(np.maximum(brake, harmless / np.cos(bumper)))))

@@ -92,8 +92,8 @@ class NavConfig:
                                          # way they turn, braking at passerby_decel after ...
     walker_latency_s: float = 0.3        # ... this long (s: the scan, the command, the cycle
                                          # before a contact, whose speed tells who made it) ...
-    walker_harmless: float = 0.015       # ... down to this (m/s), or passerby_creep for
-    walker_flank_deg: float = 54.0       # ... someone this far (deg) or more off the heading
+    walker_harmless: float = 0.015       # ... down to this (m/s) towards the bumper on their
+                                         # side (more beside: 0.0485 m/s at 72 deg)
     # what comes at the robot in its lane (core/oncoming.py): stop before it is nearer than
     oncoming_margin: float = 0.15        # ... this (m) to the robot's edge, braking at
                                          # passerby_decel after ...

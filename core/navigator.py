@@ -551,9 +551,8 @@ class Navigator:
         (:func:`core.movers.walker_speed`)."""
         cfg = self.config
         return walker_speed(self.oncoming.arrived, self.estimate, ROBOT_RADIUS,
-                            cfg.passerby_decel, cfg.walker_speed,
-                            cfg.walker_latency_s, cfg.walker_harmless, cfg.passerby_creep,
-                            math.radians(cfg.walker_flank_deg), v)
+                            cfg.passerby_decel, cfg.walker_speed, cfg.walker_latency_s,
+                            cfg.walker_harmless, v)
 
     def _crosser_ahead(self) -> bool:
         """Whether the movers near the robot walk so as to cross its way ahead within

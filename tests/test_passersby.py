@@ -16,6 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from simhelpers import box_world, run
 
+from core.contacts import BUMPER_BEARING, toward_speed
 from core.events import NavState, Reason
 from core.frames import LASER_ANGLES, VelocityCommand
 from core.geometry import Pose
@@ -190,16 +191,15 @@ def test_people_who_do_not_give_way_walking_at_the_robot_from_close_by_are_not_d
 
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.0, 2.0), st.floats(-math.pi / 2 + 1e-3, math.pi / 2 - 1e-3))
-def test_near_someone_who_arrived_the_robot_is_all_but_stopped_before_they_could_reach_it(
+def test_near_someone_walking_the_robot_is_all_but_stopped_before_they_could_reach_it(
         gap, bearing):
     d = ROBOT_RADIUS + gap
-    cell = np.array([[d * math.cos(bearing), d * math.sin(bearing)]])
-    flank = math.radians(54.0)
-    v = walker_speed(cell, Pose(0.0, 0.0, 0.0), ROBOT_RADIUS, 0.5, 1.0, 0.3, 0.015, 0.06,
-                     flank, 0.4)
+    point = np.array([[d * math.cos(bearing), d * math.sin(bearing)]])
+    v = walker_speed(point, Pose(0.0, 0.0, 0.0), ROBOT_RADIUS, 0.5, 1.0, 0.3, 0.015, 0.4)
     braked = max(v - 0.5 * max(gap / 1.0 - 0.3, 0.0), 0.0)   # when they could be at it
+    pressed = (np.abs(BUMPER_BEARING[:5] - bearing) <= math.radians(18.0) + 1e-9).tolist()
     assert 0.015 <= v <= 0.4
-    assert braked <= (0.06 if abs(bearing) >= flank else 0.015) + 1e-9
+    assert toward_speed(tuple(pressed) + (False,) * 5, braked) <= 0.015 + 1e-9
 
 
 def test_a_contact_counts_as_driving_into_only_on_a_front_bumper_while_driving_forward():
