@@ -102,24 +102,55 @@ def came_into(x, y, wx, wy, count, ox, oy, theta, ranges, still, first,
 
 
 @njit(cache=True, nogil=True)
-def arrivals(wx, wy, count, x, y, near, wall_near, res, pad, px, py, pcount, pox, poy, ptheta,
-             pranges, still, first, step, ax, ay):  # pragma: no cover - compiled
+def beam_points(ranges, ca, sa, ox, oy, c, s, bx, by):  # pragma: no cover - compiled
+    """Every beam's return of a scan taken at ``(ox, oy)`` heading ``(c, s)`` as a world
+    point into ``bx, by`` (``nan`` for a beam without a return), beam by beam."""
+    for b in range(ranges.shape[0]):
+        r = ranges[b]
+        if math.isfinite(r) and 0.0 < r < LASER_MAX_RANGE:
+            lx, ly = r * ca[b], r * sa[b]
+            bx[b], by[b] = ox + c * lx - s * ly, oy + s * lx + c * ly
+        else:
+            bx[b], by[b] = np.nan, np.nan
+
+
+@njit(cache=True, nogil=True)
+def arrivals(wx, wy, count, x, y, near, wall_near, res, pad, bx, by, pox, poy, ptheta, pranges,
+             still, first, step, ax, ay):  # pragma: no cover - compiled
     """The returns ``wx, wy`` (up to ``count``) within ``near`` of ``(x, y)``, off the walls
     (their cells of the lattice ``(res, pad)`` not ``wall_near``), that came where an earlier
-    scan (its returns ``px, py`` up to ``pcount``, its ``pranges``, taken at ``(pox, poy)``
-    heading ``ptheta``) saw through (:func:`came_into`): into ``ax, ay``. Returns how many."""
+    scan (its returns beam by beam ``bx, by``, :func:`beam_points`, its ``pranges``, taken
+    at ``(pox, poy)`` heading ``ptheta``) saw through, as :func:`came_into` tells: into
+    ``ax, ay``. Returns how many. The earlier returns within ``still`` of a point lie on the
+    beams within ``asin(still / d)`` of its bearing from there: only those are looked at."""
     n, m = wall_near.shape
+    beams = pranges.shape[0]
     k = 0
     for q in range(count):
-        x_, y_ = wx[q], wy[q]
-        if math.hypot(x_ - x, y_ - y) > near:
+        px, py = wx[q], wy[q]
+        if math.hypot(px - x, py - y) > near:
             continue
-        i = math.floor(x_ / res + 0.5) + pad
-        j = math.floor(y_ / res + 0.5) + pad
+        i = math.floor(px / res + 0.5) + pad
+        j = math.floor(py / res + 0.5) + pad
         if not (0 <= i < n and 0 <= j < m) or wall_near[i, j]:
             continue
-        if came_into(x_, y_, px, py, pcount, pox, poy, ptheta, pranges, still, first, step):
-            ax[k], ay[k] = x_, y_
+        d = math.hypot(px - pox, py - poy)
+        a = math.atan2(py - poy, px - pox) - ptheta
+        a -= 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
+        b = int(round((a - first) / step))
+        if b < 0 or b >= beams:
+            continue
+        r = pranges[b]
+        if not (r == np.inf or (math.isfinite(r) and r > d + still)):
+            continue
+        half = beams if d <= still else int(math.asin(still / d) / step) + 2
+        stood = False
+        for e in range(max(b - half, 0), min(b + half + 1, beams)):
+            if math.hypot(bx[e] - px, by[e] - py) < still:   # nan compares False
+                stood = True
+                break
+        if not stood:
+            ax[k], ay[k] = px, py
             k += 1
     return k
 
@@ -178,9 +209,10 @@ class OncomingWatch:
         self.arrived = np.zeros((0, 2))
         self._ax, self._ay = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
         # the scans before, oldest first: pose, time, ranges, returns' world points and how
-        # many, nearest return ahead (or None)
+        # many, nearest return ahead (or None), returns' world points beam by beam
         self._before: deque[tuple[Pose, float, np.ndarray, np.ndarray, np.ndarray, int,
-                                  tuple[float, float] | None]] = deque(maxlen=lag)
+                                  tuple[float, float] | None, np.ndarray, np.ndarray]] = \
+            deque(maxlen=lag)
 
     def shifted(self) -> None:
         """The pose estimate jumped: the scans before were placed with the old estimate, and
@@ -201,7 +233,7 @@ class OncomingWatch:
         self.gap = fx - self.robot_radius if best >= 0 else math.inf
         self.closing = 0.0
         if ahead is not None and self._before:
-            lpose, ltime, lranges, px, py, pcount, before = self._before[-1]
+            lpose, ltime, lranges, px, py, pcount, before, _, _ = self._before[-1]
             if before is not None and time > ltime:
                 speed = ((before[0] - ahead[0]) * c + (before[1] - ahead[1]) * s) / (time - ltime)
                 if 0.0 < speed <= self.max_closing and came_into(
@@ -210,13 +242,15 @@ class OncomingWatch:
                     self.closing = speed
         self.arrived = np.zeros((0, 2))
         if len(self._before) == self._before.maxlen:
-            opose, otime, oranges, ox, oy, ocount, _ = self._before[0]
+            opose, otime, oranges, *_, obx, oby = self._before[0]
             if time > otime:
-                k = arrivals(wx, wy, count, pose.x, pose.y, self.near, wall_near, res, pad, ox,
-                             oy, ocount, opose.x, opose.y, opose.theta, oranges, self.still,
-                             _FIRST, _STEP, self._ax, self._ay)
+                k = arrivals(wx, wy, count, pose.x, pose.y, self.near, wall_near, res, pad, obx,
+                             oby, opose.x, opose.y, opose.theta, oranges, self.still, _FIRST,
+                             _STEP, self._ax, self._ay)
                 self.arrived = np.column_stack((self._ax[:k], self._ay[:k]))
-        self._before.append((pose, time, r, wx, wy, count, ahead))
+        bx, by = np.empty(LASER_ANGLES.shape), np.empty(LASER_ANGLES.shape)
+        beam_points(r, _COS, _SIN, pose.x, pose.y, c, s, bx, by)
+        self._before.append((pose, time, r, wx, wy, count, ahead, bx, by))
 
 
 def oncoming_speed(gap: float, closing: float, decel: float, latency_s: float, margin: float,
