@@ -5,8 +5,6 @@ The footprint (about 0.47 x 0.38 m) is modelled for contacts as a circle of radi
 is told nothing about it. The dynamic robot body is driven through a kinematic *control
 body* joined by a ``PivotJoint`` (``max_bias`` 0, limited force) and a ``GearJoint``, so a
 velocity command moves the robot while walls, doors, obstacles and people really stop it.
-Someone walking into the robot presses on it and is felt, but does not shove it: a contact
-with a person is solid only while the robot moves towards it (see ``Robot._touch``).
 
 Commands are limited to ``MAX_V`` / ``MAX_W`` and ramped at ``ACC_V`` / ``ACC_W`` (cruise is
 0.4 m/s; the limit is 0.8 m/s). A contact is reported on the bumper on its side:
@@ -132,11 +130,6 @@ class Robot:
         self.contacts += 1
 
     def _touch(self, arb: pymunk.Arbiter, space: pymunk.Space, data) -> None:
-        """A contact (every substep it lasts): the bumper on its side is pressed. A person
-        (kinematic, walking into the robot until they press on it) stops a robot that
-        drives at them, but one the robot does not move towards only touches it: the
-        collision is not resolved, so they do not shove it (the wheels stand; its odometry
-        says it stood)."""
         pts = arb.contact_point_set.points
         if not pts:
             return
@@ -145,8 +138,6 @@ class Robot:
         cy = sum(0.5 * (p.point_a.y + p.point_b.y) for p in pts) / len(pts)
         phi = math.atan2(cy - by, cx - bx) - self.body.angle
         self.bumpers[bumper_index(phi)] = True
-        if arb.shapes[1].collision_type == COLLISION_PERSON and self.v * math.cos(phi) <= 0.0:
-            arb.process_collision = False
 
     def command(self, v: float, w: float) -> None:
         """Take the command ``v`` (m/s), ``w`` (rad/s) for the coming cycle: limited, ramped."""

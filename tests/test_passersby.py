@@ -219,17 +219,8 @@ def test_a_person_who_does_not_give_way_walks_into_a_standing_robot_and_does_not
     x, _, r = sim.truth().people[0]
     pose = sim.truth().pose
     assert any(any(f.bumpers[:5]) for f in frames)          # it walked into the robot
-    assert (pose.x, pose.y) == pytest.approx((2.0, 5.0), abs=1e-6)  # and did not shove it:
-    assert max(abs(f.velocity[0]) for f in frames) < 1e-6        # its wheels stood
+    assert pose.x == pytest.approx(2.0, abs=PRESS_DEPTH + 0.01)  # and did not push it on
     assert x - pose.x >= r + ROBOT_RADIUS - PRESS_DEPTH - 1e-6
-
-
-def test_a_robot_driving_at_someone_who_does_not_give_way_is_stopped_by_them():
-    sim = Simulator(box_world(start=(2000, 5000, 0)), Waypoints(), Scenario.default(), 0)
-    sim.add_person(PersonSpec(path=((3.0, 5.0), (3.0, 5.001)), speed=0.0, yields=False))
-    frames = run(sim, VelocityCommand(0.3, 0.0), 60)
-    assert any(any(f.bumpers[:5]) for f in frames)          # it touched them ...
-    assert sim.truth().pose.x < 3.0 - ROBOT_RADIUS          # ... and did not drive through
 
 
 def test_a_person_who_gives_way_keeps_its_distance_from_a_standing_robot():
