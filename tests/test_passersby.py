@@ -287,12 +287,14 @@ def test_a_bad_yields_in_a_campaign_names_the_key(value):
         _people_family(f"yields = {value}\n")
 
 
-def test_people_who_keep_crossing_the_way_end_the_leg_way_blocked_after_the_patience():
+def test_people_who_keep_crossing_the_way_make_the_robot_take_rule_c_after_the_patience():
     session = Session(MAP, DATA / "crossing_forever.toml")
     result = run_leg(session, 4, max_time_s=900.0)
-    stood = [e["text"] for e in result.events if e["kind"] == "blocked"]
-    assert result.reason == Reason.WAY_BLOCKED.value, result.events[-5:]
-    assert any(t.startswith("people keep crossing my way: stood 1") for t in stood)
+    kinds = _kinds(result)
+    stood = [k for k, e in enumerate(result.events) if e["kind"] == "blocked"
+             and e["text"].startswith("people keep crossing my way: stood 1")]
+    assert stood, result.events[-5:]
+    assert "alternative" in kinds[stood[0]:]      # rule c: the way round (or way blocked)
     assert result.forward_contacts == 0
 
 
