@@ -88,6 +88,7 @@ class NavConfig:
     passerby_latency_s: float = 0.2      # ... less this long to tell they walk (s) ...
     passerby_creep: float = 0.06         # ... but not slower than this (m/s)
     # near someone walking (core/movers.py walker_speed): be all but stopped by the time
+    walker_watch: bool = True            # off: the speed as it was before it (tests compare)
     walker_speed: float = 1.0            # ... they could walk (m/s) into the robot, whichever
                                          # way they turn, braking at passerby_decel after ...
     walker_latency_s: float = 0.3        # ... this long (s: the scan, the command, the cycle

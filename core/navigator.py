@@ -541,7 +541,7 @@ class Navigator:
                                                     self._time, 0.3), est, ROBOT_RADIUS,
                                cfg.passerby_decel, cfg.passerby_walk_speed,
                                cfg.passerby_latency_s, cfg.passerby_creep, v)
-        if v > 0.0:
+        if v > 0.0 and cfg.walker_watch:
             v = self._walker_speed(v)
         return command if v >= command.v else VelocityCommand(v, command.w)
 

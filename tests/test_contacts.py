@@ -45,9 +45,10 @@ def test_a_box_corner_touched_while_creeping_past_it_is_marked_and_passed_round(
 
 
 def test_contacts_people_made_on_the_robot_do_not_count_towards_the_bump_limit():
-    # without the forward guard: with it the robot stands a moment sooner beside the walker,
-    # who then meets it while it waits (no contact handled, none counted): "bumped" untested
-    result, session = _leg("laps_across_the_corridor", 4, NavConfig(forward_guard=False))
+    # without the forward guard and the walker watch: with them the robot stands sooner beside
+    # the walker, who then meets it while it waits or not at all: "bumped" untested
+    result, session = _leg("laps_across_the_corridor", 4,
+                           NavConfig(forward_guard=False, walker_watch=False))
     assert result.ok, result.events[-5:]
     assert result.bumper_contacts >= 1 and result.forward_contacts == 0
     assert "bumped" in _kinds(result)            # "someone bumped into me: moving away"

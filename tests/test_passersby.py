@@ -189,6 +189,15 @@ def test_people_who_do_not_give_way_walking_at_the_robot_from_close_by_are_not_d
     assert [leg.forward_contacts for leg in legs] == [0, 0, 0]  # ... and it was not moving
 
 
+@pytest.mark.parametrize("name", ["turn_at_the_flank", "retrace_the_trail"])
+def test_without_the_walker_watch_the_robot_is_walked_into_while_it_drives(name):
+    # what main did before core.movers.walker_speed (people_rude 9410, 1041): the scenarios
+    # show the case
+    session = Session(MAP, DATA / f"{name}.toml", config=NavConfig(walker_watch=False))
+    legs = [run_leg(session, station, max_time_s=900.0) for station in (2, 3, 4)]
+    assert legs[2].forward_contacts >= 1
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.0, 2.0), st.floats(-math.pi / 2 + 1e-3, math.pi / 2 - 1e-3))
 def test_near_someone_walking_the_robot_is_all_but_stopped_before_they_could_reach_it(
