@@ -26,8 +26,10 @@ R, MARGIN, DECEL, LATENCY, W_MAX = 0.27, 0.02, 0.5, 0.1, 1.0
 
 
 def _config(guard: bool) -> NavConfig | None:
-    """The navigator as shipped (its default configuration guards), or without the guard."""
-    return None if guard else NavConfig(forward_guard=False)
+    """The navigator as shipped (its default configuration guards), or without the guard --
+    and without the walker watch, which stands for what comes into sight close by as for
+    someone walking (a box corner in sight round a turn)."""
+    return None if guard else NavConfig(forward_guard=False, walker_watch=False)
 
 
 def _leg(name: str, station: int, guard: bool = True):
