@@ -3,7 +3,9 @@
 It answers the handshake as a controller does (SYNC0, SYNC1, SYNC2 with name, class and
 subclass), starts sending SIPs every ``period`` seconds after OPEN, optionally laser
 packets (0x60, 361 readings) and a SIMSTAT, drives its pose by the VEL/RVEL it receives,
-records every command, and can drop the link (close its end) after a number of SIPs.
+records every command, and can drop the link (close its end) after a number of SIPs. As a
+simulator (``set_pose_after``) it moves its robot on SIM_SET_POSE that many SIPs late, and its
+laser then sees ``moved_wall_mm``.
 """
 
 from __future__ import annotations
@@ -50,7 +52,8 @@ class ScriptedPioneer(threading.Thread):
     def __init__(self, fd: int, *, name: str = "robias-test", subclass: str = "peoplebot-sh",
                  laser: bool = False, simstat: bool = False, drop_after_sips: int | None = None,
                  answer_sync: bool = True, period: float = 0.1, wall_mm: int = 3000,
-                 sonar_mm: int = 2500, stall: bool = False):
+                 sonar_mm: int = 2500, stall: bool = False, set_pose_after: int | None = None,
+                 moved_wall_mm: int = 1500):
         super().__init__(daemon=True)
         self.fd = fd
         self.name_, self.subclass = name, subclass
@@ -59,6 +62,9 @@ class ScriptedPioneer(threading.Thread):
         self.answer_sync = answer_sync
         self.period = period
         self.wall_mm, self.sonar_mm, self.stall = wall_mm, sonar_mm, stall
+        self.set_pose_after, self.moved_wall_mm = set_pose_after, moved_wall_mm
+        self.true_pose: tuple[int, int, int] | None = None   # mm, mm, deg once moved
+        self._moving: tuple[int, tuple[int, int, int]] | None = None
         self.received: list[tuple[int, bytes]] = []
         self.sips_sent = 0
         self.opened = False
@@ -104,6 +110,8 @@ class ScriptedPioneer(threading.Thread):
         elif pid == cmd.CLOSE:
             self.opened = False
             self.v = self.w = 0.0
+        elif pid == cmd.SIM_SET_POSE and self.set_pose_after is not None and len(data) >= 13:
+            self._moving = (self.set_pose_after, struct.unpack_from("<iii", data, 1))
 
     def run(self) -> None:
         reader = PacketReader()
@@ -143,8 +151,15 @@ class ScriptedPioneer(threading.Thread):
         xw = (xi + 0x8000) % 0x10000 - 0x8000
         yw = (yi + 0x8000) % 0x10000 - 0x8000
         th_units = int(round(math.remainder(self.th, 2 * math.pi) / 0.001534))
+        if self._moving is not None:
+            left, pose = self._moving
+            self._moving = (left - 1, pose) if left > 0 else None
+            if left == 0:
+                self.true_pose, self.wall_mm = pose, self.moved_wall_mm
         out = b""
-        if self.simstat:
+        if self.simstat and self.true_pose is not None:
+            out += simstat_bytes(*self.true_pose)
+        elif self.simstat:
             out += simstat_bytes(xi + 1000, yi + 2000, int(round(math.degrees(self.th))))
         sonar = tuple((i, self.sonar_mm) for i in range(24))
         stall = 0x0101 if self.stall else 0

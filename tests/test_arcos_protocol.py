@@ -205,6 +205,24 @@ def test_simulator_laser_packets_become_a_361_beam_scan_and_simstat_the_truth(pt
         p.stop()
 
 
+def test_a_simulator_that_moves_its_robot_late_is_waited_for_before_the_first_scan(pty_pair):
+    # AMRISim on a loaded machine: SIM_SET_POSE takes effect some cycles late, and the start's
+    # localization must not look for the map's walls in a scan taken where the robot was
+    p, path = pioneer(pty_pair, name="AMRISim", laser=True, simstat=True, wall_mm=3000,
+                      set_pose_after=6, moved_wall_mm=1500)
+    robot = ArcosRobot(path, connect_timeout=3.0, laser_wait=2.0)
+    try:
+        robot.begin(Pose(21.6, 9.6, math.pi))
+        t = robot.truth()
+        assert (t.pose.x, t.pose.y) == pytest.approx((21.6, 9.6))     # it stands there now
+        scans = [f.laser for f in (robot.step(VelocityCommand()) for _ in range(4))
+                 if f.laser is not None]
+        assert scans and all(np.allclose(s.ranges, 1.5) for s in scans)  # seen from there
+    finally:
+        robot.close()
+        p.stop()
+
+
 def test_close_stops_the_motors_disables_them_and_sends_close(pty_pair):
     p, path = pioneer(pty_pair)
     robot = ArcosRobot(path, connect_timeout=3.0)

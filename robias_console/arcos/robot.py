@@ -249,6 +249,27 @@ class ArcosRobot:
         if self.simulated:
             self._link.write(cmd.sim_set_pose(round(start.x * 1000), round(start.y * 1000),
                                               round(math.degrees(start.theta))))
+            self._moved_to(start)
+
+    def _moved_to(self, start: Pose, timeout: float = 2.0) -> None:
+        """Wait (``timeout`` s at most) until the simulator's status says its robot stands at
+        ``start``, then for one more whole scan, which is dropped: the scans before (and one
+        begun before) were taken where the robot stood before it was moved, and the start's
+        localization would look for the map's walls in them (on a loaded machine AMRISim
+        moves its robot a few cycles late). A simulator that sends no status is not waited
+        for."""
+        if not self.has_truth:
+            return
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            t = self.truth()
+            if t is not None and t.pose.distance_to(start) < 0.05 and \
+                    abs(wrap_angle(t.pose.theta - start.theta)) < math.radians(2.0):
+                break
+            self._handle(self._packets(0.05))
+        self._laser.take()
+        while time.monotonic() < deadline and self._laser.take() is None:
+            self._handle(self._packets(0.05))
 
     def _to_map(self, raw: Pose) -> Pose:
         if self._origin is None:
