@@ -15,9 +15,10 @@ Returns within ``map_gate`` of a map wall are the wall and never count. A cell s
 *mover cell* until a later scan sees through it again, ``memory_s`` at most: someone who
 walked up and stands still is still someone who came, and someone who walked on is gone. The
 navigator slows down near mover cells ahead (:func:`passerby_speed`) and waits for them
-before it edits its graph (:mod:`core.navigator`, state ``waiting``). Everything in metres,
-radians and seconds; the loops over beams, samples and cells are compiled
-(:mod:`core.moverkernels`).
+before it edits its graph (:mod:`core.navigator`, state ``waiting``), and keeps to the speed
+from which it stops before someone walking near it could walk into it
+(:func:`walker_speed`). Everything in metres, radians and seconds; the loops over beams,
+samples and cells are compiled (:mod:`core.moverkernels`).
 
 Examples
 --------
@@ -44,12 +45,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import moverkernels as mk
+from core.contacts import BUMPER_BEARING
 from core.frames import LASER_ANGLES, LASER_MAX_RANGE
 from core.geometry import Pose
 from core.localgrid import lattice_walls, near_walls
 from core.world import World
 
 _EMPTY = np.zeros((0, 2))
+_FRONT_BUMPERS = BUMPER_BEARING[:5]
 _EVERY = 3
 """Every this many beams free the cells they pass through."""
 
@@ -337,3 +340,43 @@ def standing_speed(cells: np.ndarray, est: Pose, robot_radius: float, decel: flo
     gap = nearest - robot_radius
     v = decel * max(gap / walk_speed - latency_s, 0.0)
     return min(v_max, max(v, creep))
+
+
+def walker_speed(points: np.ndarray, est: Pose, robot_radius: float, decel: float,
+                 walk_speed: float, latency_s: float, harmless: float, v_max: float) -> float:
+    """The highest forward speed (m/s) from which the robot is all but stopped when someone
+    at ``points`` ``(K, 2)`` (m; returns of someone walking,
+    :attr:`core.oncoming.OncomingWatch.arrived`; those in front of its centre count) could
+    have walked into it, whichever way they turn.
+
+    With ``gap`` a point's distance from the robot's edge, someone walking at ``walk_speed``
+    (m/s) closes it in ``gap / walk_speed`` s; the robot goes on for ``latency_s`` (s: the
+    scan's age, the command's cycle, and the cycle before a contact, whose speed tells who
+    made it) and brakes at ``decel`` (m/s^2) the rest. It need not stop: it may still move
+    at a speed that carries the bumper on the point's side (:data:`core.contacts.BUMPER_BEARING`)
+    towards them at ``harmless`` (m/s) at most -- ``harmless`` straight ahead, more beside
+    (0.0485 m/s at the 72 deg bumpers for 0.015). Unlike :func:`standing_speed` nothing
+    bounds the gap that counts: the cap is ``v_max`` wherever the braking leaves room.
+
+    >>> points = np.array([[0.1, -0.9]])                   # 0.64 m off its right side
+    >>> round(walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.4), 3)
+    0.168
+    >>> points = np.array([[0.5, 0.0]])                     # 0.23 m ahead
+    >>> walker_speed(points, Pose(0.0, 0.0, 0.0), 0.27, 0.5, 1.0, 0.3, 0.015, 0.4)
+    0.015
+    """
+    if points.shape[0] == 0:
+        return v_max
+    c, s = math.cos(est.theta), math.sin(est.theta)
+    dx, dy = points[:, 0] - est.x, points[:, 1] - est.y
+    fx, fy = c * dx + s * dy, -s * dx + c * dy
+    front = fx > 0.0
+    if not front.any():
+        return v_max
+    fx, fy = fx[front], fy[front]
+    gap = np.hypot(fx, fy) - robot_radius
+    brake = decel * np.maximum(gap / walk_speed - latency_s, 0.0)
+    # the front bumper nearest each point's bearing: the one a contact from there presses
+    bearing = np.arctan2(fy, fx)
+    bumper = _FRONT_BUMPERS[np.argmin(np.abs(bearing[:, None] - _FRONT_BUMPERS[None, :]), axis=1)]
+    return min(v_max, float(np.min(np.maximum(brake, harmless / np.cos(bumper)))))

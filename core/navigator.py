@@ -46,7 +46,14 @@ from core.gradient import GradientPlanner
 from core.interpoints import Door, Orientation, Point, Waypoints
 from core.localgrid import LocalGrid
 from core.localization import localize_any
-from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
+from core.movers import (
+    MotionMap,
+    crossing_ahead,
+    mover_motion,
+    passerby_speed,
+    standing_speed,
+    walker_speed,
+)
 from core.navconfig import NavConfig
 from core.oncoming import OncomingWatch, oncoming_speed
 from core.planner import PlanError, build_graph
@@ -196,6 +203,7 @@ class Navigator:
         fix = self.est.fix
         if fix is not None and fix.correction_m > 0.03:
             self.movers.shifted()  # what was seen was placed with the old estimate
+            self.oncoming.shifted()
         f = self.follower
         return NavOutput(command=command, state=self.state, estimate=self.estimate,
                          target=self.target, waypoint=f.next_point if f.sequence else None,
@@ -370,9 +378,12 @@ class Navigator:
         if not backoff_clear(window, est, self._backoff_v, left, ROBOT_RADIUS):
             return STOP
         # away from a contact at the back is forward: with anyone or anything standing or
-        # coming ahead (the passer-by guard would slow down) the robot stands instead
+        # coming ahead (the passer-by guard would slow down) the robot stands instead, and
+        # it keeps off what the laser sees ahead (the grid's cells are a cell coarse)
         command = VelocityCommand(self._backoff_v, 0.0)
-        return command if self._passerby_guard(command).v >= command.v else STOP
+        if self._passerby_guard(command).v < command.v:
+            return STOP
+        return self._forward_guard(command)
 
     def _contact(self, frame: SensorFrame) -> VelocityCommand:
         """A bumper contact while following (:mod:`core.contacts`). Someone beside the robot
@@ -530,7 +541,18 @@ class Navigator:
                                                     self._time, 0.3), est, ROBOT_RADIUS,
                                cfg.passerby_decel, cfg.passerby_walk_speed,
                                cfg.passerby_latency_s, cfg.passerby_creep, v)
+        if v > 0.0 and cfg.walker_watch:
+            v = self._walker_speed(v)
         return command if v >= command.v else VelocityCommand(v, command.w)
+
+    def _walker_speed(self, v: float) -> float:
+        """``v`` (m/s) or less: all but stopped by the time someone walking near the robot
+        (:attr:`core.oncoming.OncomingWatch.arrived`) could walk into it
+        (:func:`core.movers.walker_speed`)."""
+        cfg = self.config
+        return walker_speed(self.oncoming.arrived, self.estimate, ROBOT_RADIUS,
+                            cfg.passerby_decel, cfg.walker_speed, cfg.walker_latency_s,
+                            cfg.walker_harmless, v)
 
     def _crosser_ahead(self) -> bool:
         """Whether the movers near the robot walk so as to cross its way ahead within

@@ -16,11 +16,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from simhelpers import box_world, run
 
+from core.contacts import BUMPER_BEARING, toward_speed
 from core.events import NavState, Reason
 from core.frames import LASER_ANGLES, VelocityCommand
 from core.geometry import Pose
 from core.interpoints import Waypoints
-from core.movers import MotionMap, crossing_ahead, mover_motion, passerby_speed, standing_speed
+from core.movers import (
+    MotionMap,
+    crossing_ahead,
+    mover_motion,
+    passerby_speed,
+    standing_speed,
+    walker_speed,
+)
 from core.navconfig import NavConfig
 from core.robot import ROBOT_RADIUS
 from core.world import parse_world
@@ -172,6 +180,37 @@ def test_beside_someone_standing_the_robot_can_stop_before_they_could_walk_into_
     assert v <= max(0.5 * braking_s, 0.06) + 1e-5 and 0.06 <= v <= 0.4
 
 
+@pytest.mark.parametrize("name", ["turn_at_the_flank", "retrace_the_trail"])
+def test_people_who_do_not_give_way_walking_at_the_robot_from_close_by_are_not_driven_into(name):
+    session = Session(MAP, DATA / f"{name}.toml")
+    legs = [run_leg(session, station, max_time_s=900.0) for station in (2, 3, 4)]
+    assert all(leg.ok for leg in legs), [leg.events[-3:] for leg in legs]
+    assert legs[2].bumper_contacts >= 1                       # they did walk into it ...
+    assert [leg.forward_contacts for leg in legs] == [0, 0, 0]  # ... and it was not moving
+
+
+@pytest.mark.parametrize("name", ["turn_at_the_flank", "retrace_the_trail"])
+def test_without_the_walker_watch_the_robot_is_walked_into_while_it_drives(name):
+    # what main did before core.movers.walker_speed (people_rude 9410, 1041): the scenarios
+    # show the case
+    session = Session(MAP, DATA / f"{name}.toml", config=NavConfig(walker_watch=False))
+    legs = [run_leg(session, station, max_time_s=900.0) for station in (2, 3, 4)]
+    assert legs[2].forward_contacts >= 1
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.0, 2.0), st.floats(-math.pi / 2 + 1e-3, math.pi / 2 - 1e-3))
+def test_near_someone_walking_the_robot_is_all_but_stopped_before_they_could_reach_it(
+        gap, bearing):
+    d = ROBOT_RADIUS + gap
+    point = np.array([[d * math.cos(bearing), d * math.sin(bearing)]])
+    v = walker_speed(point, Pose(0.0, 0.0, 0.0), ROBOT_RADIUS, 0.5, 1.0, 0.3, 0.015, 0.4)
+    braked = max(v - 0.5 * max(gap / 1.0 - 0.3, 0.0), 0.0)   # when they could be at it
+    pressed = (np.abs(BUMPER_BEARING[:5] - bearing) <= math.radians(18.0) + 1e-9).tolist()
+    assert 0.015 <= v <= 0.4
+    assert toward_speed(tuple(pressed) + (False,) * 5, braked) <= 0.015 + 1e-9
+
+
 def test_a_contact_counts_as_driving_into_only_on_a_front_bumper_while_driving_forward():
     front, rear = (True,) + (False,) * 9, (False,) * 7 + (True,) + (False,) * 2
     assert driving_into(front, 0.3, 0.3)
@@ -257,12 +296,14 @@ def test_a_bad_yields_in_a_campaign_names_the_key(value):
         _people_family(f"yields = {value}\n")
 
 
-def test_people_who_keep_crossing_the_way_end_the_leg_way_blocked_after_the_patience():
+def test_people_who_keep_crossing_the_way_make_the_robot_take_rule_c_after_the_patience():
     session = Session(MAP, DATA / "crossing_forever.toml")
     result = run_leg(session, 4, max_time_s=900.0)
-    stood = [e["text"] for e in result.events if e["kind"] == "blocked"]
-    assert result.reason == Reason.WAY_BLOCKED.value, result.events[-5:]
-    assert any(t.startswith("people keep crossing my way: stood 1") for t in stood)
+    kinds = _kinds(result)
+    stood = [k for k, e in enumerate(result.events) if e["kind"] == "blocked"
+             and e["text"].startswith("people keep crossing my way: stood 1")]
+    assert stood, result.events[-5:]
+    assert "alternative" in kinds[stood[0]:]      # rule c: the way round (or way blocked)
     assert result.forward_contacts == 0
 
 
