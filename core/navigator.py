@@ -40,7 +40,7 @@ from core.estimate import Estimate
 from core.events import Event, NavOutput, NavState, Outcome, Reason
 from core.following import Follower, Leg, backoff_clear, point_at
 from core.forwardguard import ForwardGuard
-from core.frames import STOP, LaserScan, SensorFrame, VelocityCommand
+from core.frames import CYCLE_S, STOP, LaserScan, SensorFrame, VelocityCommand
 from core.geometry import Pose, wrap_angle
 from core.gradient import GradientPlanner
 from core.interpoints import Door, Orientation, Point, Waypoints
@@ -111,6 +111,7 @@ class Navigator:
         self._displaced: Aim | None = None  # an occupied door point aimed past, and where
         self._scan: LaserScan | None = None  # the last laser scan (a displacement looks at it)
         self._displacements = 0            # displacements on this leg
+        self._axis_wait = False            # waiting for a door point with no free position
         self._pending: list[tuple[str, object]] = []
         self._events: list[Event] = []
         self._outcome: Outcome | None = None
@@ -555,6 +556,7 @@ class Navigator:
         then follow on: the leg's checkers, whose clocks run on, decide)."""
         self._wait_for = (situation, distance_to_target)
         self._clear_since = None
+        self._axis_wait = False
         limit = self.config.passerby_wait_s if situation is None else self._wait_left(limit)
         self._wait_limit = limit
         self._event("passerby", f"{why}: waiting up to {limit:.0f} s for them to pass",
@@ -593,6 +595,8 @@ class Navigator:
             else:
                 self._in_way += waited
             self._set(NavState.FOLLOWING)
+            return STOP
+        if self._axis_wait and self._axis_freed(waited):
             return STOP
         if situation is Situation.POINT_OCCUPIED and f.final and self._wait_limit < \
                 self._wait_left(cfg.target_wait_s) - 1e-9 and self._someone_at_target(goal):
@@ -655,7 +659,7 @@ class Navigator:
             found = displaced_point(win, cost, (est.x, est.y), (point.x, point.y), door,
                                     clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
-                                    door_min=cfg.displace_door_min_m, unseen=True, scan=scan)
+                                    door_min=self._door_min(), unseen=True, scan=scan)
             if found is not None and not found.seen and \
                     self._displacements >= cfg.displace_tries:
                 found = None    # judged in view beyond the tries: no new look
@@ -704,14 +708,60 @@ class Navigator:
             self._event("occupied", f"point {point.number} is occupied (I am through its door)")
             return self._alternative(Situation.POINT_OCCUPIED, distance, through_door=True)
         if found is None and self._wait_left(cfg.door_wait_s) > 0.0:
-            return self._enter_waiting(Situation.POINT_OCCUPIED, f"point {point.number} is "
-                                       "occupied and so is the way to its door", distance,
-                                       limit=cfg.door_wait_s)
+            command = self._enter_waiting(Situation.POINT_OCCUPIED, f"point {point.number} is "
+                                          "occupied and so is the way to its door", distance,
+                                          limit=cfg.door_wait_s)
+            self._axis_wait = True  # looked at again during the wait (_axis_freed)
+            return command
         if found is not None and not waited_out:
             return self._enter_waiting(Situation.POINT_OCCUPIED,
                                        f"point {point.number} is occupied", distance)
         self._event("occupied", f"point {point.number} is occupied")
         return self._alternative(Situation.POINT_OCCUPIED, distance)
+
+    def _axis_freed(self, waited: float) -> bool:
+        """Waiting for a door point with no free position on its door's axis (the door wait):
+        every ``axis_look_s`` look again for one in sight (:func:`core.displacement.
+        displaced_point`, no provisional one) and, found, aim at it and follow on. Someone
+        pacing through the point frees the axis now and then -- and stands at the end of
+        their way while the robot waits near them: one look at the end of the wait would
+        find them there each time (issue 11, people 9317 / 9321)."""
+        cfg, est, f = self.config, self.estimate, self.follower
+        if waited < cfg.axis_look_s - 1e-9 or \
+                round(waited / CYCLE_S) % max(1, round(cfg.axis_look_s / CYCLE_S)):
+            return False
+        point, door = self.waypoints.points[f.next_point], self._goal_door()
+        if door is None:
+            return False
+        win = self.grid.window((est.x, est.y), self._time)
+        found = displaced_point(win, self.gradient.cost(win), (est.x, est.y), (point.x, point.y),
+                                door, clearance=cfg.clearance_radius,
+                                max_shift=cfg.displace_max_m, door_min=self._door_min(),
+                                scan=self._scan_in_map())
+        if found is None:
+            return False
+        self._waited += waited
+        self._displaced = Aim(point.number, found.x, found.y, True, None, self._time)
+        self._displacements += 1
+        where = "nearer the door" if found.toward_door else "farther from the door"
+        self._event("displaced", f"point {point.number} is still occupied after {waited:.1f} s, "
+                    f"a position on its door's axis is free now: aiming {found.shift:.2f} m "
+                    f"{where}, at ({found.x:.2f}, {found.y:.2f})", point=point.number,
+                    x=round(found.x, 3), y=round(found.y, 3), shift_m=round(found.shift, 3),
+                    toward_door=found.toward_door, waited_s=round(waited, 1))
+        f.reset_leg(self._time)
+        self._set(NavState.FOLLOWING)
+        return True
+
+    def _door_min(self) -> float:
+        """Least distance (m) from the door centre of a displaced door point: in front of the
+        door for the point before it (``displace_door_front_m``: reached there, the robot
+        faces the door, its circle clear of the wall), the reach radius for the point after
+        it (``displace_door_min_m``: the robot must be through the door when it reaches it)."""
+        f, cfg = self.follower, self.config
+        seq, i = f.sequence, f.index
+        after = i > 0 and self._is_door_edge(seq[i - 1], seq[i])
+        return cfg.displace_door_min_m if after else cfg.displace_door_front_m
 
     def _door_way_blocked(self) -> bool:
         """Whether to wait, no free path being left on a door's own leg (between its two
