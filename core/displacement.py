@@ -244,7 +244,7 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
                     point_xy: tuple[float, float], door: Door, *, clearance: float,
                     max_shift: float = 1.2, door_min: float = 0.6,
                     unseen: bool = False, scan: tuple[np.ndarray, Pose] | None = None,
-                    ) -> Displacement | None:
+                    front_min: float | None = None) -> Displacement | None:
     """The nearest position to the occupied door point ``point_xy`` on its door's axis that
     keeps the point's purpose (see the module doc), or None when there is none.
 
@@ -276,6 +276,11 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
         The last laser scan's ranges and the pose (map frame) it was taken at: in sight then
         also means seen free by it (:func:`beams_reach`); the grid forgets a box face the
         laser has turned away from, and a line across the forgotten face is no sight.
+    front_min : float, optional
+        A nearer least distance (m) from the door centre for positions *in sight* (the point
+        before its door: the robot may stand right in front of the door). A provisional
+        position stays ``door_min`` off: nearer the door, the grid's free cells behind a seen
+        box face are most often the unseen rest of the box.
 
     Returns
     -------
@@ -304,7 +309,8 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
     (4.0, True, False)
     """
     res = window.resolution
-    xy, t = axis_positions(point_xy, door, max_shift=max_shift, door_min=door_min,
+    near_min = door_min if front_min is None else min(door_min, front_min)
+    xy, t = axis_positions(point_xy, door, max_shift=max_shift, door_min=near_min,
                            step=0.5 * res)
     if t.size == 0:
         return None
@@ -337,6 +343,9 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
     seen = seen_out & in_sight(window, robot_xy, xy)
     if scan is not None:
         seen &= beams_reach(scan[0], scan[1], xy)
+    ok &= seen | (t >= door_min - 1e-9)                  # in front of the door: only in sight
+    if not ok.any():
+        return None
     if unseen and (ok & seen).any():
         ok &= seen                                       # in sight before hidden
     shift = np.hypot(xy[:, 0] - point_xy[0], xy[:, 1] - point_xy[1])

@@ -66,6 +66,21 @@ def test_no_displacement_nearer_the_door_than_door_min():
     assert _displace(occ, door_min=0.3) is not None
 
 
+def test_in_front_of_the_door_a_position_in_sight_may_lie_nearer_than_door_min():
+    occ = room((1.6, 3.0, 2.4, 4.1))                    # free only beyond 4.5, 0.45 m off
+    assert _displace(occ) is None
+    d = _displace(occ, front_min=0.4)                    # seen from beyond the door
+    assert d is not None and d.seen and math.isclose(DOOR.y - d.y, 0.45)
+
+
+def test_a_provisional_position_keeps_door_min_with_front_min():
+    # from below the box the positions in front of the door are hidden behind it: the free
+    # cells there may be the box's unseen rest
+    occ = room((1.6, 3.0, 2.4, 4.1))
+    assert _displace(occ, robot=(2.0, 1.5), door_min=0.4, unseen=True) is not None
+    assert _displace(occ, robot=(2.0, 1.5), front_min=0.4, unseen=True) is None
+
+
 def test_no_displacement_farther_than_max_shift():
     occ = room((1.6, 3.0, 2.4, 3.8))                    # free beyond 4.2: 0.75 m off
     assert _displace(occ, max_shift=0.7) is None
@@ -156,6 +171,39 @@ def test_localizing_at_a_displaced_point_keeps_the_estimate_true():
     assert fixes and all(e.data["moved_m"] < 0.05 for e in fixes)
     assert worst < 0.1
     assert result.final_error_m <= 0.05
+
+
+def test_someone_standing_on_a_door_point_in_the_corridor_is_passed_in_front_of_the_door():
+    result, _, events = _leg("standing_on_33", 2)
+    assert result.ok, result.events[-5:]
+    displaced = [e for e in _events(events, "displaced") if e.data["point"] == 33]
+    # aimed at last 0.4 .. 0.6 m from the door centre (8.35), in front of it: no position
+    # at the reach radius or farther keeps its clearance circle free of them
+    assert displaced and 8.75 - 1e-9 <= displaced[-1].data["y"] < 8.95
+    assert not _events(events, "alternative") and result.forward_contacts == 0
+
+
+def test_someone_pacing_through_a_door_point_is_passed_in_front_of_the_door():
+    result, _, events = _leg("pacing_through_33", 2)
+    assert result.ok, result.events[-5:]
+    assert result.bumper_contacts == 0
+    rules = [e.text for e in _events(events, "alternative")]
+    assert not [r for r in rules if "rule a" in r]       # the door is not cut
+    last = [e for e in _events(events, "displaced") if e.data["point"] == 33][-1]
+    assert last.data["toward_door"] and 8.75 - 1e-9 <= last.data["y"] < 8.95
+
+
+def test_the_door_wait_looks_again_and_aims_at_a_position_freed_meanwhile():
+    # someone in front of the door steps back onto point 33 at 30 s and stays there: the
+    # point stays occupied, the door's front is free; one look at the wait's end (60 s)
+    # would have kept the robot standing 30 s longer
+    result, _, events = _leg("steps_back_on_33", 2)
+    assert result.ok, result.events[-5:]
+    wait = next(i for i, e in enumerate(events) if e.kind == "passerby" and "door" in e.text)
+    freed = [e for e in events[wait:] if e.kind == "displaced"]
+    assert freed and "still occupied" in freed[0].text and freed[0].data["waited_s"] < 30.0
+    assert 8.75 - 1e-9 <= freed[0].data["y"] < 8.95
+    assert not _events(events, "waited") and not _events(events, "alternative")
 
 
 def test_a_crate_in_front_of_the_door_still_gets_rule_a_after_the_door_wait():

@@ -68,7 +68,10 @@ def test_a_passerby_on_a_door_point_is_waited_for_and_the_graph_is_not_edited():
     result, states = _leg("pause_at_33")
     assert result.ok, result.events[-5:]
     kinds = _kinds(result)
-    assert "passerby" in kinds and "passed" in kinds
+    # it waits, then goes on once the point is clear (passed) or a position in front of the
+    # door is free in sight (displaced) as the passer-by walks off
+    on = [k for k in kinds if k in ("passed", "displaced")]
+    assert "passerby" in kinds and on and kinds.index("passerby") < kinds.index(on[0])
     assert "alternative" not in kinds  # rule a would have cut the only way to station 2
     assert NavState.WAITING in states
 
