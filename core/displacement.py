@@ -10,7 +10,9 @@ lie) from which the straight way to the door is free. :func:`displaced_point` fi
 nearest such position to the declared point:
 
 - on the axis, on the point's side of the door, at least ``door_min`` (m) from the door
-  centre and at most ``max_shift`` (m) from the declared point;
+  centre (or ``front_min``, nearer, for a position in sight: the point before its door may
+  be kept right in front of the door, out of the way of people walking along the wall) and
+  at most ``max_shift`` (m) from the declared point;
 - its clearance circle free: every occupied cell of the window (map and sensors) farther
   than ``clearance`` (m), measured to the cell's square as the navigator's occupancy check
   measures it (the navigator asks the whole clearance radius, half a cell more than that

@@ -738,8 +738,7 @@ class Navigator:
         found = displaced_point(win, self.gradient.cost(win), (est.x, est.y), (point.x, point.y),
                                 door, clearance=cfg.clearance_radius,
                                 max_shift=cfg.displace_max_m, door_min=cfg.displace_door_min_m,
-                                    front_min=self._front_min(),
-                                scan=self._scan_in_map())
+                                front_min=self._front_min(), scan=self._scan_in_map())
         if found is None or found.shift < 0.5 * self.grid.config.resolution:
             return False            # the point itself is free: the wait's own rule (passed)
         self._waited += waited
