@@ -10,8 +10,8 @@ lie) from which the straight way to the door is free. :func:`displaced_point` fi
 nearest such position to the declared point:
 
 - on the axis, on the point's side of the door, at least ``door_min`` (m) from the door
-  centre (or ``front_min``, nearer, for a position in sight: the point before its door may
-  be kept right in front of the door, out of the way of people walking along the wall) and
+  centre (or ``front_min``, nearer, for a position in sight: a door point may be kept right
+  in front of its door, out of the way of people walking along the wall) and
   at most ``max_shift`` (m) from the declared point;
 - its clearance circle free: every occupied cell of the window (map and sensors) farther
   than ``clearance`` (m), measured to the cell's square as the navigator's occupancy check
@@ -279,8 +279,8 @@ def displaced_point(window: Window, cost: np.ndarray, robot_xy: tuple[float, flo
         also means seen free by it (:func:`beams_reach`); the grid forgets a box face the
         laser has turned away from, and a line across the forgotten face is no sight.
     front_min : float, optional
-        A nearer least distance (m) from the door centre for positions *in sight* (the point
-        before its door: the robot may stand right in front of the door). A provisional
+        A nearer least distance (m) from the door centre for positions *in sight* (the robot
+        may stand right in front of the door, on either side). A provisional
         position stays ``door_min`` off: nearer the door, the grid's free cells behind a seen
         box face are most often the unseen rest of the box.
 

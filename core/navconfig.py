@@ -65,8 +65,8 @@ class NavConfig:
     displace_max_m: float = 1.2          # ... at most this far (m) from the declared point ...
     displace_door_min_m: float = 0.6     # ... and this far (m) from the door centre (the reach
                                          # circle: the robot is through the door when it is in it)
-    displace_door_front_m: float = 0.4   # ... or this far for the point before the door (in
-                                         # front of it, the robot's circle clear of the wall)
+    displace_door_front_m: float = 0.4   # ... or this far, in sight (right in front of the
+                                         # door, the robot's circle clear of the wall)
     displace_tries: int = 3              # displacements per leg at most; at once unless ...
     mover_cells: int = 3                 # ... this many mover cells near the point (someone came)
     displace_look_s: float = 30.0        # a position on the axis out of sight (beyond the box on

@@ -682,7 +682,8 @@ class Navigator:
                                     clearance=cfg.clearance_radius,  # to cell squares
                                     max_shift=cfg.displace_max_m,
                                     door_min=cfg.displace_door_min_m,
-                                    front_min=self._front_min(), unseen=True, scan=scan)
+                                    front_min=cfg.displace_door_front_m, unseen=True,
+                                    scan=scan)
             if found is not None and not found.seen and \
                     self._displacements >= cfg.displace_tries:
                 found = None    # judged in view beyond the tries: no new look
@@ -760,7 +761,8 @@ class Navigator:
         found = displaced_point(win, self.gradient.cost(win), (est.x, est.y), (point.x, point.y),
                                 door, clearance=cfg.clearance_radius,
                                 max_shift=cfg.displace_max_m, door_min=cfg.displace_door_min_m,
-                                front_min=self._front_min(), scan=self._scan_in_map())
+                                front_min=cfg.displace_door_front_m,
+                                scan=self._scan_in_map())
         if found is None or found.shift < 0.5 * self.grid.config.resolution:
             return False            # the point itself is free: the wait's own rule (passed)
         self._waited += waited
@@ -775,17 +777,6 @@ class Navigator:
         f.reset_leg(self._time)
         self._set(NavState.FOLLOWING)
         return True
-
-    def _front_min(self) -> float | None:
-        """For the point before its door, the least distance (m) from the door centre of a
-        displaced position in sight (``displace_door_front_m``: reached there, the robot
-        stands in front of the door and faces it); None for the point after the door (the
-        robot must be through the door when it reaches the position: ``displace_door_min_m``,
-        the reach radius)."""
-        f = self.follower
-        seq, i = f.sequence, f.index
-        after = i > 0 and self._is_door_edge(seq[i - 1], seq[i])
-        return None if after else self.config.displace_door_front_m
 
     def _door_way_blocked(self) -> bool:
         """Whether to wait, no free path being left on a door's own leg (between its two

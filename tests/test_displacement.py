@@ -183,6 +183,13 @@ def test_someone_standing_on_a_door_point_in_the_corridor_is_passed_in_front_of_
     assert not _events(events, "alternative") and result.forward_contacts == 0
 
 
+def test_a_box_at_a_door_point_lets_the_robot_through_its_door_both_ways():
+    session = Session(MAP, DATA / "box_at_33_in_and_out.toml")
+    legs = [run_leg(session, station, max_time_s=900.0) for station in (2, 3, 4)]
+    assert [leg.reason for leg in legs] == ["reached"] * 3, [leg.events[-3:] for leg in legs]
+    assert any(e["kind"] == "displaced" for e in legs[2].events)   # out by the door's front
+
+
 def test_someone_pacing_through_a_door_point_is_passed_in_front_of_the_door():
     result, _, events = _leg("pacing_through_33", 2)
     assert result.ok, result.events[-5:]
