@@ -4,8 +4,8 @@ It answers the handshake as a controller does (SYNC0, SYNC1, SYNC2 with name, cl
 subclass), starts sending SIPs every ``period`` seconds after OPEN, optionally laser
 packets (0x60, 361 readings) and a SIMSTAT, drives its pose by the VEL/RVEL it receives,
 records every command, and can drop the link (close its end) after a number of SIPs. As a
-simulator (``set_pose_after``) it moves its robot on SIM_SET_POSE that many SIPs late, and its
-laser then sees ``moved_wall_mm``.
+simulator it moves its robot on SIM_SET_POSE ``set_pose_after`` SIPs later (None: never), and
+its laser then sees ``moved_wall_mm`` (None: the same wall).
 """
 
 from __future__ import annotations
@@ -52,8 +52,8 @@ class ScriptedPioneer(threading.Thread):
     def __init__(self, fd: int, *, name: str = "robias-test", subclass: str = "peoplebot-sh",
                  laser: bool = False, simstat: bool = False, drop_after_sips: int | None = None,
                  answer_sync: bool = True, period: float = 0.1, wall_mm: int = 3000,
-                 sonar_mm: int = 2500, stall: bool = False, set_pose_after: int | None = None,
-                 moved_wall_mm: int = 1500):
+                 sonar_mm: int = 2500, stall: bool = False, set_pose_after: int | None = 0,
+                 moved_wall_mm: int | None = None):
         super().__init__(daemon=True)
         self.fd = fd
         self.name_, self.subclass = name, subclass
@@ -155,7 +155,9 @@ class ScriptedPioneer(threading.Thread):
             left, pose = self._moving
             self._moving = (left - 1, pose) if left > 0 else None
             if left == 0:
-                self.true_pose, self.wall_mm = pose, self.moved_wall_mm
+                self.true_pose = pose
+                if self.moved_wall_mm is not None:
+                    self.wall_mm = self.moved_wall_mm
         out = b""
         if self.simstat and self.true_pose is not None:
             out += simstat_bytes(*self.true_pose)

@@ -199,7 +199,7 @@ def test_simulator_laser_packets_become_a_361_beam_scan_and_simstat_the_truth(pt
         assert 1 <= len(scans) <= 2  # at most one scan per 0.2 s
         assert scans[0].ranges.shape == (361,) and np.allclose(scans[0].ranges, 3.0)
         t = robot.truth()
-        assert (t.pose.x, t.pose.y) == pytest.approx((1.0, 2.0))  # the scripted true pose
+        assert (t.pose.x, t.pose.y) == pytest.approx((5.0, 5.0))  # moved by SIM_SET_POSE
     finally:
         robot.close()
         p.stop()
