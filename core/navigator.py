@@ -676,14 +676,7 @@ class Navigator:
         door = self._goal_door()
         found = None
         if looked != "late" and (self._displacements < cfg.displace_tries or looked):
-            win = self.grid.window((est.x, est.y), self._time)
-            cost, scan = self.gradient.cost(win), self._scan_in_map()
-            found = displaced_point(win, cost, (est.x, est.y), (point.x, point.y), door,
-                                    clearance=cfg.clearance_radius,  # to cell squares
-                                    max_shift=cfg.displace_max_m,
-                                    door_min=cfg.displace_door_min_m,
-                                    front_min=cfg.displace_door_front_m, unseen=True,
-                                    scan=scan)
+            found, win, cost, scan = self._look_on_axis(point, door, unseen=True)
             if found is not None and not found.seen and \
                     self._displacements >= cfg.displace_tries:
                 found = None    # judged in view beyond the tries: no new look
@@ -743,6 +736,19 @@ class Navigator:
         self._event("occupied", f"point {point.number} is occupied")
         return self._alternative(Situation.POINT_OCCUPIED, distance)
 
+    def _look_on_axis(self, point: Point, door: Door, unseen: bool):
+        """The nearest free position on ``door``'s axis for the occupied ``point``
+        (:func:`core.displacement.displaced_point`; ``unseen``: a provisional one out of sight
+        too), with the grid window, its cost and the last scan it was judged on."""
+        cfg, est = self.config, self.estimate
+        win = self.grid.window((est.x, est.y), self._time)
+        cost, scan = self.gradient.cost(win), self._scan_in_map()
+        found = displaced_point(win, cost, (est.x, est.y), (point.x, point.y), door,
+                                clearance=cfg.clearance_radius,  # to cell squares
+                                max_shift=cfg.displace_max_m, door_min=cfg.displace_door_min_m,
+                                front_min=cfg.displace_door_front_m, unseen=unseen, scan=scan)
+        return found, win, cost, scan
+
     def _axis_freed(self, waited: float) -> bool:
         """Waiting for a door point with no free position on its door's axis (the door wait):
         every ``axis_look_s`` look again for one in sight (:func:`core.displacement.
@@ -750,19 +756,14 @@ class Navigator:
         pacing through the point frees the axis now and then -- and stands at the end of
         their way while the robot waits near them: one look at the end of the wait would
         find them there each time (issue 11, people 9317 / 9321)."""
-        cfg, est, f = self.config, self.estimate, self.follower
+        cfg, f = self.config, self.follower
         if waited < cfg.axis_look_s - 1e-9 or \
                 round(waited / CYCLE_S) % max(1, round(cfg.axis_look_s / CYCLE_S)):
             return False
         point, door = self.waypoints.points[f.next_point], self._goal_door()
         if door is None:
             return False
-        win = self.grid.window((est.x, est.y), self._time)
-        found = displaced_point(win, self.gradient.cost(win), (est.x, est.y), (point.x, point.y),
-                                door, clearance=cfg.clearance_radius,
-                                max_shift=cfg.displace_max_m, door_min=cfg.displace_door_min_m,
-                                front_min=cfg.displace_door_front_m,
-                                scan=self._scan_in_map())
+        found = self._look_on_axis(point, door, unseen=False)[0]
         if found is None or found.shift < 0.5 * self.grid.config.resolution:
             return False            # the point itself is free: the wait's own rule (passed)
         self._waited += waited

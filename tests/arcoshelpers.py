@@ -63,7 +63,8 @@ class ScriptedPioneer(threading.Thread):
         self.period = period
         self.wall_mm, self.sonar_mm, self.stall = wall_mm, sonar_mm, stall
         self.set_pose_after, self.moved_wall_mm = set_pose_after, moved_wall_mm
-        self.true_pose: tuple[int, int, int] | None = None   # mm, mm, deg once moved
+        self.moved: tuple[int, int, int, int, int, float] | None = None  # where it was moved
+        # to (mm, mm, deg) and the odometry then (mm, mm, rad): the truth follows from there
         self._moving: tuple[int, tuple[int, int, int]] | None = None
         self.received: list[tuple[int, bytes]] = []
         self.sips_sent = 0
@@ -155,12 +156,14 @@ class ScriptedPioneer(threading.Thread):
             left, pose = self._moving
             self._moving = (left - 1, pose) if left > 0 else None
             if left == 0:
-                self.true_pose = pose
+                self.moved = (*pose, xi, yi, self.th)
                 if self.moved_wall_mm is not None:
                     self.wall_mm = self.moved_wall_mm
         out = b""
-        if self.simstat and self.true_pose is not None:
-            out += simstat_bytes(*self.true_pose)
+        if self.simstat and self.moved is not None:
+            mx, my, mth, ox, oy, oth = self.moved
+            out += simstat_bytes(mx + xi - ox, my + yi - oy,
+                                 mth + int(round(math.degrees(self.th - oth))))
         elif self.simstat:
             out += simstat_bytes(xi + 1000, yi + 2000, int(round(math.degrees(self.th))))
         sonar = tuple((i, self.sonar_mm) for i in range(24))
